@@ -1,0 +1,52 @@
+"""The project's exception hierarchy.
+
+Every error raised on bad input is a ``MechanismError`` whose message names the bad value
+and what is allowed, so the command line can print it as one line (exit status 2).
+"""
+
+from __future__ import annotations
+
+
+class MechanismError(Exception):
+    """Root of every error this project raises on purpose."""
+
+
+class UnknownMechanismError(MechanismError, KeyError):
+    """A mechanism name that is not in the registry."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0])
+
+
+class DesignParameterError(MechanismError, ValueError):
+    """An unknown design parameter, or a value that is not a number or out of bounds."""
+
+
+class DeclarationError(MechanismError):
+    """A mechanism declaration that is inconsistent (duplicate names, unknown parents...)."""
+
+
+class InfeasibleDesignError(MechanismError, ValueError):
+    """A design inside the parameter bounds whose geometry cannot be assembled."""
+
+
+class PoseError(MechanismError, ValueError):
+    """A pose of the wrong length, not finite, or otherwise malformed."""
+
+
+class ClosureError(MechanismError):
+    """Loop closure failed: the pose is unreachable or Newton did not converge.
+
+    Attributes: ``residual`` [m or rad, max-norm], ``iterations``, ``reason``
+    (``"unreachable"`` or ``"not converged"``).
+    """
+
+    def __init__(self, message: str, residual: float, iterations: int, reason: str):
+        super().__init__(message)
+        self.residual = residual
+        self.iterations = iterations
+        self.reason = reason
+
+
+class SingularPoseError(MechanismError):
+    """A computation that needs a non-singular pose was asked at a singular one."""

@@ -1,0 +1,107 @@
+"""3-PUU pure translational parallel manipulator (source ``001_6a72690d6cd8dde4.txt``).
+
+Axes: origin O at the centre of the upper fixed base, z up; the platform hangs below.
+Guide i starts at A1_i = R e_i on the base circle (e_i at azimuth 0, 120, 240 deg) and
+runs down and inwards with slope ``phi`` from the horizontal, along
+d_i = -cos(phi) e_i - sin(phi) e_z; the actuated slider A_i = A1_i + q_i d_i (q_i is the
+paper's distance |A1 A|). A strut of length L joins A_i to the lower universal joint at
+a_i = P + r e_i, P the platform point (TCP). In each leg the first axis of the upper
+universal joint and the last axis of the lower one are parallel (the tangent t_i), and so
+are the two middle axes: the platform only translates. Vertical (phi = pi/2) and
+horizontal (phi = 0) guides need no special algorithm in this vector form; they are
+ordinary values of phi (the paper's special cases come from its tetrahedron-vertex
+formulation, whose vertex goes to infinity or into the base plane).
+
+Home: the sliders at q = q_home; the platform then hangs at depth
+q_home sin(phi) + sqrt(L^2 - g^2) with g = R - r - q_home cos(phi). The paper gives no
+masses: slider, strut (solid rod of radius 0.015 m) and platform (disc of radius r) masses
+are parameters with stated defaults. Loops are cut by welding the ends of legs 2 and 3 to
+the platform carried by leg 1.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from design import inertia
+from design import symbolic as sm
+from design.declaration import Builder, MechanismDeclaration, Parameter, TaskSpace, placement
+
+AZIMUTHS = (0.0, 2 * math.pi / 3, 4 * math.pi / 3)
+
+
+class Puu3(MechanismDeclaration):
+    name = "puu3"
+    summary = "3-PUU pure translational parallel manipulator with sloped linear guides"
+    source = "001_6a72690d6cd8dde4.txt"
+    parameters = (
+        Parameter("R", 0.5, 0.2, 1.0, "m", "radius of the fixed base circle through the guide tops A1"),
+        Parameter("r", 0.12, 0.03, 0.4, "m", "radius of the platform circle through the lower joints a"),
+        Parameter("L", 0.85, 0.3, 1.5, "m", "strut length"),
+        Parameter("phi", math.pi / 3, 0.0, math.pi / 2, "rad", "slope of the guides from the horizontal"),
+        Parameter("q_home", 0.13, 0.0, 1.0, "m", "slider travel from A1 at the home pose"),
+        Parameter("m_slider", 1.0, 0.01, 20.0, "kg", "mass of a slider (assumed)"),
+        Parameter("m_strut", 1.5, 0.01, 20.0, "kg", "mass of a strut (assumed)"),
+        Parameter("m_platform", 2.0, 0.01, 50.0, "kg", "mass of the platform (assumed)"),
+    )
+    task = TaskSpace(
+        names=("x", "y", "z"),
+        units=("m", "m", "m"),
+        kind="translation",
+        convention="position of the platform point P (TCP projection) in the base frame; orientation constant",
+    )
+    expected_mobility = 3
+
+    @staticmethod
+    def home_geometry(p: Mapping[str, Any]) -> dict[str, Any]:
+        """Horizontal gap g [m] and platform depth [m] at home."""
+        g = p["R"] - p["r"] - p["q_home"] * sm.cos(p["phi"])
+        depth = p["q_home"] * sm.sin(p["phi"]) + sm.sqrt(p["L"] ** 2 - g * g)
+        return {"gap": g, "depth": depth}
+
+    def build(self, b: Builder, p: Mapping[str, Any]) -> None:
+        hg = self.home_geometry(p)
+        P_home = sm.vec3(0.0, 0.0, -hg["depth"])
+        ez = sm.vec3(0.0, 0.0, 1.0)
+        for i, eta in enumerate(AZIMUTHS, start=1):
+            e = sm.vec3(math.cos(eta), math.sin(eta), 0.0)
+            t = sm.vec3(-math.sin(eta), math.cos(eta), 0.0)
+            d = -sm.cos(p["phi"]) * e - sm.sin(p["phi"]) * ez
+            A1 = p["R"] * e
+            A = A1 + p["q_home"] * d
+            a = P_home + p["r"] * e
+            s = sm.normalize(a - A)
+            u2 = sm.normalize(sm.cross(s, t))
+            R_U = sm.columns(t, u2, s)
+            R_P = sm.columns(t, sm.cross(d, t), d)
+            b.joint(
+                f"P{i}", "universe", "prismatic", placement(R_P, A1), [(0, 0, 1)], actuated=True,
+                home=p["q_home"], lower=0.0, upper=1.2,
+            )
+            b.body(f"P{i}", p["m_slider"], sm.vec3(0.0, 0.0, 0.0), inertia.box(p["m_slider"], 0.05, 0.05, 0.05), f"slider{i}")
+            b.joint(f"U{i}_top", f"P{i}", "universal", placement(sm.matmul(sm.transpose(R_P), R_U)), [(1, 0, 0), (0, 1, 0)], lower=-1.4, upper=1.4)
+            b.body(f"U{i}_top", p["m_strut"], sm.vec3(0.0, 0.0, p["L"] / 2), inertia.rod_z(p["m_strut"], p["L"], 0.015), f"strut{i}")
+            b.joint(f"U{i}_bottom", f"U{i}_top", "universal", placement(translation=sm.vec3(0.0, 0.0, p["L"])), [(0, 1, 0), (1, 0, 0)], lower=-1.4, upper=1.4)
+            to_platform = placement(sm.transpose(R_U), sm.matmul(sm.transpose(R_U), -p["r"] * e))
+            if i == 1:
+                b.frame("platform", f"U{i}_bottom", to_platform)
+                b.body(
+                    f"U{i}_bottom", p["m_platform"], sm.matmul(sm.transpose(R_U), -p["r"] * e),
+                    inertia.rotate(inertia.disc_z(p["m_platform"], p["r"], 0.02), sm.transpose(R_U)), "platform",
+                )
+            else:
+                b.frame(f"platform_from_leg{i}", f"U{i}_bottom", to_platform)
+                b.closure(f"leg{i}_weld", "weld", f"platform_from_leg{i}", "platform")
+        b.platform("platform")
+
+    def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
+        return np.array([0.0, 0.0, -float(self.home_geometry(p)["depth"])])
+
+    def task_position(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
+        return sm.vec3(x[0], x[1], x[2])
+
+    def task_from_position(self, t: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
+        return np.asarray(t, dtype=float).copy()

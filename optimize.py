@@ -1,0 +1,10 @@
+"""Command-line entry point: ``python optimize.py --help`` (also installed as ``pardesign``)."""
+
+from __future__ import annotations
+
+import sys
+
+from design.cli import main
+
+if __name__ == "__main__":
+    sys.exit(main())
