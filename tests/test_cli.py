@@ -1,0 +1,90 @@
+"""The command line, as a user runs it: JSON contents, exit codes, one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mechanisms
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "optimize.py", *args], cwd=ROOT, capture_output=True, text=True, timeout=120)
+
+
+def test_list_json_describes_every_mechanism():
+    out = run("list", "--json")
+    assert out.returncode == 0
+    docs = json.loads(out.stdout)
+    assert [d["name"] for d in docs] == mechanisms.names()
+    ankle = docs[0]
+    assert ankle["expected_mobility"] == 2 and ankle["task"]["names"] == ["theta_x", "theta_y"]
+    assert {"name", "default", "lower", "upper", "unit", "doc"} <= set(ankle["parameters"][0])
+
+
+@pytest.mark.parametrize("name", mechanisms.names())
+def test_analyze_json_has_the_documented_keys(name):
+    out = run("analyze", name, "--json")
+    assert out.returncode == 0, out.stderr
+    a = json.loads(out.stdout)
+    for key in ("mechanism", "design", "pose", "actuated", "passive", "residual", "iterations", "mobility",
+                "redundancy", "jacobian", "condition_number", "singularity"):
+        assert key in a
+    assert a["mobility"] == mechanisms.get(name).expected_mobility
+    assert a["residual"] < 1e-10
+    J = np.array(a["jacobian"])
+    assert J.shape == (mechanisms.get(name).task.dim, len(a["actuated"]))
+    s = np.linalg.svd(J, compute_uv=False)
+    assert abs(a["condition_number"] - s[0] / s[-1]) < 1e-9 * a["condition_number"]
+    assert set(a["singularity"]) >= {"type_I", "type_II"}
+
+
+def test_analyze_with_design_pose_and_rotation_vector():
+    a = json.loads(run("analyze", "ups3s", "--set", "l1=0.3", "--pose", "0.1,0,0.05", "--json").stdout)
+    assert a["design"]["l1"] == 0.3 and a["pose"]["alpha1"] == 0.1
+    b = json.loads(run("analyze", "ups3s", "--rotvec", "0.1,0,0", "--json").stdout)
+    assert abs(b["pose"]["alpha1"] - 0.1) < 1e-12 and abs(b["platform"]["rotvec"][0] - 0.1) < 1e-9
+
+
+def test_a_singular_pose_is_reported_as_such():
+    a = json.loads(run("analyze", "spm_coaxial", "--pose", "0,0,0", "--json").stdout)
+    assert a["singularity"]["singular"] and a["singularity"]["type_II"]["singular"]
+    assert a["jacobian"] is None and a["condition_number"] is None
+
+
+def test_default_text_output_of_the_readme_command():
+    out = run("analyze", "ankle_uprs")
+    assert out.returncode == 0 and "mobility 2 (expected 2)" in out.stdout
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (("analyze", "stewart"), "unknown mechanism 'stewart'"),
+        (("analyze", "puu3", "--set", "R=9"), "R='9' is out of bounds"),
+        (("analyze", "puu3", "--set", "Rfixed=0.4"), "unknown parameter 'Rfixed'"),
+        (("analyze", "puu3", "--set", "R=wide"), "is not a number"),
+        (("analyze", "puu3", "--set", "R"), "NAME=VALUE"),
+        (("analyze", "puu3", "--pose", "0,0"), "has 2 values; expected 3"),
+        (("analyze", "puu3", "--pose", "0,0,x"), "comma-separated numbers"),
+        (("analyze", "puu3", "--pose", "0,0,nan"), "not finite"),
+        (("analyze", "puu3", "--pose", "0,0,-3"), "not reachable"),
+        (("analyze", "ankle_uprs", "--pose", "1.5,0"), "violates joint limits"),
+        (("analyze", "ankle_uprs", "--rotvec", "0,0,0.3"), "not an orientation"),
+        (("analyze", "puu3", "--rotvec", "0,0,0.3"), "translation mechanism"),
+        (("frobnicate",), "invalid choice"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(args, words):
+    out = run(*args)
+    assert out.returncode == 2
+    assert words in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+    assert out.stdout == ""
