@@ -194,3 +194,14 @@ def test_coaxial_four_equal_legs_move_with_the_actuators_locked(rng):
     v[u] = null
     omega = kinematics.task_jacobian(mech, q) @ v
     assert np.abs(Jc @ v).max() < 1e-10 and np.linalg.norm(omega) > 0.1
+
+
+def test_ups3s_symmetries_of_the_paper_hold_for_the_leg_displacements():
+    """Staicu's observations, at the level of kinematics: a rotation about the vertical
+    axis moves the three pistons equally, one about x moves pistons A and B equally."""
+    mech = Mechanism(mechanisms.get("ups3s"))
+    for a in (0.05, 0.15, 0.25):
+        lz = closure.inverse_kinematics(mech, [0.0, 0.0, a]).q[mech.model.actuated_q]
+        assert np.ptp(lz) < 1e-10 and abs(lz[0]) > 1e-4
+        lx = closure.inverse_kinematics(mech, [a, 0.0, 0.0]).q[mech.model.actuated_q]
+        assert abs(lx[0] - lx[1]) < 1e-10 and abs(lx[0] - lx[2]) > 1e-3
