@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from design.errors import ClosureError
+from design.errors import ClosureError, PoseError
 from design.mechanism import Mechanism
 
 TOL = 1e-10
@@ -222,8 +222,6 @@ def forward_kinematics(
     pm = mech.model
     qa = np.asarray(actuated, dtype=float).reshape(-1)
     if qa.size != len(pm.actuated_q) or not np.all(np.isfinite(qa)):
-        from design.errors import PoseError
-
         raise PoseError(f"actuated values {list(qa)} must be {len(pm.actuated_q)} finite numbers ({', '.join(pm.actuated_joints)})")
     label = f"actuator values {_fmt(qa)} of {mech.name}"
     if q_start is None:

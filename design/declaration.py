@@ -16,7 +16,7 @@ from __future__ import annotations
 import abc
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar, Mapping, Sequence
+from typing import Any, ClassVar, Mapping, Sequence
 
 import numpy as np
 
@@ -303,5 +303,3 @@ class MechanismDeclaration(abc.ABC):
     def continuous_parameters(cls) -> tuple[Parameter, ...]:
         return tuple(prm for prm in cls.parameters if not prm.integer)
 
-
-DeclarationFactory = Callable[[], MechanismDeclaration]
