@@ -206,6 +206,18 @@ class CasadiTwin:
         return ca.Function("platform_placement", [self.q, self.p], [R, t])
 
     @cached_property
+    def explicit_actuated_ik(self) -> ca.Function | None:
+        """``(x, p) -> qa`` from the declaration's closed-form actuated inverse kinematics
+        (the fast path for indices over workspace grids), or None if it has none."""
+        x = ca.SX.sym("x", self.declaration.task.dim)
+        values = {prm.name: self.p[i] for i, prm in enumerate(self.parameters)}
+        values.update(self.structural)
+        qa = self.declaration.explicit_actuated_ik([x[i] for i in range(x.shape[0])], values)
+        if qa is None:
+            return None
+        return ca.Function("explicit_actuated_ik", [x, self.p], [ca.vertcat(*qa)], ["x", "p"], ["qa"])
+
+    @cached_property
     def integrate(self) -> ca.Function:
         dv = ca.SX.sym("dv", self.nv)
         return ca.Function("integrate", [self.q, dv], [self.integrate_expr(self.q, dv)])

@@ -277,6 +277,13 @@ class MechanismDeclaration(abc.ABC):
     def task_from_position(self, t: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         raise NotImplementedError
 
+    def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
+        """Optional fast path: actuated coordinates of pose ``x`` in closed form, written
+        with ``design.symbolic`` (so it also runs on CasADi symbols). Returns a list, or
+        ``None`` when the mechanism has none (the generic closure is then the only path).
+        Tests hold it equal to the generic closure."""
+        return None
+
     # ---- helpers shared by every declaration -------------------------------------
     @classmethod
     def parameter(cls, name: str) -> Parameter:

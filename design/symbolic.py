@@ -49,6 +49,10 @@ def tan(x: Scalar) -> Scalar:
     return _pick(x).tan(x)
 
 
+def sign(x: Scalar) -> Scalar:
+    return ca.sign(x) if is_symbolic(x) else float(np.sign(x))
+
+
 def sqrt(x: Scalar) -> Scalar:
     return _pick(x).sqrt(x)
 

@@ -109,6 +109,14 @@ class AnkleUprs(MechanismDeclaration):
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         return np.zeros(2)
 
+    def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> list[Any]:
+        """alpha = theta_x [rad] and the exact slider height l_s [m] (module docstring)."""
+        tx, ty = x[0], x[1]
+        r, L, r2 = p["r"], p["L"], p["r"] + p["guide_offset"]
+        cx = r * sm.cos(ty) - r2
+        cy = r * sm.sin(tx) * sm.sin(ty)
+        return [tx, -r * sm.cos(tx) * sm.sin(ty) + sm.sqrt(L * L - cx * cx - cy * cy)]
+
     def task_rotation(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         return sm.matmul(sm.rot_x(x[0]), sm.rot_y(x[1]))
 

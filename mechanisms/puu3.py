@@ -100,6 +100,18 @@ class Puu3(MechanismDeclaration):
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         return np.array([0.0, 0.0, -float(self.home_geometry(p)["depth"])])
 
+    def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> list[Any]:
+        """Slider travels q_i [m]: the smaller root of |P + r e_i - A1_i - q d_i| = L."""
+        P = sm.vec3(x[0], x[1], x[2])
+        out = []
+        for eta in AZIMUTHS:
+            e = sm.vec3(math.cos(eta), math.sin(eta), 0.0)
+            d = -sm.cos(p["phi"]) * e - sm.sin(p["phi"]) * sm.vec3(0.0, 0.0, 1.0)
+            w = P + (p["r"] - p["R"]) * e
+            b = sm.dot(w, d)
+            out.append(b - sm.sqrt(b * b - sm.dot(w, w) + p["L"] ** 2))
+        return out
+
     def task_position(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         return sm.vec3(x[0], x[1], x[2])
 

@@ -123,6 +123,28 @@ class SpmFamily(MechanismDeclaration):
                 b.closure(f"leg{i}_weld", "weld", f"platform_from_leg{i}", "platform")
         b.platform("platform")
 
+    def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> list[Any]:
+        """Proximal angles [rad] from the tan-half-angle quadratic of w_i(theta) . v_i =
+        cos(alpha2), w_i(theta) the home w_i turned about u_i; the root that is 0 at home
+        (the home working mode), written in the form that stays finite there."""
+        full = self._full(p) if hasattr(self, "_full") else p
+        Rh = self.home_rotation()
+        R = self.task_rotation(x, p)
+        Rrel = R if Rh is None else sm.matmul(R, np.asarray(Rh).T)
+        out = []
+        for u, w0, v0 in leg_axes(full, self.n_legs(full), self.base_rotation(full), Rh):
+            v = sm.matmul(Rrel, v0)
+            uw, uv = sm.dot(u, w0), sm.dot(u, v)
+            A = sm.dot(w0, v) - uw * uv
+            B = sm.dot(sm.cross(u, w0), v)
+            C = uw * uv - sm.cos(full["alpha2"])
+            # (C - A) t^2 + 2 B t + (A + C) = 0; the home root is t = (A + C) / (-B - sgn sqrt(D))
+            sgn = sm.sign(sm.dot(sm.cross(u, w0), v0))  # sign of B at home
+            disc = B * B - (C - A) * (A + C)
+            t = (A + C) / (-B - sgn * sm.sqrt(disc))
+            out.append(2 * sm.atan2(t, 1.0))
+        return out
+
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         Rh = self.home_rotation()
         return np.zeros(3) if Rh is None else self.task_from_rotation(Rh, p)

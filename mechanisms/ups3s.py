@@ -109,6 +109,18 @@ class Ups3s(MechanismDeclaration):
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         return np.zeros(3)
 
+    def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> list[Any]:
+        """Piston displacements lambda_i = |A4_i - A1_i| - (l1 + l3) [m]."""
+        g = self.geometry(p)
+        R = self.task_rotation(x, p)
+        out = []
+        for eta in BASE_ANGLES:
+            a1 = sm.vec3(g["l0"] * math.cos(eta), g["l0"] * math.sin(eta), 0.0)
+            a4_plat = sm.vec3(g["l0"] * math.cos(eta + PLATFORM_TWIST), g["l0"] * math.sin(eta + PLATFORM_TWIST), g["h2"])
+            a4 = sm.vec3(0.0, 0.0, g["h1"]) + sm.matmul(R, a4_plat)
+            out.append(sm.norm(a4 - a1) - (p["l1"] + p["l3"]))
+        return out
+
     def task_rotation(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         return _staicu_rotation(x[0], x[1], x[2])
 
