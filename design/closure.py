@@ -40,18 +40,17 @@ class ClosureResult:
     pose: np.ndarray = field(default_factory=lambda: np.zeros(0))  # task coordinates
 
 
-def _task_residual(mech: Mechanism, x_target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Task residual and its Jacobian (3 x nv) at the last model update."""
+def _task_residual(mech: Mechanism, x_target: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """Task residual and (if asked, after an update with Jacobians) its Jacobian (3 x nv)."""
     pm = mech.model
     M = pm.data.oMf[pm.platform_frame_id]
     if mech.task.kind == "orientation":
-        Rstar = mech.target_rotation(x_target)
-        E = Rstar.T @ M.rotation
+        E = mech.target_rotation(x_target).T @ M.rotation
         r = pin.log3(E)
-        J = pin.Jlog3(E) @ pm.platform_jacobian(pin.LOCAL)[3:]
+        J = pin.Jlog3(E) @ pm.platform_jacobian(pin.LOCAL)[3:] if jacobian else None
     else:
         r = M.translation - mech.target_position(x_target)
-        J = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)[:3]
+        J = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)[:3] if jacobian else None
     return r, J
 
 
@@ -68,10 +67,10 @@ def _stack(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | None) -> tuple
 
 def _residual_only(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | None) -> np.ndarray:
     pm = mech.model
-    pm.update(q, jacobians=x_target is not None)
+    pm.update(q, jacobians=False)
     r = pm.closure_residual()
     if x_target is not None:
-        r = np.concatenate([r, _task_residual(mech, x_target)[0]])
+        r = np.concatenate([r, _task_residual(mech, x_target, jacobian=False)[0]])
     return r
 
 

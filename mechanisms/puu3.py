@@ -56,6 +56,14 @@ class Puu3(MechanismDeclaration):
     expected_mobility = 3
 
     @staticmethod
+    def guide(p: Mapping[str, Any], eta: float) -> tuple[Any, Any, Any]:
+        """Radial unit e_i, tangent t_i and guide direction d_i of the leg at azimuth eta."""
+        e = sm.vec3(math.cos(eta), math.sin(eta), 0.0)
+        t = sm.vec3(-math.sin(eta), math.cos(eta), 0.0)
+        d = -sm.cos(p["phi"]) * e - sm.sin(p["phi"]) * sm.vec3(0.0, 0.0, 1.0)
+        return e, t, d
+
+    @staticmethod
     def home_geometry(p: Mapping[str, Any]) -> dict[str, Any]:
         """Horizontal gap g [m] and platform depth [m] at home."""
         g = p["R"] - p["r"] - p["q_home"] * sm.cos(p["phi"])
@@ -65,11 +73,8 @@ class Puu3(MechanismDeclaration):
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
         hg = self.home_geometry(p)
         P_home = sm.vec3(0.0, 0.0, -hg["depth"])
-        ez = sm.vec3(0.0, 0.0, 1.0)
         for i, eta in enumerate(AZIMUTHS, start=1):
-            e = sm.vec3(math.cos(eta), math.sin(eta), 0.0)
-            t = sm.vec3(-math.sin(eta), math.cos(eta), 0.0)
-            d = -sm.cos(p["phi"]) * e - sm.sin(p["phi"]) * ez
+            e, t, d = self.guide(p, eta)
             A1 = p["R"] * e
             A = A1 + p["q_home"] * d
             a = P_home + p["r"] * e
@@ -105,8 +110,7 @@ class Puu3(MechanismDeclaration):
         P = sm.vec3(x[0], x[1], x[2])
         out = []
         for eta in AZIMUTHS:
-            e = sm.vec3(math.cos(eta), math.sin(eta), 0.0)
-            d = -sm.cos(p["phi"]) * e - sm.sin(p["phi"]) * sm.vec3(0.0, 0.0, 1.0)
+            e, _, d = self.guide(p, eta)
             w = P + (p["r"] - p["R"]) * e
             b = sm.dot(w, d)
             out.append(b - sm.sqrt(b * b - sm.dot(w, w) + p["L"] ** 2))

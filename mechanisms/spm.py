@@ -93,6 +93,11 @@ class SpmFamily(MechanismDeclaration):
         """Rotation applied to the symmetric frame (identity for the general family)."""
         return None
 
+    def family_parameters(self, p: Mapping[str, Any]) -> Mapping[str, Any]:
+        """All family parameters (alpha1, alpha2, beta, gamma, twist, legs, ...) of a
+        preset's design; presets that fix some of them fill them in."""
+        return p
+
     def home_rotation(self) -> np.ndarray | None:
         """Platform rotation at the home configuration (identity if None)."""
         return None
@@ -101,6 +106,7 @@ class SpmFamily(MechanismDeclaration):
         return int(round(float(p["legs"])))
 
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
+        p = self.family_parameters(p)
         n = self.n_legs(p)
         rho, m_link = p["link_radius"], p["m_link"]
         small = inertia.sphere(m_link, 0.0)  # point masses (see the module docstring)
@@ -127,7 +133,7 @@ class SpmFamily(MechanismDeclaration):
         """Proximal angles [rad] from the tan-half-angle quadratic of w_i(theta) . v_i =
         cos(alpha2), w_i(theta) the home w_i turned about u_i; the root that is 0 at home
         (the home working mode), written in the form that stays finite there."""
-        full = self._full(p) if hasattr(self, "_full") else p
+        full = self.family_parameters(p)
         Rh = self.home_rotation()
         R = self.task_rotation(x, p)
         Rrel = R if Rh is None else sm.matmul(R, np.asarray(Rh).T)
@@ -198,7 +204,7 @@ class AgileEye(SpmFamily):
         Parameter("alpha2", 90 * _DEG, 45 * _DEG, 120 * _DEG, "rad", "angle of the distal links"),
     ) + _COMMON
 
-    def _full(self, p: Mapping[str, Any]) -> dict[str, Any]:
+    def family_parameters(self, p: Mapping[str, Any]) -> dict[str, Any]:
         q = dict(p)
         q.update(gamma=_AGILE_GAMMA, beta=math.pi - _AGILE_GAMMA, twist=-2 * math.pi / 3, legs=3)
         return q
@@ -215,6 +221,3 @@ class AgileEye(SpmFamily):
 
     def n_legs(self, p: Mapping[str, Any]) -> int:
         return 3
-
-    def build(self, b: Builder, p: Mapping[str, Any]) -> None:
-        super().build(b, self._full(p))

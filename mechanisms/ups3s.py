@@ -78,6 +78,17 @@ class Ups3s(MechanismDeclaration):
         h = (p["l1"] + p["l3"]) * sm.sin(beta)
         return {"l0": l0, "beta": beta, "h": h, "h1": h / 2, "h2": h / 2}
 
+    @classmethod
+    def joint_points(cls, p: Mapping[str, Any]) -> list[tuple[Any, Any]]:
+        """Per leg: base joint A1 (world) and platform joint A4 (platform frame at D) [m]."""
+        g = cls.geometry(p)
+        out = []
+        for eta in BASE_ANGLES:
+            a1 = sm.vec3(g["l0"] * math.cos(eta), g["l0"] * math.sin(eta), 0.0)
+            eta4 = eta + PLATFORM_TWIST
+            out.append((a1, sm.vec3(g["l0"] * math.cos(eta4), g["l0"] * math.sin(eta4), g["h2"])))
+        return out
+
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
         g = self.geometry(p)
         l0, h1, h2 = g["l0"], g["h1"], g["h2"]
@@ -85,10 +96,7 @@ class Ups3s(MechanismDeclaration):
         b.joint("S_D", "universe", "spherical", placement(translation=sm.vec3(0.0, 0.0, h1)))
         b.body("S_D", p["mp"], sm.vec3(0.0, 0.0, h2), inertia.disc_z(p["mp"], l0, 0.05), "platform")
         b.frame("platform", "S_D", placement())
-        for leg, eta in zip(LEG_NAMES, BASE_ANGLES):
-            a1 = sm.vec3(l0 * math.cos(eta), l0 * math.sin(eta), 0.0)
-            eta4 = eta + PLATFORM_TWIST
-            a4_plat = sm.vec3(l0 * math.cos(eta4), l0 * math.sin(eta4), h2)  # in the platform frame at D
+        for leg, (a1, a4_plat) in zip(LEG_NAMES, self.joint_points(p)):
             a4 = a4_plat + sm.vec3(0.0, 0.0, h1)
             s = sm.normalize(a4 - a1)
             R_leg = sm.frame_from_z(s, sm.cross(ez, s))
@@ -111,15 +119,9 @@ class Ups3s(MechanismDeclaration):
 
     def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> list[Any]:
         """Piston displacements lambda_i = |A4_i - A1_i| - (l1 + l3) [m]."""
-        g = self.geometry(p)
+        D = sm.vec3(0.0, 0.0, self.geometry(p)["h1"])
         R = self.task_rotation(x, p)
-        out = []
-        for eta in BASE_ANGLES:
-            a1 = sm.vec3(g["l0"] * math.cos(eta), g["l0"] * math.sin(eta), 0.0)
-            a4_plat = sm.vec3(g["l0"] * math.cos(eta + PLATFORM_TWIST), g["l0"] * math.sin(eta + PLATFORM_TWIST), g["h2"])
-            a4 = sm.vec3(0.0, 0.0, g["h1"]) + sm.matmul(R, a4_plat)
-            out.append(sm.norm(a4 - a1) - (p["l1"] + p["l3"]))
-        return out
+        return [sm.norm(D + sm.matmul(R, a4) - a1) - (p["l1"] + p["l3"]) for a1, a4 in self.joint_points(p)]
 
     def task_rotation(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         return _staicu_rotation(x[0], x[1], x[2])
