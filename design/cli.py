@@ -1,4 +1,4 @@
-"""Command line: ``python optimize.py {list, analyze} ...``.
+"""Command line: ``python optimize.py {list, analyze, map, show} ...``.
 
 Bad input exits with status 2 and one line on standard error naming the bad value and
 what is allowed; no traceback.
@@ -10,6 +10,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
@@ -150,7 +151,128 @@ def build_parser() -> argparse.ArgumentParser:
     p_an.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
     p_an.add_argument("--rotvec", metavar="X,Y,Z", help="platform rotation vector [rad] (orientation mechanisms)")
     p_an.add_argument("--json", action="store_true", help="one JSON object")
+
+    p_map = sub.add_parser("map", help="design map (global indices over design parameters) or workspace map (local indices)")
+    p_map.add_argument("mechanism", help=f"one of: {', '.join(mechanisms.names())}")
+    p_map.add_argument("--vary", action="append", metavar="NAME=LO:HI:N", help="design parameter grid; none: a workspace map")
+    p_map.add_argument("--index", nargs="+", required=True, metavar="NAME", help="local index names (design maps show their workspace means)")
+    p_map.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
+    p_map.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
+    p_map.add_argument("--counts", default=None, metavar="N[,N...]", help="task grid cells per coordinate (default 20 design map, 40 workspace map)")
+    p_map.add_argument("--characteristic-length", type=float, default=None, metavar="L", help="[m] homogenising length")
+    p_map.add_argument("--out", required=True, metavar="FILE.zarr|FILE.nc", help="xarray store to write")
+    p_map.add_argument("--png", default=None, metavar="FILE.png", help="figure (default: next to --out)")
+
+    p_show = sub.add_parser("show", help="3-D drawing of the mechanism at a pose")
+    p_show.add_argument("mechanism", help=f"one of: {', '.join(mechanisms.names())}")
+    p_show.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
+    p_show.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
+    p_show.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
+
+    p_rep = sub.add_parser("reproduce", help="regenerate the maps, tables and pictures of results/")
+    p_rep.add_argument("--only", nargs="+", choices=["ankle", "puu3", "spm", "show"], help="some tasks only")
+    p_rep.add_argument("--out", default="results", metavar="DIR", help="output directory (default results)")
+    p_rep.add_argument("--reduced", action="store_true", help="coarse grids (for tests)")
+
+    p_bench = sub.add_parser("bench", help="speed benchmarks as ratios against an in-run baseline")
+    p_bench.add_argument("--mechanism", nargs="+", default=None, help="mechanisms (default: the default mechanism)")
+    p_bench.add_argument("--quick", action="store_true", help="fewer repeats and a smaller baseline")
+    p_bench.add_argument("--json", default=None, metavar="FILE", help="write the JSON document here")
     return parser
+
+
+def _task_bounds(decl, items: Sequence[str] | None) -> list[tuple[float, float]] | None:
+    if not items:
+        return None
+    bounds = dict(zip(decl.task.names, decl.prescribed_workspace))
+    for item in items:
+        name, _, rng = item.partition("=")
+        name = name.strip()
+        if name not in decl.task.names:
+            raise UsageError(f"--workspace {item!r}: unknown task coordinate {name!r}; allowed: {', '.join(decl.task.names)}")
+        lo, hi = _parse_numbers(rng.replace(":", ","), f"--workspace {name}")[:2] if rng.count(":") == 1 else (None, None)
+        if lo is None:
+            raise UsageError(f"--workspace {item!r} must be COORD=LO:HI")
+        bounds[name] = (lo, hi)
+    return [bounds[n] for n in decl.task.names]
+
+
+def _counts(text: str | None, default: int) -> int | list[int]:
+    if text is None:
+        return default
+    try:
+        values = [int(t) for t in text.split(",")]
+    except ValueError:
+        raise UsageError(f"--counts {text!r} must be integers separated by commas") from None
+    if min(values) < 1 or max(values) > 2000:
+        raise UsageError(f"--counts {text!r}: each count must be in 1..2000")
+    return values[0] if len(values) == 1 else values
+
+
+def run_map(args) -> dict[str, Any]:
+    from design.indices import IndexSettings
+    from design.maps import (
+        best_point,
+        design_map,
+        parse_vary,
+        workspace_map,
+        write_store,
+    )
+    from design.plots import plot_map
+
+    decl = mechanisms.get(args.mechanism)
+    out = Path(args.out)
+    if out.suffix not in (".zarr", ".nc"):
+        raise UsageError(f"--out {args.out!r} must end in .zarr or .nc")
+    png = Path(args.png) if args.png else out.with_suffix(".png")
+    if png.suffix != ".png":
+        raise UsageError(f"--png {args.png!r} must end in .png")
+    settings = IndexSettings(characteristic_length=args.characteristic_length)
+    bounds = _task_bounds(decl, args.workspace)
+    sets = _parse_sets(args.set)
+    if args.vary:
+        vary = [parse_vary(v, decl) for v in args.vary]
+        if len({n for n, _ in vary}) != len(vary):
+            raise UsageError("each design parameter may be varied once")
+        ds = design_map(decl, vary, args.index, sets, bounds, _counts(args.counts, 20), settings, progress=True)
+    else:
+        ds = workspace_map(decl, args.index, sets, bounds, _counts(args.counts, 40), settings)
+    write_store(ds, out)
+    plot_map(ds, png)
+    names = [n.strip() for n in ds.attrs["indices"].split(",")]
+    return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "best": {n: best_point(ds, n) for n in names}}
+
+
+def run_bench(args) -> int:
+    from design import benchmark
+
+    for name in args.mechanism or []:
+        mechanisms.get(name)
+    doc = benchmark.run(args.mechanism, args.quick)
+    for case in doc["cases"]:
+        print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms "
+              f"({'compiled' if case['native'] else 'CasADi VM'}); Pinocchio loop {case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose "
+              f"= {case['baseline_seconds_full_grid']:.2f} s for the grid; ratio {case['ratio']:.0f}")
+    if args.json:
+        path = Path(args.json)
+        tmp = path.with_name(f".{path.name}.tmp")
+        tmp.write_text(json.dumps(doc, indent=2) + "\n")
+        tmp.replace(path)
+    return 0
+
+
+def run_show(args) -> dict[str, Any]:
+    from design.drawing import draw
+
+    out = Path(args.out)
+    if out.suffix != ".png":
+        raise UsageError(f"--out {args.out!r} must end in .png")
+    mech = Mechanism(mechanisms.get(args.mechanism), _parse_sets(args.set))
+    x = mech.home_pose() if args.pose is None else mech.check_pose(_parse_numbers(args.pose, "--pose"))
+    res = closure.inverse_kinematics(mech, x)
+    label = ", ".join(f"{n}={v:.3g}" for n, v in zip(mech.task.names, x))
+    draw(mech, res.q, out, title=f"{mech.name} at {label}")
+    return {"figure": str(out)}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -177,6 +299,26 @@ def main(argv: Sequence[str] | None = None) -> int:
             else:
                 _print_analysis(result)
             return 0
+        if args.command == "map":
+            summary = run_map(args)
+            print(f"wrote {summary['store']} and {summary['figure']} ({summary['kind']})")
+            for n, b in summary["best"].items():
+                print(f"  best {n}: " + ("none feasible" if b is None else ", ".join(f"{k}={v:.6g}" for k, v in b.items())))
+            return 0
+        if args.command == "show":
+            print(f"wrote {run_show(args)['figure']}")
+            return 0
+        if args.command == "reproduce":
+            from design import reproduce
+
+            out = Path(args.out)
+            if out.exists() and not out.is_dir():
+                raise UsageError(f"--out {args.out!r} is not a directory")
+            summary = reproduce.run(out, args.only, args.reduced)
+            print(json.dumps(summary, indent=2, default=float))
+            return 0
+        if args.command == "bench":
+            return run_bench(args)
     except (MechanismError, UsageError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

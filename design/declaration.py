@@ -251,6 +251,14 @@ class MechanismDeclaration(abc.ABC):
     parameters: ClassVar[tuple[Parameter, ...]]
     task: ClassVar[TaskSpace]
     expected_mobility: ClassVar[int]
+    # Index settings (see design/indices.py). The characteristic length [m] converts
+    # prismatic actuator rates to the units of revolute ones when both are present.
+    characteristic_length: ClassVar[float] = 1.0
+    # Stiffness of each actuator in the order of the actuated joints [N/m or N m/rad];
+    # a single value applies to every actuator.
+    actuator_stiffness: ClassVar[tuple[float, ...]] = ()
+    # Prescribed task workspace: (low, high) per task coordinate, in the task units.
+    prescribed_workspace: ClassVar[tuple[tuple[float, float], ...]] = ()
 
     @abc.abstractmethod
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
@@ -282,6 +290,13 @@ class MechanismDeclaration(abc.ABC):
         with ``design.symbolic`` (so it also runs on CasADi symbols). Returns a list, or
         ``None`` when the mechanism has none (the generic closure is then the only path).
         Tests hold it equal to the generic closure."""
+        return None
+
+    def cartesian_stiffness(self, x: Sequence[Any], p: Mapping[str, Any], qa: Sequence[Any]) -> Any:
+        """Optional: the task-space stiffness matrix (n x n, generalised forces per task
+        displacement) of a stiffness model richer than actuator springs (e.g. struts in
+        series), written with ``design.symbolic``. ``None`` selects the actuator-spring
+        model ``J^-T diag(actuator_stiffness) J^-1``."""
         return None
 
     # ---- helpers shared by every declaration -------------------------------------

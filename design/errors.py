@@ -50,3 +50,8 @@ class ClosureError(MechanismError):
 
 class SingularPoseError(MechanismError):
     """A computation that needs a non-singular pose was asked at a singular one."""
+
+
+class IndexSetupError(MechanismError):
+    """An unknown performance index, a bad index setting, or a mechanism that lacks what
+    an index needs (e.g. the closed-form inverse kinematics of the fast path)."""

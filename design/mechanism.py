@@ -86,23 +86,26 @@ class Mechanism:
 
     @cached_property
     def _task_rate_map(self) -> ca.Function:
-        """CasADi function x -> (3 x n) map from task rates to the platform angular
-        velocity (orientation) or linear velocity (translation), world frame."""
         x = ca.SX.sym("x", self.task.dim)
-        xs = [x[i] for i in range(self.task.dim)]
-        if self.task.kind == "orientation":
-            R = self.declaration.task_rotation(xs, self.design)
-            R = ca.SX(R) if not isinstance(R, ca.SX) else R
-            cols = []
-            for i in range(self.task.dim):
-                W = ca.mtimes(ca.jacobian(ca.vec(R), x[i]).reshape((3, 3)), R.T)
-                cols.append(ca.vertcat(W[2, 1], W[0, 2], W[1, 0]))
-            E = ca.horzcat(*cols)
-        else:
-            t = self.declaration.task_position(xs, self.design)
-            E = ca.jacobian(ca.SX(t) if not isinstance(t, ca.SX) else t, x)
-        return ca.Function("task_rate_map", [x], [E])
+        return ca.Function("task_rate_map", [x], [task_rate_map_expr(self.declaration, x, self.design)])
 
     def task_rate_map(self, x: np.ndarray) -> np.ndarray:
         """3 x n matrix E(x) with (angular or linear) platform velocity = E(x) x_dot."""
         return np.asarray(self._task_rate_map(x)).reshape(3, self.task.dim)
+
+
+def task_rate_map_expr(declaration: MechanismDeclaration, x: ca.SX, values: Mapping[str, Any]) -> ca.SX:
+    """``E(x)`` (3 x n) with platform velocity = E x_dot: angular velocity (world axes)
+    for orientation tasks, linear velocity for translation tasks; ``values`` may be
+    numeric or symbolic design values."""
+    xs = [x[i] for i in range(x.shape[0])]
+    if declaration.task.kind == "orientation":
+        R = declaration.task_rotation(xs, values)
+        R = R if isinstance(R, ca.SX) else ca.SX(R)
+        cols = []
+        for i in range(x.shape[0]):
+            W = ca.mtimes(ca.reshape(ca.jacobian(ca.vec(R), x[i]), 3, 3), R.T)
+            cols.append(ca.vertcat(W[2, 1], W[0, 2], W[1, 0]))
+        return ca.horzcat(*cols)
+    t = declaration.task_position(xs, values)
+    return ca.jacobian(t if isinstance(t, ca.SX) else ca.SX(t), x)

@@ -9,7 +9,8 @@ or CasADi 3x1), rotations 3x3 matrices.
 
 from __future__ import annotations
 
-from typing import Any, Union
+from contextlib import contextmanager
+from typing import Any, Iterator, Union
 
 import casadi as ca
 import numpy as np
@@ -53,7 +54,33 @@ def sign(x: Scalar) -> Scalar:
     return ca.sign(x) if is_symbolic(x) else float(np.sign(x))
 
 
+_root_records: list | None = None
+_root_floor = 0.0
+
+
+@contextmanager
+def recorded_square_roots(floor: float) -> Iterator[list]:
+    """While active, every symbolic ``sqrt(a)`` records ``a`` in the yielded list and
+    returns ``sqrt(fmax(a, floor))``.
+
+    The recorded arguments are the reachability conditions of a closed-form inverse
+    kinematics (a pose is reachable when all of them are positive); the floor keeps the
+    expressions finite, with finite derivatives, at unreachable poses so that a masked
+    sum over a grid stays free of NaN. Numeric (float) calls are not affected.
+    """
+    global _root_records, _root_floor
+    saved = (_root_records, _root_floor)
+    _root_records, _root_floor = [], floor
+    try:
+        yield _root_records
+    finally:
+        _root_records, _root_floor = saved
+
+
 def sqrt(x: Scalar) -> Scalar:
+    if _root_records is not None and is_symbolic(x):
+        _root_records.append(x)
+        return ca.sqrt(ca.fmax(x, _root_floor))
     return _pick(x).sqrt(x)
 
 

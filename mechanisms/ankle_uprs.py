@@ -31,7 +31,13 @@ import numpy as np
 
 from design import inertia
 from design import symbolic as sm
-from design.declaration import Builder, MechanismDeclaration, Parameter, TaskSpace, placement
+from design.declaration import (
+    Builder,
+    MechanismDeclaration,
+    Parameter,
+    TaskSpace,
+    placement,
+)
 
 
 class AnkleUprs(MechanismDeclaration):
@@ -54,6 +60,11 @@ class AnkleUprs(MechanismDeclaration):
         convention="foot rotation = Rot(x, theta_x) Rot(y, theta_y) (paper's R_1^0); inversion/eversion, plantar/dorsiflexion",
     )
     expected_mobility = 2
+    # The paper's index values are those of lengths in centimetres (kappa(J) = r / 1 cm
+    # at home; results/VALIDATION.md): 1 cm/s of slider counts as 1 rad/s of motor.
+    characteristic_length = 0.01
+    actuator_stiffness = (5.0e3, 2.0e7)  # gear motor [N m/rad], slider drive [N/m] (assumed)
+    prescribed_workspace = ((-math.pi / 4, math.pi / 4), (-math.pi / 4, math.pi / 4))  # the paper's
 
     @staticmethod
     def slider_home(p: Mapping[str, Any]) -> Any:

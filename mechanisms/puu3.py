@@ -28,7 +28,13 @@ import numpy as np
 
 from design import inertia
 from design import symbolic as sm
-from design.declaration import Builder, MechanismDeclaration, Parameter, TaskSpace, placement
+from design.declaration import (
+    Builder,
+    MechanismDeclaration,
+    Parameter,
+    TaskSpace,
+    placement,
+)
 
 AZIMUTHS = (0.0, 2 * math.pi / 3, 4 * math.pi / 3)
 
@@ -54,6 +60,12 @@ class Puu3(MechanismDeclaration):
         convention="position of the platform point P (TCP projection) in the base frame; orientation constant",
     )
     expected_mobility = 3
+    actuator_stiffness = (2.5e7, 2.5e7, 2.5e7)  # the paper's k_q ~ 25 N/um [N/m]
+    strut_modulus = 2.1e11  # steel [Pa] (the paper gives EA/L but no section)
+    strut_radius = 0.015  # solid round strut [m], as in the inertia
+    # A 0.3 m x 0.3 m x 0.25 m box below the default home (depth 0.902 m) [m]: above it
+    # the sliders would have to pass their upper stops (q < 0).
+    prescribed_workspace = ((-0.15, 0.15), (-0.15, 0.15), (-1.1, -0.85))
 
     @staticmethod
     def guide(p: Mapping[str, Any], eta: float) -> tuple[Any, Any, Any]:
@@ -115,6 +127,22 @@ class Puu3(MechanismDeclaration):
             b = sm.dot(w, d)
             out.append(b - sm.sqrt(b * b - sm.dot(w, w) + p["L"] ** 2))
         return out
+
+    def cartesian_stiffness(self, x: Sequence[Any], p: Mapping[str, Any], qa: Sequence[Any]) -> Any:
+        """The paper's model: each actuator spring k_q in series with its strut's axial
+        stiffness EA/L, bending neglected. With n_i the strut's unit vector and d_i its
+        guide, a strut force s_i gives n_i . dP = s_i ((n_i . d_i)^2 / k_q + L / (EA)),
+        so K = sum_i n_i n_i^T / ((n_i . d_i)^2 / k_q + L / (EA)) [N/m]. (The printed
+        eq. (16) mixes EA/L with compliances; this is its dimensionally consistent form.)"""
+        P = sm.vec3(x[0], x[1], x[2])
+        area = math.pi * self.strut_radius**2
+        K = 0
+        for (eta, k_q), q in zip(zip(AZIMUTHS, self.actuator_stiffness), qa):
+            e, _, d = self.guide(p, eta)
+            n = (P + p["r"] * e - p["R"] * e - q * d) / p["L"]
+            compliance = sm.dot(n, d) ** 2 / k_q + p["L"] / (self.strut_modulus * area)
+            K = K + sm.outer(n, n) / compliance
+        return K
 
     def task_position(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         return sm.vec3(x[0], x[1], x[2])

@@ -35,7 +35,13 @@ import numpy as np
 
 from design import inertia
 from design import symbolic as sm
-from design.declaration import Builder, MechanismDeclaration, Parameter, TaskSpace, placement
+from design.declaration import (
+    Builder,
+    MechanismDeclaration,
+    Parameter,
+    TaskSpace,
+    placement,
+)
 
 _DEG = math.pi / 180
 
@@ -88,6 +94,9 @@ class SpmFamily(MechanismDeclaration):
         convention="platform rotation = Rot(z, yaw) Rot(y, pitch) Rot(x, roll) about the centre O",
     )
     expected_mobility = 3
+    actuator_stiffness = (1.0e6,)  # K_act of the paper, every leg [N m/rad]
+    # roll, pitch, yaw about the home Rot(x, 45 deg) [rad]
+    prescribed_workspace = ((15 * _DEG, 75 * _DEG), (-30 * _DEG, 30 * _DEG), (-30 * _DEG, 30 * _DEG))
 
     def base_rotation(self, p: Mapping[str, Any]) -> Any:
         """Rotation applied to the symmetric frame (identity for the general family)."""
@@ -203,6 +212,8 @@ class AgileEye(SpmFamily):
         Parameter("alpha1", 90 * _DEG, 45 * _DEG, 120 * _DEG, "rad", "angle of the proximal links"),
         Parameter("alpha2", 90 * _DEG, 45 * _DEG, 120 * _DEG, "rad", "angle of the distal links"),
     ) + _COMMON
+
+    prescribed_workspace = ((-30 * _DEG, 30 * _DEG),) * 3  # roll, pitch, yaw about R = I [rad]
 
     def family_parameters(self, p: Mapping[str, Any]) -> dict[str, Any]:
         q = dict(p)

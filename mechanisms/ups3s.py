@@ -26,7 +26,13 @@ import numpy as np
 
 from design import inertia
 from design import symbolic as sm
-from design.declaration import Builder, MechanismDeclaration, Parameter, TaskSpace, placement
+from design.declaration import (
+    Builder,
+    MechanismDeclaration,
+    Parameter,
+    TaskSpace,
+    placement,
+)
 
 LEG_NAMES = ("A", "B", "C")
 BASE_ANGLES = (0.0, 2 * math.pi / 3, -2 * math.pi / 3)  # alpha_1^i of eq. (1)
@@ -69,6 +75,11 @@ class Ups3s(MechanismDeclaration):
         convention="Staicu's eqs. (4)-(6): platform rotation = Rot(x,alpha1) Rot(y,alpha2) Rot(z,alpha3) about D",
     )
     expected_mobility = 3
+    actuator_stiffness = (2.0e7,)  # each piston drive [N/m] (assumed; the paper has none)
+    # +-20, 15, 10 deg about the central configuration: the box of this size that the
+    # declared piston strokes allow (Staicu's motions peak at 2 alpha* = 30, 20, 10 deg,
+    # one sign only) [rad]
+    prescribed_workspace = ((-math.pi / 9, math.pi / 9), (-math.pi / 12, math.pi / 12), (-math.pi / 18, math.pi / 18))
 
     @staticmethod
     def geometry(p: Mapping[str, Any]) -> dict[str, Any]:

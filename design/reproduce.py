@@ -1,0 +1,151 @@
+"""Regenerate the maps, tables and pictures of ``results/`` (``python optimize.py reproduce``).
+
+Each task writes its xarray store(s), PNG figure(s) and a JSON summary of the numbers
+that ``results/VALIDATION.md`` compares with the source papers:
+
+- ``ankle``: the velocity, acceleration and inertial-force global indices of the UP+R+S
+  ankle over r = 4-8 cm, L = 8-12 cm (the paper's section 3.4) on its prescribed
+  workspace theta_x, theta_y in [-pi/4, pi/4];
+- ``puu3``: the stiffness map of the 3-PUU (Fig. 6: slope 72 deg, |OV0| = 0.9 m, i.e.
+  R = 0.9 m / tan 72 deg), its isotropy (Cn) map, and the low- versus high-slope
+  comparison of its Table 2;
+- ``spm``: the coaxial SPM's workspace and singularity maps for 3, 4 and 5 legs;
+- ``show``: a drawing of every mechanism.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import uuid
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+import mechanisms
+from design import closure
+from design.drawing import draw
+from design.indices import IndexSettings
+from design.maps import best_point, design_map, workspace_map, write_store
+from design.mechanism import Mechanism
+from design.plots import plot_map
+
+DEG = math.pi / 180
+
+
+def _write_json(doc: dict, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}")
+    tmp.write_text(json.dumps(doc, indent=2, default=float) + "\n")
+    os.replace(tmp, path)
+
+
+def ankle(out: Path, reduced: bool = False) -> dict[str, Any]:
+    decl = mechanisms.get("ankle_uprs")
+    n = 5 if reduced else 21
+    vary = [("r", np.linspace(0.04, 0.08, n)), ("L", np.linspace(0.08, 0.12, n))]
+    names = ["inv_kappa", "inv_kappa_acceleration", "inv_kappa_inertial"]
+    ds = design_map(decl, vary, names, counts=10 if reduced else 60)
+    write_store(ds, out / "ankle_index_maps.nc")
+    plot_map(ds, out / "ankle_index_maps.png", "UP+R+S ankle: workspace means over theta_x, theta_y in [-45, 45] deg (L_c = 1 cm)")
+    summary = {"paper": {"inv_kappa": [0.14, 0.26, "r = 4 cm, L = 8-12 cm"],
+                         "inv_kappa_acceleration": [0.06, 0.105, "r = 4 cm, L = 8-12 cm"],
+                         "inv_kappa_inertial": [0.69, 0.71, "L = 8-9 cm, r = 7-8 cm"]}}
+    for name in names:
+        v = ds[name].values
+        summary[name] = {"min": float(np.nanmin(v)), "max": float(np.nanmax(v)), "best": best_point(ds, name),
+                         "spread_over_L_at_r_min": float(np.ptp(v[0])), "spread_over_L_at_r_max": float(np.ptp(v[-1]))}
+    summary["coverage_min"] = float(ds["coverage"].min())
+    _write_json(summary, out / "ankle_index_maps.json")
+    return summary
+
+
+def _puu3_fig6_design() -> dict[str, float]:
+    phi = 72 * DEG
+    return {"phi": phi, "R": 0.9 / math.tan(phi)}
+
+
+def puu3(out: Path, reduced: bool = False) -> dict[str, Any]:
+    decl = mechanisms.get("puu3")
+    settings = IndexSettings(threshold_deflection=1e-4)
+    c = 12 if reduced else 60
+    # Fig. 6: a horizontal section of the workspace through the home depth (0.963 m)
+    fig6 = _puu3_fig6_design()
+    box = [(-0.4, 0.4), (-0.4, 0.4), (-0.97, -0.955)]
+    ds = workspace_map(decl, ["min_force", "stiffness_isotropy"], fig6, box, [c, c, 1], settings)
+    write_store(ds, out / "puu3_stiffness_map.nc")
+    plot_map(ds, out / "puu3_stiffness_map.png",
+             "3-PUU, slope 72 deg, |OV0| = 0.9 m: smallest force for a 0.1 mm deflection, and Cn (z = -0.9625 m)")
+    feasible = ds["reason"].values == 0
+    fmin = ds["min_force"].values[feasible]
+    cn = ds["stiffness_isotropy"].values[feasible]
+    summary: dict[str, Any] = {"fig6": {"design": fig6, "threshold_deflection_m": 1e-4,
+                                        "min_force_N": [float(fmin.min()), float(fmin.max())],
+                                        "Cn": [float(cn.min()), float(cn.max())], "share_Cn_below_5": float(np.mean(cn < 5))}}
+    # Table 2: low- and high-slope guides, Table 1's R, r, L, over one box that holds
+    # both workspaces (the sliders run from the base plane, 0 <= q <= 1.2 m)
+    big = [(-1.0, 1.0), (-1.0, 1.0), (-2.8, 0.0)]
+    counts = [11, 11, 20] if reduced else [41, 41, 70]  # odd: the middle section is y = 0
+    cell = float(np.prod([(hi - lo) / k for (lo, hi), k in zip(big, counts)]))
+    table = {}
+    for label, phi in (("low_slope_30deg", 30 * DEG), ("high_slope_72deg", 72 * DEG)):
+        ws = workspace_map(decl, ["stiffness_isotropy", "stiffness_min"], {"phi": phi}, big, counts, settings)
+        write_store(ws, out / f"puu3_workspace_{label}.nc")
+        plot_map(ws.transpose("z", "x", "y"), out / f"puu3_workspace_{label}.png",
+                 f"3-PUU, slope {phi / DEG:.0f} deg (R = 0.5 m, r = 0.12 m, L = 0.85 m): section y = 0")
+        ok = ws["reason"].values == 0
+        layer_ok = ok.any(axis=(0, 1))
+        z = ws["z"].values
+        kmin = np.where(ok, ws["stiffness_min"].values, np.nan)
+        layer_k = np.nanmean(kmin[:, :, layer_ok], axis=(0, 1))  # mean per height, bottom first
+        cn_ws = ws["stiffness_isotropy"].values[ok]
+        table[label] = {
+            "reachable_volume_m3": float(ok.sum() * cell),
+            "vertical_extent_m": [float(z[layer_ok].min()), float(z[layer_ok].max())],
+            "width_m": float(np.ptp(ws["x"].values[ok.any(axis=(1, 2))])),
+            "singular_share_of_reachable": float(np.mean(ws["reason"].values == 3) / max(np.mean(ws["reason"].values != 1), 1e-12)),
+            "Cn_median": float(np.median(cn_ws)), "share_Cn_below_5": float(np.mean(cn_ws < 5)),
+            "stiffness_min_near_base_N_per_m": float(layer_k[-1]), "stiffness_min_far_N_per_m": float(layer_k[0]),
+            "stiffness_far_over_near": float(layer_k[0] / layer_k[-1]),
+        }
+    summary["table2"] = table
+    _write_json(summary, out / "puu3_maps.json")
+    return summary
+
+
+def spm(out: Path, reduced: bool = False) -> dict[str, Any]:
+    decl = mechanisms.get("spm_coaxial")
+    c = 12 if reduced else 90
+    box = [(-90 * DEG, 180 * DEG), (-90 * DEG, 90 * DEG), (-1 * DEG, 1 * DEG)]
+    summary = {}
+    for legs in (3, 4, 5):
+        ds = workspace_map(decl, ["inv_kappa"], {"legs": legs}, box, [c, c, 1], IndexSettings(singular_tolerance=1e-3))
+        write_store(ds, out / f"spm_coaxial_{legs}legs_workspace.nc")
+        plot_map(ds, out / f"spm_coaxial_{legs}legs_workspace.png",
+                 f"coaxial SPM, {legs} legs: inv_kappa over roll, pitch (yaw = 0); grey unreachable, black singular")
+        r = ds["reason"].values
+        summary[f"{legs}_legs"] = {"feasible_share": float(np.mean(r == 0)), "unreachable_share": float(np.mean(r == 1)),
+                                   "singular_share": float(np.mean(r == 3)),
+                                   "inv_kappa_max": float(np.nanmax(ds["inv_kappa"].values)) if (r == 0).any() else None}
+    _write_json(summary, out / "spm_coaxial_workspace.json")
+    return summary
+
+
+def show(out: Path, reduced: bool = False) -> dict[str, Any]:
+    written = {}
+    for name in mechanisms.names():
+        mech = Mechanism(mechanisms.get(name))
+        x = mech.home_pose() + (np.array([0.2, -0.15, 0.1][: mech.task.dim]) if mech.task.kind == "orientation" else np.array([0.04, -0.03, -0.05]))
+        res = closure.inverse_kinematics(mech, x)
+        label = ", ".join(f"{n}={v:.3g}" for n, v in zip(mech.task.names, x))
+        written[name] = str(draw(mech, res.q, out / f"show_{name}.png", f"{name} at {label}"))
+    return written
+
+
+TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle, "puu3": puu3, "spm": spm, "show": show}
+
+
+def run(out: Path, only: list[str] | None = None, reduced: bool = False) -> dict[str, Any]:
+    out.mkdir(parents=True, exist_ok=True)
+    return {name: TASKS[name](out, reduced) for name in (only or list(TASKS))}

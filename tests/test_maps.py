@@ -1,0 +1,114 @@
+"""Performance maps, stores, figures and the map/show/reproduce/bench commands."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import mechanisms
+from design.global_indices import GlobalIndex
+from design.indices import index_model
+from design.maps import StoreError, read_store, workspace_map, write_store
+from design.workspace import box_grid
+from tests.test_cli import run
+
+
+def _png_ok(path) -> bool:
+    return path.exists() and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 5000
+
+
+def test_design_map_command_writes_a_store_and_a_figure(tmp_path):
+    out = tmp_path / "ankle.nc"
+    res = run("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--vary", "L=0.08:0.12:2", "--index", "gci", "inertial_force",
+              "--counts", "12", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert "best inv_kappa: r=0.04" in res.stdout
+    ds = read_store(out)
+    assert ds["inv_kappa"].dims == ("r", "L") and ds["r"].attrs["units"] == "m"
+    assert ds.attrs["kind"] == "design map" and ds.attrs["mechanism"] == "ankle_uprs"
+    assert list(ds.attrs["workspace_counts"]) == [12, 12] and "Haar" in ds.attrs["quadrature"]
+    assert _png_ok(tmp_path / "ankle.png")
+    # each entry is the global index of that design
+    decl = mechanisms.get("ankle_uprs")
+    design = decl.resolve_design({"r": 0.06, "L": 0.12})
+    gi = GlobalIndex(index_model(decl, design), box_grid(decl, counts=12), ["inv_kappa"], gradient=False, native=False)
+    assert float(ds["inv_kappa"].sel(r=0.06, L=0.12)) == pytest.approx(gi.evaluate(design).values[0], rel=1e-12)
+    assert float(ds["coverage"].min()) == pytest.approx(1.0)
+
+
+def test_workspace_map_command_writes_reasons_to_zarr(tmp_path):
+    out = tmp_path / "spm.zarr"
+    res = run("map", "spm_coaxial", "--set", "legs=4", "--index", "inv_kappa", "--counts", "6,6,2", "--out", str(out),
+              "--png", str(tmp_path / "fig.png"))
+    assert res.returncode == 0, res.stderr
+    ds = read_store(out)
+    assert ds["reason"].attrs["flag_meanings"].split()[3] == "singular"
+    assert (ds["reason"].values == 3).all()  # the 4-leg coaxial SPM is singular everywhere
+    assert np.isnan(ds["inv_kappa"].values).all() and _png_ok(tmp_path / "fig.png")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--vary", "r=0.04:0.08"], "NAME=LO:HI:N"),
+    (["--vary", "r=0.01:0.08:3"], "out of bounds"),
+    (["--vary", "rho=1:2:3"], "unknown parameter 'rho'"),
+    (["--index", "speed"], "unknown index 'speed'"),
+    (["--workspace", "theta_z=0:1"], "unknown task coordinate 'theta_z'"),
+    (["--counts", "ten"], "--counts"),
+    (["--out", "map.csv"], "must end in .zarr or .nc"),
+    (["--out", "/nonexistent/dir/map.nc"], "does not exist"),
+])
+def test_map_command_rejects_bad_input_in_one_line(args, message, tmp_path):
+    base = {"--index": ["gci"], "--out": [str(tmp_path / "m.nc")]}
+    for k in ("--index", "--out"):
+        if k in args:
+            base.pop(k)
+    argv = ["map", "ankle_uprs", *args] + [v for k, vs in base.items() for v in (k, *vs)]
+    res = run(*argv)
+    assert res.returncode == 2 and message in res.stderr and "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_a_failed_write_keeps_the_old_store_and_leaves_no_temporary(tmp_path):
+    decl = mechanisms.get("ankle_uprs")
+    ds = workspace_map(decl, ["inv_kappa"], counts=4)
+    path = write_store(ds, tmp_path / "w.nc")
+    before = path.read_bytes()
+    bad = ds.assign(broken=xr.Variable("theta_x", np.array([{}, {}, {}, {}], dtype=object)))
+    with pytest.raises(Exception):
+        write_store(bad, path)
+    assert path.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["w.nc"]
+    with pytest.raises(StoreError, match="must end in .zarr or .nc"):
+        write_store(ds, tmp_path / "w.h5")
+
+
+def test_show_command_draws_every_mechanism(tmp_path, name):
+    out = tmp_path / f"{name}.png"
+    res = run("show", name, "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert _png_ok(out)
+    res = run("show", name, "--pose", "9,9,9,9", "--out", str(out))
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+
+
+def test_reproduce_reduced_writes_every_result(tmp_path):
+    res = run("reproduce", "--reduced", "--out", str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    assert summary["ankle"]["inv_kappa"]["best"]["r"] == pytest.approx(0.04)
+    assert summary["spm"]["4_legs"]["singular_share"] == 1.0
+    for stem in ("ankle_index_maps", "puu3_stiffness_map", "spm_coaxial_3legs_workspace"):
+        assert (tmp_path / f"{stem}.nc").exists() and _png_ok(tmp_path / f"{stem}.png")
+
+
+def test_bench_quick_reports_ratios_in_a_stable_schema(tmp_path):
+    out = tmp_path / "bench.json"
+    res = run("bench", "--quick", "--json", str(out))
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(out.read_text())
+    assert doc["schema"] == "pardesign-bench/1"
+    case = doc["cases"][0]
+    assert case["poses"] >= 10_000 and case["ratio"] > 1
+    assert case["value"] == pytest.approx(case["baseline_value_coarse_grid"], rel=0.01)
