@@ -160,6 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
     p_map.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
     p_map.add_argument("--counts", default=None, metavar="N[,N...]", help="task grid cells per coordinate (default 20 design map, 40 workspace map)")
     p_map.add_argument("--characteristic-length", type=float, default=None, metavar="L", help="[m] homogenising length")
+    p_map.add_argument("--numeric", action="store_true", help="workspace map: add the Pinocchio path's reasons and type-I/II measures")
     p_map.add_argument("--out", required=True, metavar="FILE.zarr|FILE.nc", help="xarray store to write")
     p_map.add_argument("--png", default=None, metavar="FILE.png", help="figure (default: next to --out)")
 
@@ -170,7 +171,7 @@ def build_parser() -> argparse.ArgumentParser:
     p_show.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
 
     p_rep = sub.add_parser("reproduce", help="regenerate the maps, tables and pictures of results/")
-    p_rep.add_argument("--only", nargs="+", choices=["ankle", "puu3", "spm", "show"], help="some tasks only")
+    p_rep.add_argument("--only", nargs="+", choices=["ankle", "puu3", "spm", "singularities", "show"], help="some tasks only")
     p_rep.add_argument("--out", default="results", metavar="DIR", help="output directory (default results)")
     p_rep.add_argument("--reduced", action="store_true", help="coarse grids (for tests)")
 
@@ -230,13 +231,15 @@ def run_map(args) -> dict[str, Any]:
     settings = IndexSettings(characteristic_length=args.characteristic_length)
     bounds = _task_bounds(decl, args.workspace)
     sets = _parse_sets(args.set)
+    if args.vary and args.numeric:
+        raise UsageError("--numeric applies to workspace maps (without --vary)")
     if args.vary:
         vary = [parse_vary(v, decl) for v in args.vary]
         if len({n for n, _ in vary}) != len(vary):
             raise UsageError("each design parameter may be varied once")
         ds = design_map(decl, vary, args.index, sets, bounds, _counts(args.counts, 20), settings, progress=True)
     else:
-        ds = workspace_map(decl, args.index, sets, bounds, _counts(args.counts, 40), settings)
+        ds = workspace_map(decl, args.index, sets, bounds, _counts(args.counts, 40), settings, numeric=args.numeric)
     write_store(ds, out)
     plot_map(ds, png)
     names = [n.strip() for n in ds.attrs["indices"].split(",")]

@@ -38,7 +38,8 @@ from design.indices import (
     index_unit,
     resolve_index,
 )
-from design.workspace import TaskGrid, box_grid
+from design.mechanism import Mechanism
+from design.workspace import TaskGrid, box_grid, numeric_feasibility
 
 
 class StoreError(MechanismError):
@@ -152,8 +153,10 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
 
 def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], design: Mapping[str, Any] | None = None,
                   bounds: Sequence[tuple[float, float]] | None = None, counts: int | Sequence[int] = 40,
-                  settings: IndexSettings | None = None) -> xr.Dataset:
-    """Local indices and feasibility reasons over a task grid of one design."""
+                  settings: IndexSettings | None = None, numeric: bool = False) -> xr.Dataset:
+    """Local indices and feasibility reasons over a task grid of one design. With
+    ``numeric``, also the reasons of the Pinocchio path (passive joint limits included)
+    and its type-I and type-II inverse condition numbers (slower: pose by pose)."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = [resolve_index(i) for i in indices]
     design = declaration.resolve_design(design)
@@ -175,6 +178,15 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
         "flag_meanings": " ".join(r.replace(" ", "_") for r in REASONS),
     })
     ds["weight"] = xr.Variable(dims, grid.weights.reshape(grid.shape), {"long_name": "quadrature weight", "units": "task measure"})
+    if numeric:
+        measures: dict = {}
+        reasons, _ = numeric_feasibility(Mechanism(declaration, design), grid, settings.singular_tolerance,
+                                         settings.characteristic_length, measures)
+        ds["reason_numeric"] = xr.Variable(dims, reasons.reshape(grid.shape), dict(ds["reason"].attrs, long_name="feasibility, numeric closure"))
+        for key, label in (("type1_inverse_condition", "type-I (inverse kinematic)"), ("type2_inverse_condition", "type-II (direct kinematic)")):
+            ds[key] = xr.Variable(dims, measures[key].reshape(grid.shape), {
+                "long_name": f"{label} singularity measure: inverse condition number", "units": "1", "better": "higher",
+                "plot_scale": "log"})
     ds.attrs.update(_provenance())
     ds.attrs.update(_grid_attrs(grid, settings))
     ds.attrs.update({"kind": "workspace map", "mechanism": declaration.name, "source": declaration.source,

@@ -67,7 +67,11 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None) 
             if workspace:
                 r = reason.values
                 ax.pcolormesh(x, y, np.where(r == 3, 1.0, np.where(r != 0, 0.5, np.nan)), cmap="gray_r", vmin=0, vmax=1, shading="nearest")
-            mesh = ax.pcolormesh(x, y, da.values, shading="nearest", cmap="viridis")
+            norm = None
+            if da.attrs.get("plot_scale") == "log" and np.nanmax(da.values) > 0:
+                positive = da.values[da.values > 0]
+                norm = matplotlib.colors.LogNorm(vmin=max(positive.min(), 1e-6), vmax=positive.max())
+            mesh = ax.pcolormesh(x, y, da.values, shading="nearest", cmap="viridis", norm=norm)
             fig.colorbar(mesh, ax=ax, label=f"{name} [{da.attrs.get('units', '-')}]")
             ax.set_xlabel(_label(ds, da.dims[1]))
             ax.set_ylabel(_label(ds, da.dims[0]))

@@ -10,6 +10,8 @@ that ``results/VALIDATION.md`` compares with the source papers:
   R = 0.9 m / tan 72 deg), its isotropy (Cn) map, and the low- versus high-slope
   comparison of its Table 2;
 - ``spm``: the coaxial SPM's workspace and singularity maps for 3, 4 and 5 legs;
+- ``singularities``: type-I and type-II measures (Pinocchio path) on a workspace section
+  of each of the four source mechanisms;
 - ``show``: a drawing of every mechanism.
 """
 
@@ -132,6 +134,40 @@ def spm(out: Path, reduced: bool = False) -> dict[str, Any]:
     return summary
 
 
+SINGULARITY_SECTIONS = {
+    "ankle_uprs": ([(-75 * DEG, 75 * DEG), (-75 * DEG, 75 * DEG)], [40, 40]),
+    "puu3": ([(-1.0, 1.0), (-0.01, 0.01), (-2.4, 0.0)], [41, 1, 48]),
+    "ups3s": ([(-60 * DEG, 60 * DEG), (-60 * DEG, 60 * DEG), (-0.5 * DEG, 0.5 * DEG)], [40, 40, 1]),
+    "spm_coaxial": ([(-90 * DEG, 180 * DEG), (-90 * DEG, 90 * DEG), (-0.5 * DEG, 0.5 * DEG)], [40, 40, 1]),
+}
+
+
+def singularities(out: Path, reduced: bool = False) -> dict[str, Any]:
+    """Type-I and type-II singularity measures (numeric path) on a section of each
+    source mechanism's workspace, and how much of it is reachable."""
+    summary = {}
+    for name, (box, counts) in SINGULARITY_SECTIONS.items():
+        counts = [max(1, c // 4) for c in counts] if reduced else counts
+        decl = mechanisms.get(name)
+        ds = workspace_map(decl, ["inv_kappa"], None, box, counts, numeric=True)
+        if name == "puu3":
+            ds = ds.transpose("z", "x", "y")
+        write_store(ds, out / f"singularities_{name}.nc")
+        fig = ds.assign_attrs(indices="type1_inverse_condition, type2_inverse_condition")
+        plot_map(fig, out / f"singularities_{name}.png", f"{name}: singularity measures (log scale) on a workspace section; grey: not closed")
+        r = ds["reason_numeric"].values
+        summary[name] = {
+            "closed_share": float(np.mean(r != 1)), "singular_share": float(np.mean(r == 3)),
+            "joint_limit_share": float(np.mean(r == 2)),
+            "type1_min": float(np.nanmin(ds["type1_inverse_condition"].values)),
+            "type2_min": float(np.nanmin(ds["type2_inverse_condition"].values)),
+            # feasible in both paths, or infeasible in both (the fast path sees no passive limits)
+            "fast_and_numeric_feasibility_agree": float(np.mean(((ds["reason"].values == 0) == (r == 0)) | ((r == 2) & (ds["reason"].values == 0)))),
+        }
+    _write_json(summary, out / "singularities.json")
+    return summary
+
+
 def show(out: Path, reduced: bool = False) -> dict[str, Any]:
     written = {}
     for name in mechanisms.names():
@@ -143,7 +179,7 @@ def show(out: Path, reduced: bool = False) -> dict[str, Any]:
     return written
 
 
-TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle, "puu3": puu3, "spm": spm, "show": show}
+TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle, "puu3": puu3, "spm": spm, "singularities": singularities, "show": show}
 
 
 def run(out: Path, only: list[str] | None = None, reduced: bool = False) -> dict[str, Any]:

@@ -77,17 +77,21 @@ def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, fl
 
 
 def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: float = 1e-3,
-                        characteristic_length: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+                        characteristic_length: float | None = None, measures: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Reason codes (``design.indices.REASONS``) and ``inv_kappa`` at every grid point,
     through Pinocchio and numeric closure, pose by pose. Each pose is warm-started from
     its solved grid neighbour (one cell back along the last coordinate that is not at its
     start), else solved by continuation from home, so the grid stays on the home branch.
     ``inv_kappa`` comes from the SVD of ``E J D^-1`` with J from the constraint Jacobians
-    (an independent path from the closed-form one of ``design.indices``)."""
+    (an independent path from the closed-form one of ``design.indices``). If a dict is
+    passed as ``measures``, it receives the type-I and type-II inverse condition numbers
+    of ``design.kinematics`` at every closed pose, joint limits or not (NaN where the
+    pose is not closed)."""
     Lc = characteristic_length or mech.declaration.characteristic_length
     D_inv = np.diag([Lc if j.kind == "prismatic" else 1.0 for j in mech.model.record.joints if j.actuated])
     reasons = np.zeros(grid.size, dtype=np.int8)
     inv_kappa = np.zeros(grid.size)
+    type1, type2 = np.full(grid.size, np.nan), np.full(grid.size, np.nan)
     solved: dict[int, np.ndarray] = {}
     strides = np.cumprod((grid.shape[1:] + (1,))[::-1])[::-1]
     for i in range(grid.size):
@@ -95,16 +99,20 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
         index = np.unravel_index(i, grid.shape)
         back = next((i - int(strides[a]) for a in reversed(range(len(index))) if index[a] > 0), None)
         try:
-            res = closure.inverse_kinematics(mech, x, q_start=solved.get(back)) if back in solved else None
+            res = closure.inverse_kinematics(mech, x, q_start=solved.get(back), check_limits=False) if back in solved else None
         except ClosureError:
             res = None
         try:
-            res = res or closure.inverse_kinematics(mech, x)
+            res = res or closure.inverse_kinematics(mech, x, check_limits=False)
         except ClosureError as exc:
             reasons[i] = {"unreachable": 1, "joint limit": 2}.get(exc.reason, 4)
             continue
         solved[i] = res.q
         va = kinematics.velocity_analysis(mech, res.q)
+        type1[i], type2[i] = va.type1.inverse_condition, va.type2.inverse_condition
+        if closure.limit_violations(mech, res.q):
+            reasons[i] = 2
+            continue
         if va.J is None:
             reasons[i] = 3
             continue
@@ -112,4 +120,6 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
         inv_kappa[i] = s[-1] / s[0]
         if inv_kappa[i] < singular_tolerance:
             reasons[i] = 3
+    if measures is not None:
+        measures.update(type1_inverse_condition=type1, type2_inverse_condition=type2)
     return reasons, inv_kappa

@@ -42,11 +42,12 @@ def test_design_map_command_writes_a_store_and_a_figure(tmp_path):
 def test_workspace_map_command_writes_reasons_to_zarr(tmp_path):
     out = tmp_path / "spm.zarr"
     res = run("map", "spm_coaxial", "--set", "legs=4", "--index", "inv_kappa", "--counts", "6,6,2", "--out", str(out),
-              "--png", str(tmp_path / "fig.png"))
+              "--png", str(tmp_path / "fig.png"), "--numeric")
     assert res.returncode == 0, res.stderr
     ds = read_store(out)
     assert ds["reason"].attrs["flag_meanings"].split()[3] == "singular"
     assert (ds["reason"].values == 3).all()  # the 4-leg coaxial SPM is singular everywhere
+    assert (ds["reason_numeric"].values == 3).all() and (ds["type2_inverse_condition"].values < 1e-9).all()
     assert np.isnan(ds["inv_kappa"].values).all() and _png_ok(tmp_path / "fig.png")
 
 
