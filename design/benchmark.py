@@ -7,6 +7,9 @@ closure (Gauss-Newton warm-started from the neighbouring pose, Jacobian by the s
 formula, SVD), without any gradient. The baseline runs on a coarser grid of the same
 box (``baseline_poses``) and is scaled to the full grid by its time per pose; both
 timings are medians of repeated runs.
+
+``dynamics_case``: see its docstring. Every case reports ``seconds``, its baseline and
+their ``ratio``; absolute times vary between machines, ratios much less.
 """
 
 from __future__ import annotations
@@ -79,6 +82,47 @@ def global_index_case(name: str, min_poses: int = 10_000, baseline_poses: int = 
     }
 
 
+def dynamics_case(name: str, trajectory: str, samples: int = 1000, repeats: int = 10) -> dict[str, Any]:
+    """Full closed-chain inverse dynamics of a trajectory (closure, motion, forces): one
+    compiled call (twin, Kane's equations, closure by Newton from the configurations of a
+    design 1 % different, as in an optimizer step) against the Pinocchio loop (numeric
+    closure along the path, RNEA, multipliers) in the same run."""
+    import casadi as ca
+
+    from design.casadi_twin import CasadiTwin
+    from design.codegen import compiled
+    from design.dynamics import inverse_dynamics
+    from design.dynamics_twin import DynamicsTwin
+    from design.trajectories import builtin
+
+    decl = mechanisms.get(name)
+    design = decl.resolve_design()
+    traj = builtin(trajectory, name, samples)
+    mech = Mechanism(decl, design)
+    t0 = time.perf_counter()
+    reference = inverse_dynamics(mech, traj)
+    slow = time.perf_counter() - t0
+    first_length = next(p.name for p in decl.parameters if p.unit == "m")
+    nearby = dict(design, **{first_length: design[first_length] * 1.01})
+    guess = inverse_dynamics(Mechanism(decl, nearby), traj).motion.q
+    dyn = DynamicsTwin(CasadiTwin(decl))
+    t0 = time.perf_counter()
+    fn, native = compiled(dyn.inverse_dynamics_function.map(traj.size))
+    build = time.perf_counter() - t0
+    args = [ca.DM(traj.x.T), ca.DM(traj.xd.T), ca.DM(traj.xdd.T), ca.DM(guess.T), ca.DM(dyn.twin.parameter_vector(design))]
+    out = fn(*args)
+    fast = _median_time(lambda: fn(*args), repeats)
+    tau = np.asarray(out[0]).T
+    return {
+        "name": f"closed_chain_inverse_dynamics/{name}/{trajectory}",
+        "samples": traj.size, "native": native, "build_seconds": build, "seconds": fast,
+        "baseline": "Pinocchio loop: numeric closure along the path, RNEA, multipliers",
+        "baseline_seconds": slow, "ratio": slow / fast,
+        "max_relative_difference": float(np.abs(tau - reference.tau).max() / np.abs(reference.tau).max()),
+        "max_closure_residual": float(np.asarray(out[2]).max()),
+    }
+
+
 def machine() -> dict[str, Any]:
     return {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(), "system": platform.system()}
 
@@ -86,4 +130,12 @@ def machine() -> dict[str, Any]:
 def run(names: list[str] | None = None, quick: bool = False) -> dict[str, Any]:
     names = names or [mechanisms.DEFAULT_MECHANISM]
     kwargs = {"baseline_poses": 200, "repeats": 5} if quick else {}
-    return {"schema": SCHEMA, "machine": machine(), "quick": quick, "cases": [global_index_case(n, **kwargs) for n in names]}
+    cases = [global_index_case(n, **kwargs) for n in names]
+    for n in names:
+        trajectory = DYNAMICS_TRAJECTORY.get(n)
+        if trajectory:
+            cases.append(dynamics_case(n, trajectory, repeats=3 if quick else 10))
+    return {"schema": SCHEMA, "machine": machine(), "quick": quick, "cases": cases}
+
+
+DYNAMICS_TRAJECTORY = {"ankle_uprs": "ankle_gait", "ups3s": "staicu_general", "puu3": "puu3_circle"}

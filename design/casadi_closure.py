@@ -4,7 +4,8 @@
 come from the implicit function theorem). The unknown is a tangent increment ``dv`` from a
 guess ``q0``, ``q = integrate(q0, dv)``. The stacked residual ``g(dv)`` (closure residual
 and task residual) has more rows than unknowns for over-constrained mechanisms, so the
-square system solved is the Gauss-Newton stationarity ``G^T g = 0`` with ``G = dg/dv``;
+square system solved is the Gauss-Newton stationarity ``G^T g = 0`` with ``G = dg/dv``
+(when ``g`` has as many rows as unknowns, ``g = 0`` itself);
 at a closed, non-singular solution ``G`` has full column rank (no type-I singularity), so
 the root is regular. Every function also returns the max-norm of ``g`` at the root so that
 callers can reject a stationary point that is not a solution.
@@ -38,6 +39,9 @@ def _task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
 
 
 def _solver(name: str, unknown: ca.SX, g: ca.SX, params: list[ca.SX]) -> ca.Function:
+    if g.shape[0] == unknown.shape[0]:  # square (not over-constrained): Newton on g itself
+        F = ca.Function(f"{name}_residual", [unknown, ca.vertcat(*params)], [g])
+        return ca.rootfinder(name, "fast_newton", F, {"abstol": 1e-13, "max_iter": 60, "error_on_fail": False})
     G = ca.jacobian(g, unknown)
     F = ca.Function(f"{name}_stationarity", [unknown, ca.vertcat(*params)], [ca.mtimes(G.T, g)])
     return ca.rootfinder(name, "fast_newton", F, {"abstol": 1e-13, "max_iter": 60, "error_on_fail": False})

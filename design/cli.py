@@ -1,4 +1,4 @@
-"""Command line: ``python optimize.py {list, analyze, map, show} ...``.
+"""Command line: ``python optimize.py {list, analyze, map, show, dynamics, reproduce, bench} ...``.
 
 Bad input exits with status 2 and one line on standard error naming the bad value and
 what is allowed; no traceback.
@@ -170,8 +170,15 @@ def build_parser() -> argparse.ArgumentParser:
     p_show.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
     p_show.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
 
+    p_dyn = sub.add_parser("dynamics", help="closed-chain inverse dynamics along a trajectory: CSV and plots")
+    p_dyn.add_argument("mechanism", help=f"one of: {', '.join(mechanisms.names())}")
+    p_dyn.add_argument("--trajectory", required=True, metavar="NAME|FILE.csv", help="built-in trajectory or a CSV file 't,<task names>'")
+    p_dyn.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
+    p_dyn.add_argument("--samples", type=int, default=301, help="samples of a built-in trajectory (default 301)")
+    p_dyn.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+
     p_rep = sub.add_parser("reproduce", help="regenerate the maps, tables and pictures of results/")
-    p_rep.add_argument("--only", nargs="+", choices=["ankle", "puu3", "spm", "singularities", "show"], help="some tasks only")
+    p_rep.add_argument("--only", nargs="+", choices=["ankle", "puu3", "spm", "singularities", "dynamics", "show"], help="some tasks only")
     p_rep.add_argument("--out", default="results", metavar="DIR", help="output directory (default results)")
     p_rep.add_argument("--reduced", action="store_true", help="coarse grids (for tests)")
 
@@ -246,6 +253,30 @@ def run_map(args) -> dict[str, Any]:
     return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "best": {n: best_point(ds, n) for n in names}}
 
 
+def run_dynamics(args) -> dict[str, Any]:
+    from design import dynamics, trajectories
+
+    decl = mechanisms.get(args.mechanism)
+    mech = Mechanism(decl, _parse_sets(args.set))
+    if args.trajectory.endswith(".csv"):
+        traj = trajectories.from_csv(args.trajectory, decl)
+    else:
+        traj = trajectories.builtin(args.trajectory, decl.name, args.samples)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {args.out!r} is not a directory")
+    result = dynamics.inverse_dynamics(mech, traj)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = f"{decl.name}_{traj.name}"
+    dynamics.write_csv(result, traj, list(decl.task.names), out / f"{stem}.csv")
+    dynamics.plot(result, traj, f"{decl.name}: {traj.name}", out / f"{stem}.png")
+    return {
+        "csv": str(out / f"{stem}.csv"), "figure": str(out / f"{stem}.png"), "samples": traj.size,
+        "ranges": {f"{n} [{u}]": [float(result.tau[:, i].min()), float(result.tau[:, i].max())]
+                   for i, (n, u) in enumerate(zip(result.actuators, result.units))},
+    }
+
+
 def run_bench(args) -> int:
     from design import benchmark
 
@@ -253,9 +284,13 @@ def run_bench(args) -> int:
         mechanisms.get(name)
     doc = benchmark.run(args.mechanism, args.quick)
     for case in doc["cases"]:
-        print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms "
-              f"({'compiled' if case['native'] else 'CasADi VM'}); Pinocchio loop {case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose "
-              f"= {case['baseline_seconds_full_grid']:.2f} s for the grid; ratio {case['ratio']:.0f}")
+        how = "compiled" if case["native"] else "CasADi VM"
+        if "poses" in case:
+            print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms ({how}); Pinocchio loop "
+                  f"{case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose = {case['baseline_seconds_full_grid']:.2f} s for the grid; ratio {case['ratio']:.0f}")
+        else:
+            print(f"{case['name']}: {case['samples']} samples, {case['seconds'] * 1e3:.3f} ms ({how}); Pinocchio loop "
+                  f"{case['baseline_seconds']:.3f} s; ratio {case['ratio']:.0f}; max relative difference {case['max_relative_difference']:.1e}")
     if args.json:
         path = Path(args.json)
         tmp = path.with_name(f".{path.name}.tmp")
@@ -310,6 +345,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         if args.command == "show":
             print(f"wrote {run_show(args)['figure']}")
+            return 0
+        if args.command == "dynamics":
+            summary = run_dynamics(args)
+            print(f"wrote {summary['csv']} and {summary['figure']} ({summary['samples']} samples)")
+            for k, (lo, hi) in summary["ranges"].items():
+                print(f"  {k}: {lo:.6g} to {hi:.6g}")
             return 0
         if args.command == "reproduce":
             from design import reproduce

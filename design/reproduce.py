@@ -12,6 +12,10 @@ that ``results/VALIDATION.md`` compares with the source papers:
 - ``spm``: the coaxial SPM's workspace and singularity maps for 3, 4 and 5 legs;
 - ``singularities``: type-I and type-II measures (Pinocchio path) on a workspace section
   of each of the four source mechanisms;
+- ``dynamics``: inverse dynamics along the ankle's gait, Staicu's three motions and the
+  3-PUU circle (CSV, plots), the ankle's forces and component velocities against its
+  paper, and its small-angle simplified model against the full closed-chain model
+  (relative error and speed ratio, both compiled);
 - ``show``: a drawing of every mechanism.
 """
 
@@ -168,6 +172,81 @@ def singularities(out: Path, reduced: bool = False) -> dict[str, Any]:
     return summary
 
 
+PAPER_ANKLE_VELOCITIES = {  # the ankle paper's component velocity table [m/s]
+    "foot": {"vx": (-0.06, 0.04), "vy": (-0.04, 0.04), "vz": (-0.03, 0.03)},
+    "fork": {"vy": (-0.02, 0.03), "vz": (-0.01, 0.01)},
+    "slider": {"vz": (-0.06, 0.04)},
+    "upper_rod": {"vz": (-0.06, 0.04)},
+    "lower_rod": {"vx": (-0.02, 0.02), "vy": (-0.03, 0.03), "vz": (-0.06, 0.04)},
+}
+
+
+def _timed(fn, repeats: int = 20) -> float:
+    import statistics
+    import time
+
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def dynamics_results(out: Path, reduced: bool = False) -> dict[str, Any]:
+    """Inverse dynamics along the papers' trajectories: CSV, plots and comparisons."""
+    import casadi as ca
+
+    from design import dynamics, trajectories
+    from design.casadi_twin import CasadiTwin
+    from design.codegen import compiled
+    from design.dynamics_twin import DynamicsTwin
+    from mechanisms.ankle_simplified import simplified_inverse_dynamics
+
+    samples = 61 if reduced else 1000
+    summary: dict[str, Any] = {}
+    for mech_name, traj_name in (("ankle_uprs", "ankle_gait"), ("ups3s", "staicu_z"), ("ups3s", "staicu_x"),
+                                 ("ups3s", "staicu_general"), ("puu3", "puu3_circle")):
+        decl = mechanisms.get(mech_name)
+        mech = Mechanism(decl)
+        traj = trajectories.builtin(traj_name, mech_name, samples)
+        res = dynamics.inverse_dynamics(mech, traj)
+        stem = f"dynamics_{mech_name}_{traj_name}"
+        dynamics.write_csv(res, traj, list(decl.task.names), out / f"{stem}.csv")
+        dynamics.plot(res, traj, f"{mech_name}: {traj_name}", out / f"{stem}.png")
+        entry = {f"{n} [{u}]": [float(res.tau[:, i].min()), float(res.tau[:, i].max())] for i, (n, u) in enumerate(zip(res.actuators, res.units))}
+        entry["power_peak_W"] = float(np.abs(res.power).max())
+        if mech_name == "ups3s":
+            from scipy.integrate import simpson
+
+            entry["work_J"] = float(simpson(res.power.sum(axis=1), x=traj.t))
+            entry["potential_change_J"] = float(res.potential[-1] - res.potential[0])
+            entry["max_spread_of_three_forces_N"] = float(np.ptp(res.tau, axis=1).max())
+            entry["max_difference_A_B_N"] = float(np.abs(res.tau[:, 0] - res.tau[:, 1]).max())
+        if mech_name == "ankle_uprs":
+            velocities = dynamics.body_velocities(mech, res.motion)
+            entry["velocities_m_per_s"] = {
+                body: {axis: {"here": [float(velocities[body][:, k].min()), float(velocities[body][:, k].max())], "paper": rng}
+                       for axis, rng in comps.items() for k in ["xyz".index(axis[1])]}
+                for body, comps in PAPER_ANKLE_VELOCITIES.items()}
+            entry["paper"] = {"slider force [N]": [-3.2, -2.8], "motor torque [N m]": [-0.035, 0.015]}
+            simple = simplified_inverse_dynamics(mech.design).map(traj.size)
+            tau_s = np.asarray(simple(traj.x.T, traj.xd.T, traj.xdd.T)).T
+            entry["simplified_relative_error"] = (np.abs(tau_s - res.tau).max(axis=0) / np.abs(res.tau).max(axis=0)).tolist()
+            dyn = DynamicsTwin(CasadiTwin(decl))
+            full, native_full = compiled(dyn.inverse_dynamics_function.map(traj.size))
+            fast, native_simple = compiled(simple)
+            p = dyn.twin.parameter_vector(mech.design)
+            args = [ca.DM(traj.x.T), ca.DM(traj.xd.T), ca.DM(traj.xdd.T), ca.DM(res.motion.q.T), ca.DM(p)]
+            t_full = _timed(lambda: full(*args))
+            t_simple = _timed(lambda: fast(*args[:3]))
+            entry["speed"] = {"full_closed_chain_seconds": t_full, "simplified_seconds": t_simple,
+                              "ratio": t_full / t_simple, "compiled": bool(native_full and native_simple), "samples": traj.size}
+        summary[f"{mech_name}/{traj_name}"] = entry
+    _write_json(summary, out / "dynamics.json")
+    return summary
+
+
 def show(out: Path, reduced: bool = False) -> dict[str, Any]:
     written = {}
     for name in mechanisms.names():
@@ -179,7 +258,8 @@ def show(out: Path, reduced: bool = False) -> dict[str, Any]:
     return written
 
 
-TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle, "puu3": puu3, "spm": spm, "singularities": singularities, "show": show}
+TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle, "puu3": puu3, "spm": spm, "singularities": singularities,
+                                         "dynamics": dynamics_results, "show": show}
 
 
 def run(out: Path, only: list[str] | None = None, reduced: bool = False) -> dict[str, Any]:

@@ -76,9 +76,9 @@ class Ups3s(MechanismDeclaration):
     )
     expected_mobility = 3
     actuator_stiffness = (2.0e7,)  # each piston drive [N/m] (assumed; the paper has none)
-    # +-20, 15, 10 deg about the central configuration: the box of this size that the
-    # declared piston strokes allow (Staicu's motions peak at 2 alpha* = 30, 20, 10 deg,
-    # one sign only) [rad]
+    # +-20, 15, 10 deg about the central configuration [rad] (Staicu's motions peak at
+    # 2 alpha* = 30, 20, 10 deg, one sign only; the piston strokes, -0.3 to 0.5 m, are
+    # assumed: the paper gives none, and its general motion retracts piston C by 0.2 m)
     prescribed_workspace = ((-math.pi / 9, math.pi / 9), (-math.pi / 12, math.pi / 12), (-math.pi / 18, math.pi / 18))
 
     @staticmethod
@@ -117,7 +117,7 @@ class Ups3s(MechanismDeclaration):
             b.body(f"U2_{leg}", p["m2"], sm.vec3(0.0, 0.0, p["l2"] / 2), inertia.rod_z(p["m2"], p["l2"], 0.05), f"cylinder_{leg}")
             b.joint(
                 f"P_{leg}", f"U2_{leg}", "prismatic", placement(translation=sm.vec3(0.0, 0.0, p["l1"])),
-                [(0, 0, 1)], actuated=True, lower=-0.2, upper=0.5,
+                [(0, 0, 1)], actuated=True, lower=-0.3, upper=0.5,
             )
             b.body(f"P_{leg}", p["m3"], sm.vec3(0.0, 0.0, p["l3"] / 2), inertia.rod_z(p["m3"], p["l3"], 0.03), f"piston_{leg}")
             b.frame(f"A4_{leg}_leg", f"P_{leg}", placement(translation=sm.vec3(0.0, 0.0, p["l3"])))

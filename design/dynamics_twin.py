@@ -1,0 +1,170 @@
+"""Closed-chain inverse dynamics in the CasADi twin, symbolic in the design parameters.
+
+A second formulation, independent of Pinocchio's RNEA and multipliers: Kane's equations
+(the principle of virtual work with the inertia forces of every body, as Staicu's
+paper does) on the twin's kinematics.
+
+- For each body b (mass m, centre of mass c, inertia I_c about it, all expressions of p):
+  the world centre ``c_w(q)``, its Jacobian ``Jv_b`` and the angular Jacobian ``Jw_b``;
+  accelerations ``Jv_b a + (d/dt Jv_b) v`` and ``Jw_b a + (d/dt Jw_b) v``, the time
+  derivatives by automatic differentiation along the retraction ``q (+) eps v``.
+- Generalised inertia and gravity force ``h = sum_b Jv_b^T m (a_c - g) +
+  Jw_b^T (I_w alpha + omega x I_w omega)`` (= M a + C v + G).
+- Admissible motions: ``v = N_x x_dot`` with ``N_x`` the least-squares solution of
+  ``[Jc; P] N_x = [0; E]`` (full column rank away from type-I singularities, also for
+  over-constrained ``Jc``); the inverse Jacobian is the actuated rows of ``N_x``.
+- Virtual work: ``J^-T tau_a = N_x^T h``, solved for the minimum-norm ``tau_a``
+  (unique unless the actuation is redundant).
+
+``motion(q, x, xd, xdd, p)`` gives ``v`` and ``a`` from a task trajectory sample the same
+way as ``design.dynamics`` but with exact (AD) drift terms. ``inverse_dynamics_function``
+chains closure (``fast_newton`` from a guess), motion and forces into one function of a
+sample, ready to be mapped over a trajectory and compiled.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import casadi as ca
+
+from design.casadi_closure import inverse_kinematics_function
+from design.casadi_twin import CasadiTwin
+from design.mechanism import task_rate_map_expr
+
+GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2], Pinocchio's default
+
+
+def _vee(W: ca.SX) -> ca.SX:
+    return ca.vertcat(W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]) / 2
+
+
+class DynamicsTwin:
+    def __init__(self, twin: CasadiTwin):
+        self.twin = twin
+        self.decl = twin.declaration
+        nv = twin.nv
+        self.v = ca.SX.sym("v", nv)
+        self.a = ca.SX.sym("a", nv)
+        self.x = ca.SX.sym("x", self.decl.task.dim)
+        self._eps = ca.SX.sym("eps")
+        self._q_eps = twin.integrate_expr(twin.q, self._eps * self.v)
+        self.actuated = [twin.idx_v[j.name] for j in twin.record.joints if j.actuated]
+
+    def _rate(self, expr: ca.SX) -> ca.SX:
+        """d/dt of an expression of q along the velocity v (AD along the retraction)."""
+        moved = ca.substitute(expr, self.twin.q, self._q_eps)
+        return ca.substitute(ca.jacobian(moved, self._eps), self._eps, 0)
+
+    def _angular_jacobian(self, R: ca.SX) -> ca.SX:
+        dR = ca.mtimes(ca.jacobian(ca.vec(R), self.twin.q), self.twin.tangent_map)
+        return ca.horzcat(*[_vee(ca.mtimes(ca.reshape(dR[:, k], 3, 3), R.T)) for k in range(self.twin.nv)])
+
+    @cached_property
+    def _bodies(self) -> list[tuple]:
+        twin = self.twin
+        out = []
+        for b in twin.record.bodies:
+            R, t = twin.oMi[b.joint]
+            com = twin._R(b.com)
+            c_w = t + ca.mtimes(R, com)
+            Jv = ca.mtimes(ca.jacobian(c_w, twin.q), twin.tangent_map)
+            Jw = self._angular_jacobian(R)
+            I_w = ca.mtimes([R, twin._R(b.inertia), R.T])
+            out.append((b.mass, c_w, Jv, Jw, I_w))
+        return out
+
+    @cached_property
+    def generalized_force_expr(self) -> ca.SX:
+        """``M a + C v + G`` by Kane's equations (nv)."""
+        g = ca.DM(GRAVITY)
+        h = ca.SX.zeros(self.twin.nv)
+        for m, _, Jv, Jw, I_w in self._bodies:
+            acc = ca.mtimes(Jv, self.a) + self._rate(ca.mtimes(Jv, self.v))
+            w = ca.mtimes(Jw, self.v)
+            alpha = ca.mtimes(Jw, self.a) + self._rate(w)
+            h += ca.mtimes(Jv.T, m * (acc - g)) + ca.mtimes(Jw.T, ca.mtimes(I_w, alpha) + ca.cross(w, ca.mtimes(I_w, w)))
+        return h
+
+    @cached_property
+    def energy_expr(self) -> tuple[ca.SX, ca.SX]:
+        """Kinetic and potential energies [J]."""
+        T, V = 0, 0
+        for m, c_w, Jv, Jw, I_w in self._bodies:
+            vel, w = ca.mtimes(Jv, self.v), ca.mtimes(Jw, self.v)
+            T += 0.5 * m * ca.dot(vel, vel) + 0.5 * ca.dot(w, ca.mtimes(I_w, w))
+            V += -m * ca.dot(ca.DM(GRAVITY), c_w)
+        return T, V
+
+    @cached_property
+    def _platform_rows(self) -> ca.SX:
+        J = self.twin.frame_jacobian_expr(self.twin.record.platform_frame)
+        return J[3:, :] if self.decl.task.kind == "orientation" else J[:3, :]
+
+    def _E(self) -> ca.SX:
+        values = {prm.name: self.twin.p[i] for i, prm in enumerate(self.twin.parameters)}
+        values.update(self.twin.structural)
+        return task_rate_map_expr(self.decl, self.x, values)
+
+    @cached_property
+    def _least_squares(self) -> tuple[ca.SX, ca.SX, int]:
+        """``A = [Jc; P]`` and its left inverse ``(A^T A)^-1 A^T`` (one factorisation)."""
+        A = ca.vertcat(self.twin.constraint_jacobian_expr, self._platform_rows)
+        return A, ca.solve(ca.mtimes(A.T, A), A.T), self.twin.constraint_jacobian_expr.shape[0]
+
+    @cached_property
+    def task_velocity_map(self) -> ca.SX:
+        """``N_x`` (nv x n): joint velocities per task rate, at (q, x)."""
+        _, Ainv, m = self._least_squares
+        return ca.mtimes(Ainv[:, m:], self._E())
+
+    def _forces(self, v: ca.SX, a: ca.SX) -> ca.SX:
+        Nx = self.task_velocity_map
+        Jinv = ca.vertcat(*[Nx[i, :] for i in self.actuated])
+        h = ca.substitute(self.generalized_force_expr, ca.vertcat(self.v, self.a), ca.vertcat(v, a))
+        return ca.mtimes(Jinv, ca.solve(ca.mtimes(Jinv.T, Jinv), ca.mtimes(Nx.T, h)))
+
+    @cached_property
+    def sample_function(self) -> ca.Function:
+        """``(q, x, xd, xdd, p) -> (v, a, tau_a)`` at a closed configuration."""
+        xd, xdd = ca.SX.sym("xd", self.decl.task.dim), ca.SX.sym("xdd", self.decl.task.dim)
+        Jc, P = self.twin.constraint_jacobian_expr, self._platform_rows
+        _, Ainv, m = self._least_squares
+        E = self._E()
+        v = ca.mtimes(Ainv[:, m:], ca.mtimes(E, xd))
+        drift_c = ca.substitute(self._rate(ca.mtimes(Jc, self.v)), self.v, v)
+        drift_p = ca.substitute(self._rate(ca.mtimes(P, self.v)), self.v, v)
+        E_dot_xd = ca.mtimes(ca.jacobian(ca.mtimes(E, xd), self.x), xd)
+        a = ca.mtimes(Ainv, ca.vertcat(-drift_c, ca.mtimes(E, xdd) + E_dot_xd - drift_p))
+        return ca.Function("sample_dynamics", [self.twin.q, self.x, xd, xdd, self.twin.p], [v, a, self._forces(v, a)],
+                           ["q", "x", "xd", "xdd", "p"], ["v", "a", "tau"])
+
+    @cached_property
+    def motion_function(self) -> ca.Function:
+        """``(q, x, xd, xdd, p) -> (v, a)``."""
+        f = self.sample_function
+        inputs = f.mx_in()
+        return ca.Function("motion", inputs, f.call(inputs)[:2], ["q", "x", "xd", "xdd", "p"], ["v", "a"])
+
+    @cached_property
+    def actuator_force_function(self) -> ca.Function:
+        """``(q, x, v, a, p) -> tau_a`` by virtual work (minimum norm if redundant)."""
+        return ca.Function("actuator_forces", [self.twin.q, self.x, self.v, self.a, self.twin.p], [self._forces(self.v, self.a)],
+                           ["q", "x", "v", "a", "p"], ["tau"])
+
+    @cached_property
+    def energy_function(self) -> ca.Function:
+        T, V = self.energy_expr
+        return ca.Function("energy", [self.twin.q, self.v, self.twin.p], [T, V], ["q", "v", "p"], ["T", "V"])
+
+    @cached_property
+    def inverse_dynamics_function(self) -> ca.Function:
+        """``(x, xd, xdd, q0, p) -> (tau_a, q, residual)`` for one trajectory sample:
+        closure by Newton from the guess ``q0``, motion, virtual work."""
+        n, nq = self.decl.task.dim, self.twin.nq
+        ik = inverse_kinematics_function(self.twin)
+        x, xd, xdd = ca.MX.sym("x", n), ca.MX.sym("xd", n), ca.MX.sym("xdd", n)
+        q0, p = ca.MX.sym("q0", nq), ca.MX.sym("p", self.twin.p.shape[0])
+        q, res = ik(x, p, q0)
+        _, _, tau = self.sample_function(q, x, xd, xdd, p)
+        return ca.Function("closed_chain_id", [x, xd, xdd, q0, p], [tau, q, res], ["x", "xd", "xdd", "q0", "p"], ["tau", "q", "residual"])
