@@ -1,4 +1,4 @@
-"""Command line: ``python optimize.py {list, analyze, map, show, dynamics, reproduce, bench} ...``.
+"""Command line: ``python optimize.py {list, analyze, map, show, dynamics, stiffness, reproduce, bench} ...``.
 
 Bad input exits with status 2 and one line on standard error naming the bad value and
 what is allowed; no traceback.
@@ -177,8 +177,17 @@ def build_parser() -> argparse.ArgumentParser:
     p_dyn.add_argument("--samples", type=int, default=301, help="samples of a built-in trajectory (default 301)")
     p_dyn.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
 
+    p_st = sub.add_parser("stiffness", help="Cartesian stiffness at a pose: principal stiffnesses, deflection under a wrench")
+    p_st.add_argument("mechanism", help=f"one of: {', '.join(mechanisms.names())}")
+    p_st.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
+    p_st.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
+    p_st.add_argument("--wrench", metavar="FX,FY,FZ,MX,MY,MZ", help="platform wrench [N, N m] (world axes, at the platform origin)")
+    p_st.add_argument("--method", choices=["vjm", "msa"], default="vjm", help="virtual joint method or matrix structural analysis")
+    p_st.add_argument("--rigid-links", action="store_true", help="actuator springs only (rigid links)")
+    p_st.add_argument("--json", action="store_true", help="one JSON object")
+
     p_rep = sub.add_parser("reproduce", help="regenerate the maps, tables and pictures of results/")
-    p_rep.add_argument("--only", nargs="+", choices=["ankle", "puu3", "spm", "singularities", "dynamics", "show"], help="some tasks only")
+    p_rep.add_argument("--only", nargs="+", choices=["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "show"], help="some tasks only")
     p_rep.add_argument("--out", default="results", metavar="DIR", help="output directory (default results)")
     p_rep.add_argument("--reduced", action="store_true", help="coarse grids (for tests)")
 
@@ -277,6 +286,50 @@ def run_dynamics(args) -> dict[str, Any]:
     }
 
 
+def run_stiffness(args) -> dict[str, Any]:
+    from design import stiffness
+
+    mech = Mechanism(mechanisms.get(args.mechanism), _parse_sets(args.set))
+    x = mech.home_pose() if args.pose is None else mech.check_pose(_parse_numbers(args.pose, "--pose"))
+    res = closure.inverse_kinematics(mech, x)
+    method = stiffness.vjm_compliance if args.method == "vjm" else stiffness.msa_compliance
+    C = method(mech, res.q, args.rigid_links)
+    rep = stiffness.principal_stiffnesses(C)
+    out: dict[str, Any] = {
+        "mechanism": mech.name, "design": mech.design, "pose": {n: float(v) for n, v in zip(mech.task.names, x)},
+        "method": args.method, "rigid_links": args.rigid_links,
+        "compliance": _matrix(C), "compliance_units": "rows/cols (force [N], moment [N m]) -> (translation [m], rotation [rad]); world axes",
+        "principal_stiffness": {
+            "translational_N_per_m": [_finite(v) for v in rep.translational],
+            "translational_directions": _matrix(rep.translational_directions.T),
+            "rotational_N_m_per_rad": [_finite(v) for v in rep.rotational],
+            "rotational_directions": _matrix(rep.rotational_directions.T),
+        },
+    }
+    if args.wrench is not None:
+        w = np.asarray(_parse_numbers(args.wrench, "--wrench"))
+        if w.size != 6 or not np.all(np.isfinite(w)):
+            raise UsageError(f"--wrench {args.wrench!r} must be six finite numbers FX,FY,FZ,MX,MY,MZ [N, N m]")
+        d = C @ w
+        out["wrench"] = w.tolist()
+        out["deflection"] = {"translation_m": d[:3].tolist(), "rotation_rad": d[3:].tolist(),
+                             "translation_norm_m": float(np.linalg.norm(d[:3])), "rotation_norm_rad": float(np.linalg.norm(d[3:]))}
+    return out
+
+
+def _print_stiffness(s: dict[str, Any]) -> None:
+    print(f"{s['mechanism']} at " + ", ".join(f"{k}={v:.6g}" for k, v in s["pose"].items()) + f" ({s['method'].upper()}"
+          + (", rigid links)" if s["rigid_links"] else ", flexible links)"))
+    ps = s["principal_stiffness"]
+    fmt = lambda v: "rigid" if v is None else f"{v:.4g}"  # noqa: E731
+    print("  principal translational stiffness [N/m]: " + ", ".join(fmt(v) for v in ps["translational_N_per_m"]))
+    print("  principal rotational stiffness [N m/rad]: " + ", ".join(fmt(v) for v in ps["rotational_N_m_per_rad"]))
+    if "deflection" in s:
+        d = s["deflection"]
+        print(f"  deflection under {s['wrench']}: translation {[f'{v:.4g}' for v in d['translation_m']]} m, "
+              f"rotation {[f'{v:.4g}' for v in d['rotation_rad']]} rad")
+
+
 def run_bench(args) -> int:
     from design import benchmark
 
@@ -351,6 +404,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"wrote {summary['csv']} and {summary['figure']} ({summary['samples']} samples)")
             for k, (lo, hi) in summary["ranges"].items():
                 print(f"  {k}: {lo:.6g} to {hi:.6g}")
+            return 0
+        if args.command == "stiffness":
+            result = run_stiffness(args)
+            if args.json:
+                print(json.dumps(result, indent=2))
+            else:
+                _print_stiffness(result)
             return 0
         if args.command == "reproduce":
             from design import reproduce

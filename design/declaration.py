@@ -299,6 +299,11 @@ class MechanismDeclaration(abc.ABC):
         model ``J^-T diag(actuator_stiffness) J^-1``."""
         return None
 
+    def elastic_links(self, p: Mapping[str, float]) -> list:
+        """Optional: the flexible links (``design.stiffness.ElasticLink``) of the
+        stiffness models, at numeric design values; none by default (rigid links)."""
+        return []
+
     # ---- helpers shared by every declaration -------------------------------------
     @classmethod
     def parameter(cls, name: str) -> Parameter:

@@ -16,6 +16,9 @@ that ``results/VALIDATION.md`` compares with the source papers:
   3-PUU circle (CSV, plots), the ankle's forces and component velocities against its
   paper, and its small-angle simplified model against the full closed-chain model
   (relative error and speed ratio, both compiled);
+- ``stiffness``: the coaxial SPM's deflections under W = [30, 30, 30 N, 0, 0, 0] for 3, 4
+  and 5 legs (VJM and MSA), the 3-PUU stiffness model of its paper against the VJM, the
+  ankle's principal stiffnesses, and the convex actuator-stiffness allocations;
 - ``show``: a drawing of every mechanism.
 """
 
@@ -247,6 +250,114 @@ def dynamics_results(out: Path, reduced: bool = False) -> dict[str, Any]:
     return summary
 
 
+def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
+    """SPM deflection table (Table 1), VJM against MSA, the 3-PUU model of its paper, the
+    ankle's principal stiffnesses, and the convex allocations."""
+    from design import stiffness
+    from design.errors import SingularPoseError
+    from design.stiffness_design import max_min_stiffness, min_condition, physical_rows, torque_distribution
+    from design.workspace import box_grid
+
+    summary: dict[str, Any] = {}
+    # --- coaxial SPM, W = [30 N, 30 N, 30 N, 0, 0, 0] over its workspace
+    decl = mechanisms.get("spm_coaxial")
+    grid = box_grid(decl, counts=3 if reduced else 6)
+    W = np.array([30.0, 30.0, 30.0, 0.0, 0.0, 0.0])
+    table = {}
+    for legs in (3, 4, 5):
+        mech = Mechanism(decl, {"legs": legs})
+        defl, diffs, status = [], [], "ok"
+        for x in grid.points.T:
+            res = closure.inverse_kinematics(mech, x, check_limits=False)
+            try:
+                Cv = stiffness.vjm_compliance(mech, res.q)
+            except SingularPoseError as exc:
+                status = str(exc)
+                break
+            Cm = stiffness.msa_compliance(mech, res.q)
+            dv, dm = Cv @ W, Cm @ W
+            defl.append(dv)
+            diffs.append([np.linalg.norm(dm[:3] - dv[:3]) / np.linalg.norm(dv[:3]), np.linalg.norm(dm[3:] - dv[3:]) / np.linalg.norm(dv[3:])])
+        if status != "ok":
+            table[f"{legs}_legs"] = {"status": status}
+            continue
+        d = np.abs(np.array(defl))
+        table[f"{legs}_legs"] = {
+            "status": "ok", "poses": len(defl),
+            "max_translation_mm": (1e3 * d[:, :3].max(axis=0)).tolist(), "min_translation_mm": (1e3 * d[:, :3].min(axis=0)).tolist(),
+            "max_rotation_rad": d[:, 3:].max(axis=0).tolist(), "min_rotation_rad": d[:, 3:].min(axis=0).tolist(),
+            "vjm_msa_mean_relative_difference": np.mean(diffs, axis=0).tolist(),
+        }
+    table["paper_table1_3_legs"] = {"max_translation": [0.19, 0.1563, 0.0583], "max_rotation": [0.003, 0.0233, 0.0222],
+                                    "min_translation": [0.0498, 0.0388, 0.0384], "min_rotation": [0.0153, 0.0113, 0.0032]}
+    table["paper_table1_5_legs"] = {"max_translation": [0.1212, 0.1007, 0.0358], "max_rotation": [0.0014, 0.0144, 0.017]}
+    summary["spm_table1"] = table
+    # --- 3-PUU: the paper's series model, the VJM with axial-only struts, the VJM with beams
+    decl = mechanisms.get("puu3")
+    mech = Mechanism(decl)
+    x = mech.home_pose()
+    q = closure.inverse_kinematics(mech, x).q
+    from design.indices import index_model
+
+    model = index_model(decl, mech.design)
+    import casadi as ca
+
+    K_paper = np.asarray(ca.Function("K", [model.x, model.p], [model.K_task])(x, model.parameter_vector(mech.design)))
+    axial_only = type("AxialStruts", (type(decl),), {"elastic_links": lambda self, p: [
+        stiffness.ElasticLink(link.joint, link.tip, link.kind, type(link.section)(link.section.area, 1e2, 1e2, 1e2), link.material)
+        for link in type(decl).elastic_links(self, p)]})()
+    C_axial = stiffness.vjm_compliance(Mechanism(axial_only, mech.design), q)[:3, :3]
+    C_beam = stiffness.vjm_compliance(mech, q)[:3, :3]
+    delta = 1e-4
+    summary["puu3"] = {
+        "pose_m": x.tolist(), "k_q_N_per_um": decl.actuator_stiffness[0] * 1e-6,
+        "paper_model_principal_N_per_m": np.linalg.eigvalsh(K_paper).tolist(),
+        "vjm_axial_struts_principal_N_per_m": (1 / np.linalg.eigvalsh(C_axial)[::-1]).tolist(),
+        "vjm_beam_struts_principal_N_per_m": (1 / np.linalg.eigvalsh(C_beam)[::-1]).tolist(),
+        "min_force_0.1mm_paper_model_N": float(delta * np.linalg.eigvalsh(K_paper)[0]),
+        "min_force_0.1mm_vjm_beams_N": float(delta / np.linalg.eigvalsh(C_beam)[-1]),
+    }
+    # --- ankle: principal stiffnesses and the 600 N stance load
+    decl = mechanisms.get("ankle_uprs")
+    mech = Mechanism(decl)
+    poses = {}
+    for label, a in (("pi/12", math.pi / 12), ("pi/6", math.pi / 6), ("pi/3", math.pi / 3)):
+        res = closure.inverse_kinematics(mech, [a, a], check_limits=False)
+        C = stiffness.vjm_compliance(mech, res.q)
+        rep = stiffness.principal_stiffnesses(C)
+        load = np.array([0.0, 0.0, -600.0])
+        lever = mech.target_rotation(np.array([a, a])) @ np.array([float(mech.design["r"]), 0.0, 0.0])
+        w_centre = np.concatenate([load, np.zeros(3)])
+        w_lever = np.concatenate([load, np.cross(lever, load)])
+        poses[label] = {
+            "translational_N_per_m": [None if not math.isfinite(v) else v for v in rep.translational],
+            "rotational_N_m_per_rad": [None if not math.isfinite(v) else v for v in rep.rotational],
+            "joint_limits_respected": not closure.limit_violations(mech, res.q),
+            "deflection_600N_at_O_mm": float(1e3 * np.linalg.norm((C @ w_centre)[:3])),
+            "rotation_600N_at_C_rad": float(np.linalg.norm((C @ w_lever)[3:])),
+        }
+    summary["ankle"] = {"paper": {"translational": "1e14 - 1e16 N/m", "max_deflection_600N_mm": {"UP+R+S": 0.0006, "UP+R": 0.7}},
+                        "poses": poses}
+    # --- convex allocation of actuator stiffness over the prescribed workspace (3^n poses)
+    alloc = {}
+    # (not the ankle: a common budget over a motor [N m/rad] and a slider [N/m] has no meaning)
+    for name, budget in (("puu3", 7.5e7), ("ups3s", 6e7), ("agile_eye", 3e6)):
+        m = Mechanism(mechanisms.get(name))
+        pts = box_grid(m.declaration, counts=3).points.T
+        a, b = max_min_stiffness(m, pts, budget), min_condition(m, pts, budget)
+        alloc[name] = {"budget": budget, "max_min": {"k": a.k.tolist(), "smallest_stiffness": a.objective,
+                                                      "equal_allocation": a.equal_allocation_objective, "gain": a.gain},
+                       "min_condition": {"k": b.k.tolist(), "condition": b.objective, "equal_allocation": b.equal_allocation_objective,
+                                         "gain": b.equal_allocation_objective / b.objective}}
+    summary["allocation"] = alloc
+    m = Mechanism(mechanisms.get("spm_coaxial"), {"legs": 5})
+    rows = physical_rows(m, [m.home_pose()])[0]
+    dist = torque_distribution(rows, np.array([1.0, 2.0, 0.5]), 10.0)
+    summary["spm5_torque_distribution"] = {"moment_N_m": [1.0, 2.0, 0.5], "tau_max_N_m": 10.0, "tau_N_m": dist.tau.tolist(), "norm": dist.norm}
+    _write_json(summary, out / "stiffness.json")
+    return summary
+
+
 def show(out: Path, reduced: bool = False) -> dict[str, Any]:
     written = {}
     for name in mechanisms.names():
@@ -259,7 +370,7 @@ def show(out: Path, reduced: bool = False) -> dict[str, Any]:
 
 
 TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle, "puu3": puu3, "spm": spm, "singularities": singularities,
-                                         "dynamics": dynamics_results, "show": show}
+                                         "dynamics": dynamics_results, "stiffness": stiffness_results, "show": show}
 
 
 def run(out: Path, only: list[str] | None = None, reduced: bool = False) -> dict[str, Any]:

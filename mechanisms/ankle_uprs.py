@@ -117,6 +117,15 @@ class AnkleUprs(MechanismDeclaration):
         b.closure("rod_weld", "weld", "foot_from_rod", "foot")
         b.platform("foot")
 
+    def elastic_links(self, p: Mapping[str, float]) -> list:
+        """The upper and lower pull-rods: straight solid rods of 45 steel (E = 210 GPa).
+        The fork, the foot and the central spherical joint are rigid in this model."""
+        from design.beams import Material, Section
+        from design.stiffness import ElasticLink
+
+        rod, steel = Section.circle(p["rod_diameter"]), Material(2.1e11, 0.3)
+        return [ElasticLink("U_top", "joint:R3", "straight", rod, steel), ElasticLink("R3", "joint:U_bottom", "straight", rod, steel)]
+
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         return np.zeros(2)
 

@@ -128,6 +128,14 @@ class Puu3(MechanismDeclaration):
             out.append(b - sm.sqrt(b * b - sm.dot(w, w) + p["L"] ** 2))
         return out
 
+    def elastic_links(self, p: Mapping[str, float]) -> list:
+        """The struts: straight steel rods between the universal joints."""
+        from design.beams import Material, Section
+        from design.stiffness import ElasticLink
+
+        rod = Section.circle(2 * self.strut_radius)
+        return [ElasticLink(f"U{i}_top", f"joint:U{i}_bottom", "straight", rod, Material(self.strut_modulus, 0.3)) for i in (1, 2, 3)]
+
     def cartesian_stiffness(self, x: Sequence[Any], p: Mapping[str, Any], qa: Sequence[Any]) -> Any:
         """The paper's model: each actuator spring k_q in series with its strut's axial
         stiffness EA/L, bending neglected. With n_i the strut's unit vector and d_i its

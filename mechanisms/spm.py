@@ -33,7 +33,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from design import inertia
+from design import beams, inertia
 from design import symbolic as sm
 from design.declaration import (
     Builder,
@@ -97,6 +97,22 @@ class SpmFamily(MechanismDeclaration):
     actuator_stiffness = (1.0e6,)  # K_act of the paper, every leg [N m/rad]
     # roll, pitch, yaw about the home Rot(x, 45 deg) [rad]
     prescribed_workspace = ((15 * _DEG, 75 * _DEG), (-30 * _DEG, 30 * _DEG), (-30 * _DEG, 30 * _DEG))
+
+    # The stiffness paper's links: square section L_thk = 10 mm, "aluminium" as printed
+    link_material = beams.Material(2.2e9, 0.37)
+    link_section = beams.Section.rectangle(0.01, 0.01)
+
+    def elastic_links(self, p: Mapping[str, float]) -> list:
+        """Proximal (u -> w) and distal (w -> v) curved links of every leg: arcs of
+        radius ``link_radius`` about the centre O."""
+        from design.stiffness import ElasticLink
+
+        full = self.family_parameters(p)
+        out = []
+        for i in range(1, self.n_legs(full) + 1):
+            for joint, tip in ((f"R{i}_base", f"R{i}_mid"), (f"R{i}_mid", f"R{i}_top")):
+                out.append(ElasticLink(joint, f"joint:{tip}", "arc", self.link_section, self.link_material, float(full["link_radius"])))
+        return out
 
     def base_rotation(self, p: Mapping[str, Any]) -> Any:
         """Rotation applied to the symmetric frame (identity for the general family)."""

@@ -125,6 +125,19 @@ class Ups3s(MechanismDeclaration):
             b.closure(f"S_{leg}", "point", f"A4_{leg}_leg", f"A4_{leg}_platform")
         b.platform("platform")
 
+    def elastic_links(self, p: Mapping[str, float]) -> list:
+        """Cylinder and piston of every leg: straight steel rods of the radii used for
+        their inertias (0.05 m and 0.03 m; the paper gives no sections)."""
+        from design.beams import Material, Section
+        from design.stiffness import ElasticLink
+
+        steel = Material(2.1e11, 0.3)
+        out = []
+        for leg in LEG_NAMES:
+            out.append(ElasticLink(f"U2_{leg}", f"joint:P_{leg}", "straight", Section.circle(0.1), steel))
+            out.append(ElasticLink(f"P_{leg}", f"frame:A4_{leg}_leg", "straight", Section.circle(0.06), steel))
+        return out
+
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         return np.zeros(3)
 
