@@ -123,11 +123,69 @@ def dynamics_case(name: str, trajectory: str, samples: int = 1000, repeats: int 
     }
 
 
+def closure_case(name: str = "ankle_uprs", poses: int = 200, repeats: int = 5) -> dict[str, Any]:
+    """Inverse kinematics of a pose path: the compiled CasADi rootfinder (fast_newton,
+    warm start from the previous design's solutions) against Pinocchio Gauss-Newton."""
+    import casadi as ca
+
+    from design import closure
+    from design.casadi_closure import inverse_kinematics_function
+    from design.casadi_twin import CasadiTwin
+    from design.codegen import compiled
+
+    decl = mechanisms.get(name)
+    mech = Mechanism(decl)
+    grid = box_grid(decl, counts=math.ceil(poses ** (1 / decl.task.dim)))
+    path = grid.points.T
+    t0 = time.perf_counter()
+    res = closure.inverse_kinematics_path(mech, path)
+    slow = time.perf_counter() - t0
+    q = np.array([r.q for r in res]).T
+    twin = CasadiTwin(decl)
+    fn, native = compiled(inverse_kinematics_function(twin).map(path.shape[0]))
+    args = [ca.DM(path.T), ca.DM(twin.parameter_vector(mech.design)), ca.DM(q)]
+    out = fn(*args)
+    fast = _median_time(lambda: fn(*args), repeats)
+    return {"name": f"closure/{name}", "poses": path.shape[0], "native": native, "seconds": fast,
+            "baseline": "Pinocchio Gauss-Newton along the path", "baseline_seconds": slow, "ratio": slow / fast,
+            "value": float(np.abs(np.asarray(out[0]) - q).max())}
+
+
+def stiffness_case(name: str = "spm_coaxial", repeats: int = 5) -> dict[str, Any]:
+    """VJM against MSA on the same elastic model (their agreement is the value)."""
+    from design import closure, stiffness
+
+    mech = Mechanism(mechanisms.get(name))
+    q = closure.inverse_kinematics(mech, mech.home_pose()).q
+    Cv, Cm = stiffness.vjm_compliance(mech, q), stiffness.msa_compliance(mech, q)
+    fast = _median_time(lambda: stiffness.vjm_compliance(mech, q), repeats)
+    slow = _median_time(lambda: stiffness.msa_compliance(mech, q), repeats)
+    return {"name": f"stiffness/{name}", "native": False, "seconds": fast, "baseline": "matrix structural analysis",
+            "baseline_seconds": slow, "ratio": slow / fast, "value": float(np.abs(Cv).max()),
+            "vjm_msa_relative_difference": float(np.abs(Cv - Cm).max() / np.abs(Cv).max())}
+
+
+def optimization_case() -> dict[str, Any]:
+    """IPOPT with exact gradients against a 21 x 21 grid search (ankle, GCI over r, L)."""
+    from design.optimization import Problem, solve_grid, solve_ipopt
+
+    problem = Problem(mechanisms.get("ankle_uprs"), "inv_kappa", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], counts=20)
+    t0 = time.perf_counter()
+    best = solve_ipopt(problem)
+    fast = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    grid = solve_grid(problem, 21)
+    slow = time.perf_counter() - t0
+    return {"name": "optimization/ankle_uprs_gci", "native": False, "seconds": fast, "baseline": "21 x 21 grid search",
+            "baseline_seconds": slow, "ratio": slow / fast, "value": best.objective, "grid_value": grid.objective,
+            "evaluations": best.evaluations, "grid_evaluations": grid.evaluations}
+
+
 def machine() -> dict[str, Any]:
     return {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(), "system": platform.system()}
 
 
-def run(names: list[str] | None = None, quick: bool = False) -> dict[str, Any]:
+def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False) -> dict[str, Any]:
     names = names or [mechanisms.DEFAULT_MECHANISM]
     kwargs = {"baseline_poses": 200, "repeats": 5} if quick else {}
     cases = [global_index_case(n, **kwargs) for n in names]
@@ -135,7 +193,62 @@ def run(names: list[str] | None = None, quick: bool = False) -> dict[str, Any]:
         trajectory = DYNAMICS_TRAJECTORY.get(n)
         if trajectory:
             cases.append(dynamics_case(n, trajectory, repeats=3 if quick else 10))
+    cases += [closure_case(repeats=3 if quick else 10), stiffness_case(), optimization_case()]
+    if sweep:
+        cases.append(sweep_case())
     return {"schema": SCHEMA, "machine": machine(), "quick": quick, "cases": cases}
 
 
+# Regression thresholds of ``compare`` (documented in the README):
+VALUE_TOLERANCE = 1e-6  # relative change of a case's "value"
+RATIO_DROP = 0.5  # a speed ratio may fall to half of the old one before it is a regression
+
+
+def compare(old: dict, new: dict) -> list[str]:
+    """Regressions of ``new`` against ``old``: changed values, speed ratios that fell by
+    more than ``RATIO_DROP``, cases that disappeared."""
+    problems = []
+    if old.get("schema") != SCHEMA or new.get("schema") != SCHEMA:
+        return [f"schema must be {SCHEMA} (old {old.get('schema')!r}, new {new.get('schema')!r})"]
+    new_cases = {c["name"]: c for c in new["cases"]}
+    for c in old["cases"]:
+        n = new_cases.get(c["name"])
+        if n is None:
+            problems.append(f"{c['name']}: missing from the new run")
+            continue
+        if "value" in c and "value" in n:
+            scale = max(abs(c["value"]), 1e-300)
+            if abs(n["value"] - c["value"]) > VALUE_TOLERANCE * scale and not (abs(c["value"]) < 1e-9 and abs(n["value"]) < 1e-9):
+                problems.append(f"{c['name']}: value {n['value']:.10g} differs from {c['value']:.10g}")
+        if n["ratio"] < RATIO_DROP * c["ratio"]:
+            problems.append(f"{c['name']}: speed ratio fell from {c['ratio']:.3g} to {n['ratio']:.3g}")
+    return problems
+
+
 DYNAMICS_TRAJECTORY = {"ankle_uprs": "ankle_gait", "ups3s": "staicu_general", "puu3": "puu3_circle"}
+
+
+def sweep_case(workers: tuple[int, ...] = (1, 2), size: int = 24, counts: int = 22) -> dict[str, Any]:
+    """Throughput of a Dask sweep with one and with two local worker processes (compute
+    time after the workers are warm: imports, models and compiled code)."""
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    from design.sweeps import run_sweep
+
+    vary = [("l", np.linspace(0.6, 0.9, size)), ("l1", np.linspace(0.2, 0.3, size))]
+    out: dict[str, Any] = {"name": "dask_sweep_throughput/ups3s", "designs": size * size, "poses": counts**3}
+    tmp = Path(tempfile.mkdtemp())
+    try:
+        run_sweep("ups3s", vary[:1] + [("l1", np.array([0.25]))], ["inv_kappa_acceleration"], tmp / "warm.zarr", counts=counts, workers=1)
+        for w in workers:
+            res = run_sweep("ups3s", vary, ["inv_kappa_acceleration"], tmp / f"w{w}.zarr", counts=counts, workers=w)
+            out[f"seconds_{w}_workers"] = res["compute_seconds"]
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    out["seconds"] = out[f"seconds_{workers[-1]}_workers"]
+    out["baseline"] = f"the same sweep on {workers[0]} worker"
+    out["ratio"] = out[f"seconds_{workers[0]}_workers"] / out["seconds"]
+    out["native"] = True
+    return out

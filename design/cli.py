@@ -1,4 +1,4 @@
-"""Command line: ``python optimize.py {list, analyze, map, show, dynamics, stiffness, reproduce, bench} ...``.
+"""Command line: ``python optimize.py {list, analyze, map, show, dynamics, stiffness, optimize, sweep, reproduce, bench} ...``.
 
 Bad input exits with status 2 and one line on standard error naming the bad value and
 what is allowed; no traceback.
@@ -186,8 +186,34 @@ def build_parser() -> argparse.ArgumentParser:
     p_st.add_argument("--rigid-links", action="store_true", help="actuator springs only (rigid links)")
     p_st.add_argument("--json", action="store_true", help="one JSON object")
 
+    p_opt = sub.add_parser("optimize", help="optimal design: IPOPT with exact gradients, multistart, or a grid search")
+    p_opt.add_argument("mechanism", help=f"one of: {', '.join(mechanisms.names())}")
+    p_opt.add_argument("--objective", required=True, metavar="INDEX", help="local index whose workspace mean is optimised")
+    p_opt.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI", help="design variable and bounds; repeatable")
+    p_opt.add_argument("--constraint", action="append", metavar="INDEX>=VALUE", help="at every pose of the workspace; repeatable")
+    p_opt.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
+    p_opt.add_argument("--method", choices=["ipopt", "grid", "multistart"], default="ipopt")
+    p_opt.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
+    p_opt.add_argument("--starts", type=int, default=8, help="multistart: number of starts (default 8)")
+    p_opt.add_argument("--seed", type=int, default=0, help="multistart: random seed (default 0)")
+    p_opt.add_argument("--grid-points", type=int, default=11, help="grid: points per variable (default 11)")
+    p_opt.add_argument("--pareto", metavar="INDEX:N", help="also an epsilon-constraint Pareto front against INDEX with N levels")
+    p_opt.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+
+    p_sw = sub.add_parser("sweep", help="N-D design sweep on Dask into a chunked Zarr store (resumable)")
+    p_sw.add_argument("mechanism", help=f"one of: {', '.join(mechanisms.names())}")
+    p_sw.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI:N", help="design grid axis; repeatable")
+    p_sw.add_argument("--index", nargs="+", required=True, metavar="NAME", help="local indices (their workspace means)")
+    p_sw.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
+    p_sw.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
+    p_sw.add_argument("--chunk", type=int, default=1, help="designs of the first axis per task/chunk (default 1)")
+    p_sw.add_argument("--workers", type=int, default=2, help="local cluster workers (default 2)")
+    p_sw.add_argument("--threads", action="store_true", help="local cluster of threads in this process instead of processes")
+    p_sw.add_argument("--scheduler", default=None, metavar="ADDRESS", help="an existing dask.distributed scheduler")
+    p_sw.add_argument("--out", required=True, metavar="STORE.zarr", help="Zarr store (resumed if it holds the same sweep)")
+
     p_rep = sub.add_parser("reproduce", help="regenerate the maps, tables and pictures of results/")
-    p_rep.add_argument("--only", nargs="+", choices=["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "show"], help="some tasks only")
+    p_rep.add_argument("--only", nargs="+", choices=["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show"], help="some tasks only")
     p_rep.add_argument("--out", default="results", metavar="DIR", help="output directory (default results)")
     p_rep.add_argument("--reduced", action="store_true", help="coarse grids (for tests)")
 
@@ -195,6 +221,8 @@ def build_parser() -> argparse.ArgumentParser:
     p_bench.add_argument("--mechanism", nargs="+", default=None, help="mechanisms (default: the default mechanism)")
     p_bench.add_argument("--quick", action="store_true", help="fewer repeats and a smaller baseline")
     p_bench.add_argument("--json", default=None, metavar="FILE", help="write the JSON document here")
+    p_bench.add_argument("--compare", default=None, metavar="OLD.json", help="exit 1 on a regression against an earlier document")
+    p_bench.add_argument("--sweep", action="store_true", help="add the Dask throughput case (1 against 2 workers)")
     return parser
 
 
@@ -330,25 +358,104 @@ def _print_stiffness(s: dict[str, Any]) -> None:
               f"rotation {[f'{v:.4g}' for v in d['rotation_rad']]} rad")
 
 
+def _parse_bounds(items: Sequence[str]) -> list[tuple[str, float, float]]:
+    out = []
+    for item in items:
+        name, _, rng = item.partition("=")
+        parts = rng.split(":")
+        try:
+            if len(parts) != 2:
+                raise ValueError
+            out.append((name.strip(), float(parts[0]), float(parts[1])))
+        except ValueError:
+            raise UsageError(f"--vary {item!r} must be NAME=LO:HI") from None
+    return out
+
+
+def run_optimize(args) -> dict[str, Any]:
+    from design import optimization as opt
+
+    decl = mechanisms.get(args.mechanism)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {args.out!r} is not a directory")
+    if not 2 <= args.counts <= 200 or args.starts < 1 or not 2 <= args.grid_points <= 1000:
+        raise UsageError("--counts must be in 2..200, --starts >= 1, --grid-points in 2..1000")
+    problem = opt.Problem(decl, args.objective, _parse_bounds(args.vary), [opt.Constraint.parse(c) for c in args.constraint or []],
+                          _parse_sets(args.set), args.counts)
+    kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
+    result = opt.solve(problem, args.method, **kwargs)
+    out.mkdir(parents=True, exist_ok=True)
+    doc = {"mechanism": decl.name, "objective": f"mean {problem.objective} ({'maximised' if problem.sense > 0 else 'minimised'})",
+           "vary": [{"name": n, "lower": lo, "upper": hi} for n, lo, hi in problem.vary],
+           "constraints": [str(c) for c in problem.constraints] + ["every pose reachable", "actuator strokes"],
+           "workspace_counts": problem.counts, "result": result.as_dict()}
+    if args.pareto:
+        name, _, n = args.pareto.partition(":")
+        try:
+            levels_n = int(n)
+        except ValueError:
+            raise UsageError(f"--pareto {args.pareto!r} must be INDEX:N") from None
+        doc["pareto"] = _pareto(problem, name, levels_n, out)
+    _write_json(doc, out / "optimum.json")
+    _plot_optimum(problem, result, out / "optimum.png")
+    return doc
+
+
+def _pareto(problem, second: str, n: int, out: Path) -> list[dict]:
+    from design import optimization as opt
+
+    if not 2 <= n <= 50:
+        raise UsageError("--pareto N must be in 2..50")
+    return opt.pareto_study(problem, second, n, out / "pareto.png")
+
+
+def _plot_optimum(problem, result, path: Path) -> None:
+    from design import optimization as opt
+
+    opt.plot_optimum(problem, result, path)
+
+
+def _write_json(doc: dict, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(doc, indent=2, default=float) + "\n")
+    tmp.replace(path)
+
+
 def run_bench(args) -> int:
     from design import benchmark
 
     for name in args.mechanism or []:
         mechanisms.get(name)
-    doc = benchmark.run(args.mechanism, args.quick)
+    old = None
+    if args.compare:
+        try:
+            old = json.loads(Path(args.compare).read_text())
+        except (OSError, ValueError) as exc:
+            raise UsageError(f"--compare {args.compare!r}: cannot read a benchmark document ({exc})") from None
+    doc = benchmark.run(args.mechanism, args.quick, args.sweep)
     for case in doc["cases"]:
         how = "compiled" if case["native"] else "CasADi VM"
-        if "poses" in case:
+        if "baseline_seconds_per_pose" in case:
             print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms ({how}); Pinocchio loop "
                   f"{case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose = {case['baseline_seconds_full_grid']:.2f} s for the grid; ratio {case['ratio']:.0f}")
-        else:
+        elif "samples" in case:
             print(f"{case['name']}: {case['samples']} samples, {case['seconds'] * 1e3:.3f} ms ({how}); Pinocchio loop "
                   f"{case['baseline_seconds']:.3f} s; ratio {case['ratio']:.0f}; max relative difference {case['max_relative_difference']:.1e}")
+        else:
+            print(f"{case['name']}: {case['seconds'] * 1e3:.3f} ms against {case['baseline']}: ratio {case['ratio']:.3g}")
     if args.json:
         path = Path(args.json)
         tmp = path.with_name(f".{path.name}.tmp")
         tmp.write_text(json.dumps(doc, indent=2) + "\n")
         tmp.replace(path)
+    if old is not None:
+        problems = benchmark.compare(old, doc)
+        for p in problems:
+            print(f"REGRESSION {p}", file=sys.stderr)
+        if problems:
+            return 1
+        print(f"no regression against {args.compare}")
     return 0
 
 
@@ -411,6 +518,30 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(json.dumps(result, indent=2))
             else:
                 _print_stiffness(result)
+            return 0
+        if args.command == "optimize":
+            doc = run_optimize(args)
+            r = doc["result"]
+            print(f"{r['method']}: {r['status']}; {doc['objective']} = {r['objective']:.6g} after {r['evaluations']} index evaluations")
+            print("  design: " + ", ".join(f"{n['name']}={r['design'][n['name']]:.6g}" for n in doc["vary"]))
+            if r["active"]:
+                print("  active: " + "; ".join(r["active"]))
+            if r["violated"]:
+                print("  VIOLATED: " + "; ".join(r["violated"]))
+            print(f"  wrote {args.out}/optimum.json and optimum.png")
+            return 0 if r["feasible"] else 3
+        if args.command == "sweep":
+            from design.maps import parse_vary
+            from design.sweeps import run_sweep
+
+            decl = mechanisms.get(args.mechanism)
+            vary = [parse_vary(v, decl) for v in args.vary]
+            if not 2 <= args.counts <= 500:
+                raise UsageError("--counts must be in 2..500")
+            summary = run_sweep(decl.name, vary, args.index, args.out, _parse_sets(args.set), args.counts, args.chunk,
+                                args.workers, args.scheduler, processes=not args.threads, progress=True)
+            print(f"wrote {summary['store']}: {summary['chunks']} chunks, {summary['computed']} computed, "
+                  f"{summary['resumed_from']} already done; {summary['designs']} designs")
             return 0
         if args.command == "reproduce":
             from design import reproduce

@@ -46,8 +46,9 @@ def _index_vars(ds: xr.Dataset) -> list[str]:
     return [n.strip() for n in ds.attrs.get("indices", "").split(",") if n.strip()]
 
 
-def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None) -> Path:
-    """Figure of a design or workspace map (see the module docstring)."""
+def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, mark: dict | None = None) -> Path:
+    """Figure of a design or workspace map (see the module docstring); ``mark`` (a
+    coordinate -> value dict) draws an extra point, e.g. an optimizer's optimum."""
     names = _index_vars(ds)
     workspace = ds.attrs.get("kind") == "workspace map"
     fig, axes = plt.subplots(1, len(names), figsize=(5.6 * len(names), 4.4), squeeze=False, layout="constrained")
@@ -81,6 +82,10 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None) 
                 ax.plot([_conv(ds, da.dims[0], best[da.dims[0]])], [best[name]], "r*", ms=14, label="best")
             else:
                 ax.plot([_conv(ds, da.dims[1], best[da.dims[1]])], [_conv(ds, da.dims[0], best[da.dims[0]])], "r*", ms=14, label=f"best {best[name]:.4g}")
+        if mark is not None and da.ndim == 2:
+            ax.plot([_conv(ds, da.dims[1], mark[da.dims[1]])], [_conv(ds, da.dims[0], mark[da.dims[0]])], "wX", ms=12,
+                    markeredgecolor="k", label="optimum")
+        if best is not None or mark is not None:
             ax.legend(loc="best", fontsize=8)
         ax.set_title(f"{name}{extra}", fontsize=10)
     kind = ds.attrs.get("kind", "map")

@@ -19,6 +19,9 @@ that ``results/VALIDATION.md`` compares with the source papers:
 - ``stiffness``: the coaxial SPM's deflections under W = [30, 30, 30 N, 0, 0, 0] for 3, 4
   and 5 legs (VJM and MSA), the 3-PUU stiffness model of its paper against the VJM, the
   ankle's principal stiffnesses, and the convex actuator-stiffness allocations;
+- ``optimization``: optimal designs of the four source mechanisms for their papers'
+  objectives (multistart IPOPT), compared with the papers' designs, and the ankle's Pareto
+  front of conditioning against its smallest principal stiffness;
 - ``show``: a drawing of every mechanism.
 """
 
@@ -358,6 +361,40 @@ def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
     return summary
 
 
+OPTIMIZATIONS = {  # the papers' objectives, variables and ranges (see results/VALIDATION.md)
+    "ankle_uprs": ("inv_kappa", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], [], 20),
+    "puu3": ("inv_stiffness_isotropy", [("R", 0.3, 0.8), ("phi", 0.3, 1.4), ("L", 0.6, 1.2)], ["stiffness_isotropy<=5"], 8),
+    "ups3s": ("inv_kappa", [("l", 0.5, 1.2), ("l1", 0.1, 0.5), ("l3", 0.8, 1.8)], [], 6),
+    "spm_coaxial": ("inv_kappa", [("alpha1", 0.9, 2.0), ("alpha2", 0.9, 2.0), ("beta", 0.9, 2.4)], ["inv_kappa>=0.05"], 6),
+}
+
+
+def optimization_results(out: Path, reduced: bool = False) -> dict[str, Any]:
+    """Optimal designs of the four source mechanisms (multistart IPOPT) against their
+    papers' designs, with maps, and the ankle's Pareto front."""
+    from design import optimization as opt
+
+    summary: dict[str, Any] = {}
+    for name, (objective, vary, cons, counts) in OPTIMIZATIONS.items():
+        decl = mechanisms.get(name)
+        problem = opt.Problem(decl, objective, vary, [opt.Constraint.parse(c) for c in cons], counts=3 if reduced else counts)
+        result = opt.solve_multistart(problem, 2 if reduced else 4, seed=0)
+        paper = opt.Problem(decl, objective, vary, problem.constraints, counts=problem.counts)
+        fn = opt._Functions(paper)
+        z_paper = np.array([(decl.defaults()[n] - lo) / (hi - lo) for n, lo, hi in vary])
+        mins, _, violated = fn.assess(z_paper)  # the papers' designs may lie outside the ranges
+        summary[name] = {
+            "objective": f"mean {objective}", "constraints": cons, "result": result.as_dict(),
+            "paper_design": {n: decl.defaults()[n] for n, _, _ in vary},
+            "paper_design_objective": float(fn.mean(z_paper)), "paper_design_violates": violated,
+        }
+        opt.plot_optimum(problem, result, out / f"optimum_{name}.png")
+    problem = opt.Problem(mechanisms.get("ankle_uprs"), "inv_kappa", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], counts=4 if reduced else 20)
+    summary["pareto_ankle"] = opt.pareto_study(problem, "stiffness_min", 3 if reduced else 8, out / "pareto_ankle.png")
+    _write_json(summary, out / "optimization.json")
+    return summary
+
+
 def show(out: Path, reduced: bool = False) -> dict[str, Any]:
     written = {}
     for name in mechanisms.names():
@@ -370,7 +407,8 @@ def show(out: Path, reduced: bool = False) -> dict[str, Any]:
 
 
 TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle, "puu3": puu3, "spm": spm, "singularities": singularities,
-                                         "dynamics": dynamics_results, "stiffness": stiffness_results, "show": show}
+                                         "dynamics": dynamics_results, "stiffness": stiffness_results,
+                                         "optimization": optimization_results, "show": show}
 
 
 def run(out: Path, only: list[str] | None = None, reduced: bool = False) -> dict[str, Any]:

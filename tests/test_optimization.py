@@ -1,0 +1,96 @@
+"""Design optimization: IPOPT against a fine grid, multistart determinism, infeasibility,
+the Pareto front, the optimize command and the benchmark comparison."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+import mechanisms
+from design import benchmark
+from design.errors import MechanismError
+from design.optimization import Constraint, OptimizationError, Problem, pareto_front, solve_grid, solve_ipopt, solve_multistart
+from tests.test_cli import run
+
+
+@pytest.mark.parametrize("name, vary, counts", [
+    ("ankle_uprs", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], 12),
+    ("puu3", [("R", 0.3, 0.8), ("phi", 0.3, 1.4)], 6),
+    ("ups3s", [("l", 0.5, 1.0), ("l1", 0.15, 0.4)], 5),
+    ("agile_eye", [("alpha1", 1.2, 1.9), ("alpha2", 1.2, 1.9)], 4),
+])
+def test_gradient_optimum_beats_the_best_point_of_a_fine_grid_with_fewer_evaluations(name, vary, counts):
+    problem = Problem(mechanisms.get(name), "inv_kappa", vary, counts=counts)
+    best = solve_ipopt(problem)
+    grid = solve_grid(problem, 21)
+    assert best.feasible and grid.feasible
+    assert best.objective >= grid.objective - 1e-9
+    assert best.evaluations < grid.evaluations
+
+
+def test_multistart_is_deterministic_for_a_seed():
+    problem = Problem(mechanisms.get("puu3"), "inv_kappa", [("R", 0.3, 0.8), ("phi", 0.3, 1.4), ("L", 0.6, 1.2)],
+                      [Constraint.parse("inv_kappa>=0.1")], counts=5)
+    a, b = solve_multistart(problem, 3, seed=7), solve_multistart(problem, 3, seed=7)
+    assert a.design == b.design and a.objective == b.objective and a.evaluations == b.evaluations
+
+
+def test_an_infeasible_problem_is_reported_with_its_violated_constraints():
+    problem = Problem(mechanisms.get("puu3"), "inv_kappa", [("R", 0.3, 0.8), ("phi", 0.3, 1.4)],
+                      [Constraint.parse("sigma_min>=5")], counts=5)
+    for result in (solve_ipopt(problem), solve_grid(problem, 5)):
+        assert not result.feasible and result.status == "infeasible"
+    assert "sigma_min>=5" in solve_ipopt(problem).violated
+
+
+@pytest.mark.parametrize("vary, constraints, message", [
+    ([("legs", 3, 5)], [], "structural"),
+    ([("r", 0.08, 0.04)], [], "upper bound must exceed"),
+    ([("r", 0.01, 0.08)], [], "out of bounds"),
+    ([], [], "vary at least one"),
+])
+def test_malformed_problems_are_refused(vary, constraints, message):
+    decl = mechanisms.get("spm_coaxial" if vary and vary[0][0] == "legs" else "ankle_uprs")
+    with pytest.raises(MechanismError, match=message):
+        Problem(decl, "inv_kappa", vary, constraints)
+    with pytest.raises(OptimizationError, match="INDEX>=VALUE"):
+        Constraint.parse("sigma_min=3")
+
+
+def test_pareto_front_trades_conditioning_against_the_minimum_force():
+    problem = Problem(mechanisms.get("puu3"), "inv_kappa", [("R", 0.3, 0.8), ("phi", 0.3, 1.4)], counts=5)
+    first = solve_ipopt(problem).objective
+    levels = [0.2, 0.3, 0.4]
+    front = pareto_front(problem, "min_force", [lv * 1e3 for lv in levels])
+    values = [r.objective for r in front if r.feasible]
+    assert len(values) >= 2 and all(v <= first + 1e-9 for v in values)
+    assert all(values[i + 1] <= values[i] + 1e-7 for i in range(len(values) - 1))
+
+
+def test_optimize_command_writes_the_optimum_and_flags_infeasibility(tmp_path):
+    res = run("optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--vary", "L=0.08:0.12",
+              "--counts", "10", "--out", str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    doc = json.loads((tmp_path / "optimum.json").read_text())
+    assert doc["result"]["feasible"] and doc["result"]["design"]["r"] == pytest.approx(0.04)
+    assert (tmp_path / "optimum.png").stat().st_size > 5000
+    res = run("optimize", "puu3", "--objective", "gci", "--vary", "R=0.3:0.8", "--constraint", "sigma_min>=5",
+              "--counts", "4", "--out", str(tmp_path / "bad"))
+    assert res.returncode == 3 and "VIOLATED: sigma_min>=5" in res.stdout
+    res = run("optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04", "--out", str(tmp_path))
+    assert res.returncode == 2 and "NAME=LO:HI" in res.stderr
+
+
+def test_benchmark_comparison_flags_value_changes_and_slowdowns():
+    old = {"schema": benchmark.SCHEMA, "cases": [{"name": "a", "value": 1.0, "ratio": 100.0}, {"name": "b", "value": 2.0, "ratio": 10.0}]}
+    new = copy.deepcopy(old)
+    assert benchmark.compare(old, new) == []
+    new["cases"][0]["value"] = 1.0 + 1e-3
+    new["cases"][1]["ratio"] = 4.0
+    problems = benchmark.compare(old, new)
+    assert any("a: value" in p for p in problems) and any("b: speed ratio fell" in p for p in problems)
+    assert benchmark.compare(old, {"schema": benchmark.SCHEMA, "cases": []}) == ["a: missing from the new run", "b: missing from the new run"]
+    assert np.isfinite(benchmark.VALUE_TOLERANCE)
