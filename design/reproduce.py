@@ -258,7 +258,12 @@ def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
     ankle's principal stiffnesses, and the convex allocations."""
     from design import stiffness
     from design.errors import SingularPoseError
-    from design.stiffness_design import max_min_stiffness, min_condition, physical_rows, torque_distribution
+    from design.stiffness_design import (
+        max_min_stiffness,
+        min_condition,
+        physical_rows,
+        torque_distribution,
+    )
     from design.workspace import box_grid
 
     summary: dict[str, Any] = {}

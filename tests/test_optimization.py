@@ -12,7 +12,15 @@ import pytest
 import mechanisms
 from design import benchmark
 from design.errors import MechanismError
-from design.optimization import Constraint, OptimizationError, Problem, pareto_front, solve_grid, solve_ipopt, solve_multistart
+from design.optimization import (
+    Constraint,
+    OptimizationError,
+    Problem,
+    pareto_front,
+    solve_grid,
+    solve_ipopt,
+    solve_multistart,
+)
 from tests.test_cli import run
 
 

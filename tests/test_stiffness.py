@@ -12,7 +12,13 @@ from design import closure, stiffness
 from design.errors import SingularPoseError
 from design.indices import index_model
 from design.mechanism import Mechanism
-from design.stiffness_design import ConvexProblemError, max_min_stiffness, min_condition, physical_rows, torque_distribution
+from design.stiffness_design import (
+    ConvexProblemError,
+    max_min_stiffness,
+    min_condition,
+    physical_rows,
+    torque_distribution,
+)
 from design.workspace import box_grid
 from tests.conftest import random_closed, random_mechanism
 
