@@ -32,7 +32,8 @@ from design.workspace import box_grid, numeric_feasibility
 SCHEMA = "pardesign-bench/1"
 
 
-def _median_time(fn, repeats: int) -> float:
+def median_time(fn, repeats: int) -> float:
+    """Median wall time [s] of ``repeats`` calls of ``fn``."""
     times = []
     for _ in range(repeats):
         t = time.perf_counter()
@@ -52,7 +53,7 @@ def global_index_case(name: str, min_poses: int = 10_000, baseline_poses: int = 
     build = time.perf_counter() - t0
     p = model.parameter_vector(design)
     result = gi.evaluate_vector(p)
-    fast = _median_time(lambda: gi.evaluate_vector(p), repeats)
+    fast = median_time(lambda: gi.evaluate_vector(p), repeats)
 
     coarse = box_grid(decl, counts=max(2, math.ceil(baseline_poses ** (1 / n))))
     mech = Mechanism(decl, design)
@@ -63,7 +64,7 @@ def global_index_case(name: str, min_poses: int = 10_000, baseline_poses: int = 
         return float(np.average(inv_kappa[ok], weights=coarse.weights[ok]))
 
     baseline_value = baseline()
-    slow = _median_time(baseline, max(1, repeats // 5))
+    slow = median_time(baseline, max(1, repeats // 5))
     per_pose = slow / coarse.size
     return {
         "name": f"global_conditioning_with_gradient/{name}",
@@ -111,7 +112,7 @@ def dynamics_case(name: str, trajectory: str, samples: int = 1000, repeats: int 
     build = time.perf_counter() - t0
     args = [ca.DM(traj.x.T), ca.DM(traj.xd.T), ca.DM(traj.xdd.T), ca.DM(guess.T), ca.DM(dyn.twin.parameter_vector(design))]
     out = fn(*args)
-    fast = _median_time(lambda: fn(*args), repeats)
+    fast = median_time(lambda: fn(*args), repeats)
     tau = np.asarray(out[0]).T
     return {
         "name": f"closed_chain_inverse_dynamics/{name}/{trajectory}",
@@ -145,7 +146,7 @@ def closure_case(name: str = "ankle_uprs", poses: int = 200, repeats: int = 5) -
     fn, native = compiled(inverse_kinematics_function(twin).map(path.shape[0]))
     args = [ca.DM(path.T), ca.DM(twin.parameter_vector(mech.design)), ca.DM(q)]
     out = fn(*args)
-    fast = _median_time(lambda: fn(*args), repeats)
+    fast = median_time(lambda: fn(*args), repeats)
     return {"name": f"closure/{name}", "poses": path.shape[0], "native": native, "seconds": fast,
             "baseline": "Pinocchio Gauss-Newton along the path", "baseline_seconds": slow, "ratio": slow / fast,
             "value": float(np.abs(np.asarray(out[0]) - q).max())}
@@ -158,8 +159,8 @@ def stiffness_case(name: str = "spm_coaxial", repeats: int = 5) -> dict[str, Any
     mech = Mechanism(mechanisms.get(name))
     q = closure.inverse_kinematics(mech, mech.home_pose()).q
     Cv, Cm = stiffness.vjm_compliance(mech, q), stiffness.msa_compliance(mech, q)
-    fast = _median_time(lambda: stiffness.vjm_compliance(mech, q), repeats)
-    slow = _median_time(lambda: stiffness.msa_compliance(mech, q), repeats)
+    fast = median_time(lambda: stiffness.vjm_compliance(mech, q), repeats)
+    slow = median_time(lambda: stiffness.msa_compliance(mech, q), repeats)
     return {"name": f"stiffness/{name}", "native": False, "seconds": fast, "baseline": "matrix structural analysis",
             "baseline_seconds": slow, "ratio": slow / fast, "value": float(np.abs(Cv).max()),
             "vjm_msa_relative_difference": float(np.abs(Cv - Cm).max() / np.abs(Cv).max())}

@@ -140,6 +140,15 @@ def _print_analysis(a: dict[str, Any]) -> None:
             print("    [" + ", ".join(f"{v: .6g}" for v in row) + "]")
 
 
+def _emit(result: dict[str, Any], as_json: bool, printer) -> int:
+    """Print a command's result as one JSON document or as text."""
+    if as_json:
+        print(json.dumps(result, indent=2))
+    else:
+        printer(result)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="optimize.py", description="Optimal design of closed-chain (parallel) mechanisms.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -491,12 +500,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "analyze":
             pose = _parse_numbers(args.pose, "--pose") if args.pose is not None else None
             rotvec = _parse_numbers(args.rotvec, "--rotvec") if args.rotvec is not None else None
-            result = analyze(args.mechanism, _parse_sets(args.set), pose, rotvec)
-            if args.json:
-                print(json.dumps(result, indent=2))
-            else:
-                _print_analysis(result)
-            return 0
+            return _emit(analyze(args.mechanism, _parse_sets(args.set), pose, rotvec), args.json, _print_analysis)
         if args.command == "map":
             summary = run_map(args)
             print(f"wrote {summary['store']} and {summary['figure']} ({summary['kind']})")
@@ -513,12 +517,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"  {k}: {lo:.6g} to {hi:.6g}")
             return 0
         if args.command == "stiffness":
-            result = run_stiffness(args)
-            if args.json:
-                print(json.dumps(result, indent=2))
-            else:
-                _print_stiffness(result)
-            return 0
+            return _emit(run_stiffness(args), args.json, _print_stiffness)
         if args.command == "optimize":
             doc = run_optimize(args)
             r = doc["result"]

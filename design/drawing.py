@@ -14,7 +14,6 @@ platform as the polygon of the closure frames when they span an area.
 from __future__ import annotations
 
 import os
-import uuid
 from pathlib import Path
 
 import matplotlib
@@ -25,6 +24,7 @@ import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from design.mechanism import Mechanism  # noqa: E402
+from design.plots import save_figure  # noqa: E402
 
 MARKERS = {"revolute": "o", "prismatic": "s", "universal": "D", "spherical": "*"}
 _SAME = 1e-9
@@ -117,9 +117,4 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
     handles.append(plt.Line2D([], [], marker="o", ls="", color="k", markerfacecolor="tab:red", label="actuated"))
     ax.legend(handles=handles, loc="upper left", fontsize=8)
     ax.set_title(title or mech.name, fontsize=10)
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{uuid.uuid4().hex[:8]}.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
+    return save_figure(fig, path)

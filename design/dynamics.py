@@ -155,7 +155,6 @@ def write_csv(result: InverseDynamics, traj: Trajectory, task_names: list[str], 
 
 def plot(result: InverseDynamics, traj: Trajectory, title: str, path) -> None:
     """Forces and powers over time, one curve per actuator (like the papers' figures)."""
-    import os
     from pathlib import Path
 
     import matplotlib
@@ -179,10 +178,9 @@ def plot(result: InverseDynamics, traj: Trajectory, title: str, path) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(title, fontsize=10)
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
+    from design.plots import save_figure
+
+    save_figure(fig, path)
 
 
 def body_velocities(mech: Mechanism, motion: Motion) -> dict[str, np.ndarray]:

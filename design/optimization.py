@@ -313,11 +313,9 @@ def pareto_study(problem: Problem, second: str, n: int, figure: str | Path | Non
         ax.set_ylabel(f"mean {problem.objective}")
         ax.set_title(f"{problem.declaration.name}: Pareto front (epsilon-constraint)", fontsize=10)
         ax.grid(alpha=0.3)
-        figure = Path(figure)
-        tmp = figure.with_name(f".{figure.stem}.tmp.png")
-        fig.savefig(tmp, dpi=110)
-        plt.close(fig)
-        tmp.replace(figure)
+        from design.plots import save_figure
+
+        save_figure(fig, figure)
     return rows
 
 

@@ -33,7 +33,8 @@ def _axis_values(ds: xr.Dataset, name: str) -> np.ndarray:
     return np.degrees(v) if ds[name].attrs.get("units") == "rad" else v
 
 
-def _save(fig, path: str | os.PathLike) -> Path:
+def save_figure(fig, path: str | os.PathLike) -> Path:
+    """Write a figure as PNG through a temporary file and a rename, then close it."""
     path = Path(path)
     tmp = path.with_name(f".{path.stem}.{uuid.uuid4().hex[:8]}.png")
     fig.savefig(tmp, dpi=110, bbox_inches="tight")
@@ -90,7 +91,7 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
         ax.set_title(f"{name}{extra}", fontsize=10)
     kind = ds.attrs.get("kind", "map")
     fig.suptitle(title or f"{ds.attrs.get('mechanism', '')}: {kind}", fontsize=11)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _conv(ds: xr.Dataset, dim: str, value: float) -> float:

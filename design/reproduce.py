@@ -38,6 +38,7 @@ import numpy as np
 
 import mechanisms
 from design import closure
+from design.benchmark import median_time
 from design.drawing import draw
 from design.indices import IndexSettings
 from design.maps import best_point, design_map, workspace_map, write_store
@@ -187,18 +188,6 @@ PAPER_ANKLE_VELOCITIES = {  # the ankle paper's component velocity table [m/s]
 }
 
 
-def _timed(fn, repeats: int = 20) -> float:
-    import statistics
-    import time
-
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
 def dynamics_results(out: Path, reduced: bool = False) -> dict[str, Any]:
     """Inverse dynamics along the papers' trajectories: CSV, plots and comparisons."""
     import casadi as ca
@@ -244,8 +233,8 @@ def dynamics_results(out: Path, reduced: bool = False) -> dict[str, Any]:
             fast, native_simple = compiled(simple)
             p = dyn.twin.parameter_vector(mech.design)
             args = [ca.DM(traj.x.T), ca.DM(traj.xd.T), ca.DM(traj.xdd.T), ca.DM(res.motion.q.T), ca.DM(p)]
-            t_full = _timed(lambda: full(*args))
-            t_simple = _timed(lambda: fast(*args[:3]))
+            t_full = median_time(lambda: full(*args), 20)
+            t_simple = median_time(lambda: fast(*args[:3]), 20)
             entry["speed"] = {"full_closed_chain_seconds": t_full, "simplified_seconds": t_simple,
                               "ratio": t_full / t_simple, "compiled": bool(native_full and native_simple), "samples": traj.size}
         summary[f"{mech_name}/{traj_name}"] = entry
