@@ -314,27 +314,28 @@ def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
         "min_force_0.1mm_paper_model_N": float(delta * np.linalg.eigvalsh(K_paper)[0]),
         "min_force_0.1mm_vjm_beams_N": float(delta / np.linalg.eigvalsh(C_beam)[-1]),
     }
-    # --- ankle: principal stiffnesses and the 600 N stance load
-    decl = mechanisms.get("ankle_uprs")
-    mech = Mechanism(decl)
-    poses = {}
-    for label, a in (("pi/12", math.pi / 12), ("pi/6", math.pi / 6), ("pi/3", math.pi / 3)):
-        res = closure.inverse_kinematics(mech, [a, a], check_limits=False)
-        C = stiffness.vjm_compliance(mech, res.q)
-        rep = stiffness.principal_stiffnesses(C)
-        load = np.array([0.0, 0.0, -600.0])
-        lever = mech.target_rotation(np.array([a, a])) @ np.array([float(mech.design["r"]), 0.0, 0.0])
-        w_centre = np.concatenate([load, np.zeros(3)])
-        w_lever = np.concatenate([load, np.cross(lever, load)])
-        poses[label] = {
-            "translational_N_per_m": [None if not math.isfinite(v) else v for v in rep.translational],
-            "rotational_N_m_per_rad": [None if not math.isfinite(v) else v for v in rep.rotational],
-            "joint_limits_respected": not closure.limit_violations(mech, res.q),
-            "deflection_600N_at_O_mm": float(1e3 * np.linalg.norm((C @ w_centre)[:3])),
-            "rotation_600N_at_C_rad": float(np.linalg.norm((C @ w_lever)[3:])),
-        }
-    summary["ankle"] = {"paper": {"translational": "1e14 - 1e16 N/m", "max_deflection_600N_mm": {"UP+R+S": 0.0006, "UP+R": 0.7}},
-                        "poses": poses}
+    # --- ankle: principal stiffnesses and the 600 N stance load, UP+R+S against UP+R
+    ankle_summary: dict[str, Any] = {"paper": {"translational": "1e14 - 1e16 N/m", "max_deflection_600N_mm": {"UP+R+S": 0.0006, "UP+R": 0.7}}}
+    for mech_name in ("ankle_uprs", "ankle_upr"):
+        mech = Mechanism(mechanisms.get(mech_name))
+        poses = {}
+        for label, a in (("pi/12", math.pi / 12), ("pi/6", math.pi / 6), ("pi/3", math.pi / 3)):
+            res = closure.inverse_kinematics(mech, [a, a], check_limits=False)
+            C = stiffness.vjm_compliance(mech, res.q)
+            rep = stiffness.principal_stiffnesses(C)
+            load = np.array([0.0, 0.0, -600.0])
+            lever = mech.target_rotation(np.array([a, a])) @ np.array([float(mech.design["r"]), 0.0, 0.0])
+            w_centre = np.concatenate([load, np.zeros(3)])
+            w_lever = np.concatenate([load, np.cross(lever, load)])
+            poses[label] = {
+                "translational_N_per_m": [None if not math.isfinite(v) else v for v in rep.translational],
+                "rotational_N_m_per_rad": [None if not math.isfinite(v) else v for v in rep.rotational],
+                "joint_limits_respected": not closure.limit_violations(mech, res.q),
+                "deflection_600N_at_O_mm": float(1e3 * np.linalg.norm((C @ w_centre)[:3])),
+                "rotation_600N_at_C_rad": float(np.linalg.norm((C @ w_lever)[3:])),
+            }
+        ankle_summary[mech_name] = poses
+    summary["ankle"] = ankle_summary
     # --- convex allocation of actuator stiffness over the prescribed workspace (3^n poses)
     alloc = {}
     # (not the ankle: a common budget over a motor [N m/rad] and a slider [N/m] has no meaning)

@@ -29,7 +29,7 @@ wrench excites (no static equilibrium), e.g. at a type-II singularity with rigid
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -46,11 +46,13 @@ class ElasticLink:
 
     joint: str
     tip: str
-    kind: str  # "straight" or "arc"
+    kind: str  # "straight", "arc" or "matrix"
     section: beams.Section
     material: beams.Material
     radius: float = 0.0  # arc radius [m]
     center: tuple[float, float, float] = (0.0, 0.0, 0.0)  # arc centre (world, fixed) [m]
+    # kind "matrix": a given 6x6 tip compliance in the axes of the link's joint frame
+    compliance: np.ndarray | None = field(default=None, compare=False)
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
@@ -113,8 +115,10 @@ class _Geometry:
             y = np.cross(helper, x)
             y /= np.linalg.norm(y)
             return tip, np.column_stack([x, y, np.cross(x, y)]), beams.straight_compliance(length, link.section, link.material)
+        if link.kind == "matrix":
+            return tip, self.rot[link.joint], np.asarray(link.compliance, dtype=float)
         if link.kind != "arc":
-            raise DeclarationError(f"elastic link kind {link.kind!r} must be 'straight' or 'arc'")
+            raise DeclarationError(f"elastic link kind {link.kind!r} must be 'straight', 'arc' or 'matrix'")
         c = np.asarray(link.center, dtype=float)
         r_hat = (root - c) / np.linalg.norm(root - c)
         t_hat = (tip - c) / np.linalg.norm(tip - c)

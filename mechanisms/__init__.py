@@ -9,12 +9,12 @@ from design.errors import UnknownMechanismError
 
 
 def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
-    from mechanisms.ankle_uprs import AnkleUprs
+    from mechanisms.ankle_uprs import AnkleUpr, AnkleUprs
     from mechanisms.puu3 import Puu3
     from mechanisms.spm import AgileEye, SpmCoaxial
     from mechanisms.ups3s import Ups3s
 
-    return {cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye)}
+    return {cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr)}
 
 
 DEFAULT_MECHANISM = "ankle_uprs"

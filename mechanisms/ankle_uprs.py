@@ -60,6 +60,7 @@ class AnkleUprs(MechanismDeclaration):
         convention="foot rotation = Rot(x, theta_x) Rot(y, theta_y) (paper's R_1^0); inversion/eversion, plantar/dorsiflexion",
     )
     expected_mobility = 2
+    central_spherical = True  # False: the UP+R comparison mechanism of the paper
     # The paper's index values are those of lengths in centimetres (kappa(J) = r / 1 cm
     # at home; results/VALIDATION.md): 1 cm/s of slider counts as 1 rad/s of motor.
     characteristic_length = 0.01
@@ -75,11 +76,12 @@ class AnkleUprs(MechanismDeclaration):
         r, L, rho = p["r"], p["L"], p["density"]
         r2 = r + p["guide_offset"]
         rod_area = math.pi * p["rod_diameter"] ** 2 / 4
-        # Foot platform on the central spherical joint.
-        b.joint("S", "universe", "spherical", placement())
         m_foot = rho * math.pi * r * r * p["plate_thickness"]
-        b.body("S", m_foot, sm.vec3(0.0, 0.0, -p["plate_thickness"] / 2), inertia.disc_z(m_foot, r, p["plate_thickness"]), "foot")
-        b.frame("foot", "S", placement())
+        foot_inertia = (m_foot, sm.vec3(0.0, 0.0, -p["plate_thickness"] / 2), inertia.disc_z(m_foot, r, p["plate_thickness"]), "foot")
+        if self.central_spherical:  # foot platform on the central spherical joint
+            b.joint("S", "universe", "spherical", placement())
+            b.body("S", *foot_inertia)
+            b.frame("foot", "S", placement())
         # Branch 2: gear motor about x, then the fork-foot revolute about the fork's y axis.
         b.joint("R_motor", "universe", "revolute", placement(), [(1, 0, 0)], actuated=True, lower=-1.2, upper=1.2)
         rf = p["fork_radius"]
@@ -91,8 +93,12 @@ class AnkleUprs(MechanismDeclaration):
         shift = m_fork * (sm.dot(c, c) * sm.identity3(c) - sm.outer(c, c))  # parallel axis theorem
         b.body("R_motor", m_fork, com_fork, i_o - shift, "fork")
         b.joint("R_fork", "R_motor", "revolute", placement(), [(0, 1, 0)], lower=-1.2, upper=1.2)
-        b.frame("foot_from_fork", "R_fork", placement())
-        b.closure("fork_weld", "weld", "foot_from_fork", "foot")
+        if self.central_spherical:
+            b.frame("foot_from_fork", "R_fork", placement())
+            b.closure("fork_weld", "weld", "foot_from_fork", "foot")
+        else:  # UP+R: the foot hangs on the fork's revolute
+            b.body("R_fork", *foot_inertia)
+            b.frame("foot", "R_fork", placement())
         # Branch 3: slider on the vertical guide, upper rod, R3 about the rod axis, lower rod.
         b.joint(
             "P_slider", "universe", "prismatic", placement(translation=sm.vec3(r2, 0.0, 0.0)), [(0, 0, 1)],
@@ -142,3 +148,34 @@ class AnkleUprs(MechanismDeclaration):
 
     def task_from_rotation(self, R: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         return np.array([math.atan2(R[2, 1], R[1, 1]), math.atan2(R[0, 2], R[0, 0])])
+
+
+class AnkleUpr(AnkleUprs):
+    """The paper's comparison mechanism UP+R: the same ankle without the central
+    spherical joint, the foot carried by the fork's revolute (mobility 2, no redundant
+    constraint). For the stiffness comparison the fork is elastic: a half ring of radius
+    ``fork_radius`` and 10 mm x 10 mm section in the fork's y-z plane, clamped to the motor
+    hub at its crown (0, 0, fork_radius) and carrying the foot's bearings at its ends
+    (0, +-fork_radius, 0) - an assumption: the paper does not describe the fork."""
+
+    name = "ankle_upr"
+    summary = "UP+R ankle: the UP+R+S ankle without its central spherical joint (the paper's comparison)"
+    central_spherical = False
+
+    def elastic_links(self, p: Mapping[str, float]) -> list:
+        from design.beams import Material, Section, arc_compliance, arc_tip_frame
+        from design.stiffness import ElasticLink, transport
+
+        steel, square = Material(2.1e11, 0.3), Section.rectangle(0.01, 0.01)
+        rf = float(p["fork_radius"])
+        K = np.zeros((6, 6))
+        for side in (1.0, -1.0):  # two quarter rings, crown (z) to bearing (+-y)
+            local = np.column_stack([[0.0, 0.0, 1.0], [0.0, side, 0.0], np.cross([0.0, 0.0, 1.0], [0.0, side, 0.0])])
+            tip, F = arc_tip_frame(rf, math.pi / 2)
+            Rt = local @ F
+            Rb = np.kron(np.eye(2), Rt)
+            K_tip = np.linalg.inv(Rb @ arc_compliance(rf, math.pi / 2, square, steel) @ Rb.T)
+            G = transport(local @ tip)  # twist at the bearing from the twist at O
+            K += G.T @ K_tip @ G
+        fork = ElasticLink("R_motor", "joint:R_fork", "matrix", square, steel, compliance=np.linalg.inv(K))
+        return [fork] + super().elastic_links(p)

@@ -12,8 +12,8 @@ from design.mechanism import Mechanism
 from tests.conftest import random_closed, random_mechanism
 
 
-def test_registry_lists_the_four_source_mechanisms_and_the_agile_eye():
-    assert mechanisms.names() == ["ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye"]
+def test_registry_lists_the_four_source_mechanisms_the_agile_eye_and_the_up_r_ankle():
+    assert mechanisms.names() == ["ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr"]
     assert mechanisms.DEFAULT_MECHANISM in mechanisms.names()
 
 
