@@ -203,6 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     p_opt.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
     p_opt.add_argument("--method", choices=["ipopt", "grid", "multistart"], default="ipopt")
     p_opt.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
+    p_opt.add_argument("--stroke-margin", type=float, default=0.0, metavar="D", help="keep actuators D [m or rad] inside their strokes")
     p_opt.add_argument("--starts", type=int, default=8, help="multistart: number of starts (default 8)")
     p_opt.add_argument("--seed", type=int, default=0, help="multistart: random seed (default 0)")
     p_opt.add_argument("--grid-points", type=int, default=11, help="grid: points per variable (default 11)")
@@ -391,13 +392,13 @@ def run_optimize(args) -> dict[str, Any]:
     if not 2 <= args.counts <= 200 or args.starts < 1 or not 2 <= args.grid_points <= 1000:
         raise UsageError("--counts must be in 2..200, --starts >= 1, --grid-points in 2..1000")
     problem = opt.Problem(decl, args.objective, _parse_bounds(args.vary), [opt.Constraint.parse(c) for c in args.constraint or []],
-                          _parse_sets(args.set), args.counts)
+                          _parse_sets(args.set), args.counts, stroke_margin=args.stroke_margin)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
     result = opt.solve(problem, args.method, **kwargs)
     out.mkdir(parents=True, exist_ok=True)
     doc = {"mechanism": decl.name, "objective": f"mean {problem.objective} ({'maximised' if problem.sense > 0 else 'minimised'})",
            "vary": [{"name": n, "lower": lo, "upper": hi} for n, lo, hi in problem.vary],
-           "constraints": [str(c) for c in problem.constraints] + ["every pose reachable", "actuator strokes"],
+           "constraints": [str(c) for c in problem.constraints] + ["every pose reachable", f"actuator strokes (margin {problem.stroke_margin:g})"],
            "workspace_counts": problem.counts, "result": result.as_dict()}
     if args.pareto:
         name, _, n = args.pareto.partition(":")

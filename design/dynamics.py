@@ -53,6 +53,17 @@ class InverseDynamics:
     multipliers: np.ndarray  # N x m
     kinetic: np.ndarray  # N [J]
     potential: np.ndarray  # N [J]
+    closures: list[tuple[str, str]]  # (name, kind) of every closure, in multiplier order
+
+
+def reaction_labels(closures: list[tuple[str, str]]) -> list[str]:
+    """Column names of the closure multipliers: the reaction at each cut joint (points:
+    force [N], world axes; welds: force [N] and moment [N m] in the first frame's axes)."""
+    out = []
+    for name, kind in closures:
+        comps = ("fx", "fy", "fz") if kind == "point" else ("fx", "fy", "fz", "mx", "my", "mz")
+        out += [f"reaction {name} {c} [{'N' if c[0] == 'f' else 'N m'}]" for c in comps]
+    return out
 
 
 def _platform_rows(mech: Mechanism) -> np.ndarray:
@@ -120,7 +131,8 @@ def inverse_dynamics(mech: Mechanism, traj: Trajectory, motion: Motion | None = 
         V[k] = pin.computePotentialEnergy(pm.model, pm.data, q)
     kinds = [j.kind for j in pm.record.joints if j.actuated]
     units = ["N" if k == "prismatic" else "N m" for k in kinds]
-    return InverseDynamics(motion, list(pm.actuated_joints), units, tau, tau * motion.v[:, act], lam, T, V)
+    closures = [(c.name, c.kind) for c in pm.record.closures]
+    return InverseDynamics(motion, list(pm.actuated_joints), units, tau, tau * motion.v[:, act], lam, T, V, closures)
 
 
 def forward_accelerations(mech: Mechanism, q: np.ndarray, v: np.ndarray, tau_a: np.ndarray) -> np.ndarray:
@@ -134,8 +146,8 @@ def forward_accelerations(mech: Mechanism, q: np.ndarray, v: np.ndarray, tau_a: 
 
 
 def write_csv(result: InverseDynamics, traj: Trajectory, task_names: list[str], path) -> None:
-    """One row per sample: t, task coordinates, actuator forces, powers, energies;
-    written to a temporary file and renamed."""
+    """One row per sample: t, task coordinates, actuator forces, powers, energies and the
+    closure reactions; written to a temporary file and renamed."""
     import csv
     import os
     from pathlib import Path
@@ -144,12 +156,14 @@ def write_csv(result: InverseDynamics, traj: Trajectory, task_names: list[str], 
     header = ["t [s]"] + list(task_names)
     header += [f"force {n} [{u}]" for n, u in zip(result.actuators, result.units)]
     header += [f"power {n} [W]" for n in result.actuators] + ["kinetic energy [J]", "potential energy [J]"]
+    header += reaction_labels(result.closures)
     tmp = path.with_name(f".{path.name}.tmp")
     with open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(header)
         for k in range(traj.size):
-            w.writerow([f"{v:.10g}" for v in [traj.t[k], *traj.x[k], *result.tau[k], *result.power[k], result.kinetic[k], result.potential[k]]])
+            w.writerow([f"{v:.10g}" for v in [traj.t[k], *traj.x[k], *result.tau[k], *result.power[k], result.kinetic[k],
+                                               result.potential[k], *result.multipliers[k]]])
     os.replace(tmp, path)
 
 
@@ -196,3 +210,25 @@ def body_velocities(mech: Mechanism, motion: Motion) -> dict[str, np.ndarray]:
             com = np.asarray(b.com, dtype=float)
             out[b.name or b.joint].append(M.rotation @ (nu.linear + np.cross(nu.angular, com)))
     return {k: np.array(v) for k, v in out.items()}
+
+
+def task_space_inertia(mech: Mechanism, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The generalised inertia of the closed chain in task coordinates,
+    ``Lambda = N_x^T M N_x`` (kinetic energy = 1/2 x_dot^T Lambda x_dot), with ``M`` from
+    Pinocchio's CRBA and ``N_x`` the joint velocities per task rate (``[Jc; P] N_x = [0; E]``)."""
+    pm = mech.model
+    M = pin.crba(pm.model, pm.data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    Jc, P = _jacobians(mech, q)
+    A = np.vstack([Jc, P])
+    E = mech.task_rate_map(x)
+    Nx = np.linalg.lstsq(A, np.vstack([np.zeros((Jc.shape[0], mech.task.dim)), E]), rcond=None)[0]
+    return Nx.T @ M @ Nx
+
+
+def inertia_condition(mech: Mechanism, q: np.ndarray, x: np.ndarray) -> float:
+    """Condition number of the task-space inertia in physical coordinates (eigenvalues of
+    ``(E^T E)^-1 Lambda``): the spread of the generalised inertia ellipsoid."""
+    E = mech.task_rate_map(x)
+    lam = np.sort(np.linalg.eigvals(np.linalg.solve(E.T @ E, task_space_inertia(mech, q, x))).real)
+    return float(lam[-1] / lam[0])

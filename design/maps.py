@@ -155,8 +155,9 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
                   bounds: Sequence[tuple[float, float]] | None = None, counts: int | Sequence[int] = 40,
                   settings: IndexSettings | None = None, numeric: bool = False) -> xr.Dataset:
     """Local indices and feasibility reasons over a task grid of one design. With
-    ``numeric``, also the reasons of the Pinocchio path (passive joint limits included)
-    and its type-I and type-II inverse condition numbers (slower: pose by pose)."""
+    ``numeric``, also the reasons of the Pinocchio path (passive joint limits included),
+    its type-I and type-II inverse condition numbers and the condition number of the
+    task-space inertia (slower: pose by pose)."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = [resolve_index(i) for i in indices]
     design = declaration.resolve_design(design)
@@ -187,6 +188,9 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
             ds[key] = xr.Variable(dims, measures[key].reshape(grid.shape), {
                 "long_name": f"{label} singularity measure: inverse condition number", "units": "1", "better": "higher",
                 "plot_scale": "log"})
+        ds["inertia_condition"] = xr.Variable(dims, measures["inertia_condition"].reshape(grid.shape), {
+            "long_name": "condition number of the task-space inertia J^-T M J^-1 (generalised inertia ellipsoid)",
+            "units": "1", "better": "lower"})
     ds.attrs.update(_provenance())
     ds.attrs.update(_grid_attrs(grid, settings))
     ds.attrs.update({"kind": "workspace map", "mechanism": declaration.name, "source": declaration.source,

@@ -5,7 +5,8 @@ minimise, by the index's ``better``) the workspace mean of a local index over th
 prescribed workspace, subject to, at **every** pose of the workspace grid:
 
 - reachability: every square-root argument of the closed-form inverse kinematics >= 0;
-- actuator strokes: every actuated coordinate inside its declared range;
+- actuator strokes: every actuated coordinate inside its declared range, by at least
+  ``stroke_margin``;
 - user constraints ``INDEX>=VALUE`` / ``INDEX<=VALUE`` on local indices (e.g.
   ``sigma_min>=0.1`` or ``inv_kappa>=0.05``: a singularity margin).
 
@@ -71,6 +72,7 @@ class Problem:
     base: Mapping[str, Any] | None = None
     counts: int = 20
     settings: IndexSettings = field(default_factory=IndexSettings)
+    stroke_margin: float = 0.0  # every actuated coordinate this far inside its range [m or rad]
 
     def __post_init__(self) -> None:
         self.objective = resolve_index(self.objective)
@@ -89,6 +91,8 @@ class Problem:
             prm.check(hi)
             if not hi > lo:
                 raise DesignParameterError(f"--vary {name}={lo}:{hi}: the upper bound must exceed the lower")
+        if not (math.isfinite(self.stroke_margin) and self.stroke_margin >= 0):
+            raise OptimizationError(f"stroke margin {self.stroke_margin!r} must be a non-negative number [m or rad]")
 
     @property
     def sense(self) -> float:
@@ -141,7 +145,7 @@ class _Functions:
             margins.append(r)
             labels.append("reachable")
         for i, j in enumerate(model.actuated):
-            margins += [model.qa[i] - j.lower, j.upper - model.qa[i]]
+            margins += [model.qa[i] - j.lower - problem.stroke_margin, j.upper - model.qa[i] - problem.stroke_margin]
             labels += [f"stroke {j.name}", f"stroke {j.name}"]
         for c in problem.constraints:
             v = model.local(c.index)
@@ -289,7 +293,8 @@ def pareto_study(problem: Problem, second: str, n: int, figure: str | Path | Non
     """Pareto front between the problem's objective and the mean of ``second``: levels
     from the value of ``second`` at the first objective's optimum to its own optimum."""
     first_opt = solve_ipopt(problem)
-    other = Problem(problem.declaration, second, problem.vary, problem.constraints, problem.base, problem.counts, problem.settings)
+    other = Problem(problem.declaration, second, problem.vary, problem.constraints, problem.base, problem.counts, problem.settings,
+                    problem.stroke_margin)
     second_opt = solve_ipopt(other)
     fn_other = _Functions(other)
     z_first = np.array([(first_opt.design[nm] - lo) / (hi - lo) for nm, lo, hi in problem.vary])

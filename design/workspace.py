@@ -23,7 +23,7 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
-from design import closure, kinematics
+from design import closure, dynamics, kinematics
 from design.declaration import MechanismDeclaration
 from design.errors import ClosureError, MechanismError
 from design.mechanism import Mechanism, task_rate_map_expr
@@ -85,13 +85,15 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
     ``inv_kappa`` comes from the SVD of ``E J D^-1`` with J from the constraint Jacobians
     (an independent path from the closed-form one of ``design.indices``). If a dict is
     passed as ``measures``, it receives the type-I and type-II inverse condition numbers
-    of ``design.kinematics`` at every closed pose, joint limits or not (NaN where the
-    pose is not closed)."""
+    of ``design.kinematics`` and the condition number of the task-space inertia
+    (``design.dynamics.inertia_condition``) at every closed pose, joint limits or not (NaN
+    where the pose is not closed)."""
     Lc = characteristic_length or mech.declaration.characteristic_length
     D_inv = np.diag([Lc if j.kind == "prismatic" else 1.0 for j in mech.model.record.joints if j.actuated])
     reasons = np.zeros(grid.size, dtype=np.int8)
     inv_kappa = np.zeros(grid.size)
     type1, type2 = np.full(grid.size, np.nan), np.full(grid.size, np.nan)
+    inertia = np.full(grid.size, np.nan)
     solved: dict[int, np.ndarray] = {}
     strides = np.cumprod((grid.shape[1:] + (1,))[::-1])[::-1]
     for i in range(grid.size):
@@ -110,6 +112,8 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
         solved[i] = res.q
         va = kinematics.velocity_analysis(mech, res.q)
         type1[i], type2[i] = va.type1.inverse_condition, va.type2.inverse_condition
+        if measures is not None and not va.type1.singular:
+            inertia[i] = dynamics.inertia_condition(mech, res.q, x)
         if closure.limit_violations(mech, res.q):
             reasons[i] = 2
             continue
@@ -121,5 +125,5 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
         if inv_kappa[i] < singular_tolerance:
             reasons[i] = 3
     if measures is not None:
-        measures.update(type1_inverse_condition=type1, type2_inverse_condition=type2)
+        measures.update(type1_inverse_condition=type1, type2_inverse_condition=type2, inertia_condition=inertia)
     return reasons, inv_kappa

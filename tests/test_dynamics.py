@@ -16,7 +16,7 @@ from design.dynamics_twin import DynamicsTwin
 from design.errors import MechanismError
 from design.mechanism import Mechanism
 from design.trajectories import Trajectory, TrajectoryError
-from tests.conftest import random_mechanism
+from tests.conftest import random_closed, random_mechanism
 
 
 def swing(mech: Mechanism, samples: int = 11, duration: float = 1.0) -> Trajectory:
@@ -193,3 +193,19 @@ def test_ankle_simplified_model_is_within_the_papers_error_bound():
     assert np.all(err < 5e-4) and np.all(err > 1e-7)
     with pytest.raises(MechanismError, match="guide_offset = 0"):
         simplified_inverse_dynamics({"guide_offset": 0.01})
+
+
+def test_task_space_inertia_equals_the_twins_kane_mass_matrix_projected(name, rng):
+    """Lambda = N_x^T M N_x from Pinocchio's CRBA against the twin: M = d(M a + h)/da of
+    Kane's equations, N_x from the twin's closure Jacobians."""
+    decl = mechanisms.get(name)
+    mech = random_mechanism(decl, rng, 0.2)
+    res = random_closed(mech, rng)
+    Lam = dynamics.task_space_inertia(mech, res.q, res.pose)
+    dt = DynamicsTwin(CasadiTwin(decl, {p.name: mech.design[p.name] for p in decl.parameters if p.integer}))
+    M = ca.jacobian(dt.generalized_force_expr, dt.a)
+    Nx = dt.task_velocity_map
+    f = ca.Function("L", [dt.twin.q, dt.x, dt.v, dt.a, dt.twin.p], [ca.mtimes([Nx.T, M, Nx])])
+    ref = np.asarray(f(res.q, res.pose, 0, 0, dt.twin.parameter_vector(mech.design)))
+    assert np.abs(Lam - ref).max() <= 1e-9 * np.abs(ref).max()
+    assert dynamics.inertia_condition(mech, res.q, res.pose) >= 1.0

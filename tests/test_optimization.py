@@ -102,3 +102,15 @@ def test_benchmark_comparison_flags_value_changes_and_slowdowns():
     assert any("a: value" in p for p in problems) and any("b: speed ratio fell" in p for p in problems)
     assert benchmark.compare(old, {"schema": benchmark.SCHEMA, "cases": []}) == ["a: missing from the new run", "b: missing from the new run"]
     assert np.isfinite(benchmark.VALUE_TOLERANCE)
+
+
+def test_a_stroke_margin_moves_the_optimum_inside_the_strokes():
+    decl = mechanisms.get("puu3")
+    vary = [("R", 0.3, 0.8), ("phi", 0.3, 1.4)]
+    loose = solve_ipopt(Problem(decl, "inv_kappa", vary, counts=5))
+    tight = solve_ipopt(Problem(decl, "inv_kappa", vary, counts=5, stroke_margin=0.05))
+    assert loose.feasible and tight.feasible
+    assert min(v for k, v in tight.min_margins.items() if k.startswith("stroke")) >= -1e-8
+    assert tight.objective <= loose.objective + 1e-9
+    with pytest.raises(OptimizationError, match="stroke margin"):
+        Problem(decl, "inv_kappa", vary, stroke_margin=-1.0)
