@@ -23,7 +23,7 @@ from design.casadi_twin import CasadiTwin
 from design.pinocchio_model import PinocchioModel
 
 
-def _task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
+def task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
     decl = twin.declaration
     pvals = {prm.name: twin.p[i] for i, prm in enumerate(twin.parameters)}
     pvals.update(twin.structural)
@@ -38,16 +38,16 @@ def _task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
     return t - (ts if isinstance(ts, ca.SX) else ca.SX(ts))
 
 
-def _solver(name: str, unknown: ca.SX, g: ca.SX, params: list[ca.SX]) -> ca.Function:
+def _solver(name: str, unknown: ca.SX, g: ca.SX, params: list[ca.SX], abstol: float = 1e-13) -> ca.Function:
     if g.shape[0] == unknown.shape[0]:  # square (not over-constrained): Newton on g itself
         F = ca.Function(f"{name}_residual", [unknown, ca.vertcat(*params)], [g])
-        return ca.rootfinder(name, "fast_newton", F, {"abstol": 1e-13, "max_iter": 60, "error_on_fail": False})
+        return ca.rootfinder(name, "fast_newton", F, {"abstol": abstol, "max_iter": 60, "error_on_fail": False})
     G = ca.jacobian(g, unknown)
     F = ca.Function(f"{name}_stationarity", [unknown, ca.vertcat(*params)], [ca.mtimes(G.T, g)])
-    return ca.rootfinder(name, "fast_newton", F, {"abstol": 1e-13, "max_iter": 60, "error_on_fail": False})
+    return ca.rootfinder(name, "fast_newton", F, {"abstol": abstol, "max_iter": 60, "error_on_fail": False})
 
 
-def inverse_kinematics_function(twin: CasadiTwin) -> ca.Function:
+def inverse_kinematics_function(twin: CasadiTwin, abstol: float = 1e-13) -> ca.Function:
     """``(x, p, q0) -> (q, residual)``: the closed configuration with the platform at
     task coordinates ``x``, found by Newton from ``q0``; differentiable in ``x`` and ``p``."""
     n = twin.declaration.task.dim
@@ -55,8 +55,8 @@ def inverse_kinematics_function(twin: CasadiTwin) -> ca.Function:
     q0 = ca.SX.sym("q0", twin.nq)
     dv = ca.SX.sym("dv", twin.nv)
     q = twin.integrate_expr(q0, dv)
-    g = ca.vertcat(twin.residual(q, twin.p), _task_residual(twin, q, x))
-    rf = _solver("ik_rootfinder", dv, g, [x, twin.p, q0])
+    g = ca.vertcat(twin.residual(q, twin.p), task_residual(twin, q, x))
+    rf = _solver("ik_rootfinder", dv, g, [x, twin.p, q0], abstol)
     xm, pm_, q0m = ca.MX.sym("x", n), ca.MX.sym("p", twin.p.shape[0]), ca.MX.sym("q0", twin.nq)
     dv_star = rf(ca.MX.zeros(twin.nv), ca.vertcat(xm, pm_, q0m))
     q_star = twin.integrate(q0m, dv_star)

@@ -28,11 +28,36 @@ from functools import cached_property
 
 import casadi as ca
 
-from design.casadi_closure import inverse_kinematics_function
+from design.casadi_closure import inverse_kinematics_function, task_residual
 from design.casadi_twin import CasadiTwin
 from design.mechanism import task_rate_map_expr
 
 GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2], Pinocchio's default
+CLOSURE_TOLERANCE = 1e-11  # [m or rad]: stop Newton once the residual is below this
+GAUSS_NEWTON_STEPS = 4  # closure steps of over-constrained mechanisms (quadratic: zero residual)
+
+
+def spd_solve(M: ca.SX, B: ca.SX) -> ca.SX:
+    """``M^-1 B`` for a symmetric positive definite SX matrix by an explicit Cholesky
+    factorisation and two triangular substitutions (far fewer operations than CasADi's
+    symbolic QR: the factor is shared by every right-hand side)."""
+    n = M.shape[0]
+    L = [[None] * n for _ in range(n)]
+    for j in range(n):
+        d = M[j, j] - sum((L[j][k] * L[j][k] for k in range(j)), ca.SX(0))
+        L[j][j] = ca.sqrt(d)
+        for i in range(j + 1, n):
+            L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] for k in range(j)), ca.SX(0))) / L[j][j]
+    cols = []
+    for c in range(B.shape[1]):
+        y = []
+        for i in range(n):
+            y.append((B[i, c] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))) / L[i][i])
+        x = [None] * n
+        for i in reversed(range(n)):
+            x[i] = (y[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))) / L[i][i]
+        cols.append(ca.vertcat(*x))
+    return ca.horzcat(*cols)
 
 
 def _vee(W: ca.SX) -> ca.SX:
@@ -110,7 +135,7 @@ class DynamicsTwin:
     def _least_squares(self) -> tuple[ca.SX, ca.SX, int]:
         """``A = [Jc; P]`` and its left inverse ``(A^T A)^-1 A^T`` (one factorisation)."""
         A = ca.vertcat(self.twin.constraint_jacobian_expr, self._platform_rows)
-        return A, ca.solve(ca.mtimes(A.T, A), A.T), self.twin.constraint_jacobian_expr.shape[0]
+        return A, spd_solve(ca.mtimes(A.T, A), A.T), self.twin.constraint_jacobian_expr.shape[0]
 
     @cached_property
     def task_velocity_map(self) -> ca.SX:
@@ -122,7 +147,7 @@ class DynamicsTwin:
         Nx = self.task_velocity_map
         Jinv = ca.vertcat(*[Nx[i, :] for i in self.actuated])
         h = ca.substitute(self.generalized_force_expr, ca.vertcat(self.v, self.a), ca.vertcat(v, a))
-        return ca.mtimes(Jinv, ca.solve(ca.mtimes(Jinv.T, Jinv), ca.mtimes(Nx.T, h)))
+        return ca.mtimes(Jinv, spd_solve(ca.mtimes(Jinv.T, Jinv), ca.mtimes(Nx.T, h)))
 
     @cached_property
     def sample_function(self) -> ca.Function:
@@ -137,7 +162,7 @@ class DynamicsTwin:
         E_dot_xd = ca.mtimes(ca.jacobian(ca.mtimes(E, xd), self.x), xd)
         a = ca.mtimes(Ainv, ca.vertcat(-drift_c, ca.mtimes(E, xdd) + E_dot_xd - drift_p))
         return ca.Function("sample_dynamics", [self.twin.q, self.x, xd, xdd, self.twin.p], [v, a, self._forces(v, a)],
-                           ["q", "x", "xd", "xdd", "p"], ["v", "a", "tau"])
+                           ["q", "x", "xd", "xdd", "p"], ["v", "a", "tau"], {"cse": True})
 
     @cached_property
     def motion_function(self) -> ca.Function:
@@ -158,13 +183,37 @@ class DynamicsTwin:
         return ca.Function("energy", [self.twin.q, self.v, self.twin.p], [T, V], ["q", "v", "p"], ["T", "V"])
 
     @cached_property
+    def _gauss_newton_step(self) -> ca.Function:
+        """``(q, x, p) -> (q_next, residual)``: one Gauss-Newton step of the closure and
+        task residual (``dv = -(G^T G)^-1 G^T g``), and the residual before it."""
+        twin = self.twin
+        dv = ca.SX.sym("dv", twin.nv)
+        q = twin.integrate_expr(twin.q, dv)
+        g = ca.vertcat(twin.residual(q, twin.p), task_residual(twin, q, self.x))
+        G = ca.substitute(ca.jacobian(g, dv), dv, ca.SX.zeros(twin.nv))
+        g0 = ca.substitute(g, dv, ca.SX.zeros(twin.nv))
+        step = -spd_solve(ca.mtimes(G.T, G), ca.mtimes(G.T, g0))
+        return ca.Function("gauss_newton_step", [twin.q, self.x, twin.p], [twin.integrate_expr(twin.q, step), ca.mmax(ca.fabs(g0))],
+                           {"cse": True})
+
+    @cached_property
     def inverse_dynamics_function(self) -> ca.Function:
         """``(x, xd, xdd, q0, p) -> (tau_a, q, residual)`` for one trajectory sample:
-        closure by Newton from the guess ``q0``, motion, virtual work."""
+        closure from the guess ``q0``, motion, virtual work. Square closures (as many
+        equations as joint coordinates) use the ``fast_newton`` rootfinder; over-constrained
+        ones ``GAUSS_NEWTON_STEPS`` Gauss-Newton steps, cheaper than Newton on the
+        stationarity ``G^T g = 0`` (which needs second derivatives). The residual after the
+        closure is returned so that callers can reject a sample that did not converge."""
         n, nq = self.decl.task.dim, self.twin.nq
-        ik = inverse_kinematics_function(self.twin)
         x, xd, xdd = ca.MX.sym("x", n), ca.MX.sym("xd", n), ca.MX.sym("xdd", n)
         q0, p = ca.MX.sym("q0", nq), ca.MX.sym("p", self.twin.p.shape[0])
-        q, res = ik(x, p, q0)
+        rows = self.twin.residual_expr.shape[0] + 3
+        if rows == self.twin.nv:
+            q, res = inverse_kinematics_function(self.twin, CLOSURE_TOLERANCE)(x, p, q0)
+        else:
+            q = q0
+            for _ in range(GAUSS_NEWTON_STEPS):
+                q, _ = self._gauss_newton_step(q, x, p)
+            _, res = self._gauss_newton_step(q, x, p)
         _, _, tau = self.sample_function(q, x, xd, xdd, p)
         return ca.Function("closed_chain_id", [x, xd, xdd, q0, p], [tau, q, res], ["x", "xd", "xdd", "q0", "p"], ["tau", "q", "residual"])

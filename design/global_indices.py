@@ -56,7 +56,7 @@ class GlobalIndex:
         num = ca.vertcat(*[ca.if_else(feasible, w * model.local(n), 0) for n in self.names])
         den = ca.if_else(feasible, w, 0)
         outs = [num, den] + ([ca.jacobian(num, model.p)] if gradient else [])
-        per_pose = ca.Function("per_pose", [model.x, w, model.p], outs)
+        per_pose = ca.Function("per_pose", [model.x, w, model.p], outs, {"cse": True})
         tag = hashlib.sha1(repr((model.declaration.name, self.names, gradient, grid.size)).encode()).hexdigest()[:10]
         mapped = per_pose.map(f"global_{model.declaration.name}_{tag}", "serial", grid.size, [2], list(range(len(outs))))
         self.function, self.native = compiled(mapped) if native else (mapped, False)
