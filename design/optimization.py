@@ -16,7 +16,9 @@ smooth CasADi expressions of the design (closure inside), with exact derivatives
 scaled to [0, 1]. The result records the optimum, the index values, the active
 constraints, the solver status and the number of index evaluations; a design that
 violates a constraint at the end is reported as infeasible with the violated constraints,
-never as an optimum.
+never as an optimum. ``solve`` then checks the design with the Pinocchio path on a coarse
+workspace grid (passive joint limits and constraint singularities, which the closed-form
+path does not see) and reports a failure there as infeasible too.
 """
 
 from __future__ import annotations
@@ -115,6 +117,7 @@ class Result:
     gradient_evaluations: int
     iterations: int
     starts: int = 1
+    numeric_check: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -244,14 +247,44 @@ def solve_grid(problem: Problem, points: int = 11) -> Result:
     return _result(fn, "grid", "optimal", best_z, len(mesh), 0, 0)
 
 
-def solve(problem: Problem, method: str = "ipopt", **kwargs) -> Result:
+def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
+    """Check the final design with the Pinocchio path on a coarse grid of the workspace:
+    numeric closure, passive joint limits, type-I/II singularity measures (what the
+    closed-form fast path of the optimizer does not see, e.g. the 3-PUU's constraint
+    singularities). A pose that fails makes the result infeasible."""
+    from design.indices import REASONS
+    from design.mechanism import Mechanism
+    from design.workspace import numeric_feasibility
+
+    decl = problem.declaration
+    mech = Mechanism(decl, result.design)
+    grid = box_grid(decl, counts=counts, design=result.design)
+    measures: dict = {}
+    reasons, _ = numeric_feasibility(mech, grid, problem.settings.singular_tolerance, problem.settings.characteristic_length, measures)
+    counts_by_reason = {REASONS[k]: int(np.sum(reasons == k)) for k in range(len(REASONS)) if np.any(reasons == k)}
+    result.numeric_check = {
+        "poses": grid.size, "reasons": counts_by_reason,
+        "min_type1_inverse_condition": float(np.nanmin(measures["type1_inverse_condition"])),
+        "min_type2_inverse_condition": float(np.nanmin(measures["type2_inverse_condition"])),
+    }
+    bad = {k: v for k, v in counts_by_reason.items() if k != "feasible"}
+    if bad:
+        result.feasible, result.status = False, "infeasible"
+        result.violated.append("numeric check: " + ", ".join(f"{v} of {grid.size} poses {k}" for k, v in bad.items()))
+    return result
+
+
+def solve(problem: Problem, method: str = "ipopt", check: bool = True, **kwargs) -> Result:
+    """Solve with ``method``, then (``check``) verify the design with the numeric path."""
     if method == "ipopt":
-        return solve_ipopt(problem)
-    if method == "multistart":
-        return solve_multistart(problem, **kwargs)
-    if method == "grid":
-        return solve_grid(problem, **kwargs)
-    raise OptimizationError(f"method {method!r} must be ipopt, multistart or grid")
+        result = solve_ipopt(problem)
+    elif method == "multistart":
+        result = solve_multistart(problem, **kwargs)
+    elif method == "grid":
+        result = solve_grid(problem, **kwargs)
+    else:
+        raise OptimizationError(f"method {method!r} must be ipopt, multistart or grid")
+    return numeric_check(problem, result) if check and result.feasible else result
 
 
 def pareto_front(problem: Problem, second: str, levels: Sequence[float]) -> list[Result]:

@@ -114,3 +114,25 @@ def test_a_stroke_margin_moves_the_optimum_inside_the_strokes():
     assert tight.objective <= loose.objective + 1e-9
     with pytest.raises(OptimizationError, match="stroke margin"):
         Problem(decl, "inv_kappa", vary, stroke_margin=-1.0)
+
+
+def test_the_numeric_check_catches_what_the_fast_path_cannot_see():
+    """A passive joint limit is invisible to the closed-form path; the Pinocchio check of
+    the final design reports it, and the result is infeasible."""
+    from dataclasses import replace
+
+    from design.optimization import solve
+    from mechanisms.ankle_uprs import AnkleUprs
+
+    class TightAnkle(AnkleUprs):
+        name = "tight_ankle"
+
+        def build(self, b, p):
+            super().build(b, p)
+            b.joints[:] = [replace(j, lower=-0.05, upper=0.05) if j.name == "U_bottom" else j for j in b.joints]
+
+    vary = [("r", 0.04, 0.08), ("L", 0.08, 0.12)]
+    ok = solve(Problem(AnkleUprs(), "inv_kappa", vary, counts=6))
+    assert ok.feasible and ok.numeric_check["reasons"] == {"feasible": 25}
+    bad = solve(Problem(TightAnkle(), "inv_kappa", vary, counts=6))
+    assert not bad.feasible and any("joint limit" in v for v in bad.violated)
