@@ -166,6 +166,13 @@ class IndexModel:
                 raise IndexSetupError(f"{declaration.name} has no closed-form actuated inverse kinematics; indices need it")
             self.qa = ca.vertcat(*qa)
         self.roots = [r for r in roots if ca.depends_on(r, self.x)]
+        # The home configuration's own square roots: conditions on the design alone for
+        # the declared home to exist (the numeric path starts every closure from it).
+        from design.declaration import Builder
+
+        with sm.recorded_square_roots(self.settings.root_floor) as home_roots:
+            declaration.build(Builder(), values)
+        self.design_roots = [r for r in home_roots if ca.depends_on(r, self.p)]
         self.actuated = [j for j in self.twin.record.joints if j.actuated]
         self.n, self.na = n, len(self.actuated)
         self.Jinv = ca.jacobian(self.qa, self.x)  # task-coordinate inverse Jacobian

@@ -5,6 +5,8 @@ minimise, by the index's ``better``) the workspace mean of a local index over th
 prescribed workspace, subject to, at **every** pose of the workspace grid:
 
 - reachability: every square-root argument of the closed-form inverse kinematics >= 0;
+- the declared home configuration exists (its square-root arguments >= 0: the numeric
+  path starts every closure there);
 - actuator strokes: every actuated coordinate inside its declared range, by at least
   ``stroke_margin``;
 - user constraints ``INDEX>=VALUE`` / ``INDEX<=VALUE`` on local indices (e.g.
@@ -147,6 +149,9 @@ class _Functions:
         for r in model.roots:
             margins.append(r)
             labels.append("reachable")
+        for r in model.design_roots:  # constant over the poses, repeated per pose for one layout
+            margins.append(r + 0 * model.x[0])
+            labels.append("home assembly")
         for i, j in enumerate(model.actuated):
             margins += [model.qa[i] - j.lower - problem.stroke_margin, j.upper - model.qa[i] - problem.stroke_margin]
             labels += [f"stroke {j.name}", f"stroke {j.name}"]
@@ -256,8 +261,16 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
     from design.mechanism import Mechanism
     from design.workspace import numeric_feasibility
 
+    from design.errors import InfeasibleDesignError
+
     decl = problem.declaration
-    mech = Mechanism(decl, result.design)
+    try:
+        mech = Mechanism(decl, result.design)
+    except InfeasibleDesignError as exc:
+        result.feasible, result.status = False, "infeasible"
+        result.violated.append(f"numeric check: {exc}")
+        result.numeric_check = {"error": str(exc)}
+        return result
     grid = box_grid(decl, counts=counts, design=result.design)
     measures: dict = {}
     reasons, _ = numeric_feasibility(mech, grid, problem.settings.singular_tolerance, problem.settings.characteristic_length, measures)
