@@ -257,11 +257,10 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
     numeric closure, passive joint limits, type-I/II singularity measures (what the
     closed-form fast path of the optimizer does not see, e.g. the 3-PUU's constraint
     singularities). A pose that fails makes the result infeasible."""
+    from design.errors import InfeasibleDesignError
     from design.indices import REASONS
     from design.mechanism import Mechanism
     from design.workspace import numeric_feasibility
-
-    from design.errors import InfeasibleDesignError
 
     decl = problem.declaration
     try:
