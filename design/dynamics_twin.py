@@ -37,10 +37,8 @@ CLOSURE_TOLERANCE = 1e-11  # [m or rad]: stop Newton once the residual is below 
 GAUSS_NEWTON_STEPS = 4  # closure steps of over-constrained mechanisms (quadratic: zero residual)
 
 
-def spd_solve(M: ca.SX, B: ca.SX) -> ca.SX:
-    """``M^-1 B`` for a symmetric positive definite SX matrix by an explicit Cholesky
-    factorisation and two triangular substitutions (far fewer operations than CasADi's
-    symbolic QR: the factor is shared by every right-hand side)."""
+def cholesky(M: ca.SX) -> list[list]:
+    """Lower Cholesky factor (as nested lists of SX) of a symmetric positive definite matrix."""
     n = M.shape[0]
     L = [[None] * n for _ in range(n)]
     for j in range(n):
@@ -48,6 +46,12 @@ def spd_solve(M: ca.SX, B: ca.SX) -> ca.SX:
         L[j][j] = ca.sqrt(d)
         for i in range(j + 1, n):
             L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] for k in range(j)), ca.SX(0))) / L[j][j]
+    return L
+
+
+def cholesky_solve(L: list[list], B: ca.SX) -> ca.SX:
+    """``(L L^T)^-1 B`` by forward and backward substitution."""
+    n = len(L)
     cols = []
     for c in range(B.shape[1]):
         y = []
@@ -58,6 +62,13 @@ def spd_solve(M: ca.SX, B: ca.SX) -> ca.SX:
             x[i] = (y[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))) / L[i][i]
         cols.append(ca.vertcat(*x))
     return ca.horzcat(*cols)
+
+
+def spd_solve(M: ca.SX, B: ca.SX) -> ca.SX:
+    """``M^-1 B`` for a symmetric positive definite SX matrix by an explicit Cholesky
+    factorisation and two triangular substitutions (far fewer operations than CasADi's
+    symbolic QR: the factor is shared by every right-hand side)."""
+    return cholesky_solve(cholesky(M), B)
 
 
 def _vee(W: ca.SX) -> ca.SX:
@@ -132,16 +143,17 @@ class DynamicsTwin:
         return task_rate_map_expr(self.decl, self.x, values)
 
     @cached_property
-    def _least_squares(self) -> tuple[ca.SX, ca.SX, int]:
-        """``A = [Jc; P]`` and its left inverse ``(A^T A)^-1 A^T`` (one factorisation)."""
+    def _least_squares(self) -> tuple[ca.SX, list, int]:
+        """``A = [Jc; P]``, the Cholesky factor of ``A^T A`` and the number of closure rows:
+        least-squares solutions of ``A y = b`` are ``(A^T A)^-1 A^T b`` with one factorisation."""
         A = ca.vertcat(self.twin.constraint_jacobian_expr, self._platform_rows)
-        return A, spd_solve(ca.mtimes(A.T, A), A.T), self.twin.constraint_jacobian_expr.shape[0]
+        return A, cholesky(ca.mtimes(A.T, A)), self.twin.constraint_jacobian_expr.shape[0]
 
     @cached_property
     def task_velocity_map(self) -> ca.SX:
         """``N_x`` (nv x n): joint velocities per task rate, at (q, x)."""
-        _, Ainv, m = self._least_squares
-        return ca.mtimes(Ainv[:, m:], self._E())
+        A, L, m = self._least_squares
+        return cholesky_solve(L, ca.mtimes(A[m:, :].T, self._E()))
 
     def _forces(self, v: ca.SX, a: ca.SX) -> ca.SX:
         Nx = self.task_velocity_map
@@ -154,13 +166,13 @@ class DynamicsTwin:
         """``(q, x, xd, xdd, p) -> (v, a, tau_a)`` at a closed configuration."""
         xd, xdd = ca.SX.sym("xd", self.decl.task.dim), ca.SX.sym("xdd", self.decl.task.dim)
         Jc, P = self.twin.constraint_jacobian_expr, self._platform_rows
-        _, Ainv, m = self._least_squares
+        A, L, m = self._least_squares
         E = self._E()
-        v = ca.mtimes(Ainv[:, m:], ca.mtimes(E, xd))
+        v = ca.mtimes(self.task_velocity_map, xd)
         drift_c = ca.substitute(self._rate(ca.mtimes(Jc, self.v)), self.v, v)
         drift_p = ca.substitute(self._rate(ca.mtimes(P, self.v)), self.v, v)
         E_dot_xd = ca.mtimes(ca.jacobian(ca.mtimes(E, xd), self.x), xd)
-        a = ca.mtimes(Ainv, ca.vertcat(-drift_c, ca.mtimes(E, xdd) + E_dot_xd - drift_p))
+        a = cholesky_solve(L, ca.mtimes(A.T, ca.vertcat(-drift_c, ca.mtimes(E, xdd) + E_dot_xd - drift_p)))
         return ca.Function("sample_dynamics", [self.twin.q, self.x, xd, xdd, self.twin.p], [v, a, self._forces(v, a)],
                            ["q", "x", "xd", "xdd", "p"], ["v", "a", "tau"], {"cse": True})
 
