@@ -245,10 +245,12 @@ def _task_bounds(decl, items: Sequence[str] | None) -> list[tuple[float, float]]
         name = name.strip()
         if name not in decl.task.names:
             raise UsageError(f"--workspace {item!r}: unknown task coordinate {name!r}; allowed: {', '.join(decl.task.names)}")
-        lo, hi = _parse_numbers(rng.replace(":", ","), f"--workspace {name}")[:2] if rng.count(":") == 1 else (None, None)
-        if lo is None:
+        if rng.count(":") != 1:
             raise UsageError(f"--workspace {item!r} must be COORD=LO:HI")
-        bounds[name] = (lo, hi)
+        values = _parse_numbers(rng.replace(":", ","), f"--workspace {name}")
+        if len(values) != 2:
+            raise UsageError(f"--workspace {item!r} must be COORD=LO:HI")
+        bounds[name] = (values[0], values[1])
     return [bounds[n] for n in decl.task.names]
 
 

@@ -221,9 +221,14 @@ class IndexModel:
         return out
 
     @cached_property
+    def velocity_gram(self) -> ca.SX:
+        """``M^-1 K^T K``: its eigenvalues are 1 / sigma_i^2 of ``E J``."""
+        return ca.mtimes(self.Minv, ca.mtimes(self.K.T, self.K))
+
+    @cached_property
     def velocity_eigenvalues(self) -> list[ca.SX]:
-        """Ascending eigenvalues ``nu`` of ``M^-1 K^T K`` = 1 / sigma_i^2 of ``E J``."""
-        return eigenvalues(ca.mtimes(self.Minv, ca.mtimes(self.K.T, self.K)))
+        """Ascending eigenvalues ``nu`` of the velocity Gram."""
+        return eigenvalues(self.velocity_gram)
 
     @cached_property
     def acceleration_gram(self) -> ca.SX:
@@ -250,7 +255,7 @@ class IndexModel:
         if name == "kappa":
             return 1 / self._ratio(nu)
         if name in ("kappa_frobenius", "inv_kappa_frobenius"):
-            B = ca.mtimes(self.Minv, ca.mtimes(self.K.T, self.K))
+            B = self.velocity_gram
             kf = ca.sqrt(ca.trace(B) * ca.trace(_inv(B))) / self.n
             return kf if name == "kappa_frobenius" else 1 / kf
         if name == "manipulability":

@@ -57,13 +57,11 @@ def _provenance() -> dict[str, str]:
 
 
 def _grid_attrs(grid: TaskGrid, settings: IndexSettings) -> dict[str, Any]:
-    lows = [float(a[0] - (a[1] - a[0]) / 2) if a.size > 1 else float("nan") for a in grid.axes]
     return {
         "workspace_coordinates": ", ".join(f"{n} [{u}]" for n, u in zip(grid.names, grid.units)),
         "workspace_counts": list(grid.shape),
-        "workspace_first_centres": [float(a[0]) for a in grid.axes],
-        "workspace_last_centres": [float(a[-1]) for a in grid.axes],
-        "workspace_lows": lows,
+        "workspace_lows": [lo for lo, _ in grid.bounds],
+        "workspace_highs": [hi for _, hi in grid.bounds],
         "quadrature": "midpoint rule, weights = cell volume x sqrt(det(E^T E)) (Haar measure for 3 rotation angles)",
         "characteristic_length_m": float(settings.characteristic_length),
         "singular_tolerance": settings.singular_tolerance,
@@ -80,10 +78,10 @@ def parse_vary(text: str, declaration: MechanismDeclaration) -> tuple[str, np.nd
     prm = declaration.parameter(name)
     parts = rng.split(":")
     try:
-        lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
         if len(parts) != 3:
             raise ValueError
-    except (ValueError, IndexError):
+        lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
         raise DesignParameterError(f"--vary {text!r} must be NAME=LO:HI:N with numbers LO, HI and an integer N") from None
     if n < 1 or not (np.isfinite(lo) and np.isfinite(hi)):
         raise DesignParameterError(f"--vary {text!r}: N must be >= 1 and LO, HI finite")

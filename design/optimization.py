@@ -168,6 +168,7 @@ class _Functions:
         mean = ca.sum2(w * values) / float(grid.weights.sum())
         self.mean = ca.Function("mean", [z], [mean])
         self.margins = ca.Function("margins", [z], [g])  # (families x poses)
+        self.mean_and_margins = ca.Function("mean_and_margins", [z], [mean, g])  # one pass over the grid
         self.nlp = {"x": z, "f": -problem.sense * mean, "g": ca.vec(g)}
 
     def design_of(self, zv: np.ndarray) -> dict[str, float]:
@@ -239,10 +240,10 @@ def solve_grid(problem: Problem, points: int = 11) -> Result:
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(problem.vary))
     best_z, best_val = None, -math.inf
     for zv in mesh:
-        g = np.asarray(fn.margins(zv))
-        if g.min() < 0:
+        mean, g = fn.mean_and_margins(zv)
+        if float(ca.mmin(g)) < 0:
             continue
-        v = problem.sense * float(fn.mean(zv))
+        v = problem.sense * float(mean)
         if v > best_val:
             best_z, best_val = zv, v
     if best_z is None:

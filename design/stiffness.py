@@ -129,7 +129,7 @@ class _Geometry:
         _, F = beams.arc_tip_frame(link.radius, angle)
         return tip, local @ F, beams.arc_compliance(link.radius, angle, link.section, link.material)
 
-    def downstream(self, link: ElasticLink, joint_of_frame: str | None = None, frame: str | None = None) -> bool:
+    def downstream(self, link: ElasticLink, frame: str) -> bool:
         """Does the link's tip carry ``frame`` (a frame name) in the kinematic tree?"""
         kind, _, name = link.tip.partition(":")
         if kind == "frame":
@@ -174,7 +174,7 @@ def vjm_compliance(mech: Mechanism, q: np.ndarray, rigid_links: bool = False) ->
         J[:, :nv] = pin.getFrameJacobian(pm.model, pm.data, pm.frame_ids[frame], pin.LOCAL_WORLD_ALIGNED)
         p_f = geo.frame_pos[frame]
         for k, (link, (p_t, R_t, _)) in enumerate(zip(link_list, beams_)):
-            if geo.downstream(link, frame=frame):
+            if geo.downstream(link, frame):
                 cols = slice(nv + 6 * k, nv + 6 * k + 6)
                 J[:3, cols] = np.hstack([R_t, -_skew(p_f - p_t) @ R_t])
                 J[3:, cols] = np.hstack([np.zeros((3, 3)), R_t])

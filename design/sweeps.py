@@ -34,20 +34,30 @@ class SweepError(MechanismError):
     """A sweep whose store does not match its request, or a bad sweep setting."""
 
 
+_EVALUATORS: dict[tuple, Any] = {}  # per worker process: compiled global indices, reused by every chunk
+
+
+def _evaluator(name: str, base_design: dict, model, indices: list[str], counts: int):
+    from design.global_indices import GlobalIndex
+    from design.workspace import box_grid
+
+    key = (name, tuple(sorted(base_design.items())), tuple(sorted(model.structural_of().items())), tuple(indices), counts)
+    if key not in _EVALUATORS:
+        grid = box_grid(mechanisms.get(name), counts=counts, design=base_design)
+        _EVALUATORS[key] = GlobalIndex(model, grid, indices, gradient=False)
+    return _EVALUATORS[key]
+
+
 def _evaluate_chunk(name: str, base: dict, vary: list[tuple[str, list[float]]], indices: list[str],
                     counts: int, first: tuple[int, int]) -> dict[str, np.ndarray]:
     """Global indices of the designs whose first-dimension index is in [first[0], first[1])."""
-    from design.global_indices import GlobalIndex
     from design.indices import index_model
-    from design.workspace import box_grid
 
     decl = mechanisms.get(name)
     base_design = decl.resolve_design(base)
-    grid = box_grid(decl, counts=counts, design=base_design)
     shape = [first[1] - first[0]] + [len(v) for _, v in vary[1:]]
     out = {n: np.full(shape, np.nan) for n in indices}
     out["coverage"] = np.zeros(shape)
-    evaluators: dict[tuple, GlobalIndex] = {}
     for idx in itertools.product(*[range(s) for s in shape]):
         design = dict(base_design)
         design[vary[0][0]] = vary[0][1][first[0] + idx[0]]
@@ -55,11 +65,8 @@ def _evaluate_chunk(name: str, base: dict, vary: list[tuple[str, list[float]]], 
             design[pname] = values[i]
         design = decl.resolve_design(design)
         model = index_model(decl, design)
-        key = tuple(sorted(model.structural_of().items()))
-        if key not in evaluators:
-            evaluators[key] = GlobalIndex(model, grid, indices, gradient=False)
         try:
-            res = evaluators[key].evaluate(design)
+            res = _evaluator(name, base_design, model, indices, counts).evaluate(design)
         except InfeasibleDesignError:
             continue
         for n, v in zip(indices, res.values):

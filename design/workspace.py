@@ -40,6 +40,7 @@ class TaskGrid:
     axes: tuple[np.ndarray, ...]  # cell centres along each coordinate
     points: np.ndarray  # n x N, C order over the axes (last axis fastest)
     weights: np.ndarray  # N quadrature weights
+    bounds: tuple[tuple[float, float], ...] = ()  # the box: (low, high) per coordinate
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -73,7 +74,8 @@ def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, fl
     E = task_rate_map_expr(declaration, x, declaration.resolve_design(design))
     density = ca.Function("density", [x], [ca.sqrt(ca.det(ca.mtimes(E.T, E)))]).map(points.shape[1])
     weights = np.asarray(density(points)).ravel() * float(np.prod(widths))
-    return TaskGrid(tuple(task.names), tuple(task.units), tuple(axes), points, weights)
+    return TaskGrid(tuple(task.names), tuple(task.units), tuple(axes), points, weights,
+                    tuple((float(lo), float(hi)) for lo, hi in bounds))
 
 
 def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: float = 1e-3,
