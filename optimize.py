@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from design.cli import main
+from pardesign.app.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -8,12 +8,13 @@ from __future__ import annotations
 import casadi as ca
 import pytest
 
-import mechanisms
-from design import closure, stiffness
-from design.global_indices import GlobalIndex
-from design.indices import index_model
-from design.mechanism import Mechanism
-from design.workspace import box_grid
+from pardesign import mechanisms
+from pardesign.kinematics import closure
+from pardesign.analysis import stiffness
+from pardesign.analysis.global_indices import GlobalIndex
+from pardesign.analysis.indices import index_model
+from pardesign.model.mechanism import Mechanism
+from pardesign.analysis.workspace import box_grid
 
 pytest.importorskip("pytest_benchmark")
 

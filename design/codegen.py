@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -25,10 +26,12 @@ FLAGS = ("-O3", "-fPIC", "-shared")
 
 
 def cache_dir() -> Path:
+    """Where compiled libraries are kept (``$PARDESIGN_CACHE`` or ``~/.cache/pardesign``)."""
     return Path(os.environ.get("PARDESIGN_CACHE", Path.home() / ".cache" / "pardesign"))
 
 
 def compiler() -> str | None:
+    """The C compiler command (``$CC``, else gcc, cc or clang), or None to use the VM."""
     if os.environ.get("PARDESIGN_NO_COMPILE", "") == "1":
         return None
     return os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc") or shutil.which("clang")
@@ -54,9 +57,13 @@ def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
             src = Path(tmp) / f"{name}.c"
             src.write_bytes(source)
             partial = lib.with_name(f"{lib.name}.{os.getpid()}.part")
-            run = subprocess.run([cc, *FLAGS, str(src), "-o", str(partial), "-lm"], capture_output=True, text=True)
-            if run.returncode != 0:
-                warnings.warn(f"compiling {name} failed ({run.stderr.strip()[:200]}); using the CasADi virtual machine")
+            try:
+                run = subprocess.run([*shlex.split(cc), *FLAGS, str(src), "-o", str(partial), "-lm"], capture_output=True, text=True)
+                failure = run.stderr.strip()[:200] if run.returncode != 0 else ""
+            except OSError as exc:  # CC names no program
+                failure = f"cannot run the C compiler {cc!r}: {exc}"
+            if failure:
+                warnings.warn(f"compiling {name} failed ({failure}); using the CasADi virtual machine", stacklevel=2)
                 partial.unlink(missing_ok=True)
                 return f, False
             os.replace(partial, lib)

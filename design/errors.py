@@ -55,3 +55,31 @@ class SingularPoseError(MechanismError):
 class IndexSetupError(MechanismError):
     """An unknown performance index, a bad index setting, or a mechanism that lacks what
     an index needs (e.g. the closed-form inverse kinematics of the fast path)."""
+
+
+class StoreError(MechanismError):
+    """An output path with an unsupported extension, or a store that cannot be read or written."""
+
+
+class TrajectoryError(MechanismError):
+    """An unknown trajectory name or a malformed trajectory file."""
+
+
+class WorkspaceError(MechanismError):
+    """A malformed workspace box or grid."""
+
+
+class OptimizationError(MechanismError):
+    """A malformed optimization problem (unknown parameter, bad bounds or constraint)."""
+
+
+class ConvexProblemError(MechanismError):
+    """A convex design problem that is infeasible or that the solver could not solve."""
+
+
+class SweepError(MechanismError):
+    """A sweep whose store does not match its request, or a bad sweep setting."""
+
+
+class UsageError(MechanismError):
+    """A command-line usage mistake (exit status 2)."""

@@ -4,15 +4,15 @@ from __future__ import annotations
 
 from typing import Callable
 
-from design.declaration import MechanismDeclaration
-from design.errors import UnknownMechanismError
+from pardesign.model.declaration import MechanismDeclaration
+from pardesign.errors import UnknownMechanismError
 
 
 def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
-    from mechanisms.ankle_uprs import AnkleUpr, AnkleUprs
-    from mechanisms.puu3 import Puu3
-    from mechanisms.spm import AgileEye, SpmCoaxial
-    from mechanisms.ups3s import Ups3s
+    from pardesign.mechanisms.ankle_uprs import AnkleUpr, AnkleUprs
+    from pardesign.mechanisms.puu3 import Puu3
+    from pardesign.mechanisms.spm import AgileEye, SpmCoaxial
+    from pardesign.mechanisms.ups3s import Ups3s
 
     return {cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr)}
 

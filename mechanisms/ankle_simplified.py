@@ -19,12 +19,12 @@ from typing import Mapping
 
 import casadi as ca
 
-from design import symbolic as sm
-from design.declaration import Builder
-from design.errors import DesignParameterError
-from mechanisms.ankle_uprs import AnkleUprs
+from pardesign.model import symbolic as sm
+from pardesign.model.declaration import Builder
+from pardesign.errors import DesignParameterError
+from pardesign.mechanisms.ankle_uprs import AnkleUprs
+from pardesign.model.kernel import GRAVITY, angular_jacobian
 
-GRAVITY = ca.DM([0.0, 0.0, -9.81])
 
 
 def simplified_inverse_dynamics(design: Mapping[str, float]) -> ca.Function:
@@ -56,12 +56,10 @@ def simplified_inverse_dynamics(design: Mapping[str, float]) -> ca.Function:
         b = bodies[joint]
         c = o + ca.mtimes(R, ca.DM(b.com))
         vel = ca.mtimes(ca.jacobian(c, th), thd)
-        Rdot = ca.reshape(ca.mtimes(ca.jacobian(ca.vec(R), th), thd), 3, 3)
-        W = ca.mtimes(Rdot, R.T)
-        w = ca.vertcat(W[2, 1], W[0, 2], W[1, 0])
+        w = ca.mtimes(angular_jacobian(R, th), thd)
         I_w = ca.mtimes([R, ca.DM(b.inertia), R.T])
         T += 0.5 * b.mass * ca.dot(vel, vel) + 0.5 * ca.dot(w, ca.mtimes(I_w, w))
-        V += -b.mass * ca.dot(GRAVITY, c)
+        V += -b.mass * ca.dot(ca.DM(GRAVITY), c)
     M = ca.hessian(T, thd)[0]
     Q = ca.mtimes(M, thdd) + ca.mtimes(ca.jacobian(ca.mtimes(M, thd), th), thd) - ca.gradient(T, th) + ca.gradient(V, th)
     dqa = ca.jacobian(ca.vertcat(tx, ls), th)

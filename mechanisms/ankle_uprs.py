@@ -29,9 +29,9 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from design import inertia
-from design import symbolic as sm
-from design.declaration import (
+from pardesign.model import inertia
+from pardesign.model import symbolic as sm
+from pardesign.model.declaration import (
     Builder,
     MechanismDeclaration,
     Parameter,
@@ -126,8 +126,8 @@ class AnkleUprs(MechanismDeclaration):
     def elastic_links(self, p: Mapping[str, float]) -> list:
         """The upper and lower pull-rods: straight solid rods of 45 steel (E = 210 GPa).
         The fork, the foot and the central spherical joint are rigid in this model."""
-        from design.beams import Material, Section
-        from design.stiffness import ElasticLink
+        from pardesign.model.beams import Material, Section
+        from pardesign.model.elastic import ElasticLink
 
         rod, steel = Section.circle(p["rod_diameter"]), Material(2.1e11, 0.3)
         return [ElasticLink("U_top", "joint:R3", "straight", rod, steel), ElasticLink("R3", "joint:U_bottom", "straight", rod, steel)]
@@ -163,8 +163,8 @@ class AnkleUpr(AnkleUprs):
     central_spherical = False
 
     def elastic_links(self, p: Mapping[str, float]) -> list:
-        from design.beams import Material, Section, arc_compliance, arc_tip_frame
-        from design.stiffness import ElasticLink, transport
+        from pardesign.model.beams import Material, Section, arc_compliance, arc_tip_frame
+        from pardesign.model.elastic import ElasticLink, transport
 
         steel, square = Material(2.1e11, 0.3), Section.rectangle(0.01, 0.01)
         rf = float(p["fork_radius"])

@@ -26,9 +26,9 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from design import inertia
-from design import symbolic as sm
-from design.declaration import (
+from pardesign.model import inertia
+from pardesign.model import symbolic as sm
+from pardesign.model.declaration import (
     Builder,
     MechanismDeclaration,
     Parameter,
@@ -130,8 +130,8 @@ class Puu3(MechanismDeclaration):
 
     def elastic_links(self, p: Mapping[str, float]) -> list:
         """The struts: straight steel rods between the universal joints."""
-        from design.beams import Material, Section
-        from design.stiffness import ElasticLink
+        from pardesign.model.beams import Material, Section
+        from pardesign.model.elastic import ElasticLink
 
         rod = Section.circle(2 * self.strut_radius)
         return [ElasticLink(f"U{i}_top", f"joint:U{i}_bottom", "straight", rod, Material(self.strut_modulus, 0.3)) for i in (1, 2, 3)]

@@ -33,9 +33,10 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from design import beams, inertia
-from design import symbolic as sm
-from design.declaration import (
+from pardesign.model import beams
+from pardesign.model import inertia
+from pardesign.model import symbolic as sm
+from pardesign.model.declaration import (
     Builder,
     MechanismDeclaration,
     Parameter,
@@ -105,7 +106,7 @@ class SpmFamily(MechanismDeclaration):
     def elastic_links(self, p: Mapping[str, float]) -> list:
         """Proximal (u -> w) and distal (w -> v) curved links of every leg: arcs of
         radius ``link_radius`` about the centre O."""
-        from design.stiffness import ElasticLink
+        from pardesign.model.elastic import ElasticLink
 
         full = self.family_parameters(p)
         out = []

@@ -24,9 +24,9 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from design import inertia
-from design import symbolic as sm
-from design.declaration import (
+from pardesign.model import inertia
+from pardesign.model import symbolic as sm
+from pardesign.model.declaration import (
     Builder,
     MechanismDeclaration,
     Parameter,
@@ -128,8 +128,8 @@ class Ups3s(MechanismDeclaration):
     def elastic_links(self, p: Mapping[str, float]) -> list:
         """Cylinder and piston of every leg: straight steel rods of the radii used for
         their inertias (0.05 m and 0.03 m; the paper gives no sections)."""
-        from design.beams import Material, Section
-        from design.stiffness import ElasticLink
+        from pardesign.model.beams import Material, Section
+        from pardesign.model.elastic import ElasticLink
 
         steel = Material(2.1e11, 0.3)
         out = []

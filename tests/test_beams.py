@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from design import beams
+from pardesign.model import beams
 
 STEEL = beams.Material(2.1e11, 0.3)
 SQUARE = beams.Section.rectangle(0.01, 0.01)
@@ -63,11 +63,40 @@ def test_finite_element_chain_converges_to_the_closed_form_as_n_to_the_minus_two
     assert all(1.8 < r < 2.2 for r in rates), (errors, rates)
 
 
-def test_straight_compliance_is_symmetric_positive_and_timoshenko_adds_shear():
-    C = beams.straight_compliance(0.5, beams.Section.circle(0.02), STEEL)
-    assert np.allclose(C, C.T) and np.all(np.linalg.eigvalsh(C) > 0)
-    Ct = beams.straight_compliance(0.5, beams.Section.circle(0.02, shear_factor=0.9), STEEL)
-    extra = 0.5 / (0.9 * STEEL.G * math.pi * 0.01**2)
-    assert Ct[1, 1] - C[1, 1] == pytest.approx(extra, rel=1e-12)
+def _series(length: float, n: int, section, material) -> np.ndarray:
+    """Tip compliance of n equal straight segments in series, composed by statics alone:
+    the tip wrench moved to each segment's tip (m_i = m + r x f), that segment's own tip
+    twist carried rigidly to the beam tip (delta += theta_i x r)."""
+    Cs = beams.straight_compliance(length / n, section, material)
+    total = np.zeros((6, 6))
+    for i in range(n):
+        r = np.array([length - (i + 1) * length / n, 0.0, 0.0])  # segment tip -> beam tip
+        W = np.eye(6)
+        W[3:, :3] = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+        total += W.T @ Cs @ W
+    return total
+
+
+@pytest.mark.parametrize("shear_factor", [None, 0.9])
+def test_straight_compliance_composes_in_series_to_itself(shear_factor):
+    """Cutting a cantilever into segments must not change it: checks the length scaling
+    and the sign and size of every bending coupling, with and without shear."""
+    section = beams.Section.circle(0.02, shear_factor=shear_factor)
+    whole = beams.straight_compliance(0.5, section, STEEL)
+    assert np.allclose(whole, whole.T) and np.all(np.linalg.eigvalsh(whole) > 0)
+    np.testing.assert_allclose(_series(0.5, 7, section, STEEL), whole, rtol=1e-12, atol=1e-12 * np.abs(whole).max())
+
+
+def test_straight_tip_deflections_match_the_textbook_cantilever():
+    """delta = P L^3 / (3 E I) + P L / (k G A), theta = P L^2 / (2 E I), twist = T L / (G J)
+    with I = pi d^4 / 64, A = pi d^2 / 4, J = pi d^4 / 32 of a solid round bar."""
+    L, d, k = 0.5, 0.02, 0.9
+    I, A, J = math.pi * d**4 / 64, math.pi * d**2 / 4, math.pi * d**4 / 32
+    C = beams.straight_compliance(L, beams.Section.circle(d, shear_factor=k), STEEL)
+    assert C[1, 1] == pytest.approx(L**3 / (3 * STEEL.E * I) + L / (k * STEEL.G * A), rel=1e-12)
+    assert C[5, 1] == pytest.approx(L**2 / (2 * STEEL.E * I), rel=1e-12)  # +f_y turns the tip about +z
+    assert C[4, 2] == pytest.approx(-(L**2) / (2 * STEEL.E * I), rel=1e-12)  # +f_z turns it about -y
+    assert C[3, 3] == pytest.approx(L / (STEEL.G * J), rel=1e-12)
+    assert C[0, 0] == pytest.approx(L / (STEEL.E * A), rel=1e-12)
     with pytest.raises(ValueError, match="arc radius"):
         beams.arc_compliance(0.1, 0.0, SQUARE, STEEL)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import mechanisms
+from pardesign import mechanisms
 
 ROOT = Path(__file__).resolve().parents[1]
 

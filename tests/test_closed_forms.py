@@ -8,10 +8,11 @@ import math
 import numpy as np
 import pytest
 
-import mechanisms
-from design import closure, kinematics
-from design.mechanism import Mechanism
-from tests.conftest import random_mechanism
+from pardesign import mechanisms
+from pardesign.kinematics import closure
+from pardesign.kinematics import velocity as kinematics
+from pardesign.model.mechanism import Mechanism
+from pardesign.testing import random_mechanism
 
 
 def _c(a):

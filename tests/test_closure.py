@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import mechanisms
-from design import closure
-from design.errors import ClosureError, PoseError
-from design.mechanism import Mechanism
-from tests.conftest import random_closed
+from pardesign import mechanisms
+from pardesign.kinematics import closure
+from pardesign.errors import ClosureError, PoseError
+from pardesign.model.mechanism import Mechanism
+from pardesign.testing import random_closed
 
 
 def test_inverse_then_forward_kinematics_round_trip(name, rng):
@@ -92,7 +92,7 @@ def test_rotation_vector_poses(rng):
     w = np.array([0.1, -0.2, 0.15])
     x = mech.pose_from_rotvec(w)
     R = mech.model.platform_placement(closure.inverse_kinematics(mech, x).q).rotation
-    from design import symbolic as sm
+    from pardesign.model import symbolic as sm
 
     assert np.abs(sm.rot_to_rotvec(R) - w).max() < 1e-9
     ankle = Mechanism(mechanisms.get("ankle_uprs"))

@@ -6,17 +6,21 @@ import math
 
 import casadi as ca
 import numpy as np
+import scipy.linalg
 import pinocchio as pin
 import pytest
 
-import mechanisms
-from design import dynamics, trajectories
-from design.casadi_twin import CasadiTwin
-from design.dynamics_twin import DynamicsTwin
-from design.errors import MechanismError
-from design.mechanism import Mechanism
-from design.trajectories import Trajectory, TrajectoryError
-from tests.conftest import random_closed, random_mechanism
+from pardesign import mechanisms
+from pardesign.analysis import dynamics
+from pardesign.analysis import trajectories
+from pardesign.model.casadi_twin import CasadiTwin
+from pardesign.analysis.dynamics_twin import DynamicsTwin
+from pardesign.errors import MechanismError
+from pardesign.model.mechanism import Mechanism
+from pardesign.analysis.trajectories import Trajectory
+from pardesign.errors import TrajectoryError
+from pardesign.io.trajectory_csv import from_csv
+from pardesign.testing import random_closed, random_mechanism
 
 
 def swing(mech: Mechanism, samples: int = 11, duration: float = 1.0) -> Trajectory:
@@ -121,7 +125,7 @@ def test_csv_trajectory_round_trip_and_errors(tmp_path):
     path = tmp_path / "gait.csv"
     rows = ["t,theta_x,theta_y"] + [f"{t:.12g},{a:.12g},{b:.12g}" for t, (a, b) in zip(gait.t, gait.x)]
     path.write_text("\n".join(rows) + "\n")
-    traj = trajectories.from_csv(path, decl)
+    traj = from_csv(path, decl)
     inner = slice(20, -20)
     np.testing.assert_allclose(traj.xd[inner], gait.xd[inner], atol=1e-5)
     np.testing.assert_allclose(traj.xdd[inner], gait.xdd[inner], atol=1e-3)
@@ -136,14 +140,14 @@ def test_csv_trajectory_round_trip_and_errors(tmp_path):
     for text, message in cases.items():
         path.write_text(text)
         with pytest.raises(TrajectoryError, match=message):
-            trajectories.from_csv(path, decl)
+            from_csv(path, decl)
     with pytest.raises(TrajectoryError, match="unknown trajectory"):
         trajectories.builtin("walk", "ankle_uprs")
     assert issubclass(TrajectoryError, MechanismError)
 
 
 def test_dynamics_command(tmp_path):
-    from tests.test_cli import run
+    from pardesign.testing import run_cli as run
 
     res = run("dynamics", "ups3s", "--trajectory", "staicu_z", "--samples", "31", "--out", str(tmp_path))
     assert res.returncode == 0, res.stderr
@@ -157,7 +161,7 @@ def test_dynamics_command(tmp_path):
 
 
 def test_redundant_five_leg_spm_gets_minimum_norm_forces_that_reproduce_the_motion():
-    from design import kinematics
+    from pardesign.kinematics import velocity as kinematics
 
     decl = mechanisms.get("spm_coaxial")
     mech = Mechanism(decl, {"legs": 5})
@@ -183,7 +187,7 @@ def test_redundant_five_leg_spm_gets_minimum_norm_forces_that_reproduce_the_moti
 def test_ankle_simplified_model_is_within_the_papers_error_bound():
     """Section 3.2: the small-angle model stays within 0.05 % of the full closed-chain
     forces along the gait (the paper's claim), yet is a different model."""
-    from mechanisms.ankle_simplified import simplified_inverse_dynamics
+    from pardesign.mechanisms.ankle_simplified import simplified_inverse_dynamics
 
     mech = Mechanism(mechanisms.get("ankle_uprs"))
     traj = trajectories.builtin("ankle_gait", "ankle_uprs", 121)
@@ -208,4 +212,8 @@ def test_task_space_inertia_equals_the_twins_kane_mass_matrix_projected(name, rn
     f = ca.Function("L", [dt.twin.q, dt.x, dt.v, dt.a, dt.twin.p], [ca.mtimes([Nx.T, M, Nx])])
     ref = np.asarray(f(res.q, res.pose, 0, 0, dt.twin.parameter_vector(mech.design)))
     assert np.abs(Lam - ref).max() <= 1e-9 * np.abs(ref).max()
-    assert dynamics.inertia_condition(mech, res.q, res.pose) >= 1.0
+    # the condition number of the inertia ellipsoid, from the twin's matrix by a symmetric
+    # generalised eigensolver (Lambda u = lambda E^T E u)
+    E = mech.task_rate_map(res.pose)
+    lam = scipy.linalg.eigh(0.5 * (ref + ref.T), E.T @ E, eigvals_only=True)
+    assert dynamics.inertia_condition(mech, res.q, res.pose) == pytest.approx(lam[-1] / lam[0], rel=1e-8)

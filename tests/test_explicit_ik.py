@@ -6,11 +6,11 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-import mechanisms
-from design import casadi_closure as cc
-from design import kinematics
-from design.casadi_twin import CasadiTwin
-from tests.conftest import random_closed, random_mechanism
+from pardesign import mechanisms
+from pardesign.kinematics import symbolic_closure as cc
+from pardesign.kinematics import velocity as kinematics
+from pardesign.model.casadi_twin import CasadiTwin
+from pardesign.testing import random_closed, random_mechanism
 
 
 def test_explicit_actuated_ik_equals_the_generic_closure(name, rng):

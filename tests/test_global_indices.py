@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-import mechanisms
-from design.errors import InfeasibleDesignError
-from design.global_indices import GlobalIndex
-from design.indices import index_model
-from design.workspace import box_grid
-from tests.conftest import random_design
+from pardesign import mechanisms
+from pardesign.errors import InfeasibleDesignError
+from pardesign.analysis.global_indices import GlobalIndex
+from pardesign.analysis.indices import index_model
+from pardesign.analysis.workspace import box_grid
+from pardesign.testing import random_design
 
 INDICES = ["inv_kappa", "inv_kappa_frobenius", "inv_stiffness_isotropy", "min_force", "inv_kappa_acceleration", "inv_kappa_inertial"]
 

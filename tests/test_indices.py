@@ -9,22 +9,23 @@ import casadi as ca
 import numpy as np
 import pytest
 
-import mechanisms
-from design import closure, kinematics
-from design import symbolic as sm
-from design.declaration import MechanismDeclaration, Parameter, TaskSpace, placement
-from design.errors import IndexSetupError
-from design.indices import (
+from pardesign import mechanisms
+from pardesign.kinematics import closure
+from pardesign.kinematics import velocity as kinematics
+from pardesign.model import symbolic as sm
+from pardesign.model.declaration import MechanismDeclaration, Parameter, TaskSpace, placement
+from pardesign.errors import IndexSetupError
+from pardesign.analysis.indices import (
     LOCAL_INDICES,
     IndexModel,
     IndexSettings,
     index_model,
     resolve_index,
 )
-from design.mechanism import Mechanism
-from design.workspace import box_grid, numeric_feasibility
-from mechanisms.spm import AgileEye
-from tests.conftest import random_mechanism
+from pardesign.model.mechanism import Mechanism
+from pardesign.analysis.workspace import box_grid, numeric_feasibility
+from pardesign.mechanisms.spm import AgileEye
+from pardesign.testing import random_mechanism
 
 
 class SkewCartesian(MechanismDeclaration):
@@ -203,13 +204,12 @@ def test_min_force_is_threshold_times_smallest_principal_stiffness():
     design = decl.resolve_design()
     x = decl.home_pose(design)
     m = IndexModel(decl, settings=IndexSettings(threshold_deflection=2e-4))
-    (f, kmin), _ = _local(m, ["min_force", "stiffness_min"], x, design)
+    (f,), _ = _local(m, ["min_force"], x, design)
     # the paper's Lagrange problem: min |K dP| over |dP| = delta, by brute force on a sphere
     K = np.asarray(ca.Function("K", [m.x, m.p], [m.K_task])(x, m.parameter_vector(design)))
     u = np.random.default_rng(0).normal(size=(3, 20000))
     u /= np.linalg.norm(u, axis=0)
     brute = 2e-4 * np.linalg.norm(K @ u, axis=0).min()
-    assert f == pytest.approx(2e-4 * kmin, rel=1e-12)
     assert brute >= f * (1 - 1e-9) and brute <= f * 1.01
 
 

@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import mechanisms
-from design import closure, kinematics
-from design.errors import SingularPoseError
-from design.mechanism import Mechanism
-from tests.conftest import random_closed, random_mechanism
+from pardesign import mechanisms
+from pardesign.kinematics import closure
+from pardesign.kinematics import velocity as kinematics
+from pardesign.errors import SingularPoseError
+from pardesign.model.mechanism import Mechanism
+from pardesign.testing import random_closed, random_mechanism
 
 H = 1e-6
 

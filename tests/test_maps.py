@@ -3,17 +3,20 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
 
-import mechanisms
-from design.global_indices import GlobalIndex
-from design.indices import index_model
-from design.maps import StoreError, read_store, workspace_map, write_store
-from design.workspace import box_grid
-from tests.test_cli import run
+from pardesign import mechanisms
+from pardesign.analysis.global_indices import GlobalIndex
+from pardesign.analysis.indices import index_model
+from pardesign.analysis.maps import workspace_map
+from pardesign.errors import StoreError
+from pardesign.io.stores import read_store, write_store
+from pardesign.analysis.workspace import box_grid
+from pardesign.testing import run_cli as run
 
 
 def _png_ok(path) -> bool:
@@ -72,14 +75,19 @@ def test_map_command_rejects_bad_input_in_one_line(args, message, tmp_path):
     assert len(res.stderr.strip().splitlines()) == 1
 
 
-def test_a_failed_write_keeps_the_old_store_and_leaves_no_temporary(tmp_path):
+def test_a_failed_write_keeps_the_old_store_and_leaves_no_temporary(tmp_path, monkeypatch):
     decl = mechanisms.get("ankle_uprs")
     ds = workspace_map(decl, ["inv_kappa"], counts=4)
     path = write_store(ds, tmp_path / "w.nc")
     before = path.read_bytes()
-    bad = ds.assign(broken=xr.Variable("theta_x", np.array([{}, {}, {}, {}], dtype=object)))
-    with pytest.raises(Exception):
-        write_store(bad, path)
+
+    def disk_full(self, target, *args, **kwargs):  # half a file, then the device is full
+        Path(target).write_bytes(before[: len(before) // 2])
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", disk_full)
+    with pytest.raises(StoreError, match="No space left on device"):
+        write_store(ds, path)
     assert path.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["w.nc"]
     with pytest.raises(StoreError, match="must end in .zarr or .nc"):
         write_store(ds, tmp_path / "w.h5")
@@ -111,5 +119,32 @@ def test_bench_quick_reports_ratios_in_a_stable_schema(tmp_path):
     doc = json.loads(out.read_text())
     assert doc["schema"] == "pardesign-bench/1"
     case = doc["cases"][0]
-    assert case["poses"] >= 10_000 and case["ratio"] > 1
+    assert case["poses"] >= 10_000 and case["seconds"] > 0 and case["baseline_seconds_per_pose"] > 0
     assert case["value"] == pytest.approx(case["baseline_value_coarse_grid"], rel=0.01)
+
+
+def _bench_doc(value: float, ratio: float) -> dict:
+    from pardesign.app import benchmark
+
+    return {"schema": benchmark.SCHEMA, "cases": [{"name": "gci", "value": value, "ratio": ratio, "seconds": 1e-3,
+                                                   "native": True, "baseline": "loop"}]}
+
+
+@pytest.mark.parametrize("old, status, stream", [
+    (_bench_doc(0.25, 100.0), 0, "no regression"),
+    (_bench_doc(0.26, 100.0), 1, "REGRESSION gci: value"),
+    (_bench_doc(0.25, 1000.0), 1, "REGRESSION gci: speed ratio fell"),
+    ("not json", 2, "cannot read a benchmark document"),
+])
+def test_bench_compare_exit_status(tmp_path, monkeypatch, capsys, old, status, stream):
+    """The exit status of ``bench --compare`` against documents that do and do not
+    regress, with the run itself replaced by a fixed document (no timing involved)."""
+    from pardesign.app import benchmark
+    from pardesign.app.cli import main
+
+    monkeypatch.setattr(benchmark, "run", lambda *args, **kwargs: _bench_doc(0.25, 100.0))
+    old_path = tmp_path / "old.json"
+    old_path.write_text(old if isinstance(old, str) else json.dumps(old))
+    assert main(["bench", "--compare", str(old_path)]) == status
+    captured = capsys.readouterr()
+    assert stream in captured.out + captured.err

@@ -9,10 +9,10 @@ import json
 import numpy as np
 import pytest
 
-import mechanisms
-from design import benchmark
-from design.errors import MechanismError
-from design.optimization import (
+from pardesign import mechanisms
+from pardesign.app import benchmark
+from pardesign.errors import MechanismError
+from pardesign.synthesis.optimization import (
     Constraint,
     OptimizationError,
     Problem,
@@ -21,7 +21,7 @@ from design.optimization import (
     solve_ipopt,
     solve_multistart,
 )
-from tests.test_cli import run
+from pardesign.testing import run_cli as run
 
 
 @pytest.mark.parametrize("name, vary, counts", [
@@ -101,7 +101,11 @@ def test_benchmark_comparison_flags_value_changes_and_slowdowns():
     problems = benchmark.compare(old, new)
     assert any("a: value" in p for p in problems) and any("b: speed ratio fell" in p for p in problems)
     assert benchmark.compare(old, {"schema": benchmark.SCHEMA, "cases": []}) == ["a: missing from the new run", "b: missing from the new run"]
-    assert np.isfinite(benchmark.VALUE_TOLERANCE)
+    # the value gate sits at its stated relative tolerance: just inside passes, just outside fails
+    for factor, flagged in ((0.5, False), (2.0, True)):
+        moved = copy.deepcopy(old)
+        moved["cases"][0]["value"] = 1.0 * (1 + factor * benchmark.VALUE_TOLERANCE)
+        assert bool(benchmark.compare(old, moved)) is flagged
 
 
 def test_a_stroke_margin_moves_the_optimum_inside_the_strokes():
@@ -121,8 +125,8 @@ def test_the_numeric_check_catches_what_the_fast_path_cannot_see():
     the final design reports it, and the result is infeasible."""
     from dataclasses import replace
 
-    from design.optimization import solve
-    from mechanisms.ankle_uprs import AnkleUprs
+    from pardesign.synthesis.optimization import solve
+    from pardesign.mechanisms.ankle_uprs import AnkleUprs
 
     class TightAnkle(AnkleUprs):
         name = "tight_ankle"

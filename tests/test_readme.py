@@ -5,8 +5,9 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from design import closure, kinematics
-from design.mechanism import Mechanism
+from pardesign.kinematics import closure
+from pardesign.kinematics import velocity as kinematics
+from pardesign.model.mechanism import Mechanism
 
 
 def test_readme_declaration_example_closes_with_mobility_one():

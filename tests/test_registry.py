@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import mechanisms
-from design import kinematics
-from design.errors import DesignParameterError, UnknownMechanismError
-from design.mechanism import Mechanism
-from tests.conftest import random_closed, random_mechanism
+from pardesign import mechanisms
+from pardesign.kinematics import velocity as kinematics
+from pardesign.errors import DesignParameterError, UnknownMechanismError
+from pardesign.model.mechanism import Mechanism
+from pardesign.testing import random_closed, random_mechanism
 
 
 def test_registry_lists_the_four_source_mechanisms_the_agile_eye_and_the_up_r_ankle():

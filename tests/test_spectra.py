@@ -6,7 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from design.spectra import eigenvalues
+from pardesign.model.spectra import eigenvalues
 
 
 def _function(n: int) -> ca.Function:

@@ -7,20 +7,21 @@ import casadi as ca
 import numpy as np
 import pytest
 
-import mechanisms
-from design import closure, stiffness
-from design.errors import SingularPoseError
-from design.indices import index_model
-from design.mechanism import Mechanism
-from design.stiffness_design import (
+from pardesign import mechanisms
+from pardesign.kinematics import closure
+from pardesign.analysis import stiffness
+from pardesign.errors import SingularPoseError
+from pardesign.analysis.indices import index_model
+from pardesign.model.mechanism import Mechanism
+from pardesign.synthesis.stiffness_allocation import (
     ConvexProblemError,
     max_min_stiffness,
     min_condition,
     physical_rows,
     torque_distribution,
 )
-from design.workspace import box_grid
-from tests.conftest import random_closed, random_mechanism
+from pardesign.analysis.workspace import box_grid
+from pardesign.testing import random_closed, random_mechanism
 
 
 @pytest.mark.parametrize("rigid", [True, False])
@@ -37,7 +38,7 @@ def test_vjm_and_msa_agree_on_the_same_model(name, rigid, rng):
 
 def test_rigid_link_vjm_is_the_actuator_spring_model_of_the_indices(name, rng):
     """With rigid links the free-motion block of the compliance is E (J^-T K_a J^-1)^-1 E^T
-    (design.indices), and the constrained block is zero."""
+    (pardesign.analysis.indices), and the constrained block is zero."""
     decl = mechanisms.get(name)
     mech = random_mechanism(decl, rng, 0.2)
     res = random_closed(mech, rng)
@@ -92,9 +93,12 @@ def test_principal_stiffnesses_of_the_ankle():
     mech = Mechanism(mechanisms.get("ankle_uprs"))
     q = closure.inverse_kinematics(mech, [0.26, 0.26]).q
     rep = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q))
+    rigid = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q, rigid_links=True))
     assert np.all(np.isinf(rep.translational))  # the central spherical joint holds O
     assert np.isfinite(rep.rotational[:2]).all() and np.isinf(rep.rotational[2])  # 2 free rotations
-    assert rep.rotational[0] < mech.declaration.actuator_stiffness[0] * 1.01  # springs in series are softer
+    # flexible links add compliance in series (C_flex >= C_rigid), so by Weyl's inequality
+    # every principal stiffness of the free rotations drops; strictly, as the links bend
+    assert np.all(rep.rotational[:2] < rigid.rotational[:2] * (1 - 1e-6))
 
 
 def test_convex_allocation_is_at_least_as_good_as_equal_shares():
@@ -125,7 +129,7 @@ def test_torque_distribution_of_the_five_leg_spm():
 def test_stiffness_command(tmp_path):
     import json
 
-    from tests.test_cli import run
+    from pardesign.testing import run_cli as run
 
     res = run("stiffness", "spm_coaxial", "--wrench", "30,30,30,0,0,0", "--method", "msa", "--json")
     assert res.returncode == 0, res.stderr

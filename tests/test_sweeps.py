@@ -1,28 +1,31 @@
-"""Dask sweeps into Zarr: resume after SIGKILL, a worker killed mid-sweep, store checks."""
+"""Dask sweeps into Zarr: resume after SIGKILL, a worker killed mid-sweep, store checks.
+
+Kills land at a known moment through the sweep's fault injection (``FAULT_ENV``), not on
+a timer, and each test checks that the kill happened before it checks the recovery.
+"""
 
 from __future__ import annotations
 
 import os
 import signal
-import subprocess
-import sys
-import threading
-import time
 
 import numpy as np
 import pytest
 import xarray as xr
 
-from design.sweeps import SweepError, read_sweep, run_sweep
-from tests.test_cli import ROOT
+from pardesign import mechanisms
+from pardesign.errors import SweepError
+from pardesign.synthesis.sweeps import FAULT_ENV, read_sweep, run_sweep
+from pardesign.testing import run_cli
 
+ANKLE = mechanisms.get("ankle_uprs")
 VARY = [("r", np.linspace(0.04, 0.08, 16)), ("L", np.linspace(0.08, 0.12, 16))]
 ARGS = ["--vary", "r=0.04:0.08:16", "--vary", "L=0.08:0.12:16", "--index", "gci", "inertial_force", "--counts", "150"]
 
 
 def _reference(tmp_path):
     ref = tmp_path / "reference.zarr"
-    run_sweep("ankle_uprs", VARY, ["gci", "inertial_force"], ref, counts=150, workers=1, processes=False)
+    run_sweep(ANKLE, VARY, ["gci", "inertial_force"], ref, counts=150, workers=1, processes=False)
     return read_sweep(ref)
 
 
@@ -32,62 +35,45 @@ def _assert_same(a: xr.Dataset, b: xr.Dataset) -> None:
     assert a["chunk_done"].values.all() and b["chunk_done"].values.all()
 
 
-def test_a_sweep_killed_by_sigkill_resumes_to_the_uninterrupted_result(tmp_path):
+def test_a_sweep_killed_by_sigkill_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch):
     store = tmp_path / "sweep.zarr"
-    cmd = [sys.executable, "optimize.py", "sweep", "ankle_uprs", *ARGS, "--threads", "--workers", "1", "--out", str(store)]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    done = 0
-    while time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-        try:
-            done = int(xr.open_zarr(store, consolidated=False)["chunk_done"].values.sum())
-        except Exception:  # store not laid out yet
-            continue
-        if done >= 3:
-            break
-    assert proc.poll() is None, "the sweep finished before it could be killed; make it longer"
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    args = ["sweep", "ankle_uprs", *ARGS, "--threads", "--workers", "1", "--out", str(store)]
+    monkeypatch.setenv(FAULT_ENV, "client:3")  # SIGKILL right after the third chunk is flagged
+    killed = run_cli(*args, cwd=tmp_path)
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
     partial = xr.open_zarr(store, consolidated=False)["chunk_done"].values
-    assert 3 <= partial.sum() < partial.size
-    res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert partial.sum() == 3 and partial.size == 16
+    monkeypatch.delenv(FAULT_ENV)
+    res = run_cli(*args, cwd=tmp_path)
     assert res.returncode == 0, res.stderr
-    assert "already done" in res.stdout and int(res.stdout.split(" computed")[0].split()[-1]) < partial.size
+    assert "16 chunks, 13 computed, 3 already done" in res.stdout
     _assert_same(read_sweep(store), _reference(tmp_path))
 
 
-def test_a_worker_killed_mid_sweep_costs_a_retry_not_data(tmp_path):
+def test_a_worker_killed_mid_sweep_costs_a_retry_not_data(tmp_path, monkeypatch):
     from dask.distributed import Client, LocalCluster
 
+    marker = tmp_path / "worker-died"
+    monkeypatch.setenv(FAULT_ENV, f"5:{marker}")  # the worker that first takes chunk 5 dies
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with Client(cluster) as client:
-            pids = list(client.run(os.getpid).values())
+            before = set(client.run(os.getpid).values())
         store = tmp_path / "sweep.zarr"
-
-        def kill_one() -> None:
-            deadline = time.time() + 60
-            while time.time() < deadline:
-                try:
-                    if xr.open_zarr(store, consolidated=False)["chunk_done"].values.sum() >= 2:
-                        break
-                except Exception:
-                    pass
-                time.sleep(0.05)
-            os.kill(pids[0], signal.SIGKILL)
-
-        killer = threading.Thread(target=kill_one)
-        killer.start()
-        res = run_sweep("ankle_uprs", VARY, ["gci", "inertial_force"], store, counts=150, scheduler=cluster.scheduler_address)
-        killer.join()
-        assert res["computed"] == 16
+        res = run_sweep(ANKLE, VARY, ["gci", "inertial_force"], store, counts=150, scheduler=cluster.scheduler_address)
+        with Client(cluster) as client:
+            client.wait_for_workers(2, timeout=60)
+            after = set(client.run(os.getpid).values())
+    assert marker.exists(), "the fault was not injected"
+    assert len(after - before) >= 1, "no worker was restarted: the kill did not land"
+    assert res["computed"] == 16
+    # chunk 5's only first attempt died with its worker: its values come from a retry
     _assert_same(read_sweep(store), _reference(tmp_path))
 
 
 def test_a_store_of_another_sweep_is_refused(tmp_path):
     store = tmp_path / "s.zarr"
-    run_sweep("ankle_uprs", [("r", np.linspace(0.04, 0.05, 2)), ("L", np.array([0.1]))], ["gci"], store, counts=8, workers=1, processes=False)
+    run_sweep(ANKLE, [("r", np.linspace(0.04, 0.05, 2)), ("L", np.array([0.1]))], ["gci"], store, counts=8, workers=1, processes=False)
     with pytest.raises(SweepError, match="different sweep"):
-        run_sweep("ankle_uprs", [("r", np.linspace(0.04, 0.06, 2)), ("L", np.array([0.1]))], ["gci"], store, counts=8, workers=1, processes=False)
+        run_sweep(ANKLE, [("r", np.linspace(0.04, 0.06, 2)), ("L", np.array([0.1]))], ["gci"], store, counts=8, workers=1, processes=False)
     with pytest.raises(SweepError, match="must end in .zarr"):
-        run_sweep("ankle_uprs", [("r", np.array([0.04]))], ["gci"], tmp_path / "s.nc", counts=8)
+        run_sweep(ANKLE, [("r", np.array([0.04]))], ["gci"], tmp_path / "s.nc", counts=8)

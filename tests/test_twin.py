@@ -6,12 +6,13 @@ import casadi as ca
 import numpy as np
 import pinocchio as pin
 
-import mechanisms
-from design import casadi_closure as cc
-from design import closure
-from design.casadi_twin import CasadiTwin
-from design.mechanism import Mechanism
-from tests.conftest import REDUCED, random_closed, random_mechanism
+from pardesign import mechanisms
+from pardesign.kinematics import symbolic_closure as cc
+from pardesign.kinematics import closure
+from pardesign.model.casadi_twin import CasadiTwin
+from pardesign.model.mechanism import Mechanism
+from pardesign.testing import random_closed, random_mechanism, reduced
+
 
 N_SAMPLES = 50
 
@@ -79,7 +80,7 @@ def test_rootfinder_inverse_kinematics_equals_the_numeric_one(name, rng):
     ik = cc.inverse_kinematics_function(twin)
     mech = Mechanism(decl)
     p = twin.parameter_vector(mech.design)
-    for _ in range(3 if REDUCED else 10):
+    for _ in range(3 if reduced() else 10):
         ref = random_closed(mech, rng)
         # fast_newton is plain Newton: it is meant for warm starts along sweeps
         q_guess = mech.model.integrate(ref.q, 0.005 * rng.normal(size=mech.model.nv))

@@ -1,0 +1,85 @@
+"""Global indices: workspace means of local indices as one CasADi function of the design.
+
+``eta_f(p) = sum_i w_i m_i(p) f(x_i, p) / sum_i w_i m_i(p)`` over the points ``x_i`` of a
+``TaskGrid`` with quadrature weights ``w_i`` and the feasibility mask ``m_i`` (reason 0
+of ``pardesign.analysis.indices``), the quadrature of ``int_W f dW / int_W dW`` over the feasible part
+of the workspace. For ``f = inv_kappa`` this is Gosselin and Angeles' global conditioning
+index. The closure is inside (closed-form inverse kinematics), so the gradient in ``p``
+is exact; the mask is piecewise constant in ``p`` and the gradient is that of the current
+feasible set (its changes are reported as ``coverage``, the feasible fraction of the
+workspace measure, and as constraints to the optimizer, never averaged away silently).
+
+The whole grid is one call: the per-pose expressions are mapped over the grid with sums
+as reductions (no Python loop over poses) and the mapped function is compiled to native
+code by ``pardesign.codegen`` (CasADi virtual machine as the fallback).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from pardesign.codegen import compiled
+from pardesign.errors import InfeasibleDesignError
+from pardesign.analysis.indices import IndexModel, resolve_index
+from pardesign.analysis.workspace import TaskGrid
+
+
+@dataclass
+class GlobalValues:
+    names: tuple[str, ...]
+    values: np.ndarray  # workspace means, one per index
+    gradients: np.ndarray | None  # (indices x parameters)
+    coverage: float  # feasible share of the workspace measure [0, 1]
+    parameters: tuple[str, ...]
+
+    def as_dict(self) -> dict:
+        out = {"coverage": self.coverage, "values": dict(zip(self.names, self.values.tolist()))}
+        if self.gradients is not None:
+            out["gradients"] = {n: dict(zip(self.parameters, g.tolist())) for n, g in zip(self.names, self.gradients)}
+        return out
+
+
+class GlobalIndex:
+    """Compiled workspace means (and optionally their design gradients) on one grid."""
+
+    def __init__(self, model: IndexModel, grid: TaskGrid, names: Sequence[str], gradient: bool = True, native: bool = True):
+        self.model, self.grid = model, grid
+        self.names = tuple(resolve_index(n) for n in names)
+        self.gradient = gradient
+        w = ca.SX.sym("w")
+        feasible = model.reason == 0
+        num = ca.vertcat(*[ca.if_else(feasible, w * model.local(n), 0) for n in self.names])
+        den = ca.if_else(feasible, w, 0)
+        outs = [num, den] + ([ca.jacobian(num, model.p)] if gradient else [])
+        per_pose = ca.Function("per_pose", [model.x, w, model.p], outs, {"cse": True})
+        tag = hashlib.sha1(repr((model.declaration.name, self.names, gradient, grid.size)).encode()).hexdigest()[:10]
+        mapped = per_pose.map(f"global_{model.declaration.name}_{tag}", "serial", grid.size, [2], list(range(len(outs))))
+        self.function, self.native = compiled(mapped) if native else (mapped, False)
+        self._points = ca.DM(grid.points)
+        self._weights = ca.DM(grid.weights.reshape(1, -1))
+        self._total = float(grid.weights.sum())
+
+    def evaluate_vector(self, p: np.ndarray) -> GlobalValues:
+        out = self.function(self._points, self._weights, ca.DM(p))
+        den = float(out[1])
+        coverage = den / self._total
+        params = tuple(prm.name for prm in self.model.parameters)
+        if den <= 0:
+            nan = np.full(len(self.names), np.nan)
+            return GlobalValues(self.names, nan, None if not self.gradient else np.full((len(self.names), len(params)), np.nan), 0.0, params)
+        values = np.asarray(out[0]).ravel() / den
+        grads = np.asarray(out[2]).reshape(len(self.names), -1) / den if self.gradient else None
+        return GlobalValues(self.names, values, grads, coverage, params)
+
+    def evaluate(self, design: Mapping[str, float]) -> GlobalValues:
+        """Global values at a (resolved) design; ``InfeasibleDesignError`` if no pose of
+        the workspace is feasible."""
+        res = self.evaluate_vector(self.model.parameter_vector(design))
+        if res.coverage == 0:
+            raise InfeasibleDesignError(f"no pose of the workspace is feasible for {self.model.declaration.name} at this design")
+        return res

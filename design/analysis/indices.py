@@ -1,0 +1,310 @@
+"""Local performance indices at a pose, as CasADi expressions of the pose and the design.
+
+The fast path: the declaration's closed-form actuated inverse kinematics ``qa(x, p)``
+gives the inverse Jacobian ``J^-1 = d qa / d x`` by automatic differentiation, so every
+index below is one expression of the task coordinates ``x`` and the continuous design
+parameters ``p`` (with exact derivatives in both). Definitions (``n`` task coordinates,
+``n_a`` actuators, ``n_a > n`` for redundant actuation):
+
+Homogenised Jacobians
+    ``D = diag(1/L_c for prismatic actuators, 1 for revolute ones)`` with the
+    characteristic length ``L_c`` [m] (``IndexSettings.characteristic_length``, default
+    the declaration's): actuator rates in [rad/s] or [L_c/s]. ``K = D J^-1`` (n_a x n) and
+    ``J = (K^T K)^-1 K^T`` (n x n_a; ``K^-1`` when square, the minimum-norm forward map
+    for redundant actuation). The platform velocity is ``E(x) x_dot`` (angular velocity
+    for orientation tasks, linear for translation), ``M = E^T E`` the task metric, so the
+    singular values ``sigma_i`` of the physical Jacobian ``E J`` are the square roots of
+    the eigenvalues of ``M J J^T``; they do not depend on how the task is parameterised
+    nor on the orientation of the world frame.
+``kappa``, ``inv_kappa``
+    2-norm condition number ``sigma_max / sigma_min`` of ``E J`` and its inverse (local
+    conditioning index; its workspace mean is the global conditioning index GCI).
+``kappa_frobenius``, ``inv_kappa_frobenius``
+    ``||EJ||_F ||(EJ)^+||_F / n`` (Gosselin and Angeles' Frobenius form, smooth at
+    isotropy) and its inverse.
+``manipulability``, ``sigma_min``
+    ``prod sigma_i`` (Yoshikawa) and ``sigma_min`` [rad/rad, m/L_c ...: homogenised units].
+``stiffness_isotropy``, ``inv_stiffness_isotropy``, ``stiffness_condition``, ``stiffness_min``, ``min_force``
+    With ``K_x`` the task-space stiffness (actuator springs ``J^-T diag(k) J^-1`` with the
+    declaration's ``actuator_stiffness``, or the declaration's own ``cartesian_stiffness``
+    model) and ``lambda_i`` the eigenvalues of ``M^-1 K_x`` (principal stiffnesses of the
+    platform's free motions [N/m or N m/rad]): ``Cn = sqrt(lambda_max / lambda_min)`` (the
+    condition number of ``001_6a72690d6cd8dde4.txt`` eq. (14); for equal actuator springs
+    it equals ``kappa``), its inverse, ``lambda_max / lambda_min``, ``lambda_min`` and the
+    smallest force (moment) that deflects the platform by ``threshold_deflection``:
+    ``delta lambda_min`` (the solution of the paper's Lagrange-multiplier problem (15)). In
+    this model the constrained directions are rigid; ``pardesign.analysis.stiffness`` adds links.
+``kappa_acceleration``, ``inv_kappa_acceleration``
+    Second-order influence coefficients: ``H_k = dJ/d theta_k = sum_m (dJ/dx_m) J_mk``
+    (the derivative of J along the motion, ``theta = D qa``), so that
+    ``x_ddot = J theta_ddot + sum_k H_k theta_dot theta_dot_k``. The acceleration map
+    ``A = [J, H_1, ..., H_na]`` takes actuator accelerations and products of unit actuator
+    speeds to task accelerations; ``kappa_acceleration`` is its condition number (square
+    roots of the eigenvalues of ``M A A^T``). With ``H = 0`` it equals ``kappa``.
+``kappa_inertial``, ``inv_kappa_inertial``
+    The combined ``k_{J+H}`` of the ankle paper, stated here as the condition number of
+    ``J^T M A``: the actuator forces that a unit platform inertia demands for actuator
+    accelerations and unit speeds (``tau = J^T M (J theta_ddot + H theta_dot^2)``).
+    Computed from the eigenvalues of ``M A A^T M J J^T``; with ``H = 0`` it equals
+    ``kappa^2``.
+
+Feasibility of a pose (``reason``): 1 ``unreachable`` if a square root of the inverse
+kinematics has a negative argument (recorded by ``pardesign.model.symbolic``), 2 ``joint limit`` if
+an actuated coordinate leaves its declared range, 3 ``singular`` if ``inv_kappa`` is below
+``singular_tolerance``, else 0 ``feasible`` (4 ``not converged`` is used by the numeric
+path only). Passive joint limits are checked by the numeric path, not here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from functools import cached_property
+from typing import Any, Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from pardesign.caching import ValueCache
+from pardesign.model import symbolic as sm
+from pardesign.model.casadi_twin import CasadiTwin, twin_of
+from pardesign.model.declaration import MechanismDeclaration
+from pardesign.errors import IndexSetupError
+from pardesign.model.mechanism import task_rate_map_expr
+from pardesign.model.spectra import eigenvalues
+from pardesign.model.kernel import REASONS, Reason, actuator_rate_scale, actuator_stiffnesses
+
+
+
+@dataclass(frozen=True)
+class IndexInfo:
+    unit: str
+    better: str  # "higher" or "lower"
+    doc: str
+
+
+LOCAL_INDICES: dict[str, IndexInfo] = {
+    "inv_kappa": IndexInfo("-", "higher", "inverse 2-norm condition number of the homogenised Jacobian"),
+    "kappa": IndexInfo("-", "lower", "2-norm condition number of the homogenised Jacobian"),
+    "inv_kappa_frobenius": IndexInfo("-", "higher", "inverse Frobenius condition number"),
+    "kappa_frobenius": IndexInfo("-", "lower", "Frobenius condition number ||J|| ||J^+|| / n"),
+    "manipulability": IndexInfo("homogenised", "higher", "product of the singular values of J"),
+    "sigma_min": IndexInfo("homogenised", "higher", "smallest singular value of J"),
+    "inv_stiffness_isotropy": IndexInfo("-", "higher", "1 / Cn"),
+    "stiffness_isotropy": IndexInfo("-", "lower", "Cn = sqrt(lambda_max / lambda_min) of the stiffness"),
+    "stiffness_condition": IndexInfo("-", "lower", "lambda_max / lambda_min of the stiffness"),
+    "stiffness_min": IndexInfo("N/m or N m/rad", "higher", "smallest principal stiffness"),
+    "min_force": IndexInfo("N or N m", "higher", "smallest force giving the threshold deflection"),
+    "inv_kappa_acceleration": IndexInfo("-", "higher", "inverse condition number of [J, H]"),
+    "kappa_acceleration": IndexInfo("-", "lower", "condition number of the acceleration map [J, H]"),
+    "inv_kappa_inertial": IndexInfo("-", "higher", "inverse of k_{J+H}"),
+    "kappa_inertial": IndexInfo("-", "lower", "k_{J+H}: condition number of J^T M [J, H]"),
+}
+ALIASES = {"gci": "inv_kappa", "conditioning": "inv_kappa", "velocity": "inv_kappa",
+           "acceleration": "inv_kappa_acceleration", "inertial_force": "inv_kappa_inertial", "Cn": "stiffness_isotropy"}
+
+
+def index_unit(name: str, task_kind: str) -> str:
+    """The unit of a local index for a translation or an orientation task."""
+    unit = LOCAL_INDICES[resolve_index(name)].unit
+    if " or " in unit:
+        translation, orientation = unit.split(" or ")
+        return translation if task_kind == "translation" else orientation
+    return unit
+
+
+def resolve_index(name: str) -> str:
+    """Canonical local index name, or an error naming the allowed ones."""
+    canonical = ALIASES.get(name, name)
+    if canonical not in LOCAL_INDICES:
+        allowed = ", ".join(list(LOCAL_INDICES) + list(ALIASES))
+        raise IndexSetupError(f"unknown index {name!r}; allowed: {allowed}")
+    return canonical
+
+
+@dataclass(frozen=True)
+class IndexSettings:
+    characteristic_length: float | None = None  # [m]; None: the declaration's
+    singular_tolerance: float = 1e-3  # inv_kappa below this is singular
+    threshold_deflection: float = 1e-4  # [m or rad], for min_force
+    root_floor: float = 1e-12  # floor of square-root arguments (see pardesign.model.symbolic)
+
+    def with_length(self, declaration: MechanismDeclaration) -> "IndexSettings":
+        if self.characteristic_length is not None:
+            if not (self.characteristic_length > 0 and np.isfinite(self.characteristic_length)):
+                raise IndexSetupError(f"characteristic length {self.characteristic_length!r} must be a positive number [m]")
+            return self
+        return replace(self, characteristic_length=declaration.characteristic_length)
+
+
+_MODELS: ValueCache["IndexModel"] = ValueCache()  # keyed by declaration value, structural parameters, settings
+
+
+def _inv(A: ca.SX) -> ca.SX:
+    return ca.inv_minor(A) if A.shape[0] <= 3 else ca.inv(A)
+
+
+class IndexModel:
+    """Per-pose CasADi expressions of every local index of one declaration."""
+
+    def __init__(self, declaration: MechanismDeclaration, structural: Mapping[str, float] | None = None,
+                 settings: IndexSettings | None = None):
+        self.declaration = declaration
+        self.settings = (settings or IndexSettings()).with_length(declaration)
+        self.twin = twin_of(declaration, structural or {})
+        self.parameters = self.twin.parameters
+        self.p = self.twin.p
+        n = declaration.task.dim
+        self.x = ca.SX.sym("x", n)
+        values = self.twin.design_values
+        self.values = values
+        xs = [self.x[i] for i in range(n)]
+        with sm.recorded_square_roots(self.settings.root_floor) as roots:
+            qa = declaration.explicit_actuated_ik(xs, values)
+            if qa is None:
+                raise IndexSetupError(f"{declaration.name} has no closed-form actuated inverse kinematics; indices need it")
+            self.qa = ca.vertcat(*qa)
+        self.roots = [r for r in roots if ca.depends_on(r, self.x)]
+        # The home configuration's own square roots: conditions on the design alone for
+        # the declared home to exist (the numeric path starts every closure from it).
+        from pardesign.model.declaration import Builder
+
+        with sm.recorded_square_roots(self.settings.root_floor) as home_roots:
+            declaration.build(Builder(), values)
+        self.design_roots = [r for r in home_roots if ca.depends_on(r, self.p)]
+        self.actuated = [j for j in self.twin.record.joints if j.actuated]
+        self.n, self.na = n, len(self.actuated)
+        self.Jinv = ca.jacobian(self.qa, self.x)  # task-coordinate inverse Jacobian
+        Lc = self.settings.characteristic_length
+        self.D = ca.diag(ca.DM(actuator_rate_scale([j.kind for j in self.actuated], Lc)))
+        E = task_rate_map_expr(declaration, self.x, values)
+        self.M = ca.mtimes(E.T, E)
+        self.Minv = _inv(self.M)
+
+    @cached_property
+    def K_task(self) -> ca.SX:
+        """Task-space stiffness (n x n): the declaration's model or actuator springs."""
+        xs = [self.x[i] for i in range(self.n)]
+        K = self.declaration.cartesian_stiffness(xs, self.values, [self.qa[i] for i in range(self.na)])
+        return K if K is not None else self._spring_stiffness()
+
+    def _spring_stiffness(self) -> ca.SX:
+        k = actuator_stiffnesses(self.declaration, self.na)
+        return ca.mtimes([self.Jinv.T, ca.diag(ca.DM(k)), self.Jinv])
+
+    # ---- building blocks -------------------------------------------------------
+    @cached_property
+    def K(self) -> ca.SX:
+        return ca.mtimes(self.D, self.Jinv)
+
+    @cached_property
+    def J(self) -> ca.SX:
+        K = self.K
+        return ca.mtimes(_inv(ca.mtimes(K.T, K)), K.T)
+
+    @cached_property
+    def H(self) -> list[ca.SX]:
+        """Second-order influence coefficients ``H_k`` (n x n_a each), k over actuators."""
+        J = self.J
+        dJ = ca.jacobian(ca.vec(J), self.x)  # (n n_a) x n
+        out = []
+        for k in range(self.na):
+            Hk = ca.SX.zeros(self.n, self.na)
+            for m in range(self.n):
+                Hk += ca.reshape(dJ[:, m], self.n, self.na) * J[m, k]
+            out.append(Hk)
+        return out
+
+    @cached_property
+    def velocity_gram(self) -> ca.SX:
+        """``M^-1 K^T K``: its eigenvalues are 1 / sigma_i^2 of ``E J``."""
+        return ca.mtimes(self.Minv, ca.mtimes(self.K.T, self.K))
+
+    @cached_property
+    def velocity_eigenvalues(self) -> list[ca.SX]:
+        """Ascending eigenvalues ``nu`` of the velocity Gram."""
+        return eigenvalues(self.velocity_gram)
+
+    @cached_property
+    def acceleration_gram(self) -> ca.SX:
+        AAt = ca.mtimes(self.J, self.J.T)
+        for Hk in self.H:
+            AAt += ca.mtimes(Hk, Hk.T)
+        return AAt
+
+    @cached_property
+    def stiffness_eigenvalues(self) -> list[ca.SX]:
+        return eigenvalues(ca.mtimes(self.Minv, self.K_task))
+
+    def _ratio(self, mu: list[ca.SX]) -> ca.SX:
+        """sqrt(mu_min / mu_max): the inverse condition number of eigenvalues of a Gram."""
+        return ca.sqrt(ca.fmax(mu[0], 0) / mu[-1])
+
+    # ---- local indices ---------------------------------------------------------
+    def local(self, name: str) -> ca.SX:
+        name = resolve_index(name)
+        if name in ("inv_kappa", "kappa", "manipulability", "sigma_min"):
+            nu = self.velocity_eigenvalues
+        if name == "inv_kappa":
+            return self._ratio(nu)
+        if name == "kappa":
+            return 1 / self._ratio(nu)
+        if name in ("kappa_frobenius", "inv_kappa_frobenius"):
+            B = self.velocity_gram
+            kf = ca.sqrt(ca.trace(B) * ca.trace(_inv(B))) / self.n
+            return kf if name == "kappa_frobenius" else 1 / kf
+        if name == "manipulability":
+            prod = nu[0]
+            for v in nu[1:]:
+                prod = prod * v
+            return 1 / ca.sqrt(prod)
+        if name == "sigma_min":
+            return 1 / ca.sqrt(nu[-1])
+        if name in ("stiffness_isotropy", "inv_stiffness_isotropy", "stiffness_condition", "stiffness_min", "min_force"):
+            lam = self.stiffness_eigenvalues
+            if name == "inv_stiffness_isotropy":
+                return self._ratio(lam)
+            if name == "stiffness_isotropy":
+                return 1 / self._ratio(lam)
+            if name == "stiffness_condition":
+                return lam[-1] / lam[0]
+            return lam[0] if name == "stiffness_min" else self.settings.threshold_deflection * lam[0]
+        if name in ("kappa_acceleration", "inv_kappa_acceleration"):
+            r = self._ratio(eigenvalues(ca.mtimes(self.M, self.acceleration_gram)))
+            return r if name.startswith("inv") else 1 / r
+        # kappa_inertial / inv_kappa_inertial
+        G = ca.mtimes([self.M, self.acceleration_gram, self.M, self.J, self.J.T])
+        r = self._ratio(eigenvalues(G))
+        return r if name.startswith("inv") else 1 / r
+
+    @cached_property
+    def reason(self) -> ca.SX:
+        """Feasibility code of the pose (see the module docstring)."""
+        reach = ca.SX(1)
+        for r in self.roots:
+            reach = ca.logic_and(reach, r > 0)
+        stroke = ca.SX(1)
+        for i, j in enumerate(self.actuated):
+            stroke = ca.logic_and(stroke, ca.logic_and(self.qa[i] >= j.lower, self.qa[i] <= j.upper))
+        singular = self.local("inv_kappa") < self.settings.singular_tolerance
+        return ca.if_else(ca.logic_not(reach), int(Reason.UNREACHABLE),
+                          ca.if_else(ca.logic_not(stroke), int(Reason.JOINT_LIMIT), ca.if_else(singular, int(Reason.SINGULAR), int(Reason.FEASIBLE))))
+
+    def local_function(self, names: Sequence[str]) -> ca.Function:
+        """``(x, p) -> (values, reason)``: the named local indices at one pose."""
+        vals = ca.vertcat(*[self.local(n) for n in names])
+        return ca.Function("local_indices", [self.x, self.p], [vals, self.reason], ["x", "p"], ["values", "reason"])
+
+    def parameter_vector(self, design: Mapping[str, float]) -> np.ndarray:
+        return self.twin.parameter_vector(design)
+
+    def structural_of(self) -> dict[str, float]:
+        return dict(self.twin.structural)
+
+
+def index_model(declaration: MechanismDeclaration, design: Mapping[str, float] | None = None,
+                settings: IndexSettings | None = None) -> IndexModel:
+    """The index model of a declaration with the structural parameters of ``design``."""
+    structural = declaration.structural_design(declaration.resolve_design(design))
+    settings = settings or IndexSettings()
+    key = (declaration.cache_key(structural), settings)
+    return _MODELS.get(key, lambda: IndexModel(declaration, structural, settings))

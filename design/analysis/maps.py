@@ -1,0 +1,216 @@
+"""Performance maps as xarray Datasets: design maps and workspace maps.
+
+- A **design map** is a global index (the workspace mean of a local index, see
+  ``pardesign.analysis.global_indices``) over a grid of one or more design parameters, with the
+  feasible share of the workspace (``coverage``) at every design. Designs whose
+  geometry cannot be built (e.g. an SPM whose links cannot join) are NaN with
+  ``design_status`` = 1.
+- A **workspace map** is local indices over a task grid of one design, with the reason
+  code of every pose (``pardesign.analysis.indices.REASONS``, stored with CF ``flag_values`` /
+  ``flag_meanings``).
+
+Coordinates carry their units; the Dataset's attributes say how it was made (mechanism,
+base design, workspace box and grid, quadrature, index settings, software versions).
+Writing them is ``pardesign.io.stores``.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import itertools
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import xarray as xr
+
+from pardesign.model.declaration import MechanismDeclaration
+from pardesign.errors import DesignParameterError, InfeasibleDesignError, MechanismError
+from pardesign.analysis.global_indices import GlobalIndex
+from pardesign.analysis.indices import (
+    LOCAL_INDICES,
+    REASONS,
+    IndexSettings,
+    index_model,
+    index_unit,
+    resolve_index,
+)
+from pardesign.model.mechanism import Mechanism
+from pardesign.analysis.workspace import TaskGrid, box_grid, numeric_feasibility
+
+
+def _provenance() -> dict[str, str]:
+    import casadi
+    import pinocchio
+
+    return {
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "software": f"parallel-design; casadi {casadi.__version__}; pinocchio {pinocchio.__version__}; xarray {xr.__version__}",
+    }
+
+
+def _grid_attrs(grid: TaskGrid, settings: IndexSettings) -> dict[str, Any]:
+    return {
+        "workspace_coordinates": ", ".join(f"{n} [{u}]" for n, u in zip(grid.names, grid.units)),
+        "workspace_counts": list(grid.shape),
+        "workspace_lows": [lo for lo, _ in grid.bounds],
+        "workspace_highs": [hi for _, hi in grid.bounds],
+        "quadrature": "midpoint rule, weights = cell volume x sqrt(det(E^T E)) (Haar measure for 3 rotation angles)",
+        "characteristic_length_m": float(settings.characteristic_length),
+        "singular_tolerance": settings.singular_tolerance,
+        "threshold_deflection": settings.threshold_deflection,
+    }
+
+
+def parse_vary(text: str, declaration: MechanismDeclaration) -> tuple[str, np.ndarray]:
+    """``NAME=LO:HI:N`` -> (name, N values from LO to HI inclusive), checked against the
+    parameter's bounds."""
+    if "=" not in text:
+        raise DesignParameterError(f"--vary {text!r} must be NAME=LO:HI:N")
+    name, rng = (t.strip() for t in text.split("=", 1))
+    prm = declaration.parameter(name)
+    parts = rng.split(":")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise DesignParameterError(f"--vary {text!r} must be NAME=LO:HI:N with numbers LO, HI and an integer N") from None
+    if n < 1 or not (np.isfinite(lo) and np.isfinite(hi)):
+        raise DesignParameterError(f"--vary {text!r}: N must be >= 1 and LO, HI finite")
+    prm.check(lo)
+    prm.check(hi)
+    values = np.linspace(lo, hi, n)
+    if prm.integer:
+        values = np.unique(np.round(values))
+    return name, values
+
+
+def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: Sequence[str],
+               base: Mapping[str, Any] | None = None, bounds: Sequence[tuple[float, float]] | None = None,
+               counts: int | Sequence[int] = 20, settings: IndexSettings | None = None, progress: bool = False) -> xr.Dataset:
+    """Global indices over the grid of design values ``vary`` (the other parameters at
+    ``base``)."""
+    settings = (settings or IndexSettings()).with_length(declaration)
+    names = [resolve_index(i) for i in indices]
+    base_design = declaration.resolve_design(base)
+    grid = box_grid(declaration, bounds, counts, base_design)
+    shape = tuple(v.size for _, v in vary)
+    data = {n: np.full(shape, np.nan) for n in names}
+    coverage = np.zeros(shape)
+    status = np.zeros(shape, dtype=np.int8)
+    evaluators: dict[tuple, GlobalIndex] = {}
+    combos = list(itertools.product(*[range(s) for s in shape]))
+    bar = _progress(len(combos), f"{declaration.name} design map", progress)
+    for idx in combos:
+        design = dict(base_design)
+        design.update({name: float(values[i]) for (name, values), i in zip(vary, idx)})
+        design = declaration.resolve_design(design)
+        model = index_model(declaration, design, settings)
+        key = tuple(sorted(model.structural_of().items()))
+        if key not in evaluators:
+            evaluators[key] = GlobalIndex(model, grid, names, gradient=False)
+        try:
+            res = evaluators[key].evaluate(design)
+        except InfeasibleDesignError:
+            status[idx] = 2
+        else:
+            for n, v in zip(names, res.values):
+                data[n][idx] = v
+            coverage[idx] = res.coverage
+        bar.update(1)
+    bar.close()
+    coords = {}
+    for name, values in vary:
+        prm = declaration.parameter(name)
+        coords[name] = xr.Variable(name, values, {"units": prm.unit, "long_name": prm.doc})
+    dims = [name for name, _ in vary]
+    ds = xr.Dataset(coords=coords)
+    for n in names:
+        info = LOCAL_INDICES[n]
+        ds[n] = xr.Variable(dims, data[n], {"long_name": f"workspace mean of {n}: {info.doc}",
+                                            "units": index_unit(n, declaration.task.kind), "better": info.better})
+    ds["coverage"] = xr.Variable(dims, coverage, {"long_name": "feasible share of the workspace measure", "units": "1"})
+    ds["design_status"] = xr.Variable(dims, status, {"flag_values": [0, 2], "flag_meanings": "evaluated no_feasible_pose"})
+    ds.attrs.update(_provenance())
+    ds.attrs.update(_grid_attrs(grid, settings))
+    ds.attrs.update({
+        "kind": "design map", "mechanism": declaration.name, "source": declaration.source,
+        "base_design": str({k: base_design[k] for k in base_design}),
+        "indices": ", ".join(names),
+    })
+    return ds
+
+
+def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], design: Mapping[str, Any] | None = None,
+                  bounds: Sequence[tuple[float, float]] | None = None, counts: int | Sequence[int] = 40,
+                  settings: IndexSettings | None = None, numeric: bool = False) -> xr.Dataset:
+    """Local indices and feasibility reasons over a task grid of one design. With
+    ``numeric``, also the reasons of the Pinocchio path (passive joint limits included),
+    its type-I and type-II inverse condition numbers and the condition number of the
+    task-space inertia (slower: pose by pose)."""
+    settings = (settings or IndexSettings()).with_length(declaration)
+    names = [resolve_index(i) for i in indices]
+    design = declaration.resolve_design(design)
+    grid = box_grid(declaration, bounds, counts, design)
+    model = index_model(declaration, design, settings)
+    f = model.local_function(names).map(grid.size)
+    values, reason = f(grid.points, model.parameter_vector(design))
+    values = np.asarray(values).reshape(len(names), *grid.shape)
+    reason = np.asarray(reason).reshape(grid.shape).astype(np.int8)
+    coords = {n: xr.Variable(n, a, {"units": u}) for n, a, u in zip(grid.names, grid.axes, grid.units)}
+    ds = xr.Dataset(coords=coords)
+    dims = list(grid.names)
+    for n, v in zip(names, values):
+        info = LOCAL_INDICES[n]
+        v = np.where(reason == 0, v, np.nan)
+        ds[n] = xr.Variable(dims, v, {"long_name": info.doc, "units": index_unit(n, declaration.task.kind), "better": info.better})
+    ds["reason"] = xr.Variable(dims, reason, {
+        "long_name": "feasibility of the pose", "flag_values": list(range(len(REASONS))),
+        "flag_meanings": " ".join(r.replace(" ", "_") for r in REASONS),
+    })
+    ds["weight"] = xr.Variable(dims, grid.weights.reshape(grid.shape), {"long_name": "quadrature weight", "units": "task measure"})
+    if numeric:
+        measures: dict = {}
+        reasons, _ = numeric_feasibility(Mechanism(declaration, design), grid, settings.singular_tolerance,
+                                         settings.characteristic_length, measures)
+        ds["reason_numeric"] = xr.Variable(dims, reasons.reshape(grid.shape), dict(ds["reason"].attrs, long_name="feasibility, numeric closure"))
+        for key, label in (("type1_inverse_condition", "type-I (inverse kinematic)"), ("type2_inverse_condition", "type-II (direct kinematic)")):
+            ds[key] = xr.Variable(dims, measures[key].reshape(grid.shape), {
+                "long_name": f"{label} singularity measure: inverse condition number", "units": "1", "better": "higher",
+                "plot_scale": "log"})
+        ds["inertia_condition"] = xr.Variable(dims, measures["inertia_condition"].reshape(grid.shape), {
+            "long_name": "condition number of the task-space inertia J^-T M J^-1 (generalised inertia ellipsoid)",
+            "units": "1", "better": "lower"})
+    ds.attrs.update(_provenance())
+    ds.attrs.update(_grid_attrs(grid, settings))
+    ds.attrs.update({"kind": "workspace map", "mechanism": declaration.name, "source": declaration.source,
+                     "design": str(design), "indices": ", ".join(names)})
+    return ds
+
+
+def best_point(ds: xr.Dataset, index: str) -> dict[str, float] | None:
+    """Coordinates and value of the best finite entry of ``index`` (by its ``better``)."""
+    v = ds[index].values
+    if not np.isfinite(v).any():
+        return None
+    flat = np.nanargmax(v) if ds[index].attrs.get("better", "higher") == "higher" else np.nanargmin(v)
+    idx = np.unravel_index(flat, v.shape)
+    out = {d: float(ds[d].values[i]) for d, i in zip(ds[index].dims, idx)}
+    out[index] = float(v[idx])
+    return out
+
+
+class _NoBar:
+    def update(self, n: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _progress(total: int, label: str, enabled: bool):
+    if not enabled:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=label, unit="design", disable=None)

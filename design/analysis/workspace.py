@@ -1,0 +1,130 @@
+"""Task-space grids with quadrature weights, and pose-by-pose feasibility.
+
+A ``TaskGrid`` is a box of task coordinates sampled at cell centres (the midpoint rule),
+``counts[i]`` cells along coordinate i. Each point carries the weight
+``cell volume * sqrt(det(E^T E))``: the measure that the task parameterisation induces
+on the platform's motions (``E`` maps task rates to the angular or linear platform
+velocity). For three rotation angles this is the Haar measure of SO(3) (for the
+Tait-Bryan angles used here, ``cos`` of the middle angle); for the ankle's two angles
+(``Rot(x) Rot(y)``, orthonormal columns of E) and for translations it is uniform, as in
+the source papers. A workspace mean ``sum_i w_i f_i / sum_i w_i`` over the feasible
+points is the quadrature of ``int_W f dW / int_W dW``.
+
+``numeric_feasibility`` is the reference path: Pinocchio with numeric closure pose by
+pose (continuation along the grid), giving the reason of every infeasible point,
+passive joint limits included.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import casadi as ca
+import numpy as np
+
+from pardesign.kinematics import closure
+from pardesign.analysis import dynamics
+from pardesign.kinematics import velocity as kinematics
+from pardesign.model.declaration import MechanismDeclaration
+from pardesign.errors import ClosureError, MechanismError, WorkspaceError
+from pardesign.model.mechanism import Mechanism, task_rate_map_expr
+from pardesign.model.kernel import actuator_rate_scale
+
+
+@dataclass
+class TaskGrid:
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+    axes: tuple[np.ndarray, ...]  # cell centres along each coordinate
+    points: np.ndarray  # n x N, C order over the axes (last axis fastest)
+    weights: np.ndarray  # N quadrature weights
+    bounds: tuple[tuple[float, float], ...] = ()  # the box: (low, high) per coordinate
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(a.size for a in self.axes)
+
+    @property
+    def size(self) -> int:
+        return self.points.shape[1]
+
+
+def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, float]] | None = None,
+             counts: int | Sequence[int] = 20, design: dict | None = None) -> TaskGrid:
+    """Midpoint grid of a task box (default: the declaration's prescribed workspace)."""
+    task = declaration.task
+    bounds = tuple(bounds if bounds is not None else declaration.prescribed_workspace)
+    if len(bounds) != task.dim:
+        raise WorkspaceError(f"{declaration.name}: workspace needs {task.dim} (low, high) pairs for {', '.join(task.names)}, got {len(bounds)}")
+    counts = [int(counts)] * task.dim if np.isscalar(counts) else [int(c) for c in counts]
+    if len(counts) != task.dim or min(counts) < 1:
+        raise WorkspaceError(f"grid counts {counts} must be {task.dim} positive integers")
+    axes, widths = [], []
+    for (lo, hi), n, name in zip(bounds, counts, task.names):
+        if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+            raise WorkspaceError(f"workspace range of {name} [{lo}, {hi}] must be finite with high > low")
+        h = (hi - lo) / n
+        axes.append(lo + h * (np.arange(n) + 0.5))
+        widths.append(h)
+    mesh = np.meshgrid(*axes, indexing="ij")
+    points = np.vstack([m.ravel() for m in mesh])
+    x = ca.SX.sym("x", task.dim)
+    E = task_rate_map_expr(declaration, x, declaration.resolve_design(design))
+    density = ca.Function("density", [x], [ca.sqrt(ca.det(ca.mtimes(E.T, E)))]).map(points.shape[1])
+    weights = np.asarray(density(points)).ravel() * float(np.prod(widths))
+    return TaskGrid(tuple(task.names), tuple(task.units), tuple(axes), points, weights,
+                    tuple((float(lo), float(hi)) for lo, hi in bounds))
+
+
+def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: float = 1e-3,
+                        characteristic_length: float | None = None, measures: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Reason codes (``pardesign.analysis.indices.REASONS``) and ``inv_kappa`` at every grid point,
+    through Pinocchio and numeric closure, pose by pose. Each pose is warm-started from
+    its solved grid neighbour (one cell back along the last coordinate that is not at its
+    start), else solved by continuation from home, so the grid stays on the home branch.
+    ``inv_kappa`` comes from the SVD of ``E J D^-1`` with J from the constraint Jacobians
+    (an independent path from the closed-form one of ``pardesign.analysis.indices``). If a dict is
+    passed as ``measures``, it receives the type-I and type-II inverse condition numbers
+    of ``pardesign.kinematics.velocity`` and the condition number of the task-space inertia
+    (``pardesign.analysis.dynamics.inertia_condition``) at every closed pose, joint limits or not (NaN
+    where the pose is not closed)."""
+    Lc = characteristic_length or mech.declaration.characteristic_length
+    D_inv = np.diag([1.0 / s for s in actuator_rate_scale([j.kind for j in mech.model.record.joints if j.actuated], Lc)])
+    reasons = np.zeros(grid.size, dtype=np.int8)
+    inv_kappa = np.zeros(grid.size)
+    type1, type2 = np.full(grid.size, np.nan), np.full(grid.size, np.nan)
+    inertia = np.full(grid.size, np.nan)
+    solved: dict[int, np.ndarray] = {}
+    strides = np.cumprod((grid.shape[1:] + (1,))[::-1])[::-1]
+    for i in range(grid.size):
+        x = grid.points[:, i]
+        index = np.unravel_index(i, grid.shape)
+        back = next((i - int(strides[a]) for a in reversed(range(len(index))) if index[a] > 0), None)
+        try:
+            res = closure.inverse_kinematics(mech, x, q_start=solved.get(back), check_limits=False) if back in solved else None
+        except ClosureError:
+            res = None
+        try:
+            res = res or closure.inverse_kinematics(mech, x, check_limits=False)
+        except ClosureError as exc:
+            reasons[i] = {"unreachable": 1, "joint limit": 2}.get(exc.reason, 4)
+            continue
+        solved[i] = res.q
+        va = kinematics.velocity_analysis(mech, res.q)
+        type1[i], type2[i] = va.type1.inverse_condition, va.type2.inverse_condition
+        if measures is not None and not va.type1.singular:
+            inertia[i] = dynamics.inertia_condition(mech, res.q, x)
+        if closure.limit_violations(mech, res.q):
+            reasons[i] = 2
+            continue
+        if va.J is None:
+            reasons[i] = 3
+            continue
+        s = np.linalg.svd(mech.task_rate_map(x) @ va.J @ D_inv, compute_uv=False)[: mech.task.dim]
+        inv_kappa[i] = s[-1] / s[0]
+        if inv_kappa[i] < singular_tolerance:
+            reasons[i] = 3
+    if measures is not None:
+        measures.update(type1_inverse_condition=type1, type2_inverse_condition=type2, inertia_condition=inertia)
+    return reasons, inv_kappa

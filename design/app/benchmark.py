@@ -1,0 +1,256 @@
+"""Speed benchmarks, reported as ratios against a baseline measured in the same run.
+
+``global_index_case``: the global conditioning index (workspace mean of ``inv_kappa``)
+with its exact design gradient over a task grid of at least 10,000 poses, one compiled
+call, against the same index computed pose by pose through Pinocchio with numeric
+closure (Gauss-Newton warm-started from the neighbouring pose, Jacobian by the split
+formula, SVD), without any gradient. The baseline runs on a coarser grid of the same
+box (``baseline_poses``) and is scaled to the full grid by its time per pose; both
+timings are medians of repeated runs.
+
+``dynamics_case``: see its docstring. Every case reports ``seconds``, its baseline and
+their ``ratio``; absolute times vary between machines, ratios much less.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import statistics
+import time
+from typing import Any
+
+import numpy as np
+
+from pardesign import mechanisms
+from pardesign.analysis.global_indices import GlobalIndex
+from pardesign.analysis.indices import index_model
+from pardesign.model.mechanism import Mechanism
+from pardesign.analysis.workspace import box_grid, numeric_feasibility
+
+SCHEMA = "pardesign-bench/1"
+
+
+def median_time(fn, repeats: int) -> float:
+    """Median wall time [s] of ``repeats`` calls of ``fn``."""
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def global_index_case(name: str, min_poses: int = 10_000, baseline_poses: int = 1_000, repeats: int = 15) -> dict[str, Any]:
+    decl = mechanisms.get(name)
+    design = decl.resolve_design()
+    n = decl.task.dim
+    grid = box_grid(decl, counts=math.ceil(min_poses ** (1 / n)))
+    model = index_model(decl, design)
+    t0 = time.perf_counter()
+    gi = GlobalIndex(model, grid, ["inv_kappa"], gradient=True)
+    build = time.perf_counter() - t0
+    p = model.parameter_vector(design)
+    result = gi.evaluate_vector(p)
+    fast = median_time(lambda: gi.evaluate_vector(p), repeats)
+
+    coarse = box_grid(decl, counts=max(2, math.ceil(baseline_poses ** (1 / n))))
+    mech = Mechanism(decl, design)
+
+    def baseline() -> float:
+        reasons, inv_kappa = numeric_feasibility(mech, coarse)
+        ok = reasons == 0
+        return float(np.average(inv_kappa[ok], weights=coarse.weights[ok]))
+
+    baseline_value = baseline()
+    slow = median_time(baseline, max(1, repeats // 5))
+    per_pose = slow / coarse.size
+    return {
+        "name": f"global_conditioning_with_gradient/{name}",
+        "poses": grid.size,
+        "native": gi.native,
+        "build_seconds": build,
+        "seconds": fast,
+        "baseline": "pose-by-pose Pinocchio + numeric closure, index only",
+        "baseline_poses": coarse.size,
+        "baseline_seconds_per_pose": per_pose,
+        "baseline_seconds_full_grid": per_pose * grid.size,
+        "ratio": per_pose * grid.size / fast,
+        "value": float(result.values[0]),
+        "baseline_value_coarse_grid": baseline_value,
+        "gradient": dict(zip(result.parameters, map(float, result.gradients[0]))),
+    }
+
+
+def dynamics_case(name: str, trajectory: str, samples: int = 1000, repeats: int = 10) -> dict[str, Any]:
+    """Full closed-chain inverse dynamics of a trajectory (closure, motion, forces): one
+    compiled call (twin, Kane's equations, closure by Newton from the configurations of a
+    design 1 % different, as in an optimizer step) against the Pinocchio loop (numeric
+    closure along the path, RNEA, multipliers) in the same run."""
+    import casadi as ca
+
+    from pardesign.model.casadi_twin import CasadiTwin
+    from pardesign.codegen import compiled
+    from pardesign.analysis.dynamics import inverse_dynamics
+    from pardesign.analysis.dynamics_twin import DynamicsTwin
+    from pardesign.analysis.trajectories import builtin
+
+    decl = mechanisms.get(name)
+    design = decl.resolve_design()
+    traj = builtin(trajectory, name, samples)
+    mech = Mechanism(decl, design)
+    t0 = time.perf_counter()
+    reference = inverse_dynamics(mech, traj)
+    slow = time.perf_counter() - t0
+    first_length = next(p.name for p in decl.parameters if p.unit == "m")
+    nearby = dict(design, **{first_length: design[first_length] * 1.01})
+    guess = inverse_dynamics(Mechanism(decl, nearby), traj).motion.q
+    dyn = DynamicsTwin(CasadiTwin(decl))
+    t0 = time.perf_counter()
+    fn, native = compiled(dyn.inverse_dynamics_function.map(traj.size))
+    build = time.perf_counter() - t0
+    args = [ca.DM(traj.x.T), ca.DM(traj.xd.T), ca.DM(traj.xdd.T), ca.DM(guess.T), ca.DM(dyn.twin.parameter_vector(design))]
+    out = fn(*args)
+    fast = median_time(lambda: fn(*args), repeats)
+    tau = np.asarray(out[0]).T
+    return {
+        "name": f"closed_chain_inverse_dynamics/{name}/{trajectory}",
+        "samples": traj.size, "native": native, "build_seconds": build, "seconds": fast,
+        "baseline": "Pinocchio loop: numeric closure along the path, RNEA, multipliers",
+        "baseline_seconds": slow, "ratio": slow / fast,
+        "max_relative_difference": float(np.abs(tau - reference.tau).max() / np.abs(reference.tau).max()),
+        "max_closure_residual": float(np.asarray(out[2]).max()),
+    }
+
+
+def closure_case(name: str = "ankle_uprs", poses: int = 200, repeats: int = 5) -> dict[str, Any]:
+    """Inverse kinematics of a pose path: the compiled CasADi rootfinder (fast_newton,
+    warm start from the previous design's solutions) against Pinocchio Gauss-Newton."""
+    import casadi as ca
+
+    from pardesign.kinematics import closure
+    from pardesign.kinematics.symbolic_closure import inverse_kinematics_function
+    from pardesign.model.casadi_twin import CasadiTwin
+    from pardesign.codegen import compiled
+
+    decl = mechanisms.get(name)
+    mech = Mechanism(decl)
+    grid = box_grid(decl, counts=math.ceil(poses ** (1 / decl.task.dim)))
+    path = grid.points.T
+    t0 = time.perf_counter()
+    res = closure.inverse_kinematics_path(mech, path)
+    slow = time.perf_counter() - t0
+    q = np.array([r.q for r in res]).T
+    twin = CasadiTwin(decl)
+    fn, native = compiled(inverse_kinematics_function(twin).map(path.shape[0]))
+    args = [ca.DM(path.T), ca.DM(twin.parameter_vector(mech.design)), ca.DM(q)]
+    out = fn(*args)
+    fast = median_time(lambda: fn(*args), repeats)
+    return {"name": f"closure/{name}", "poses": path.shape[0], "native": native, "seconds": fast,
+            "baseline": "Pinocchio Gauss-Newton along the path", "baseline_seconds": slow, "ratio": slow / fast,
+            "value": float(np.abs(np.asarray(out[0]) - q).max())}
+
+
+def stiffness_case(name: str = "spm_coaxial", repeats: int = 5) -> dict[str, Any]:
+    """VJM against MSA on the same elastic model (their agreement is the value)."""
+    from pardesign.kinematics import closure
+    from pardesign.analysis import stiffness
+
+    mech = Mechanism(mechanisms.get(name))
+    q = closure.inverse_kinematics(mech, mech.home_pose()).q
+    Cv, Cm = stiffness.vjm_compliance(mech, q), stiffness.msa_compliance(mech, q)
+    fast = median_time(lambda: stiffness.vjm_compliance(mech, q), repeats)
+    slow = median_time(lambda: stiffness.msa_compliance(mech, q), repeats)
+    return {"name": f"stiffness/{name}", "native": False, "seconds": fast, "baseline": "matrix structural analysis",
+            "baseline_seconds": slow, "ratio": slow / fast, "value": float(np.abs(Cv).max()),
+            "vjm_msa_relative_difference": float(np.abs(Cv - Cm).max() / np.abs(Cv).max())}
+
+
+def optimization_case() -> dict[str, Any]:
+    """IPOPT with exact gradients against a 21 x 21 grid search (ankle, GCI over r, L)."""
+    from pardesign.synthesis.optimization import Problem, solve_grid, solve_ipopt
+
+    problem = Problem(mechanisms.get("ankle_uprs"), "inv_kappa", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], counts=20)
+    t0 = time.perf_counter()
+    best = solve_ipopt(problem)
+    fast = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    grid = solve_grid(problem, 21)
+    slow = time.perf_counter() - t0
+    return {"name": "optimization/ankle_uprs_gci", "native": False, "seconds": fast, "baseline": "21 x 21 grid search",
+            "baseline_seconds": slow, "ratio": slow / fast, "value": best.objective, "grid_value": grid.objective,
+            "evaluations": best.evaluations, "grid_evaluations": grid.evaluations}
+
+
+def machine() -> dict[str, Any]:
+    return {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(), "system": platform.system()}
+
+
+def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False) -> dict[str, Any]:
+    names = names or [mechanisms.DEFAULT_MECHANISM]
+    kwargs = {"baseline_poses": 200, "repeats": 5} if quick else {}
+    cases = [global_index_case(n, **kwargs) for n in names]
+    for n in names:
+        trajectory = DYNAMICS_TRAJECTORY.get(n)
+        if trajectory:
+            cases.append(dynamics_case(n, trajectory, repeats=3 if quick else 10))
+    cases += [closure_case(repeats=3 if quick else 10), stiffness_case(), optimization_case()]
+    if sweep:
+        cases.append(sweep_case())
+    return {"schema": SCHEMA, "machine": machine(), "quick": quick, "cases": cases}
+
+
+# Regression thresholds of ``compare`` (documented in the README):
+VALUE_TOLERANCE = 1e-6  # relative change of a case's "value"
+RATIO_DROP = 0.5  # a speed ratio may fall to half of the old one before it is a regression
+
+
+def compare(old: dict, new: dict) -> list[str]:
+    """Regressions of ``new`` against ``old``: changed values, speed ratios that fell by
+    more than ``RATIO_DROP``, cases that disappeared."""
+    problems = []
+    if old.get("schema") != SCHEMA or new.get("schema") != SCHEMA:
+        return [f"schema must be {SCHEMA} (old {old.get('schema')!r}, new {new.get('schema')!r})"]
+    new_cases = {c["name"]: c for c in new["cases"]}
+    for c in old["cases"]:
+        n = new_cases.get(c["name"])
+        if n is None:
+            problems.append(f"{c['name']}: missing from the new run")
+            continue
+        if "value" in c and "value" in n:
+            scale = max(abs(c["value"]), 1e-300)
+            if abs(n["value"] - c["value"]) > VALUE_TOLERANCE * scale and not (abs(c["value"]) < 1e-9 and abs(n["value"]) < 1e-9):
+                problems.append(f"{c['name']}: value {n['value']:.10g} differs from {c['value']:.10g}")
+        if n["ratio"] < RATIO_DROP * c["ratio"]:
+            problems.append(f"{c['name']}: speed ratio fell from {c['ratio']:.3g} to {n['ratio']:.3g}")
+    return problems
+
+
+DYNAMICS_TRAJECTORY = {"ankle_uprs": "ankle_gait", "ups3s": "staicu_general", "puu3": "puu3_circle"}
+
+
+def sweep_case(workers: tuple[int, ...] = (1, 2), size: int = 24, counts: int = 22) -> dict[str, Any]:
+    """Throughput of a Dask sweep with one and with two local worker processes (compute
+    time after the workers are warm: imports, models and compiled code)."""
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    from pardesign.synthesis.sweeps import run_sweep
+
+    vary = [("l", np.linspace(0.6, 0.9, size)), ("l1", np.linspace(0.2, 0.3, size))]
+    out: dict[str, Any] = {"name": "dask_sweep_throughput/ups3s", "designs": size * size, "poses": counts**3}
+    tmp = Path(tempfile.mkdtemp())
+    try:
+        run_sweep(mechanisms.get("ups3s"), vary[:1] + [("l1", np.array([0.25]))], ["inv_kappa_acceleration"], tmp / "warm.zarr", counts=counts, workers=1)
+        for w in workers:
+            res = run_sweep(mechanisms.get("ups3s"), vary, ["inv_kappa_acceleration"], tmp / f"w{w}.zarr", counts=counts, workers=w)
+            out[f"seconds_{w}_workers"] = res["compute_seconds"]
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    out["seconds"] = out[f"seconds_{workers[-1]}_workers"]
+    out["baseline"] = f"the same sweep on {workers[0]} worker"
+    out["ratio"] = out[f"seconds_{workers[0]}_workers"] / out["seconds"]
+    out["native"] = True
+    return out

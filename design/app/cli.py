@@ -1,0 +1,39 @@
+"""Command line: ``python optimize.py COMMAND ...`` (installed as ``pardesign``).
+
+A dispatch table of commands, one module each in ``pardesign.app.commands``. Bad input
+exits with status 2 and one line on standard error naming the bad value and what is
+allowed; no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from types import ModuleType
+from typing import Sequence
+
+from pardesign.app.commands import analyze, bench, dynamics, listing, mapping, optimize, reproduce, show, stiffness, sweep
+from pardesign.app.common import Parser
+from pardesign.errors import MechanismError
+
+COMMANDS: dict[str, ModuleType] = {m.NAME: m for m in (listing, analyze, mapping, show, dynamics, stiffness, optimize, sweep, reproduce, bench)}
+"""Command name -> module with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> exit status``."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(prog="optimize.py", description="Optimal design of closed-chain (parallel) mechanisms.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    for name, module in COMMANDS.items():
+        module.add_arguments(sub.add_parser(name, help=module.HELP))
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        return int(COMMANDS[args.command].run(args))
+    except MechanismError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # output piped into a command that stopped reading
+        return 0

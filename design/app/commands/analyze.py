@@ -1,0 +1,94 @@
+"""``analyze``: close the mechanism at a pose; mobility, parallel Jacobian, singularities."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from pardesign.app.common import declaration, emit, finite, matrix, mechanism_help, parse_numbers, parse_sets
+from pardesign.errors import UsageError
+from pardesign.kinematics import closure
+from pardesign.kinematics import velocity as kinematics
+from pardesign.model import symbolic as sm
+from pardesign.model.mechanism import Mechanism
+
+NAME = "analyze"
+HELP = "loop closure, mobility, Jacobian and singularities at a pose"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mechanism", help=mechanism_help())
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
+    p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
+    p.add_argument("--rotvec", metavar="X,Y,Z", help="platform rotation vector [rad] (orientation mechanisms)")
+    p.add_argument("--json", action="store_true", help="one JSON object")
+
+
+def analyze(name: str, sets: dict[str, str], pose: list[float] | None, rotvec: list[float] | None) -> dict[str, Any]:
+    """Close the mechanism at a pose and report its kinematic analysis as a dict."""
+    mech = Mechanism(declaration(name), sets)
+    if pose is not None and rotvec is not None:
+        raise UsageError("give either --pose or --rotvec, not both")
+    x = mech.home_pose() if pose is None and rotvec is None else (mech.pose_from_rotvec(rotvec) if rotvec is not None else mech.check_pose(pose))
+    res = closure.inverse_kinematics(mech, x)
+    va = kinematics.velocity_analysis(mech, res.q)
+    kg = kinematics.kutzbach_grubler(mech.model.record)
+    pm = mech.model
+    M = pm.platform_placement(res.q)
+    passive = {}
+    for jn in pm.passive_joints:
+        ji = pm.joints[jn]
+        passive[jn] = [float(v) for v in res.q[ji.idx_q : ji.idx_q + ji.nq]]
+    return {
+        "mechanism": name,
+        "design": mech.design,
+        "pose": {n: float(v) for n, v in zip(mech.task.names, x)},
+        "pose_units": dict(zip(mech.task.names, mech.task.units)),
+        "actuated": {jn: float(res.q[pm.joints[jn].idx_q]) for jn in pm.actuated_joints},
+        "passive": passive,
+        "residual": res.residual,
+        "iterations": res.iterations,
+        "mobility": va.mobility,
+        "expected_mobility": mech.declaration.expected_mobility,
+        "redundancy": va.redundancy,
+        "kutzbach_grubler": {
+            "links": kg.links, "joints": kg.joints, "freedoms": kg.freedoms,
+            "classic": kg.mobility, "with_redundancy": kg.mobility + va.redundancy,
+        },
+        "jacobian": matrix(va.J),
+        "inverse_jacobian": matrix(va.Jinv),
+        "platform_velocity_jacobian": matrix(va.platform_J),
+        "condition_number": finite(va.condition_number),
+        "singularity": {"singular": va.singular, "type_I": va.type1.as_dict(), "type_II": va.type2.as_dict()},
+        "platform": {
+            "rotation": matrix(M.rotation),
+            "translation": [float(v) for v in M.translation],
+            "rotvec": [float(v) for v in sm.rot_to_rotvec(M.rotation)],
+        },
+    }
+
+
+def print_analysis(a: dict[str, Any]) -> None:
+    print(f"{a['mechanism']} at pose " + ", ".join(f"{k}={v:.6g} [{a['pose_units'][k]}]" for k, v in a["pose"].items()))
+    print("  actuated: " + ", ".join(f"{k}={v:.6g}" for k, v in a["actuated"].items()))
+    print(f"  closure residual {a['residual']:.2e} after {a['iterations']} iterations")
+    kg = a["kutzbach_grubler"]
+    print(f"  mobility {a['mobility']} (expected {a['expected_mobility']}), redundant constraints {a['redundancy']}, "
+          f"Kutzbach-Grubler {kg['classic']} + {a['redundancy']} = {kg['with_redundancy']}")
+    s = a["singularity"]
+    print(f"  type-I  sigma_min {s['type_I']['sigma_min']:.4g} (inverse condition {s['type_I']['inverse_condition']:.3g})"
+          + ("  SINGULAR" if s["type_I"]["singular"] else ""))
+    print(f"  type-II sigma_min {s['type_II']['sigma_min']:.4g} (inverse condition {s['type_II']['inverse_condition']:.3g})"
+          + ("  SINGULAR" if s["type_II"]["singular"] else ""))
+    if a["jacobian"] is None:
+        print("  J is not defined at this singular pose")
+    else:
+        print(f"  J (task rates = J x actuated rates), condition number {a['condition_number']:.6g}:")
+        for row in a["jacobian"]:
+            print("    [" + ", ".join(f"{v: .6g}" for v in row) + "]")
+
+
+def run(args: argparse.Namespace) -> int:
+    pose = parse_numbers(args.pose, "--pose") if args.pose is not None else None
+    rotvec = parse_numbers(args.rotvec, "--rotvec") if args.rotvec is not None else None
+    return emit(analyze(args.mechanism, parse_sets(args.set), pose, rotvec), args.json, print_analysis)

@@ -1,0 +1,61 @@
+"""``bench``: the benchmark suite, as ratios against baselines run in the same process."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from pardesign.app.common import declaration
+from pardesign.errors import UsageError
+
+NAME = "bench"
+HELP = "speed benchmarks as ratios against an in-run baseline"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mechanism", nargs="+", default=None, help="mechanisms (default: the default mechanism)")
+    p.add_argument("--quick", action="store_true", help="fewer repeats and a smaller baseline")
+    p.add_argument("--json", default=None, metavar="FILE", help="write the JSON document here")
+    p.add_argument("--compare", default=None, metavar="OLD.json", help="exit 1 on a regression against an earlier document")
+    p.add_argument("--sweep", action="store_true", help="add the Dask throughput case (1 against 2 workers)")
+
+
+def print_case(case: dict) -> None:
+    how = "compiled" if case["native"] else "CasADi VM"
+    if "baseline_seconds_per_pose" in case:
+        print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms ({how}); Pinocchio loop "
+              f"{case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose = {case['baseline_seconds_full_grid']:.2f} s for the grid; ratio {case['ratio']:.0f}")
+    elif "samples" in case:
+        print(f"{case['name']}: {case['samples']} samples, {case['seconds'] * 1e3:.3f} ms ({how}); Pinocchio loop "
+              f"{case['baseline_seconds']:.3f} s; ratio {case['ratio']:.0f}; max relative difference {case['max_relative_difference']:.1e}")
+    else:
+        print(f"{case['name']}: {case['seconds'] * 1e3:.3f} ms against {case['baseline']}: ratio {case['ratio']:.3g}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from pardesign.app import benchmark
+    from pardesign.io.documents import write_json
+
+    for name in args.mechanism or []:
+        declaration(name)
+    old = None
+    if args.compare:
+        try:
+            old = json.loads(Path(args.compare).read_text())
+        except (OSError, ValueError) as exc:
+            raise UsageError(f"--compare {args.compare!r}: cannot read a benchmark document ({exc})") from None
+    doc = benchmark.run(args.mechanism, args.quick, args.sweep)
+    for case in doc["cases"]:
+        print_case(case)
+    if args.json:
+        write_json(doc, args.json)
+    if old is not None:
+        problems = benchmark.compare(old, doc)
+        for p in problems:
+            print(f"REGRESSION {p}", file=sys.stderr)
+        if problems:
+            return 1
+        print(f"no regression against {args.compare}")
+    return 0

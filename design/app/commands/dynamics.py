@@ -1,0 +1,53 @@
+"""``dynamics``: closed-chain inverse dynamics along a trajectory (CSV and a figure)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from pardesign.app.common import declaration, mechanism_help, output_directory, parse_sets
+from pardesign.model.mechanism import Mechanism
+
+NAME = "dynamics"
+HELP = "closed-chain inverse dynamics along a trajectory: CSV and plots"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mechanism", help=mechanism_help())
+    p.add_argument("--trajectory", required=True, metavar="NAME|FILE.csv", help="built-in trajectory or a CSV file 't,<task names>'")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
+    p.add_argument("--samples", type=int, default=301, help="samples of a built-in trajectory (default 301)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+
+
+def run_dynamics(args: argparse.Namespace) -> dict[str, Any]:
+    from pardesign.analysis import dynamics, trajectories
+    from pardesign.io.dynamics_csv import write_csv
+    from pardesign.io.trajectory_csv import from_csv
+    from pardesign.viz.dynamics_plot import plot_dynamics
+
+    decl = declaration(args.mechanism)
+    mech = Mechanism(decl, parse_sets(args.set))
+    if args.trajectory.endswith(".csv"):
+        traj = from_csv(args.trajectory, decl)
+    else:
+        traj = trajectories.builtin(args.trajectory, decl.name, args.samples)
+    out = output_directory(args.out)
+    result = dynamics.inverse_dynamics(mech, traj)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = f"{decl.name}_{traj.name}"
+    write_csv(result, traj, list(decl.task.names), out / f"{stem}.csv")
+    plot_dynamics(result, traj, f"{decl.name}: {traj.name}", out / f"{stem}.png")
+    return {
+        "csv": str(out / f"{stem}.csv"), "figure": str(out / f"{stem}.png"), "samples": traj.size,
+        "ranges": {f"{n} [{u}]": [float(result.tau[:, i].min()), float(result.tau[:, i].max())]
+                   for i, (n, u) in enumerate(zip(result.actuators, result.units))},
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    summary = run_dynamics(args)
+    print(f"wrote {summary['csv']} and {summary['figure']} ({summary['samples']} samples)")
+    for k, (lo, hi) in summary["ranges"].items():
+        print(f"  {k}: {lo:.6g} to {hi:.6g}")
+    return 0

@@ -1,0 +1,65 @@
+"""``map``: a design map (global indices over design parameters) or a workspace map."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from pardesign.app.common import declaration, mechanism_help, parse_counts, parse_sets, task_bounds
+from pardesign.errors import UsageError
+
+NAME = "map"
+HELP = "design map (global indices over design parameters) or workspace map (local indices)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mechanism", help=mechanism_help())
+    p.add_argument("--vary", action="append", metavar="NAME=LO:HI:N", help="design parameter grid; none: a workspace map")
+    p.add_argument("--index", nargs="+", required=True, metavar="NAME", help="local index names (design maps show their workspace means)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
+    p.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
+    p.add_argument("--counts", default=None, metavar="N[,N...]", help="task grid cells per coordinate (default 20 design map, 40 workspace map)")
+    p.add_argument("--characteristic-length", type=float, default=None, metavar="L", help="[m] homogenising length")
+    p.add_argument("--numeric", action="store_true", help="workspace map: add the Pinocchio path's reasons and type-I/II measures")
+    p.add_argument("--out", required=True, metavar="FILE.zarr|FILE.nc", help="xarray store to write")
+    p.add_argument("--png", default=None, metavar="FILE.png", help="figure (default: next to --out)")
+
+
+def run_map(args: argparse.Namespace) -> dict[str, Any]:
+    from pardesign.analysis.indices import IndexSettings
+    from pardesign.analysis.maps import best_point, design_map, parse_vary, workspace_map
+    from pardesign.io.stores import write_store
+    from pardesign.viz.plots import plot_map
+
+    decl = declaration(args.mechanism)
+    out = Path(args.out)
+    if out.suffix not in (".zarr", ".nc"):
+        raise UsageError(f"--out {args.out!r} must end in .zarr or .nc")
+    png = Path(args.png) if args.png else out.with_suffix(".png")
+    if png.suffix != ".png":
+        raise UsageError(f"--png {args.png!r} must end in .png")
+    settings = IndexSettings(characteristic_length=args.characteristic_length)
+    bounds = task_bounds(decl, args.workspace)
+    sets = parse_sets(args.set)
+    if args.vary and args.numeric:
+        raise UsageError("--numeric applies to workspace maps (without --vary)")
+    if args.vary:
+        vary = [parse_vary(v, decl) for v in args.vary]
+        if len({n for n, _ in vary}) != len(vary):
+            raise UsageError("each design parameter may be varied once")
+        ds = design_map(decl, vary, args.index, sets, bounds, parse_counts(args.counts, 20), settings, progress=True)
+    else:
+        ds = workspace_map(decl, args.index, sets, bounds, parse_counts(args.counts, 40), settings, numeric=args.numeric)
+    write_store(ds, out)
+    plot_map(ds, png)
+    names = [n.strip() for n in ds.attrs["indices"].split(",")]
+    return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "best": {n: best_point(ds, n) for n in names}}
+
+
+def run(args: argparse.Namespace) -> int:
+    summary = run_map(args)
+    print(f"wrote {summary['store']} and {summary['figure']} ({summary['kind']})")
+    for n, b in summary["best"].items():
+        print(f"  best {n}: " + ("none feasible" if b is None else ", ".join(f"{k}={v:.6g}" for k, v in b.items())))
+    return 0

@@ -1,0 +1,91 @@
+"""``optimize``: the optimal design over chosen parameters (IPOPT, multistart, or a grid)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any, Sequence
+
+from pardesign.app.common import declaration, mechanism_help, output_directory, parse_sets
+from pardesign.errors import UsageError
+
+NAME = "optimize"
+HELP = "optimal design: IPOPT with exact gradients, multistart, or a grid search"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mechanism", help=mechanism_help())
+    p.add_argument("--objective", required=True, metavar="INDEX", help="local index whose workspace mean is optimised")
+    p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI", help="design variable and bounds; repeatable")
+    p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE", help="at every pose of the workspace; repeatable")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
+    p.add_argument("--method", choices=["ipopt", "grid", "multistart"], default="ipopt")
+    p.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
+    p.add_argument("--stroke-margin", type=float, default=0.0, metavar="D", help="keep actuators D [m or rad] inside their strokes")
+    p.add_argument("--starts", type=int, default=8, help="multistart: number of starts (default 8)")
+    p.add_argument("--seed", type=int, default=0, help="multistart: random seed (default 0)")
+    p.add_argument("--grid-points", type=int, default=11, help="grid: points per variable (default 11)")
+    p.add_argument("--pareto", metavar="INDEX:N", help="also an epsilon-constraint Pareto front against INDEX with N levels")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+
+
+def parse_bounds(items: Sequence[str]) -> list[tuple[str, float, float]]:
+    """``--vary NAME=LO:HI`` items."""
+    out = []
+    for item in items:
+        name, _, rng = item.partition("=")
+        parts = rng.split(":")
+        try:
+            if len(parts) != 2:
+                raise ValueError
+            out.append((name.strip(), float(parts[0]), float(parts[1])))
+        except ValueError:
+            raise UsageError(f"--vary {item!r} must be NAME=LO:HI") from None
+    return out
+
+
+def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
+    from pardesign.io.documents import write_json
+    from pardesign.synthesis import optimization as opt
+    from pardesign.viz.optimization_plots import plot_optimum, plot_pareto
+
+    decl = declaration(args.mechanism)
+    out = output_directory(args.out)
+    if not 2 <= args.counts <= 200 or args.starts < 1 or not 2 <= args.grid_points <= 1000:
+        raise UsageError("--counts must be in 2..200, --starts >= 1, --grid-points in 2..1000")
+    problem = opt.Problem(decl, args.objective, parse_bounds(args.vary), [opt.Constraint.parse(c) for c in args.constraint or []],
+                          parse_sets(args.set), args.counts, stroke_margin=args.stroke_margin)
+    kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
+    result = opt.solve(problem, args.method, **kwargs)
+    out.mkdir(parents=True, exist_ok=True)
+    doc: dict[str, Any] = {
+        "mechanism": decl.name, "objective": f"mean {problem.objective} ({'maximised' if problem.sense > 0 else 'minimised'})",
+        "vary": [{"name": n, "lower": lo, "upper": hi} for n, lo, hi in problem.vary],
+        "constraints": [str(c) for c in problem.constraints] + ["every pose reachable", f"actuator strokes (margin {problem.stroke_margin:g})"],
+        "workspace_counts": problem.counts, "result": result.as_dict()}
+    if args.pareto:
+        name, _, n = args.pareto.partition(":")
+        try:
+            levels_n = int(n)
+        except ValueError:
+            raise UsageError(f"--pareto {args.pareto!r} must be INDEX:N") from None
+        if not 2 <= levels_n <= 50:
+            raise UsageError("--pareto N must be in 2..50")
+        rows = opt.pareto_study(problem, name, levels_n)
+        plot_pareto(problem, opt.resolve_index(name), rows, out / "pareto.png")
+        doc["pareto"] = rows
+    write_json(doc, out / "optimum.json")
+    plot_optimum(problem, result, opt.optimum_map(problem, result), out / "optimum.png")
+    return doc
+
+
+def run(args: argparse.Namespace) -> int:
+    doc = run_optimize(args)
+    r = doc["result"]
+    print(f"{r['method']}: {r['status']}; {doc['objective']} = {r['objective']:.6g} after {r['evaluations']} index evaluations")
+    print("  design: " + ", ".join(f"{n['name']}={r['design'][n['name']]:.6g}" for n in doc["vary"]))
+    if r["active"]:
+        print("  active: " + "; ".join(r["active"]))
+    if r["violated"]:
+        print("  VIOLATED: " + "; ".join(r["violated"]))
+    print(f"  wrote {args.out}/optimum.json and optimum.png")
+    return 0 if r["feasible"] else 3

@@ -1,0 +1,35 @@
+"""``show``: a 3-D drawing of the mechanism at a pose."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pardesign.app.common import mechanism_at, mechanism_help, pose_of
+from pardesign.errors import UsageError
+from pardesign.kinematics import closure
+
+NAME = "show"
+HELP = "3-D drawing of the mechanism at a pose"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mechanism", help=mechanism_help())
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
+    p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
+    p.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
+
+
+def run(args: argparse.Namespace) -> int:
+    from pardesign.viz.drawing import draw
+
+    out = Path(args.out)
+    if out.suffix != ".png":
+        raise UsageError(f"--out {args.out!r} must end in .png")
+    mech = mechanism_at(args)
+    x = pose_of(mech, args.pose)
+    res = closure.inverse_kinematics(mech, x)
+    label = ", ".join(f"{n}={v:.3g}" for n, v in zip(mech.task.names, x))
+    draw(mech, res.q, out, title=f"{mech.name} at {label}")
+    print(f"wrote {out}")
+    return 0

@@ -1,0 +1,39 @@
+"""``sweep``: an N-D design sweep on Dask into a chunked, resumable Zarr store."""
+
+from __future__ import annotations
+
+import argparse
+
+from pardesign.app.common import declaration, mechanism_help, parse_sets
+from pardesign.errors import UsageError
+
+NAME = "sweep"
+HELP = "N-D design sweep on Dask into a chunked Zarr store (resumable)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mechanism", help=mechanism_help())
+    p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI:N", help="design grid axis; repeatable")
+    p.add_argument("--index", nargs="+", required=True, metavar="NAME", help="local indices (their workspace means)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
+    p.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
+    p.add_argument("--chunk", type=int, default=1, help="designs of the first axis per task/chunk (default 1)")
+    p.add_argument("--workers", type=int, default=2, help="local cluster workers (default 2)")
+    p.add_argument("--threads", action="store_true", help="local cluster of threads in this process instead of processes")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="an existing dask.distributed scheduler")
+    p.add_argument("--out", required=True, metavar="STORE.zarr", help="Zarr store (resumed if it holds the same sweep)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from pardesign.analysis.maps import parse_vary
+    from pardesign.synthesis.sweeps import run_sweep
+
+    decl = declaration(args.mechanism)
+    vary = [parse_vary(v, decl) for v in args.vary]
+    if not 2 <= args.counts <= 500:
+        raise UsageError("--counts must be in 2..500")
+    summary = run_sweep(decl, vary, args.index, args.out, parse_sets(args.set), args.counts, args.chunk,
+                        args.workers, args.scheduler, processes=not args.threads, progress=True)
+    print(f"wrote {summary['store']}: {summary['chunks']} chunks, {summary['computed']} computed, "
+          f"{summary['resumed_from']} already done; {summary['designs']} designs")
+    return 0

@@ -1,0 +1,64 @@
+"""Atomic writes: every file or store the project writes goes through here.
+
+A result is written to a temporary name beside its target and renamed over it only when
+complete, so a reader (or a user whose run was interrupted) sees either the old file or
+the new one, never half of one. The temporary names start with a dot and end in
+``.tmp``; a failed write removes its temporary.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import uuid
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+
+def temporary_sibling(path: Path, tag: str = "tmp") -> Path:
+    """A unique hidden name in the directory of ``path`` (same file system: rename is atomic)."""
+    return path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.{tag}")
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    elif path.exists() or path.is_symlink():
+        path.unlink()
+
+
+@contextmanager
+def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path to write ``path``'s content to (a file or a directory);
+    on success it replaces ``path`` (a directory by a swap through a second temporary),
+    on an exception it is removed and ``path`` is left as it was."""
+    target = Path(path)
+    tmp = temporary_sibling(target)
+    try:
+        yield tmp
+        if target.is_dir() and tmp.is_dir():
+            old = temporary_sibling(target, "old")
+            os.replace(target, old)
+            os.replace(tmp, target)
+            _remove(old)
+        else:
+            os.replace(tmp, target)
+    finally:
+        _remove(tmp)
+
+
+def write_text(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` to ``path`` atomically."""
+    target = Path(path)
+    with atomic_output(target) as tmp:
+        tmp.write_text(text)
+    return target
+
+
+def write_bytes(path: str | os.PathLike, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically."""
+    target = Path(path)
+    with atomic_output(target) as tmp:
+        tmp.write_bytes(data)
+    return target

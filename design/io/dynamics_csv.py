@@ -1,0 +1,27 @@
+"""The ``dynamics`` command's CSV: one row per sample of a trajectory."""
+
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+
+from pardesign.analysis.dynamics import InverseDynamics, reaction_labels
+from pardesign.analysis.trajectories import Trajectory
+from pardesign.io.atomic import atomic_output
+
+
+def write_csv(result: InverseDynamics, traj: Trajectory, task_names: list[str], path: str | os.PathLike) -> None:
+    """One row per sample: t, task coordinates, actuator forces, powers, energies and the
+    closure reactions; written to a temporary file and renamed."""
+    path = Path(path)
+    header = ["t [s]"] + list(task_names)
+    header += [f"force {n} [{u}]" for n, u in zip(result.actuators, result.units)]
+    header += [f"power {n} [W]" for n in result.actuators] + ["kinetic energy [J]", "potential energy [J]"]
+    header += reaction_labels(result.closures)
+    with atomic_output(path) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for k in range(traj.size):
+            w.writerow([f"{v:.10g}" for v in [traj.t[k], *traj.x[k], *result.tau[k], *result.power[k], result.kinetic[k],
+                                               result.potential[k], *result.multipliers[k]]])

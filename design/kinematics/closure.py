@@ -1,0 +1,245 @@
+"""Numeric loop closure on the Lie group: assembly, inverse and forward kinematics.
+
+Gauss-Newton on ``q = integrate(q, dv)`` with minimum-norm SVD least-squares steps (the
+constraint Jacobians of over-constrained mechanisms are rank-deficient by design) and a
+backtracking line search. The stacked residual is the closure residual (see
+``pardesign.model.pinocchio_model``) and, for inverse kinematics, the task residual: the rotation
+error ``log3(R*^T R)`` [rad] for orientation tasks or the position error ``p - p*`` [m]
+for translation tasks. Convergence: max-norm of the residual below ``tol`` (1e-10 by
+default). A solve that cannot decrease its residual is reported ``unreachable`` (a
+least-squares minimum with non-zero residual); one that runs out of iterations, ``not
+converged``. Both raise ``ClosureError``; nothing unconverged is returned.
+
+Poses far from the start are reached by continuation: a straight path in task (or
+actuator) coordinates from the home pose, in steps of at most ``step`` [rad or m], each
+solve warm-started from the last, so that a path stays on the home assembly branch.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from pardesign.errors import ClosureError, PoseError
+from pardesign.model.mechanism import Mechanism
+
+TOL = 1e-10
+"""Default convergence tolerance on the max-norm of the residual [m or rad]."""
+
+
+@dataclass
+class ClosureResult:
+    """A closed configuration and how it was found."""
+
+    q: np.ndarray
+    residual: float  # max-norm of the final stacked residual [m or rad]
+    iterations: int  # Gauss-Newton iterations, summed over continuation steps
+    pose: np.ndarray = field(default_factory=lambda: np.zeros(0))  # task coordinates
+
+
+def _task_residual(mech: Mechanism, x_target: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """Task residual and (if asked, after an update with Jacobians) its Jacobian (3 x nv)."""
+    pm = mech.model
+    M = pm.data.oMf[pm.platform_frame_id]
+    if mech.task.kind == "orientation":
+        E = mech.target_rotation(x_target).T @ M.rotation
+        r = pin.log3(E)
+        J = pin.Jlog3(E) @ pm.platform_jacobian(pin.LOCAL)[3:] if jacobian else None
+    else:
+        r = M.translation - mech.target_position(x_target)
+        J = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)[:3] if jacobian else None
+    return r, J
+
+
+def _stack(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    pm = mech.model
+    pm.update(q)
+    r = pm.closure_residual()
+    J = pm.constraint_jacobian()
+    if x_target is not None:
+        rt, Jt = _task_residual(mech, x_target)
+        r, J = np.concatenate([r, rt]), np.vstack([J, Jt])
+    return r, J
+
+
+def _residual_only(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | None) -> np.ndarray:
+    pm = mech.model
+    pm.update(q, jacobians=False)
+    r = pm.closure_residual()
+    if x_target is not None:
+        r = np.concatenate([r, _task_residual(mech, x_target, jacobian=False)[0]])
+    return r
+
+
+def solve(
+    mech: Mechanism,
+    q0: np.ndarray,
+    x_target: np.ndarray | None = None,
+    locked_v: np.ndarray | None = None,
+    tol: float = TOL,
+    max_iter: int = 50,
+    what: str = "closure",
+) -> ClosureResult:
+    """Close the loops from ``q0`` (and reach ``x_target`` if given), keeping the
+    velocity coordinates ``locked_v`` fixed."""
+    pm = mech.model
+    free = np.setdiff1d(np.arange(pm.nv), locked_v if locked_v is not None else [])
+    q = np.array(q0, dtype=float)
+    r, J = _stack(mech, q, x_target)
+    for it in range(max_iter + 1):
+        err = float(np.abs(r).max()) if r.size else 0.0
+        if err < tol:
+            return ClosureResult(q, err, it)
+        if it == max_iter:
+            break
+        dv = np.zeros(pm.nv)
+        dv[free] = -np.linalg.lstsq(J[:, free], r, rcond=1e-12)[0]
+        norm0 = float(np.linalg.norm(r))
+        alpha, accepted = 1.0, False
+        while alpha > 1e-6:
+            q_new = pm.integrate(q, alpha * dv)
+            r_new = _residual_only(mech, q_new, x_target)
+            if np.linalg.norm(r_new) < norm0:
+                accepted = True
+                break
+            alpha *= 0.5
+        if not accepted or np.linalg.norm(alpha * dv) < 1e-15:
+            raise ClosureError(
+                f"{what} is unreachable: the residual stalls at {err:.3g} after {it} iterations",
+                err, it, "unreachable",
+            )
+        q = q_new
+        r, J = _stack(mech, q, x_target)
+    raise ClosureError(
+        f"{what} did not converge: residual {err:.3g} after {max_iter} iterations", err, max_iter, "not converged"
+    )
+
+
+def assemble(mech: Mechanism, q0: np.ndarray | None = None) -> ClosureResult:
+    """A closed configuration near ``q0`` (default: the declared home configuration)."""
+    res = solve(mech, mech.model.q_home if q0 is None else q0, what=f"{mech.name} assembly")
+    res.pose = pose_of(mech, res.q)
+    return res
+
+
+def limit_violations(mech: Mechanism, q: np.ndarray) -> list[str]:
+    """Joints (other than spherical) outside their declared bounds at ``q``."""
+    pm = mech.model
+    out = []
+    for j in pm.record.joints:
+        if j.kind == "spherical":
+            continue
+        ji = pm.joints[j.name]
+        vals = q[ji.idx_q : ji.idx_q + ji.nq]
+        if np.any(vals < float(j.lower) - 1e-12) or np.any(vals > float(j.upper) + 1e-12):
+            out.append(f"{j.name}={_fmt(vals)} outside [{float(j.lower):.4g}, {float(j.upper):.4g}]")
+    return out
+
+
+def _check_limits(mech: Mechanism, res: ClosureResult, label: str) -> None:
+    bad = limit_violations(mech, res.q)
+    if bad:
+        raise ClosureError(f"{label} violates joint limits: {'; '.join(bad)}", res.residual, res.iterations, "joint limit")
+
+
+def pose_of(mech: Mechanism, q: np.ndarray) -> np.ndarray:
+    """Task coordinates of configuration ``q``."""
+    M = mech.model.platform_placement(q)
+    return mech.pose_from_placement(M.rotation, M.translation)
+
+
+def _steps(delta: np.ndarray, step: float) -> int:
+    return max(1, int(math.ceil(float(np.abs(delta).max()) / step))) if delta.size else 1
+
+
+def inverse_kinematics(
+    mech: Mechanism,
+    pose: np.ndarray,
+    q_start: np.ndarray | None = None,
+    step: float = 0.05,
+    tol: float = TOL,
+    check_limits: bool = True,
+) -> ClosureResult:
+    """Closed configuration whose platform is at ``pose`` (native task coordinates).
+
+    From ``q_start`` (a closed configuration) the pose is solved directly; without it,
+    by continuation from the home pose along a straight task-space path. With
+    ``check_limits`` a solution outside the declared joint bounds raises ``ClosureError``
+    (reason ``"joint limit"``).
+    """
+    x = mech.check_pose(pose)
+    label = f"pose {_fmt(x)} of {mech.name}"
+    if q_start is not None:
+        res = solve(mech, q_start, x_target=x, tol=tol, what=label)
+        res.pose = x
+        if check_limits:
+            _check_limits(mech, res, label)
+        return res
+    home = assemble(mech)
+    x0 = mech.home_pose()
+    n = _steps(x - x0, step)
+    q, iters = home.q, home.iterations
+    for k in range(1, n + 1):
+        xk = x0 + (x - x0) * k / n
+        try:
+            res = solve(mech, q, x_target=xk, tol=tol, what=f"the path from home to {label}")
+        except ClosureError as e:
+            raise ClosureError(
+                f"{label} is not reachable from home on its assembly branch ({e.reason} at {_fmt(xk)}, residual {e.residual:.3g})",
+                e.residual, iters + e.iterations, e.reason,
+            ) from None
+        q, iters = res.q, iters + res.iterations
+    out = ClosureResult(q, res.residual, iters, x)
+    if check_limits:
+        _check_limits(mech, out, label)
+    return out
+
+
+def inverse_kinematics_path(mech: Mechanism, poses: np.ndarray, q_start: np.ndarray | None = None, tol: float = TOL) -> list[ClosureResult]:
+    """Inverse kinematics along a path, each pose warm-started from the previous one
+    (the first by continuation from home unless ``q_start`` is given)."""
+    out: list[ClosureResult] = []
+    q = q_start
+    for pose in np.atleast_2d(poses):
+        res = inverse_kinematics(mech, pose, q_start=q, tol=tol)
+        out.append(res)
+        q = res.q
+    return out
+
+
+def forward_kinematics(
+    mech: Mechanism, actuated: np.ndarray, q_start: np.ndarray | None = None, step: float = 0.05, tol: float = TOL
+) -> ClosureResult:
+    """Closed configuration with the actuated joints at ``actuated`` [rad or m].
+
+    Solved from ``q_start`` (a closed configuration), or by continuation in actuator
+    coordinates from the home configuration.
+    """
+    pm = mech.model
+    qa = np.asarray(actuated, dtype=float).reshape(-1)
+    if qa.size != len(pm.actuated_q) or not np.all(np.isfinite(qa)):
+        raise PoseError(f"actuated values {list(qa)} must be {len(pm.actuated_q)} finite numbers ({', '.join(pm.actuated_joints)})")
+    label = f"actuator values {_fmt(qa)} of {mech.name}"
+    if q_start is None:
+        q = assemble(mech).q
+        qa0 = q[pm.actuated_q].copy()
+        n = _steps(qa - qa0, step)
+        targets = [qa0 + (qa - qa0) * k / n for k in range(1, n + 1)]
+    else:
+        q, targets = np.array(q_start, dtype=float), [qa]
+    iters = 0
+    for qak in targets:
+        q = q.copy()
+        q[pm.actuated_q] = qak
+        res = solve(mech, q, locked_v=pm.actuated_v, tol=tol, what=label)
+        q, iters = res.q, iters + res.iterations
+    res.iterations = iters
+    res.pose = pose_of(mech, res.q)
+    return res
+
+
+def _fmt(x: np.ndarray) -> str:
+    return "[" + ", ".join(f"{v:.6g}" for v in x) + "]"

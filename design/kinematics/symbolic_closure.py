@@ -1,0 +1,104 @@
+"""Loop closure in the CasADi twin, differentiable in the design parameters.
+
+``casadi.rootfinder`` with the ``fast_newton`` plugin (code-generable; its derivatives
+come from the implicit function theorem). The unknown is a tangent increment ``dv`` from a
+guess ``q0``, ``q = integrate(q0, dv)``. The stacked residual ``g(dv)`` (closure residual
+and task residual) has more rows than unknowns for over-constrained mechanisms, so the
+square system solved is the Gauss-Newton stationarity ``G^T g = 0`` with ``G = dg/dv``
+(when ``g`` has as many rows as unknowns, ``g = 0`` itself);
+at a closed, non-singular solution ``G`` has full column rank (no type-I singularity), so
+the root is regular. Every function also returns the max-norm of ``g`` at the root so that
+callers can reject a stationary point that is not a solution.
+
+Task residual: ``vee(skew(R*^T R))`` [rad] for orientation tasks (zero iff the rotation
+error is zero, for errors below pi), ``p - p*`` [m] for translation tasks.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from pardesign.model.casadi_twin import CasadiTwin
+from pardesign.model.pinocchio_model import PinocchioModel
+from pardesign.model.kernel import vee
+
+
+def task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
+    decl = twin.declaration
+    pvals = twin.design_values
+    R, t = twin.platform_placement(q, twin.p)
+    xs = [x[i] for i in range(x.shape[0])]
+    if decl.task.kind == "orientation":
+        Rs = decl.task_rotation(xs, pvals)
+        Rs = Rs if isinstance(Rs, ca.SX) else ca.SX(Rs)
+        E = ca.mtimes(Rs.T, R)
+        return vee(E)
+    ts = decl.task_position(xs, pvals)
+    return t - (ts if isinstance(ts, ca.SX) else ca.SX(ts))
+
+
+def _solver(name: str, unknown: ca.SX, g: ca.SX, params: list[ca.SX], abstol: float = 1e-13) -> ca.Function:
+    if g.shape[0] == unknown.shape[0]:  # square (not over-constrained): Newton on g itself
+        F = ca.Function(f"{name}_residual", [unknown, ca.vertcat(*params)], [g])
+        return ca.rootfinder(name, "fast_newton", F, {"abstol": abstol, "max_iter": 60, "error_on_fail": False})
+    G = ca.jacobian(g, unknown)
+    F = ca.Function(f"{name}_stationarity", [unknown, ca.vertcat(*params)], [ca.mtimes(G.T, g)])
+    return ca.rootfinder(name, "fast_newton", F, {"abstol": abstol, "max_iter": 60, "error_on_fail": False})
+
+
+def inverse_kinematics_function(twin: CasadiTwin, abstol: float = 1e-13) -> ca.Function:
+    """``(x, p, q0) -> (q, residual)``: the closed configuration with the platform at
+    task coordinates ``x``, found by Newton from ``q0``; differentiable in ``x`` and ``p``."""
+    n = twin.declaration.task.dim
+    x = ca.SX.sym("x", n)
+    q0 = ca.SX.sym("q0", twin.nq)
+    dv = ca.SX.sym("dv", twin.nv)
+    q = twin.integrate_expr(q0, dv)
+    g = ca.vertcat(twin.residual(q, twin.p), task_residual(twin, q, x))
+    rf = _solver("ik_rootfinder", dv, g, [x, twin.p, q0], abstol)
+    xm, pm_, q0m = ca.MX.sym("x", n), ca.MX.sym("p", twin.p.shape[0]), ca.MX.sym("q0", twin.nq)
+    dv_star = rf(ca.MX.zeros(twin.nv), ca.vertcat(xm, pm_, q0m))
+    q_star = twin.integrate(q0m, dv_star)
+    g_fun = ca.Function("g", [dv, x, twin.p, q0], [g])
+    res = ca.mmax(ca.fabs(g_fun(dv_star, xm, pm_, q0m)))
+    return ca.Function("inverse_kinematics", [xm, pm_, q0m], [q_star, res], ["x", "p", "q0"], ["q", "residual"])
+
+
+def forward_kinematics_function(twin: CasadiTwin, model: PinocchioModel) -> ca.Function:
+    """``(qa, p, q0) -> (q, residual)``: the closed configuration with the actuated joints
+    at ``qa``, passive joints found by Newton from ``q0``; differentiable in ``qa`` and ``p``.
+    ``model`` gives the actuated index sets (they do not depend on the design)."""
+    act_q, pas_v = model.actuated_q, model.passive_v
+    qa = ca.SX.sym("qa", len(act_q))
+    q0 = ca.SX.sym("q0", twin.nq)
+    du = ca.SX.sym("du", len(pas_v))
+    dv = ca.SX.zeros(twin.nv)
+    for k, i in enumerate(pas_v):
+        dv[int(i)] = du[k]
+    q_base = ca.SX(q0)
+    for k, i in enumerate(act_q):
+        q_base[int(i)] = qa[k]
+    q = twin.integrate_expr(q_base, dv)
+    g = twin.residual(q, twin.p)
+    rf = _solver("fk_rootfinder", du, g, [qa, twin.p, q0])
+    qam, pm_, q0m = ca.MX.sym("qa", len(act_q)), ca.MX.sym("p", twin.p.shape[0]), ca.MX.sym("q0", twin.nq)
+    du_star = rf(ca.MX.zeros(len(pas_v)), ca.vertcat(qam, pm_, q0m))
+    q_fun = ca.Function("q_of", [du, qa, q0], [q])
+    g_fun = ca.Function("g", [du, qa, twin.p, q0], [g])
+    q_star = q_fun(du_star, qam, q0m)
+    res = ca.mmax(ca.fabs(g_fun(du_star, qam, pm_, q0m)))
+    return ca.Function("forward_kinematics", [qam, pm_, q0m], [q_star, res], ["qa", "p", "q0"], ["q", "residual"])
+
+
+def actuated_ik_function(twin: CasadiTwin, model: PinocchioModel) -> ca.Function:
+    """``(x, p, q0) -> qa``: actuated coordinates of pose ``x``; with ``casadi.jacobian``
+    its derivative in ``x`` is the inverse Jacobian and in ``p`` the design sensitivity."""
+    ik = inverse_kinematics_function(twin)
+    x, p, q0 = ca.MX.sym("x", twin.declaration.task.dim), ca.MX.sym("p", twin.p.shape[0]), ca.MX.sym("q0", twin.nq)
+    q = ik(x, p, q0)[0]
+    return ca.Function("actuated_ik", [x, p, q0], [ca.vertcat(*[q[int(i)] for i in model.actuated_q])], ["x", "p", "q0"], ["qa"])
+
+
+def as_array(x) -> np.ndarray:
+    return np.asarray(ca.DM(x)).reshape(-1)

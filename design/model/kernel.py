@@ -1,0 +1,114 @@
+"""Small kernels shared by the numeric (Pinocchio, numpy) and symbolic (CasADi) paths.
+
+Each quantity that both paths need is defined here once, so the two cannot drift apart:
+the vee map, angular velocity from a rotation's derivative, the platform motion rows of a
+task kind, the design-value dict of a twin, the homogenising scale of actuator rates, the
+actuator spring constants, the rank tolerance and null space, the feasibility reason
+codes and gravity.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from typing import Any, Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from pardesign.errors import DeclarationError
+
+GRAVITY = (0.0, 0.0, -9.81)
+"""Gravity [m/s^2] in world axes (Pinocchio's default ``model.gravity``)."""
+
+RANK_TOL = 1e-9
+"""Relative tolerance of every rank decision (mobility, null spaces): a singular value
+below ``RANK_TOL * sigma_max`` counts as zero."""
+
+
+class Reason(enum.IntEnum):
+    """Feasibility of a pose, as stored in maps (CF ``flag_values``)."""
+
+    FEASIBLE = 0
+    UNREACHABLE = 1  # no real solution (a negative square root / closure has no solution)
+    JOINT_LIMIT = 2  # an actuated (or, on the numeric path, passive) coordinate out of range
+    SINGULAR = 3  # inv_kappa below the singular tolerance
+    NOT_CONVERGED = 4  # numeric path: Newton did not converge
+
+    @property
+    def label(self) -> str:
+        return self.name.lower().replace("_", " ")
+
+
+REASONS = tuple(r.label for r in Reason)
+"""Reason labels in code order: ``REASONS[code]``."""
+
+
+def vee(W: Any) -> Any:
+    """The vector of the skew-symmetric part of a 3x3 matrix (numpy or CasADi):
+    ``vee(skew(w)) = w``."""
+    v = [(W[2, 1] - W[1, 2]) / 2, (W[0, 2] - W[2, 0]) / 2, (W[1, 0] - W[0, 1]) / 2]
+    if isinstance(W, (ca.SX, ca.MX, ca.DM)):
+        return ca.vertcat(*v)
+    return np.array(v, dtype=float)
+
+
+def angular_jacobian(R: ca.SX, wrt: ca.SX, tangent: ca.SX | None = None) -> ca.SX:
+    """3 x n matrix of the angular velocity (world axes) of a rotation ``R(wrt)`` per unit
+    rate of each coordinate: column k is ``vee(dR/dwrt_k R^T)``. ``tangent`` (n_wrt x n)
+    maps velocities to coordinate rates when they differ (quaternions)."""
+    dR = ca.jacobian(ca.vec(R), wrt)
+    if tangent is not None:
+        dR = ca.mtimes(dR, tangent)
+    return ca.horzcat(*[vee(ca.mtimes(ca.reshape(dR[:, k], 3, 3), R.T)) for k in range(dR.shape[1])])
+
+
+def motion_rows(task_kind: str) -> slice:
+    """Rows of a ``LOCAL_WORLD_ALIGNED`` frame Jacobian (linear; angular) that the task
+    describes: angular velocity for orientation tasks, linear velocity otherwise."""
+    return slice(3, 6) if task_kind == "orientation" else slice(0, 3)
+
+
+def symbolic_design(parameters: Sequence[Any], p: ca.SX, structural: Mapping[str, float] | None = None) -> dict[str, Any]:
+    """Design values for a symbolic build: each continuous parameter is an entry of the
+    vector ``p`` (in declaration order), structural ones are fixed numbers."""
+    values: dict[str, Any] = {prm.name: p[i] for i, prm in enumerate(parameters)}
+    values.update(structural or {})
+    return values
+
+
+def actuator_rate_scale(kinds: Sequence[str], characteristic_length: float) -> list[float]:
+    """Homogenising factors of actuator rates: ``1/L_c`` for prismatic actuators (rates in
+    characteristic lengths per second), 1 for revolute ones."""
+    return [1.0 / characteristic_length if k == "prismatic" else 1.0 for k in kinds]
+
+
+def actuator_stiffnesses(declaration: Any, n_actuators: int) -> tuple[float, ...]:
+    """The declaration's ``actuator_stiffness`` as one positive value per actuator [N/m
+    or N m/rad] (``inf``: rigid); a single value applies to every actuator."""
+    k = tuple(float(v) for v in declaration.actuator_stiffness)
+    if len(k) == 1:
+        k = k * n_actuators
+    if len(k) != n_actuators or not all(v > 0 and not math.isnan(v) for v in k):
+        raise DeclarationError(
+            f"{declaration.name}: actuator_stiffness {tuple(declaration.actuator_stiffness)} must give one positive "
+            f"value per actuator ({n_actuators}) or one for all"
+        )
+    return k
+
+
+def null_space(A: np.ndarray, tol: float = RANK_TOL) -> np.ndarray:
+    """Orthonormal basis (columns) of the null space of ``A`` (relative tolerance ``tol``)."""
+    if A.shape[0] == 0:
+        return np.eye(A.shape[1])
+    _, s, Vt = np.linalg.svd(A)
+    rank = int(np.sum(s > tol * max(s[0], 1e-300))) if s.size else 0
+    return Vt[rank:].T
+
+
+def rank(A: np.ndarray, tol: float = RANK_TOL) -> int:
+    """Numerical rank of ``A`` (relative tolerance ``tol``)."""
+    if A.size == 0:
+        return 0
+    s = np.linalg.svd(A, compute_uv=False)
+    return int(np.sum(s > tol * max(s[0], 1e-300)))

@@ -1,0 +1,107 @@
+"""A declared mechanism at one design: the Pinocchio model plus its task-space maps.
+
+``Mechanism(declaration, design)`` is what the analyses take. It checks the design
+against the parameter bounds, builds the numeric model once, and converts task
+coordinates (native or rotation vector) to target platform placements.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from typing import Any, Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from pardesign.model import symbolic as sm
+from pardesign.model.declaration import MechanismDeclaration
+from pardesign.errors import PoseError
+from pardesign.model.pinocchio_model import PinocchioModel
+from pardesign.model.kernel import angular_jacobian
+
+
+class Mechanism:
+    """A mechanism declaration evaluated at numeric design values."""
+
+    def __init__(self, declaration: MechanismDeclaration, design: Mapping[str, Any] | None = None):
+        self.declaration = declaration
+        self.design = declaration.resolve_design(design)
+        self.model = PinocchioModel(declaration, self.design)
+
+    @property
+    def name(self) -> str:
+        return self.declaration.name
+
+    @property
+    def task(self):
+        return self.declaration.task
+
+    def home_pose(self) -> np.ndarray:
+        return np.asarray(self.declaration.home_pose(self.design), dtype=float)
+
+    # ---- poses -------------------------------------------------------------------
+    def check_pose(self, pose: Sequence[float]) -> np.ndarray:
+        """The pose as a float array of the task dimension, or a ``PoseError``."""
+        try:
+            x = np.asarray(pose, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise PoseError(f"pose {pose!r} is not a list of numbers; expected {self._pose_text()}") from None
+        if x.size != self.task.dim:
+            raise PoseError(f"pose {list(pose)} has {x.size} values; expected {self.task.dim}: {self._pose_text()}")
+        if not np.all(np.isfinite(x)):
+            raise PoseError(f"pose {list(pose)} is not finite; expected {self._pose_text()}")
+        return x
+
+    def _pose_text(self) -> str:
+        return ", ".join(f"{n} [{u}]" for n, u in zip(self.task.names, self.task.units))
+
+    def pose_from_rotvec(self, rotvec: Sequence[float]) -> np.ndarray:
+        """Native task coordinates of a platform rotation given as a rotation vector [rad]."""
+        if self.task.kind != "orientation":
+            raise PoseError(f"{self.name} is a {self.task.kind} mechanism: a rotation vector is not a pose of it")
+        try:
+            w = np.asarray(rotvec, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise PoseError(f"rotation vector {rotvec!r} is not three numbers") from None
+        if w.size != 3 or not np.all(np.isfinite(w)):
+            raise PoseError(f"rotation vector {list(rotvec)} must be three finite numbers [rad]")
+        R = sm.rotvec_to_rot(w)
+        x = self.declaration.task_from_rotation(R, self.design)
+        if np.abs(self.target_rotation(x) - R).max() > 1e-9:
+            raise PoseError(
+                f"rotation vector {[float(v) for v in w]} is not an orientation {self.name} can take "
+                f"(its orientations are {self.task.convention})"
+            )
+        return x
+
+    def pose_from_placement(self, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+        if self.task.kind == "orientation":
+            return self.declaration.task_from_rotation(rotation, self.design)
+        return self.declaration.task_from_position(translation, self.design)
+
+    def target_rotation(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(self.declaration.task_rotation(list(x), self.design), dtype=float)
+
+    def target_position(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(self.declaration.task_position(list(x), self.design), dtype=float).reshape(3)
+
+    @cached_property
+    def _task_rate_map(self) -> ca.Function:
+        x = ca.SX.sym("x", self.task.dim)
+        return ca.Function("task_rate_map", [x], [task_rate_map_expr(self.declaration, x, self.design)])
+
+    def task_rate_map(self, x: np.ndarray) -> np.ndarray:
+        """3 x n matrix E(x) with (angular or linear) platform velocity = E(x) x_dot."""
+        return np.asarray(self._task_rate_map(x)).reshape(3, self.task.dim)
+
+
+def task_rate_map_expr(declaration: MechanismDeclaration, x: ca.SX, values: Mapping[str, Any]) -> ca.SX:
+    """``E(x)`` (3 x n) with platform velocity = E x_dot: angular velocity (world axes)
+    for orientation tasks, linear velocity for translation tasks; ``values`` may be
+    numeric or symbolic design values."""
+    xs = [x[i] for i in range(x.shape[0])]
+    if declaration.task.kind == "orientation":
+        R = declaration.task_rotation(xs, values)
+        return angular_jacobian(R if isinstance(R, ca.SX) else ca.SX(R), x)
+    t = declaration.task_position(xs, values)
+    return ca.jacobian(t if isinstance(t, ca.SX) else ca.SX(t), x)

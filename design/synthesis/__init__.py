@@ -1,0 +1,2 @@
+"""The design layer: gradient-based optimization of design parameters, design sweeps on
+Dask, and convex stiffness allocation. Builds on the analysis layer."""

@@ -1,0 +1,358 @@
+"""Design optimization: gradient-based (IPOPT), multistart, and a grid search baseline.
+
+Problem: choose a subset of continuous design parameters within bounds to maximise (or
+minimise, by the index's ``better``) the workspace mean of a local index over the
+prescribed workspace, subject to, at **every** pose of the workspace grid:
+
+- reachability: every square-root argument of the closed-form inverse kinematics >= 0;
+- the declared home configuration exists (its square-root arguments >= 0: the numeric
+  path starts every closure there);
+- actuator strokes: every actuated coordinate inside its declared range, by at least
+  ``stroke_margin``;
+- user constraints ``INDEX>=VALUE`` / ``INDEX<=VALUE`` on local indices (e.g.
+  ``sigma_min>=0.1`` or ``inv_kappa>=0.05``: a singularity margin).
+
+With every pose feasible the mean has no mask, so the objective and the constraints are
+smooth CasADi expressions of the design (closure inside), with exact derivatives: IPOPT
+(limited-memory Hessian) gets exact gradients and constraint Jacobians. Variables are
+scaled to [0, 1]. The result records the optimum, the index values, the active
+constraints, the solver status and the number of index evaluations; a design that
+violates a constraint at the end is reported as infeasible with the violated constraints,
+never as an optimum. ``solve`` then checks the design with the Pinocchio path on a coarse
+workspace grid (passive joint limits and constraint singularities, which the closed-form
+path does not see) and reports a failure there as infeasible too.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from pardesign.model.declaration import MechanismDeclaration
+from pardesign.errors import DesignParameterError, MechanismError, OptimizationError
+from pardesign.analysis.indices import LOCAL_INDICES, IndexSettings, index_model, resolve_index
+from pardesign.analysis.workspace import box_grid
+
+
+@dataclass(frozen=True)
+class Constraint:
+    index: str
+    op: str  # ">=" or "<="
+    value: float
+
+    @staticmethod
+    def parse(text: str) -> "Constraint":
+        for op in (">=", "<="):
+            if op in text:
+                name, _, value = text.partition(op)
+                try:
+                    v = float(value)
+                except ValueError:
+                    raise OptimizationError(f"constraint {text!r}: {value!r} is not a number") from None
+                if not math.isfinite(v):
+                    raise OptimizationError(f"constraint {text!r}: the bound must be finite")
+                return Constraint(resolve_index(name.strip()), op, v)
+        raise OptimizationError(f"constraint {text!r} must be INDEX>=VALUE or INDEX<=VALUE (a local index at every pose)")
+
+    def __str__(self) -> str:
+        return f"{self.index}{self.op}{self.value:g}"
+
+
+@dataclass
+class Problem:
+    declaration: MechanismDeclaration
+    objective: str
+    vary: list[tuple[str, float, float]]
+    constraints: list[Constraint] = field(default_factory=list)
+    base: Mapping[str, Any] | None = None
+    counts: int = 20
+    settings: IndexSettings = field(default_factory=IndexSettings)
+    stroke_margin: float = 0.0  # every actuated coordinate this far inside its range [m or rad]
+
+    def __post_init__(self) -> None:
+        self.objective = resolve_index(self.objective)
+        self.base_design = self.declaration.resolve_design(self.base)
+        if not self.vary:
+            raise OptimizationError("vary at least one design parameter (--vary NAME=LO:HI)")
+        seen = set()
+        for name, lo, hi in self.vary:
+            prm = self.declaration.parameter(name)
+            if prm.integer:
+                raise OptimizationError(f"{name} is a structural (integer) parameter; fix it with --set and optimise the others")
+            if name in seen:
+                raise OptimizationError(f"parameter {name} is varied twice")
+            seen.add(name)
+            prm.check(lo)
+            prm.check(hi)
+            if not hi > lo:
+                raise DesignParameterError(f"--vary {name}={lo}:{hi}: the upper bound must exceed the lower")
+        if not (math.isfinite(self.stroke_margin) and self.stroke_margin >= 0):
+            raise OptimizationError(f"stroke margin {self.stroke_margin!r} must be a non-negative number [m or rad]")
+
+    @property
+    def sense(self) -> float:
+        """+1 to maximise, -1 to minimise the objective."""
+        return 1.0 if LOCAL_INDICES[self.objective].better == "higher" else -1.0
+
+
+@dataclass
+class Result:
+    method: str
+    status: str  # "optimal", "infeasible", "not converged", ...
+    feasible: bool
+    design: dict[str, float]
+    objective: float
+    index_values: dict[str, float]
+    min_margins: dict[str, float]  # smallest margin of every constraint family (>= 0 feasible)
+    active: list[str]
+    violated: list[str]
+    evaluations: int  # objective (index) evaluations
+    gradient_evaluations: int
+    iterations: int
+    starts: int = 1
+    numeric_check: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+class _Functions:
+    """Objective and per-pose constraint functions of the scaled variables."""
+
+    def __init__(self, problem: Problem):
+        decl = problem.declaration
+        self.problem = problem
+        self.model = model = index_model(decl, problem.base_design, problem.settings)
+        self.grid = grid = box_grid(decl, counts=problem.counts, design=problem.base_design)
+        p0 = model.parameter_vector(problem.base_design)
+        names = [prm.name for prm in model.parameters]
+        self.var_index = [names.index(n) for n, _, _ in problem.vary]
+        self.lo = np.array([lo for _, lo, _ in problem.vary])
+        self.hi = np.array([hi for _, _, hi in problem.vary])
+        z = ca.MX.sym("z", len(problem.vary))
+        p = ca.MX(ca.DM(p0))
+        for k, i in enumerate(self.var_index):
+            p[i] = self.lo[k] + (self.hi[k] - self.lo[k]) * z[k]
+        self.z, self.p_of_z = z, p
+        # per-pose quantities
+        value = model.local(problem.objective)
+        margins, labels = [], []
+        for r in model.roots:
+            margins.append(r)
+            labels.append("reachable")
+        for r in model.design_roots:  # constant over the poses, repeated per pose for one layout
+            margins.append(r + 0 * model.x[0])
+            labels.append("home assembly")
+        for i, j in enumerate(model.actuated):
+            margins += [model.qa[i] - j.lower - problem.stroke_margin, j.upper - model.qa[i] - problem.stroke_margin]
+            labels += [f"stroke {j.name}", f"stroke {j.name}"]
+        for c in problem.constraints:
+            v = model.local(c.index)
+            margins.append(v - c.value if c.op == ">=" else c.value - v)
+            labels.append(str(c))
+        self.labels = labels
+        per_pose = ca.Function("per_pose", [model.x, model.p], [value, ca.vertcat(*margins)])
+        mapped = per_pose.map(grid.size)
+        X = ca.DM(grid.points)
+        values, g = mapped(X, ca.repmat(p, 1, grid.size))
+        w = ca.DM(grid.weights.reshape(1, -1))
+        mean = ca.sum2(w * values) / float(grid.weights.sum())
+        self.mean = ca.Function("mean", [z], [mean])
+        self.margins = ca.Function("margins", [z], [g])  # (families x poses)
+        self.mean_and_margins = ca.Function("mean_and_margins", [z], [mean, g])  # one pass over the grid
+        self.nlp = {"x": z, "f": -problem.sense * mean, "g": ca.vec(g)}
+
+    def design_of(self, zv: np.ndarray) -> dict[str, float]:
+        d = dict(self.problem.base_design)
+        for k, (name, _, _) in enumerate(self.problem.vary):
+            d[name] = float(self.lo[k] + (self.hi[k] - self.lo[k]) * zv[k])
+        return d
+
+    def assess(self, zv: np.ndarray, tol: float = 1e-7) -> tuple[dict[str, float], list[str], list[str]]:
+        g = np.asarray(self.margins(zv))
+        mins: dict[str, float] = {}
+        for label, row in zip(self.labels, g):
+            mins[label] = min(mins.get(label, math.inf), float(row.min()))
+        violated = [k for k, v in mins.items() if v < -tol * max(1.0, abs(v))]
+        scale = {label: max(1e-12, float(np.abs(row).max())) for label, row in zip(self.labels, g)}
+        active = [k for k, v in mins.items() if abs(v) <= 1e-6 * scale[k]]
+        return mins, active, violated
+
+
+def _result(fn: _Functions, method: str, status: str, zv: np.ndarray, evals: int, grads: int, iters: int, starts: int = 1) -> Result:
+    mins, active, violated = fn.assess(zv)
+    for k, (name, lo, hi) in enumerate(fn.problem.vary):
+        if zv[k] <= 1e-7:
+            active.append(f"{name} at its lower bound {lo:g}")
+        elif zv[k] >= 1 - 1e-7:
+            active.append(f"{name} at its upper bound {hi:g}")
+    feasible = not violated
+    objective = float(fn.mean(zv))
+    return Result(
+        method=method, status=status if feasible else "infeasible", feasible=feasible, design=fn.design_of(zv),
+        objective=objective, index_values={f"mean {fn.problem.objective}": objective}, min_margins=mins,
+        active=active, violated=violated, evaluations=evals, gradient_evaluations=grads, iterations=iters, starts=starts,
+    )
+
+
+def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: _Functions | None = None, max_iter: int = 200) -> Result:
+    fn = fn or _Functions(problem)
+    k = len(problem.vary)
+    z0 = np.full(k, 0.5) if z0 is None else np.asarray(z0, dtype=float)
+    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
+            "ipopt.max_iter": max_iter, "ipopt.hessian_approximation": "limited-memory"}
+    solver = ca.nlpsol("design", "ipopt", fn.nlp, opts)
+    sol = solver(x0=z0, lbx=0, ubx=1, lbg=0, ubg=ca.inf)
+    st = solver.stats()
+    zv = np.clip(np.asarray(sol["x"]).ravel(), 0, 1)
+    status = "optimal" if st["success"] else str(st["return_status"])
+    return _result(fn, "ipopt", status, zv, int(st.get("n_call_nlp_f", 0)), int(st.get("n_call_nlp_grad_f", 0)), int(st.get("iter_count", 0)))
+
+
+def solve_multistart(problem: Problem, starts: int = 8, seed: int = 0) -> Result:
+    fn = _Functions(problem)
+    rng = np.random.default_rng(seed)
+    best: Result | None = None
+    evals = grads = iters = 0
+    for z0 in rng.uniform(0, 1, (starts, len(problem.vary))):
+        r = solve_ipopt(problem, z0, fn)
+        evals, grads, iters = evals + r.evaluations, grads + r.gradient_evaluations, iters + r.iterations
+        if best is None or (r.feasible and not best.feasible) or (r.feasible == best.feasible and problem.sense * r.objective > problem.sense * best.objective):
+            best = r
+    assert best is not None
+    best.method, best.evaluations, best.gradient_evaluations, best.iterations, best.starts = "multistart", evals, grads, iters, starts
+    return best
+
+
+def solve_grid(problem: Problem, points: int = 11) -> Result:
+    """The best feasible design of a full grid (``points`` per varied parameter)."""
+    fn = _Functions(problem)
+    axes = [np.linspace(0, 1, points)] * len(problem.vary)
+    mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(problem.vary))
+    best_z, best_val = None, -math.inf
+    for zv in mesh:
+        mean, g = fn.mean_and_margins(zv)
+        if float(ca.mmin(g)) < 0:
+            continue
+        v = problem.sense * float(mean)
+        if v > best_val:
+            best_z, best_val = zv, v
+    if best_z is None:
+        r = _result(fn, "grid", "infeasible", mesh[len(mesh) // 2], len(mesh), 0, 0)
+        r.feasible, r.status = False, "infeasible"
+        return r
+    return _result(fn, "grid", "optimal", best_z, len(mesh), 0, 0)
+
+
+def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
+    """Check the final design with the Pinocchio path on a coarse grid of the workspace:
+    numeric closure, passive joint limits, type-I/II singularity measures (what the
+    closed-form fast path of the optimizer does not see, e.g. the 3-PUU's constraint
+    singularities). A pose that fails makes the result infeasible."""
+    from pardesign.errors import InfeasibleDesignError
+    from pardesign.analysis.indices import REASONS
+    from pardesign.model.mechanism import Mechanism
+    from pardesign.analysis.workspace import numeric_feasibility
+
+    decl = problem.declaration
+    try:
+        mech = Mechanism(decl, result.design)
+    except InfeasibleDesignError as exc:
+        result.feasible, result.status = False, "infeasible"
+        result.violated.append(f"numeric check: {exc}")
+        result.numeric_check = {"error": str(exc)}
+        return result
+    grid = box_grid(decl, counts=counts, design=result.design)
+    measures: dict = {}
+    reasons, _ = numeric_feasibility(mech, grid, problem.settings.singular_tolerance, problem.settings.characteristic_length, measures)
+    counts_by_reason = {REASONS[k]: int(np.sum(reasons == k)) for k in range(len(REASONS)) if np.any(reasons == k)}
+    result.numeric_check = {
+        "poses": grid.size, "reasons": counts_by_reason,
+        "min_type1_inverse_condition": float(np.nanmin(measures["type1_inverse_condition"])),
+        "min_type2_inverse_condition": float(np.nanmin(measures["type2_inverse_condition"])),
+    }
+    bad = {k: v for k, v in counts_by_reason.items() if k != "feasible"}
+    if bad:
+        result.feasible, result.status = False, "infeasible"
+        result.violated.append("numeric check: " + ", ".join(f"{v} of {grid.size} poses {k}" for k, v in bad.items()))
+    return result
+
+
+def solve(problem: Problem, method: str = "ipopt", check: bool = True, **kwargs) -> Result:
+    """Solve with ``method``, then (``check``) verify the design with the numeric path."""
+    if method == "ipopt":
+        result = solve_ipopt(problem)
+    elif method == "multistart":
+        result = solve_multistart(problem, **kwargs)
+    elif method == "grid":
+        result = solve_grid(problem, **kwargs)
+    else:
+        raise OptimizationError(f"method {method!r} must be ipopt, multistart or grid")
+    return numeric_check(problem, result) if check and result.feasible else result
+
+
+def pareto_front(problem: Problem, second: str, levels: Sequence[float]) -> list[Result]:
+    """Epsilon-constraint Pareto front: the problem's objective optimised with the mean of
+    ``second`` held at or beyond each level (in its own ``better`` direction)."""
+    second = resolve_index(second)
+    sense2 = 1.0 if LOCAL_INDICES[second].better == "higher" else -1.0
+    fn = _Functions(problem)
+    model, grid = fn.model, fn.grid
+    per_pose = ca.Function("second", [model.x, model.p], [model.local(second)]).map(grid.size)
+    vals = per_pose(ca.DM(grid.points), ca.repmat(fn.p_of_z, 1, grid.size))
+    mean2 = ca.sum2(ca.DM(grid.weights.reshape(1, -1)) * vals) / float(grid.weights.sum())
+    mean2_f = ca.Function("mean2", [fn.z], [mean2])
+    out = []
+    z0 = np.full(len(problem.vary), 0.5)
+    for level in levels:
+        nlp = dict(fn.nlp)
+        nlp["g"] = ca.vertcat(fn.nlp["g"], sense2 * (mean2 - level))
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
+                "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": 200}
+        solver = ca.nlpsol("pareto", "ipopt", nlp, opts)
+        sol = solver(x0=z0, lbx=0, ubx=1, lbg=0, ubg=ca.inf)
+        st = solver.stats()
+        zv = np.clip(np.asarray(sol["x"]).ravel(), 0, 1)
+        r = _result(fn, "pareto", "optimal" if st["success"] else str(st["return_status"]), zv,
+                    int(st.get("n_call_nlp_f", 0)), int(st.get("n_call_nlp_grad_f", 0)), int(st.get("iter_count", 0)))
+        m2 = float(mean2_f(zv))
+        r.index_values[f"mean {second}"] = m2
+        if sense2 * (m2 - level) < -1e-7 * max(1, abs(level)):
+            r.feasible, r.status = False, "infeasible"
+            r.violated.append(f"mean {second} {'>=' if sense2 > 0 else '<='} {level:g}")
+        out.append(r)
+        if r.feasible:
+            z0 = zv
+    return out
+
+
+def pareto_study(problem: Problem, second: str, n: int) -> list[dict]:
+    """Pareto front between the problem's objective and the mean of ``second``: levels
+    from the value of ``second`` at the first objective's optimum to its own optimum."""
+    first_opt = solve_ipopt(problem)
+    other = Problem(problem.declaration, second, problem.vary, problem.constraints, problem.base, problem.counts, problem.settings,
+                    problem.stroke_margin)
+    second_opt = solve_ipopt(other)
+    fn_other = _Functions(other)
+    z_first = np.array([(first_opt.design[nm] - lo) / (hi - lo) for nm, lo, hi in problem.vary])
+    levels = np.linspace(float(fn_other.mean(z_first)), second_opt.objective, n)
+    front = pareto_front(problem, other.objective, levels)
+    rows = [{"level": float(lv), **r.index_values, "feasible": r.feasible, "design": {k: r.design[k] for k, _, _ in problem.vary}}
+            for lv, r in zip(levels, front)]
+    return rows
+
+
+def optimum_map(problem: Problem, result: Result, points: int = 15):
+    """A design map of the objective over the first one or two variables around the
+    optimum (the other variables held at the optimum); designs that lose poses are NaN."""
+    from pardesign.analysis.maps import design_map
+
+    vary = [(n, np.linspace(lo, hi, points)) for n, lo, hi in problem.vary[:2]]
+    ds = design_map(problem.declaration, vary, [problem.objective], dict(result.design), counts=problem.counts)
+    ds[problem.objective] = ds[problem.objective].where(ds["coverage"] > 1 - 1e-9)  # designs that lose poses: blank
+    return ds

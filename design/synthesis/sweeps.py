@@ -1,0 +1,194 @@
+"""Design sweeps at scale: N-D design grids on Dask, written chunk by chunk to Zarr,
+resumable.
+
+The store (xarray, Zarr) is laid out before any work: one variable per global index and
+``coverage`` over the design dimensions, chunked along the first one, plus a boolean
+``chunk_done`` per chunk. Tasks (one per chunk of the first dimension) run on a
+``dask.distributed`` cluster (a local one by default, or ``scheduler`` = the address of an
+existing one) and return their values; the client writes each chunk's region as it
+arrives and only then sets its ``chunk_done`` flag. A sweep killed at any moment (SIGKILL
+included) and started again skips the flagged chunks and recomputes the others, so its
+final store equals an uninterrupted run's. A worker that dies mid-task costs a retry of
+that task (``retries``), not data. Each design is one compiled call over the whole
+workspace grid (``pardesign.analysis.global_indices``); compiled code is shared through the cache.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import signal
+import time
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import xarray as xr
+
+from pardesign.caching import ValueCache
+from pardesign.io.atomic import atomic_output
+from pardesign.model.declaration import MechanismDeclaration
+from pardesign.errors import InfeasibleDesignError, MechanismError, SweepError
+from pardesign.analysis.indices import LOCAL_INDICES, resolve_index
+
+
+_EVALUATORS: ValueCache[Any] = ValueCache()  # per worker process: compiled global indices, reused by every chunk
+
+
+def _evaluator(decl: MechanismDeclaration, base_design: dict, model, indices: list[str], counts: int):
+    from pardesign.analysis.global_indices import GlobalIndex
+    from pardesign.analysis.workspace import box_grid
+
+    key = (decl.cache_key(model.structural_of()), tuple(sorted(base_design.items())), tuple(indices), counts)
+    return _EVALUATORS.get(key, lambda: GlobalIndex(model, box_grid(decl, counts=counts, design=base_design), indices, gradient=False))
+
+
+# Fault injection for the resume tests, so that a kill lands at a known moment:
+# "K:MARKER" makes the worker process that first evaluates chunk K create the file MARKER
+# and kill itself (SIGKILL); "client:N" kills the client right after its N-th chunk flag.
+FAULT_ENV = "PARDESIGN_SWEEP_FAULT"
+
+
+def _inject_worker_fault(k: int) -> None:
+    spec = os.environ.get(FAULT_ENV, "")
+    head, _, marker = spec.partition(":")
+    if head.isdigit() and int(head) == k and marker and not Path(marker).exists():
+        Path(marker).touch()
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _inject_client_fault(written: int) -> None:
+    head, _, tail = os.environ.get(FAULT_ENV, "").partition(":")
+    if head == "client" and tail.isdigit() and int(tail) == written:
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str, list[float]]], indices: list[str],
+                    counts: int, first: tuple[int, int], k: int = -1) -> dict[str, np.ndarray]:
+    """Global indices of the designs whose first-dimension index is in [first[0], first[1])
+    (chunk ``k``)."""
+    from pardesign.analysis.indices import index_model
+
+    _inject_worker_fault(k)
+
+    base_design = decl.resolve_design(base)
+    shape = [first[1] - first[0]] + [len(v) for _, v in vary[1:]]
+    out = {n: np.full(shape, np.nan) for n in indices}
+    out["coverage"] = np.zeros(shape)
+    for idx in itertools.product(*[range(s) for s in shape]):
+        design = dict(base_design)
+        design[vary[0][0]] = vary[0][1][first[0] + idx[0]]
+        for (pname, values), i in zip(vary[1:], idx[1:]):
+            design[pname] = values[i]
+        design = decl.resolve_design(design)
+        model = index_model(decl, design)
+        try:
+            res = _evaluator(decl, base_design, model, indices, counts).evaluate(design)
+        except InfeasibleDesignError:
+            continue
+        for n, v in zip(indices, res.values):
+            out[n][idx] = v
+        out["coverage"][idx] = res.coverage
+    return out
+
+
+def _template(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: list[str], chunk: int, attrs: dict) -> xr.Dataset:
+    shape = tuple(len(v) for _, v in vary)
+    dims = [n for n, _ in vary]
+    coords = {n: xr.Variable(n, np.asarray(v, dtype=float), {"units": decl.parameter(n).unit}) for n, v in vary}
+    ds = xr.Dataset(coords=coords)
+    for n in indices + ["coverage"]:
+        info = LOCAL_INDICES.get(n)
+        ds[n] = xr.Variable(dims, np.full(shape, np.nan), {"long_name": f"workspace mean of {n}" if info else "feasible share of the workspace"})
+    nchunks = math.ceil(shape[0] / chunk)
+    ds["chunk_done"] = xr.Variable("chunk", np.zeros(nchunks, dtype=bool), {"long_name": "chunk written (resume marker)"})
+    ds.attrs.update(attrs)
+    return ds
+
+
+def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: Sequence[str], store: str | os.PathLike,
+              base: Mapping[str, Any] | None = None, counts: int = 20, chunk: int = 1, workers: int = 2,
+              scheduler: str | None = None, processes: bool = True, retries: int = 3, progress: bool = False) -> dict[str, Any]:
+    """Run (or resume) a sweep of ``decl`` into ``store`` (a ``.zarr`` directory)."""
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    name = decl.name
+    indices = [resolve_index(i) for i in indices]
+    store = Path(store)
+    if store.suffix != ".zarr":
+        raise SweepError(f"sweep store {str(store)!r} must end in .zarr")
+    if chunk < 1 or workers < 1:
+        raise SweepError("chunk and workers must be >= 1")
+    base_design = decl.resolve_design(base)
+    vary = [(n, np.asarray(v, dtype=float)) for n, v in vary]
+    attrs = {"kind": "design sweep", "mechanism": name, "indices": ", ".join(indices), "workspace_counts": counts,
+             "chunk": chunk, "base_design": str(base_design)}
+    if store.exists():
+        existing = xr.open_zarr(store, consolidated=False)
+        same = (existing.attrs.get("indices") == attrs["indices"] and existing.attrs.get("mechanism") == name
+                and int(existing.attrs.get("chunk", -1)) == chunk and int(existing.attrs.get("workspace_counts", -1)) == counts
+                and existing.attrs.get("base_design") == attrs["base_design"]
+                and all(np.array_equal(existing[n].values, v) for n, v in vary))
+        if not same:
+            raise SweepError(f"{store} holds a different sweep; remove it or choose another store")
+        done = existing["chunk_done"].values.copy()
+    else:
+        tmpl = _template(decl, vary, indices, chunk, attrs)
+        encoding = {n: {"chunks": (chunk,) + tuple(len(v) for _, v in vary[1:])} for n in indices + ["coverage"]}
+        with atomic_output(store) as tmp:
+            tmpl.to_zarr(tmp, mode="w", consolidated=False, encoding=encoding)
+        done = np.zeros(tmpl.sizes["chunk"], dtype=bool)
+    todo = [k for k in range(done.size) if not done[k]]
+    n_first = len(vary[0][1])
+    compute = 0.0
+    if todo:
+        cluster = None
+        if scheduler is None:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes, dashboard_address=None)
+            client = Client(cluster)
+        else:
+            client = Client(scheduler)
+        try:
+            client.run(_warm_up, decl)  # imports and model set-up on every worker, outside the timing
+            started = time.perf_counter()
+            plain_vary = [(n, v.tolist()) for n, v in vary]
+            futures = {client.submit(_evaluate_chunk, decl, dict(base_design), plain_vary, indices, counts,
+                                     (k * chunk, min(n_first, (k + 1) * chunk)), k, retries=retries, pure=False): k for k in todo}
+            bar = None
+            if progress:
+                from tqdm import tqdm
+
+                bar = tqdm(total=len(todo), desc=f"{name} sweep", unit="chunk", disable=None)
+            written = 0
+            for fut in as_completed(futures):
+                k = futures[fut]
+                values = fut.result()
+                region = {vary[0][0]: slice(k * chunk, min(n_first, (k + 1) * chunk))}
+                part = xr.Dataset({n: ([nm for nm, _ in vary], values[n]) for n in indices + ["coverage"]})
+                part.to_zarr(store, region=region, consolidated=False)
+                flag = xr.Dataset({"chunk_done": ("chunk", np.array([True]))})
+                flag.to_zarr(store, region={"chunk": slice(k, k + 1)}, consolidated=False)
+                written += 1
+                _inject_client_fault(written)
+                if bar is not None:
+                    bar.update(1)
+            if bar is not None:
+                bar.close()
+            compute = time.perf_counter() - started
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return {"store": str(store), "chunks": int(done.size), "computed": len(todo), "resumed_from": int(done.sum()),
+            "designs": int(np.prod([len(v) for _, v in vary])), "compute_seconds": compute}
+
+
+def _warm_up(decl: MechanismDeclaration) -> None:
+    from pardesign.analysis.indices import index_model
+
+    index_model(decl, decl.resolve_design())
+
+
+def read_sweep(store: str | os.PathLike) -> xr.Dataset:
+    return xr.open_zarr(store, consolidated=False).load()

@@ -1,0 +1,61 @@
+"""Helpers for testing a mechanism declaration (used by this project's suite, and by a
+user's tests of their own declarations): random bounded designs, random closed poses, and
+running the command line in a subprocess."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from pardesign.errors import InfeasibleDesignError
+from pardesign.kinematics import closure
+from pardesign.model.declaration import MechanismDeclaration
+from pardesign.model.mechanism import Mechanism
+
+
+def random_design(decl: MechanismDeclaration, rng: np.random.Generator, shrink: float = 0.3) -> dict[str, float]:
+    """A design with each continuous parameter uniform in a box around its default
+    (``shrink`` of the distance to each bound), integer parameters at their defaults."""
+    out = {}
+    for p in decl.parameters:
+        if p.integer:
+            out[p.name] = p.default
+        else:
+            out[p.name] = float(rng.uniform(p.default - shrink * (p.default - p.lower), p.default + shrink * (p.upper - p.default)))
+    return out
+
+
+def random_mechanism(decl: MechanismDeclaration, rng: np.random.Generator, shrink: float = 0.3) -> Mechanism:
+    """A ``Mechanism`` at a random design that can be assembled (designs whose geometry
+    has no real home, e.g. SPM cones that no link pair can join, are drawn again)."""
+    for _ in range(50):
+        try:
+            return Mechanism(decl, random_design(decl, rng, shrink))
+        except InfeasibleDesignError:
+            continue
+    raise AssertionError(f"no feasible random design of {decl.name} in 50 draws")
+
+
+def pose_span(mech: Mechanism) -> float:
+    """Size of the random pose offsets from home: 0.3 rad or 0.1 m."""
+    return 0.3 if mech.task.kind == "orientation" else 0.1
+
+
+def random_closed(mech: Mechanism, rng: np.random.Generator) -> closure.ClosureResult:
+    """Inverse kinematics at a random pose near home (continuation from home)."""
+    x = mech.home_pose() + rng.uniform(-1, 1, mech.task.dim) * pose_span(mech)
+    return closure.inverse_kinematics(mech, x)
+
+
+def run_cli(*args: str, cwd: str | Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
+    """Run ``python -m pardesign ARGS`` in a subprocess and capture its output."""
+    return subprocess.run([sys.executable, "-m", "pardesign", *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def reduced() -> bool:
+    """True when ``PARDESIGN_REDUCED=1``: tests shorten their random-design loops (CI)."""
+    return os.environ.get("PARDESIGN_REDUCED", "") == "1"

@@ -1,0 +1,120 @@
+"""3-D drawing of a closed mechanism at a pose (matplotlib, PNG).
+
+Generic over declarations: every joint is drawn at its *display point*, its origin, or,
+for a revolute joint sitting on its parent's origin and not carrying a slider (spherical
+mechanisms, where all axes meet at the centre), the point at ``scale`` along its axis. Links join the display point
+of each joint to those of its children (great-circle arcs when both joints share one
+origin, as the curved links of spherical mechanisms) and to the frames of its body
+(closure frames, platform). Joints are marked by type (revolute circle, prismatic
+square, universal diamond, spherical star); actuated joints are red and their prismatic
+guides drawn; the platform frame is drawn as x, y, z arrows (red, green, blue) and the
+platform as the polygon of the closure frames when they span an area.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+
+from pardesign.model.mechanism import Mechanism  # noqa: E402
+from pardesign.viz.plots import save_figure  # noqa: E402
+
+MARKERS = {"revolute": "o", "prismatic": "s", "universal": "D", "spherical": "*"}
+_SAME = 1e-9
+
+
+def _arc(a: np.ndarray, b: np.ndarray, centre: np.ndarray, n: int = 24) -> np.ndarray:
+    u, v = a - centre, b - centre
+    ru, rv = np.linalg.norm(u), np.linalg.norm(v)
+    if ru < _SAME or rv < _SAME:
+        return np.vstack([a, b])
+    cosang = np.clip(u @ v / (ru * rv), -1, 1)
+    ang = np.arccos(cosang)
+    if ang < 1e-6:
+        return np.vstack([a, b])
+    t = np.linspace(0, 1, n)[:, None]
+    dirs = (np.sin((1 - t) * ang) * u / ru + np.sin(t * ang) * v / rv) / np.sin(ang)
+    return centre + dirs * ((1 - t) * ru + t * rv)
+
+
+def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | None = None) -> Path:
+    pm = mech.model
+    pm.update(q, jacobians=False)
+    record = pm.record
+    origin = {j.name: pm.data.oMi[pm.joints[j.name].pin_id].translation.copy() for j in record.joints}
+    rot = {j.name: pm.data.oMi[pm.joints[j.name].pin_id].rotation.copy() for j in record.joints}
+    pts = np.array(list(origin.values()))
+    extent = float(np.ptp(pts, axis=0).max()) if len(pts) > 1 else 0.0
+    scale = 0.35 * extent if extent > 1e-6 else float(mech.design.get("link_radius", 0.1))
+    display: dict[str, np.ndarray] = {}
+    slides = {j.parent for j in record.joints if j.kind == "prismatic"}
+    for j in record.joints:
+        parent_origin = origin.get(j.parent, np.zeros(3))
+        if j.kind == "revolute" and j.name not in slides and np.linalg.norm(origin[j.name] - parent_origin) < _SAME:
+            axis = rot[j.name] @ np.asarray(j.axes[0], dtype=float)
+            display[j.name] = origin[j.name] + scale * axis / np.linalg.norm(axis)
+        else:
+            display[j.name] = origin[j.name]
+
+    fig = plt.figure(figsize=(6.4, 6.0))
+    ax = fig.add_subplot(projection="3d")
+    for j in record.joints:
+        start = display.get(j.parent)
+        if start is None:  # attached to the base: draw the base anchor
+            anchor = origin[j.name]
+            if j.kind == "prismatic":
+                base = pm.data.oMi[pm.joints[j.name].pin_id]
+                axis = base.rotation @ np.asarray(j.axes[0], dtype=float)
+                qj = q[pm.joints[j.name].idx_q]
+                anchor = base.translation - qj * axis
+                guide = np.vstack([anchor, base.translation + 0.15 * extent * axis])
+                ax.plot(*guide.T, color="0.55", lw=3, alpha=0.7)
+            ax.scatter(*anchor, color="k", marker="^", s=30)
+            continue
+        seg = _arc(start, display[j.name], origin[j.name]) if np.linalg.norm(origin[j.parent] - origin[j.name]) < _SAME else np.vstack([start, display[j.name]])
+        ax.plot(*seg.T, color="tab:blue", lw=2.2)
+    closure_frames = {c.frame1 for c in record.closures} | {c.frame2 for c in record.closures}
+    frame_points, all_frames = [], []
+    for f in record.frames:
+        fp = pm.data.oMf[pm.frame_ids[f.name]].translation.copy()
+        all_frames.append(fp)
+        ax.plot(*np.vstack([display[f.joint], fp]).T, color="tab:blue", lw=2.2)
+        if f.name in closure_frames and f.name != record.platform_frame:
+            frame_points.append(fp)
+    for j in sorted(record.joints, key=lambda j: j.actuated):  # actuated drawn last, on top
+        p = display[j.name]
+        face = "tab:red" if j.actuated else "white"
+        size = 140 if j.kind == "spherical" else (90 if j.actuated else 55)
+        ax.scatter(*p, marker=MARKERS[j.kind], s=size, facecolors=face, edgecolors="k", depthshade=False, zorder=5)
+    plat = pm.data.oMf[pm.platform_frame_id]
+    L = 0.6 * scale
+    for k, c in enumerate(("r", "g", "b")):
+        tip = plat.translation + L * plat.rotation[:, k]
+        ax.plot(*np.vstack([plat.translation, tip]).T, color=c, lw=2.5)
+    if len(frame_points) >= 2:
+        poly = np.vstack(frame_points + [plat.translation]) if len(frame_points) == 2 else np.vstack(frame_points)
+        centred = poly - poly.mean(axis=0)
+        if np.linalg.matrix_rank(centred, tol=1e-6 * max(extent, 1e-3)) >= 2:
+            ax.add_collection3d(Poly3DCollection([poly], alpha=0.25, facecolor="tab:orange", edgecolor="tab:orange"))
+    everything = np.vstack(list(display.values()) + all_frames + [plat.translation])
+    centre = (everything.max(axis=0) + everything.min(axis=0)) / 2
+    half = max(float(np.ptp(everything, axis=0).max()) / 2, scale) * 1.1
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    handles = [plt.Line2D([], [], marker=m, ls="", color="k", markerfacecolor="white", label=k) for k, m in MARKERS.items()]
+    handles.append(plt.Line2D([], [], marker="o", ls="", color="k", markerfacecolor="tab:red", label="actuated"))
+    ax.legend(handles=handles, loc="upper left", fontsize=8)
+    ax.set_title(title or mech.name, fontsize=10)
+    return save_figure(fig, path)
