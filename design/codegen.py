@@ -59,7 +59,7 @@ def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
             partial = lib.with_name(f"{lib.name}.{os.getpid()}.part")
             try:
                 run = subprocess.run([*shlex.split(cc), *FLAGS, str(src), "-o", str(partial), "-lm"], capture_output=True, text=True)
-                failure = run.stderr.strip()[:200] if run.returncode != 0 else ""
+                failure = "" if run.returncode == 0 else (run.stderr.strip()[:200] or f"exit status {run.returncode}")
             except OSError as exc:  # CC names no program
                 failure = f"cannot run the C compiler {cc!r}: {exc}"
             if failure:

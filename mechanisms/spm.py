@@ -29,7 +29,7 @@ Rot(x, roll) (the paper's tilt-and-torsion angles are singular at the home pose)
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from typing import Any, ClassVar, Mapping, Sequence
 
 import numpy as np
 
@@ -87,7 +87,7 @@ class SpmFamily(MechanismDeclaration):
     name = "spm"
     summary = "spherical parallel manipulator n-RRR"
     source = "004_311e33f1c703d35a.txt"
-    parameters: tuple[Parameter, ...] = ()
+    parameters: ClassVar[tuple[Parameter, ...]] = ()
     task = TaskSpace(
         names=("roll", "pitch", "yaw"),
         units=("rad", "rad", "rad"),

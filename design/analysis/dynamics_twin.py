@@ -25,6 +25,7 @@ sample, ready to be mapped over a trajectory and compiled.
 from __future__ import annotations
 
 from functools import cached_property
+from typing import Any
 
 import casadi as ca
 
@@ -37,10 +38,10 @@ CLOSURE_TOLERANCE = 1e-11  # [m or rad]: stop Newton once the residual is below 
 GAUSS_NEWTON_STEPS = 4  # closure steps of over-constrained mechanisms (quadratic: zero residual)
 
 
-def cholesky(M: ca.SX) -> list[list]:
+def cholesky(M: ca.SX) -> list[list[Any]]:
     """Lower Cholesky factor (as nested lists of SX) of a symmetric positive definite matrix."""
     n = M.shape[0]
-    L = [[None] * n for _ in range(n)]
+    L: list[list[Any]] = [[ca.SX(0)] * n for _ in range(n)]
     for j in range(n):
         d = M[j, j] - sum((L[j][k] * L[j][k] for k in range(j)), ca.SX(0))
         L[j][j] = ca.sqrt(d)
@@ -49,15 +50,15 @@ def cholesky(M: ca.SX) -> list[list]:
     return L
 
 
-def cholesky_solve(L: list[list], B: ca.SX) -> ca.SX:
+def cholesky_solve(L: list[list[Any]], B: ca.SX) -> ca.SX:
     """``(L L^T)^-1 B`` by forward and backward substitution."""
     n = len(L)
     cols = []
     for c in range(B.shape[1]):
-        y = []
+        y: list[Any] = []
         for i in range(n):
             y.append((B[i, c] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))) / L[i][i])
-        x = [None] * n
+        x: list[Any] = [ca.SX(0)] * n
         for i in reversed(range(n)):
             x[i] = (y[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))) / L[i][i]
         cols.append(ca.vertcat(*x))
@@ -120,7 +121,7 @@ class DynamicsTwin:
     @cached_property
     def energy_expr(self) -> tuple[ca.SX, ca.SX]:
         """Kinetic and potential energies [J]."""
-        T, V = 0, 0
+        T, V = ca.SX(0), ca.SX(0)
         for m, c_w, Jv, Jw, I_w in self._bodies:
             vel, w = ca.mtimes(Jv, self.v), ca.mtimes(Jw, self.v)
             T += 0.5 * m * ca.dot(vel, vel) + 0.5 * ca.dot(w, ca.mtimes(I_w, w))

@@ -24,9 +24,10 @@ import casadi as ca
 import numpy as np
 
 from pardesign.codegen import compiled
-from pardesign.errors import InfeasibleDesignError
-from pardesign.analysis.indices import IndexModel, resolve_index
-from pardesign.analysis.workspace import TaskGrid
+from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_index
+from pardesign.analysis.workspace import TaskGrid, box_grid
+from pardesign.errors import DesignParameterError, InfeasibleDesignError
+from pardesign.model.declaration import MechanismDeclaration
 
 
 @dataclass
@@ -83,3 +84,44 @@ class GlobalIndex:
         if res.coverage == 0:
             raise InfeasibleDesignError(f"no pose of the workspace is feasible for {self.model.declaration.name} at this design")
         return res
+
+
+class WorkspaceMean:
+    """The workspace mean of one local index as a function of chosen design parameters,
+    with its exact gradient: ``value, gradient = f(z)`` for ``z`` the values of ``wrt``.
+
+    Built once (compiled); the other parameters stay at ``design`` (default: the
+    declaration's defaults). ``bounds`` are the parameters' declared bounds, in the order
+    of ``wrt``, ready for ``scipy.optimize.minimize(..., jac=True, bounds=f.bounds)``.
+    A design out of bounds raises ``DesignParameterError``; one with no feasible pose,
+    ``InfeasibleDesignError``.
+    """
+
+    def __init__(self, declaration: MechanismDeclaration, index: str, wrt: Sequence[str],
+                 design: Mapping[str, float] | None = None, workspace: Sequence[tuple[float, float]] | None = None,
+                 counts: int | Sequence[int] = 20, settings: IndexSettings | None = None):
+        self.declaration = declaration
+        self.base = declaration.resolve_design(design)
+        self.model = index_model(declaration, self.base, settings)
+        names = [prm.name for prm in self.model.parameters]
+        for n in wrt:
+            if n not in names:
+                raise DesignParameterError(f"{n!r} is not a continuous design parameter of {declaration.name}; allowed: {', '.join(names)}")
+        self.wrt = tuple(wrt)
+        self._columns = [names.index(n) for n in self.wrt]
+        self.bounds = [(declaration.parameter(n).lower, declaration.parameter(n).upper) for n in self.wrt]
+        self.global_index = GlobalIndex(self.model, box_grid(declaration, workspace, counts, self.base), [index])
+        self.index = self.global_index.names[0]
+        self.coverage = float("nan")  # feasible share of the workspace at the last evaluation
+
+    def design_of(self, z: Sequence[float]) -> dict[str, float]:
+        """The full design for values ``z`` of the chosen parameters (checked against bounds)."""
+        design = dict(self.base)
+        design.update({n: float(v) for n, v in zip(self.wrt, np.asarray(z, dtype=float).ravel())})
+        return self.declaration.resolve_design(design)
+
+    def __call__(self, z: Sequence[float]) -> tuple[float, np.ndarray]:
+        res = self.global_index.evaluate(self.design_of(z))
+        self.coverage = res.coverage
+        assert res.gradients is not None
+        return float(res.values[0]), res.gradients[0, self._columns].copy()

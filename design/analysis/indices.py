@@ -175,7 +175,8 @@ class IndexModel:
         self.n, self.na = n, len(self.actuated)
         self.Jinv = ca.jacobian(self.qa, self.x)  # task-coordinate inverse Jacobian
         Lc = self.settings.characteristic_length
-        self.D = ca.diag(ca.DM(actuator_rate_scale([j.kind for j in self.actuated], Lc)))
+        assert Lc is not None  # with_length resolved it
+        self.D = ca.diag(ca.DM(np.array(actuator_rate_scale([j.kind for j in self.actuated], Lc))))
         E = task_rate_map_expr(declaration, self.x, values)
         self.M = ca.mtimes(E.T, E)
         self.Minv = _inv(self.M)

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import itertools
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Protocol, Sequence
 
 import numpy as np
 import xarray as xr
@@ -44,7 +44,7 @@ def _provenance() -> dict[str, str]:
 
     return {
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "software": f"parallel-design; casadi {casadi.__version__}; pinocchio {pinocchio.__version__}; xarray {xr.__version__}",
+        "software": f"parallel-design; casadi {casadi.__version__}; pinocchio {pinocchio.__version__}; xarray {xr.__version__}",  # type: ignore[attr-defined]
     }
 
 
@@ -55,7 +55,7 @@ def _grid_attrs(grid: TaskGrid, settings: IndexSettings) -> dict[str, Any]:
         "workspace_lows": [lo for lo, _ in grid.bounds],
         "workspace_highs": [hi for _, hi in grid.bounds],
         "quadrature": "midpoint rule, weights = cell volume x sqrt(det(E^T E)) (Haar measure for 3 rotation angles)",
-        "characteristic_length_m": float(settings.characteristic_length),
+        "characteristic_length_m": float(settings.characteristic_length or float("nan")),
         "singular_tolerance": settings.singular_tolerance,
         "threshold_deflection": settings.threshold_deflection,
     }
@@ -87,7 +87,7 @@ def parse_vary(text: str, declaration: MechanismDeclaration) -> tuple[str, np.nd
 
 def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: Sequence[str],
                base: Mapping[str, Any] | None = None, bounds: Sequence[tuple[float, float]] | None = None,
-               counts: int | Sequence[int] = 20, settings: IndexSettings | None = None, progress: bool = False) -> xr.Dataset:
+               counts: int | Sequence[int] = 20, settings: IndexSettings | None = None, progress: ProgressFactory | None = None) -> xr.Dataset:
     """Global indices over the grid of design values ``vary`` (the other parameters at
     ``base``)."""
     settings = (settings or IndexSettings()).with_length(declaration)
@@ -100,7 +100,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
     status = np.zeros(shape, dtype=np.int8)
     evaluators: dict[tuple, GlobalIndex] = {}
     combos = list(itertools.product(*[range(s) for s in shape]))
-    bar = _progress(len(combos), f"{declaration.name} design map", progress)
+    bar = progress(len(combos), f"{declaration.name} design map", "design") if progress else _NoBar()
     for idx in combos:
         design = dict(base_design)
         design.update({name: float(values[i]) for (name, values), i in zip(vary, idx)})
@@ -195,9 +195,21 @@ def best_point(ds: xr.Dataset, index: str) -> dict[str, float] | None:
         return None
     flat = np.nanargmax(v) if ds[index].attrs.get("better", "higher") == "higher" else np.nanargmin(v)
     idx = np.unravel_index(flat, v.shape)
-    out = {d: float(ds[d].values[i]) for d, i in zip(ds[index].dims, idx)}
+    out = {str(d): float(ds[d].values[i]) for d, i in zip(ds[index].dims, idx)}
     out[index] = float(v[idx])
     return out
+
+
+class Progress(Protocol):
+    """What a progress display offers (``pardesign.viz.progress.progress_bar``)."""
+
+    def update(self, n: int) -> Any: ...
+
+    def close(self) -> Any: ...
+
+
+ProgressFactory = Callable[[int, str, str], Progress]
+"""``(total, label, unit) -> Progress``: how long runs report their progress."""
 
 
 class _NoBar:
@@ -206,11 +218,3 @@ class _NoBar:
 
     def close(self) -> None:
         pass
-
-
-def _progress(total: int, label: str, enabled: bool):
-    if not enabled:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=label, unit="design", disable=None)

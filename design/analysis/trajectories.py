@@ -47,7 +47,8 @@ class Trajectory:
         return self.t.size
 
 
-def _harmonic(t: np.ndarray, amplitude: np.ndarray, omega: float) -> Trajectory:
+def _harmonic(t: np.ndarray, amplitude: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions, rates and accelerations of ``amplitude (1 - cos(omega t))``."""
     c, s = np.cos(omega * t)[:, None], np.sin(omega * t)[:, None]
     return amplitude * (1 - c), amplitude * omega * s, amplitude * omega**2 * c
 
@@ -78,7 +79,8 @@ def ankle_gait(samples: int = 301) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
         xd = w * (-a1 * s1 + b1 * c1) + 2 * w * (-a2 * s2 + b2 * c2)
         xdd = -(w**2) * (a1 * c1 + b1 * s1) - 4 * w**2 * (a2 * c2 + b2 * s2)
         cols.append((x, xd, xdd))
-    return t, *(np.column_stack([c[k] for c in cols]) for k in range(3))
+    x, xd, xdd = (np.column_stack([c[k] for c in cols]) for k in range(3))
+    return t, x, xd, xdd
 
 
 def puu3_circle(samples: int = 201, radius: float = 0.1, duration: float = 2.0, depth: float = -0.95):

@@ -57,7 +57,7 @@ def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, fl
     bounds = tuple(bounds if bounds is not None else declaration.prescribed_workspace)
     if len(bounds) != task.dim:
         raise WorkspaceError(f"{declaration.name}: workspace needs {task.dim} (low, high) pairs for {', '.join(task.names)}, got {len(bounds)}")
-    counts = [int(counts)] * task.dim if np.isscalar(counts) else [int(c) for c in counts]
+    counts = [int(counts)] * task.dim if isinstance(counts, (int, np.integer)) else [int(c) for c in counts]
     if len(counts) != task.dim or min(counts) < 1:
         raise WorkspaceError(f"grid counts {counts} must be {task.dim} positive integers")
     axes, widths = [], []

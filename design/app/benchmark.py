@@ -79,7 +79,7 @@ def global_index_case(name: str, min_poses: int = 10_000, baseline_poses: int = 
         "ratio": per_pose * grid.size / fast,
         "value": float(result.values[0]),
         "baseline_value_coarse_grid": baseline_value,
-        "gradient": dict(zip(result.parameters, map(float, result.gradients[0]))),
+        "gradient": dict(zip(result.parameters, map(float, result.gradients[0]))) if result.gradients is not None else {},
     }
 
 

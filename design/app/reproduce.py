@@ -55,7 +55,7 @@ def ankle(out: Path, reduced: bool = False) -> dict[str, Any]:
     ds = design_map(decl, vary, names, counts=10 if reduced else 60)
     write_store(ds, out / "ankle_index_maps.nc")
     plot_map(ds, out / "ankle_index_maps.png", "UP+R+S ankle: workspace means over theta_x, theta_y in [-45, 45] deg (L_c = 1 cm)")
-    summary = {"paper": {"inv_kappa": [0.14, 0.26, "r = 4 cm, L = 8-12 cm"],
+    summary: dict[str, Any] = {"paper": {"inv_kappa": [0.14, 0.26, "r = 4 cm, L = 8-12 cm"],
                          "inv_kappa_acceleration": [0.06, 0.105, "r = 4 cm, L = 8-12 cm"],
                          "inv_kappa_inertial": [0.69, 0.71, "L = 8-9 cm, r = 7-8 cm"]}}
     for name in names:
@@ -94,7 +94,7 @@ def puu3(out: Path, reduced: bool = False) -> dict[str, Any]:
     big = [(-1.0, 1.0), (-1.0, 1.0), (-2.8, 0.0)]
     counts = [11, 11, 20] if reduced else [41, 41, 70]  # odd: the middle section is y = 0
     cell = float(np.prod([(hi - lo) / k for (lo, hi), k in zip(big, counts)]))
-    table = {}
+    table: dict[str, Any] = {}
     for label, phi in (("low_slope_30deg", 30 * DEG), ("high_slope_72deg", 72 * DEG)):
         ws = workspace_map(decl, ["stiffness_isotropy", "stiffness_min"], {"phi": phi}, big, counts, settings)
         write_store(ws, out / f"puu3_workspace_{label}.nc")
@@ -124,7 +124,7 @@ def spm(out: Path, reduced: bool = False) -> dict[str, Any]:
     decl = mechanisms.get("spm_coaxial")
     c = 12 if reduced else 90
     box = [(-90 * DEG, 180 * DEG), (-90 * DEG, 90 * DEG), (-1 * DEG, 1 * DEG)]
-    summary = {}
+    summary: dict[str, Any] = {}
     for legs in (3, 4, 5):
         ds = workspace_map(decl, ["inv_kappa"], {"legs": legs}, box, [c, c, 1], IndexSettings(singular_tolerance=1e-3))
         write_store(ds, out / f"spm_coaxial_{legs}legs_workspace.nc")
@@ -149,7 +149,7 @@ SINGULARITY_SECTIONS = {
 def singularities(out: Path, reduced: bool = False) -> dict[str, Any]:
     """Type-I and type-II singularity measures (numeric path) on a section of each
     source mechanism's workspace, and how much of it is reachable."""
-    summary = {}
+    summary: dict[str, Any] = {}
     for name, (box, counts) in SINGULARITY_SECTIONS.items():
         counts = [max(1, c // 4) for c in counts] if reduced else counts
         decl = mechanisms.get(name)
@@ -205,7 +205,7 @@ def dynamics_results(out: Path, reduced: bool = False) -> dict[str, Any]:
         stem = f"dynamics_{mech_name}_{traj_name}"
         write_csv(res, traj, list(decl.task.names), out / f"{stem}.csv")
         plot_dynamics(res, traj, f"{mech_name}: {traj_name}", out / f"{stem}.png")
-        entry = {f"{n} [{u}]": [float(res.tau[:, i].min()), float(res.tau[:, i].max())] for i, (n, u) in enumerate(zip(res.actuators, res.units))}
+        entry: dict[str, Any] = {f"{n} [{u}]": [float(res.tau[:, i].min()), float(res.tau[:, i].max())] for i, (n, u) in enumerate(zip(res.actuators, res.units))}
         entry["power_peak_W"] = float(np.abs(res.power).max())
         if mech_name == "ups3s":
             from scipy.integrate import simpson
@@ -256,7 +256,7 @@ def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
     decl = mechanisms.get("spm_coaxial")
     grid = box_grid(decl, counts=3 if reduced else 6)
     W = np.array([30.0, 30.0, 30.0, 0.0, 0.0, 0.0])
-    table = {}
+    table: dict[str, Any] = {}
     for legs in (3, 4, 5):
         mech = Mechanism(decl, {"legs": legs})
         defl, diffs, status = [], [], "ok"
@@ -314,7 +314,7 @@ def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
     ankle_summary: dict[str, Any] = {"paper": {"translational": "1e14 - 1e16 N/m", "max_deflection_600N_mm": {"UP+R+S": 0.0006, "UP+R": 0.7}}}
     for mech_name in ("ankle_uprs", "ankle_upr"):
         mech = Mechanism(mechanisms.get(mech_name))
-        poses = {}
+        poses: dict[str, Any] = {}
         for label, a in (("pi/12", math.pi / 12), ("pi/6", math.pi / 6), ("pi/3", math.pi / 3)):
             res = closure.inverse_kinematics(mech, [a, a], check_limits=False)
             C = stiffness.vjm_compliance(mech, res.q)
@@ -333,16 +333,16 @@ def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
         ankle_summary[mech_name] = poses
     summary["ankle"] = ankle_summary
     # --- convex allocation of actuator stiffness over the prescribed workspace (3^n poses)
-    alloc = {}
+    alloc: dict[str, Any] = {}
     # (not the ankle: a common budget over a motor [N m/rad] and a slider [N/m] has no meaning)
     for name, budget in (("puu3", 7.5e7), ("ups3s", 6e7), ("agile_eye", 3e6)):
         m = Mechanism(mechanisms.get(name))
         pts = box_grid(m.declaration, counts=3).points.T
-        a, b = max_min_stiffness(m, pts, budget), min_condition(m, pts, budget)
-        alloc[name] = {"budget": budget, "max_min": {"k": a.k.tolist(), "smallest_stiffness": a.objective,
-                                                      "equal_allocation": a.equal_allocation_objective, "gain": a.gain},
-                       "min_condition": {"k": b.k.tolist(), "condition": b.objective, "equal_allocation": b.equal_allocation_objective,
-                                         "gain": b.equal_allocation_objective / b.objective}}
+        stiffest, even = max_min_stiffness(m, pts, budget), min_condition(m, pts, budget)
+        alloc[name] = {"budget": budget, "max_min": {"k": stiffest.k.tolist(), "smallest_stiffness": stiffest.objective,
+                                                      "equal_allocation": stiffest.equal_allocation_objective, "gain": stiffest.gain},
+                       "min_condition": {"k": even.k.tolist(), "condition": even.objective, "equal_allocation": even.equal_allocation_objective,
+                                         "gain": even.equal_allocation_objective / even.objective}}
     summary["allocation"] = alloc
     m = Mechanism(mechanisms.get("spm_coaxial"), {"legs": 5})
     rows = physical_rows(m, [m.home_pose()])[0]
@@ -407,3 +407,48 @@ TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle, "puu3": puu3, "spm": sp
 def run(out: Path, only: list[str] | None = None, reduced: bool = False) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     return {name: TASKS[name](out, reduced) for name in (only or list(TASKS))}
+
+
+TIMING_KEYS = ("seconds", "speedup", "time", "ratio", "evaluations", "iterations", "starts")
+"""Summary keys that measure the run, not the result: not compared."""
+
+
+def compare_summaries(old_dir: Path, new_dir: Path, rel_tol: float = 1e-6) -> list[str]:
+    """Differences between the JSON summaries of two ``reproduce`` runs: numbers beyond
+    ``rel_tol`` (relative; 1e-12 absolute near zero), keys, lengths and texts (paths of
+    the two directories aside). Timings and solver counters are not compared."""
+    problems: list[str] = []
+
+    def walk(a: Any, b: Any, where: str) -> None:
+        if any(k in where.rsplit(".", 1)[-1].lower() for k in TIMING_KEYS):
+            return
+        if isinstance(a, dict) and isinstance(b, dict):
+            for k in sorted(set(a) ^ set(b)):
+                problems.append(f"{where}.{k}: only in the {'old' if k in a else 'new'} run")
+            for k in sorted(set(a) & set(b)):
+                walk(a[k], b[k], f"{where}.{k}")
+        elif isinstance(a, list) and isinstance(b, list):
+            if len(a) != len(b):
+                problems.append(f"{where}: {len(a)} entries, now {len(b)}")
+            for i, (u, v) in enumerate(zip(a, b)):
+                walk(u, v, f"{where}[{i}]")
+        elif isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool) and not isinstance(b, bool):
+            if not (math.isclose(a, b, rel_tol=rel_tol, abs_tol=1e-12) or (math.isnan(a) and math.isnan(b))):
+                problems.append(f"{where}: {a!r}, now {b!r}")
+        elif isinstance(a, str) and isinstance(b, str):
+            if a.replace(str(old_dir), "") != b.replace(str(new_dir), ""):
+                problems.append(f"{where}: {a!r}, now {b!r}")
+        elif a != b:
+            problems.append(f"{where}: {a!r}, now {b!r}")
+
+    import json
+
+    for old in sorted(Path(old_dir).glob("*.json")):
+        if old.name == "bench.json":
+            continue  # timings: compared by `bench --compare`
+        new = Path(new_dir) / old.name
+        if not new.exists():
+            problems.append(f"{old.name}: not written by the new run")
+            continue
+        walk(json.loads(old.read_text()), json.loads(new.read_text()), old.name)
+    return problems

@@ -33,7 +33,7 @@ def from_csv(path: str | Path, declaration: MechanismDeclaration) -> Trajectory:
     if header != ["t"] + names:
         raise TrajectoryError(f"{path}, line 1: header {','.join(header)!r} must be 't,{','.join(names)}' "
                               f"({', '.join(f'{n} [{u}]' for n, u in zip(names, declaration.task.units))})")
-    data = []
+    data: list[list[float]] = []
     for lineno, row in enumerate(rows[1:], start=2):
         if not any(c.strip() for c in row):
             continue

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -61,6 +62,7 @@ def _stack(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | None) -> tuple
     J = pm.constraint_jacobian()
     if x_target is not None:
         rt, Jt = _task_residual(mech, x_target)
+        assert Jt is not None
         r, J = np.concatenate([r, rt]), np.vstack([J, Jt])
     return r, J
 
@@ -157,7 +159,7 @@ def _steps(delta: np.ndarray, step: float) -> int:
 
 def inverse_kinematics(
     mech: Mechanism,
-    pose: np.ndarray,
+    pose: Sequence[float] | np.ndarray,
     q_start: np.ndarray | None = None,
     step: float = 0.05,
     tol: float = TOL,

@@ -40,7 +40,7 @@ class Mechanism:
         return np.asarray(self.declaration.home_pose(self.design), dtype=float)
 
     # ---- poses -------------------------------------------------------------------
-    def check_pose(self, pose: Sequence[float]) -> np.ndarray:
+    def check_pose(self, pose: Sequence[float] | np.ndarray) -> np.ndarray:
         """The pose as a float array of the task dimension, or a ``PoseError``."""
         try:
             x = np.asarray(pose, dtype=float).reshape(-1)

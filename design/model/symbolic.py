@@ -11,12 +11,14 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 from contextvars import ContextVar
-from typing import Any, Iterator, Union
+from typing import Any, Iterator
 
 import casadi as ca
 import numpy as np
 
-Scalar = Union[float, ca.SX, ca.MX, ca.DM]
+# A float or a CasADi expression. Typed as Any: CasADi's stubs give no arithmetic between
+# its SX/MX/DM types and floats that a type checker could follow through a union.
+Scalar = Any
 Vector = Any  # np.ndarray of shape (3,) or a CasADi 3x1 expression
 Matrix = Any  # np.ndarray of shape (3, 3) or a CasADi 3x3 expression
 

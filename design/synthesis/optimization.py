@@ -165,7 +165,7 @@ class _Functions:
         self.mean = ca.Function("mean", [z], [mean])
         self.margins = ca.Function("margins", [z], [g])  # (families x poses)
         self.mean_and_margins = ca.Function("mean_and_margins", [z], [mean, g])  # one pass over the grid
-        self.nlp = {"x": z, "f": -problem.sense * mean, "g": ca.vec(g)}
+        self.nlp: dict[str, Any] = {"x": z, "f": -problem.sense * mean, "g": ca.vec(g)}
 
     def design_of(self, zv: np.ndarray) -> dict[str, float]:
         d = dict(self.problem.base_design)
@@ -204,7 +204,7 @@ def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: _Functions |
     fn = fn or _Functions(problem)
     k = len(problem.vary)
     z0 = np.full(k, 0.5) if z0 is None else np.asarray(z0, dtype=float)
-    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
+    opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
             "ipopt.max_iter": max_iter, "ipopt.hessian_approximation": "limited-memory"}
     solver = ca.nlpsol("design", "ipopt", fn.nlp, opts)
     sol = solver(x0=z0, lbx=0, ubx=1, lbg=0, ubg=ca.inf)
@@ -296,7 +296,7 @@ def solve(problem: Problem, method: str = "ipopt", check: bool = True, **kwargs)
     return numeric_check(problem, result) if check and result.feasible else result
 
 
-def pareto_front(problem: Problem, second: str, levels: Sequence[float]) -> list[Result]:
+def pareto_front(problem: Problem, second: str, levels: Sequence[float] | np.ndarray) -> list[Result]:
     """Epsilon-constraint Pareto front: the problem's objective optimised with the mean of
     ``second`` held at or beyond each level (in its own ``better`` direction)."""
     second = resolve_index(second)
@@ -312,7 +312,7 @@ def pareto_front(problem: Problem, second: str, levels: Sequence[float]) -> list
     for level in levels:
         nlp = dict(fn.nlp)
         nlp["g"] = ca.vertcat(fn.nlp["g"], sense2 * (mean2 - level))
-        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
+        opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
                 "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": 200}
         solver = ca.nlpsol("pareto", "ipopt", nlp, opts)
         sol = solver(x0=z0, lbx=0, ubx=1, lbg=0, ubg=ca.inf)

@@ -30,7 +30,7 @@ from pardesign.analysis.indices import index_model
 from pardesign.model.mechanism import Mechanism
 
 
-def physical_rows(mech: Mechanism, poses: Sequence[Sequence[float]]) -> list[np.ndarray]:
+def physical_rows(mech: Mechanism, poses: Sequence[Sequence[float] | np.ndarray] | np.ndarray) -> list[np.ndarray]:
     """``J^-1 E^+`` (n_a x 3 physical coordinates; rank n) at every pose."""
     model = index_model(mech.declaration, mech.design)
     f = ca.Function("Jinv", [model.x, model.p], [model.Jinv])
@@ -84,7 +84,7 @@ def _cond(rows_list: list[np.ndarray], k: np.ndarray) -> float:
     return float(hi / lo)
 
 
-def max_min_stiffness(mech: Mechanism, poses: Sequence[Sequence[float]], budget: float) -> StiffnessAllocation:
+def max_min_stiffness(mech: Mechanism, poses: Sequence[Sequence[float] | np.ndarray] | np.ndarray, budget: float) -> StiffnessAllocation:
     if not budget > 0:
         raise ConvexProblemError(f"budget {budget!r} must be positive [N/m or N m/rad]")
     rows_list = physical_rows(mech, poses)
@@ -107,7 +107,7 @@ def max_min_stiffness(mech: Mechanism, poses: Sequence[Sequence[float]], budget:
     return StiffnessAllocation(kv, _min_eig(rows_list, kv), _min_eig(rows_list, equal), prob.status)
 
 
-def min_condition(mech: Mechanism, poses: Sequence[Sequence[float]], budget: float) -> StiffnessAllocation:
+def min_condition(mech: Mechanism, poses: Sequence[Sequence[float] | np.ndarray] | np.ndarray, budget: float) -> StiffnessAllocation:
     rows_list = physical_rows(mech, poses)
     n = rows_list[0].shape[0]
     # homogeneous in k: scale the rows so that unit stiffnesses give K of order one

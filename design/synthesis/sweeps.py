@@ -31,6 +31,7 @@ from pardesign.io.atomic import atomic_output
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import InfeasibleDesignError, MechanismError, SweepError
 from pardesign.analysis.indices import LOCAL_INDICES, resolve_index
+from pardesign.analysis.maps import ProgressFactory
 
 
 _EVALUATORS: ValueCache[Any] = ValueCache()  # per worker process: compiled global indices, reused by every chunk
@@ -109,7 +110,7 @@ def _template(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
 
 def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: Sequence[str], store: str | os.PathLike,
               base: Mapping[str, Any] | None = None, counts: int = 20, chunk: int = 1, workers: int = 2,
-              scheduler: str | None = None, processes: bool = True, retries: int = 3, progress: bool = False) -> dict[str, Any]:
+              scheduler: str | None = None, processes: bool = True, retries: int = 3, progress: ProgressFactory | None = None) -> dict[str, Any]:
     """Run (or resume) a sweep of ``decl`` into ``store`` (a ``.zarr`` directory)."""
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -155,11 +156,7 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
             plain_vary = [(n, v.tolist()) for n, v in vary]
             futures = {client.submit(_evaluate_chunk, decl, dict(base_design), plain_vary, indices, counts,
                                      (k * chunk, min(n_first, (k + 1) * chunk)), k, retries=retries, pure=False): k for k in todo}
-            bar = None
-            if progress:
-                from tqdm import tqdm
-
-                bar = tqdm(total=len(todo), desc=f"{name} sweep", unit="chunk", disable=None)
+            bar = progress(len(todo), f"{name} sweep", "chunk") if progress else None
             written = 0
             for fut in as_completed(futures):
                 k = futures[fut]

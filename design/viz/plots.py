@@ -56,18 +56,21 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
     fig, axes = plt.subplots(1, len(names), figsize=(5.6 * len(names), 4.4), squeeze=False, layout="constrained")
     for ax, name in zip(axes[0], names):
         da = ds[name]
-        mid = {d: da.sizes[d] // 2 for d in da.dims[2:]}  # middle slice of extra dimensions
+        dims = [str(d) for d in da.dims]
+        mid = {d: da.sizes[d] // 2 for d in dims[2:]}  # middle slice of extra dimensions
         extra = "".join(f", {d} = {_fmt_coord(ds, d, i)}" for d, i in mid.items())
         da = da.isel(mid)
+        dims = dims[:2]
         reason = ds["reason"].isel(mid) if workspace else None
         if da.ndim == 1:
-            x = _axis_values(ds, da.dims[0])
+            x = _axis_values(ds, dims[0])
             ax.plot(x, da.values, "-o", ms=3)
-            ax.set_xlabel(_label(ds, da.dims[0]))
+            ax.set_xlabel(_label(ds, dims[0]))
             ax.set_ylabel(name)
         else:
-            y, x = _axis_values(ds, da.dims[0]), _axis_values(ds, da.dims[1])
+            y, x = _axis_values(ds, dims[0]), _axis_values(ds, dims[1])
             if workspace:
+                assert reason is not None
                 r = reason.values
                 ax.pcolormesh(x, y, np.where(r == 3, 1.0, np.where(r != 0, 0.5, np.nan)), cmap="gray_r", vmin=0, vmax=1, shading="nearest")
             norm = None
@@ -76,16 +79,16 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
                 norm = matplotlib.colors.LogNorm(vmin=max(positive.min(), 1e-6), vmax=positive.max())
             mesh = ax.pcolormesh(x, y, da.values, shading="nearest", cmap="viridis", norm=norm)
             fig.colorbar(mesh, ax=ax, label=f"{name} [{da.attrs.get('units', '-')}]")
-            ax.set_xlabel(_label(ds, da.dims[1]))
-            ax.set_ylabel(_label(ds, da.dims[0]))
+            ax.set_xlabel(_label(ds, dims[1]))
+            ax.set_ylabel(_label(ds, dims[0]))
         best = best_point(da.to_dataset(name=name), name)
         if best is not None:
             if da.ndim == 1:
-                ax.plot([_conv(ds, da.dims[0], best[da.dims[0]])], [best[name]], "r*", ms=14, label="best")
+                ax.plot([_conv(ds, dims[0], best[dims[0]])], [best[name]], "r*", ms=14, label="best")
             else:
-                ax.plot([_conv(ds, da.dims[1], best[da.dims[1]])], [_conv(ds, da.dims[0], best[da.dims[0]])], "r*", ms=14, label=f"best {best[name]:.4g}")
+                ax.plot([_conv(ds, dims[1], best[dims[1]])], [_conv(ds, dims[0], best[dims[0]])], "r*", ms=14, label=f"best {best[name]:.4g}")
         if mark is not None and da.ndim == 2:
-            ax.plot([_conv(ds, da.dims[1], mark[da.dims[1]])], [_conv(ds, da.dims[0], mark[da.dims[0]])], "wX", ms=12,
+            ax.plot([_conv(ds, dims[1], mark[dims[1]])], [_conv(ds, dims[0], mark[dims[0]])], "wX", ms=12,
                     markeredgecolor="k", label="optimum")
         if best is not None or mark is not None:
             ax.legend(loc="best", fontsize=8)

@@ -29,7 +29,10 @@ def analyze(name: str, sets: dict[str, str], pose: list[float] | None, rotvec: l
     mech = Mechanism(declaration(name), sets)
     if pose is not None and rotvec is not None:
         raise UsageError("give either --pose or --rotvec, not both")
-    x = mech.home_pose() if pose is None and rotvec is None else (mech.pose_from_rotvec(rotvec) if rotvec is not None else mech.check_pose(pose))
+    if rotvec is not None:
+        x = mech.pose_from_rotvec(rotvec)
+    else:
+        x = mech.home_pose() if pose is None else mech.check_pose(pose)
     res = closure.inverse_kinematics(mech, x)
     va = kinematics.velocity_analysis(mech, res.q)
     kg = kinematics.kutzbach_grubler(mech.model.record)

@@ -8,6 +8,7 @@ from typing import Any
 
 from pardesign.app.common import declaration, mechanism_help, parse_counts, parse_sets, task_bounds
 from pardesign.errors import UsageError
+from pardesign.viz.progress import progress_bar
 
 NAME = "map"
 HELP = "design map (global indices over design parameters) or workspace map (local indices)"
@@ -48,7 +49,7 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
         vary = [parse_vary(v, decl) for v in args.vary]
         if len({n for n, _ in vary}) != len(vary):
             raise UsageError("each design parameter may be varied once")
-        ds = design_map(decl, vary, args.index, sets, bounds, parse_counts(args.counts, 20), settings, progress=True)
+        ds = design_map(decl, vary, args.index, sets, bounds, parse_counts(args.counts, 20), settings, progress=progress_bar)
     else:
         ds = workspace_map(decl, args.index, sets, bounds, parse_counts(args.counts, 40), settings, numeric=args.numeric)
     write_store(ds, out)

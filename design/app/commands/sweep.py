@@ -6,6 +6,7 @@ import argparse
 
 from pardesign.app.common import declaration, mechanism_help, parse_sets
 from pardesign.errors import UsageError
+from pardesign.viz.progress import progress_bar
 
 NAME = "sweep"
 HELP = "N-D design sweep on Dask into a chunked Zarr store (resumable)"
@@ -33,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
     if not 2 <= args.counts <= 500:
         raise UsageError("--counts must be in 2..500")
     summary = run_sweep(decl, vary, args.index, args.out, parse_sets(args.set), args.counts, args.chunk,
-                        args.workers, args.scheduler, processes=not args.threads, progress=True)
+                        args.workers, args.scheduler, processes=not args.threads, progress=progress_bar)
     print(f"wrote {summary['store']}: {summary['chunks']} chunks, {summary['computed']} computed, "
           f"{summary['resumed_from']} already done; {summary['designs']} designs")
     return 0
