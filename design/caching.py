@@ -42,6 +42,7 @@ class ValueCache(Generic[V]):
             return value
 
     def clear(self) -> None:
+        """Forget every cached value (and the hit and miss counts)."""
         with self._lock:
             self._items.clear()
             self.hits = self.misses = 0

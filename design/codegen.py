@@ -66,5 +66,5 @@ def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
                 warnings.warn(f"compiling {name} failed ({failure}); using the CasADi virtual machine", stacklevel=2)
                 partial.unlink(missing_ok=True)
                 return f, False
-            os.replace(partial, lib)
+            os.replace(partial, lib)  # the compiler wrote partial: renamed whole, as io.atomic does
     return ca.external(f.name(), str(lib)), True

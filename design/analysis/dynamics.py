@@ -38,6 +38,7 @@ DRIFT_STEP = 1e-6  # [s]: central-difference step of the Jacobians along the mot
 
 @dataclass
 class Motion:
+    """Joint positions, velocities and accelerations along a trajectory (one row per sample)."""
     t: np.ndarray
     q: np.ndarray  # N x nq
     v: np.ndarray  # N x nv
@@ -46,6 +47,7 @@ class Motion:
 
 @dataclass
 class InverseDynamics:
+    """Actuator forces, powers, energies and closure multipliers along a trajectory."""
     motion: Motion
     actuators: list[str]
     units: list[str]

@@ -73,6 +73,7 @@ def spd_solve(M: ca.SX, B: ca.SX) -> ca.SX:
 
 
 class DynamicsTwin:
+    """Closed-chain inverse dynamics on the CasADi twin (Kane's equations), symbolic in the design."""
     def __init__(self, twin: CasadiTwin):
         self.twin = twin
         self.decl = twin.declaration
@@ -187,6 +188,7 @@ class DynamicsTwin:
 
     @cached_property
     def energy_function(self) -> ca.Function:
+        """``(q, v, p) -> (T, V)``: kinetic and potential energies [J]."""
         T, V = self.energy_expr
         return ca.Function("energy", [self.twin.q, self.v, self.twin.p], [T, V], ["q", "v", "p"], ["T", "V"])
 

@@ -28,10 +28,12 @@ from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, r
 from pardesign.analysis.workspace import TaskGrid, box_grid
 from pardesign.errors import DesignParameterError, InfeasibleDesignError
 from pardesign.model.declaration import MechanismDeclaration
+from pardesign.model.kernel import Reason
 
 
 @dataclass
 class GlobalValues:
+    """Workspace means of some indices at one design, their design gradients and the coverage."""
     names: tuple[str, ...]
     values: np.ndarray  # workspace means, one per index
     gradients: np.ndarray | None  # (indices x parameters)
@@ -39,6 +41,7 @@ class GlobalValues:
     parameters: tuple[str, ...]
 
     def as_dict(self) -> dict:
+        """The values as a JSON-ready dict."""
         out = {"coverage": self.coverage, "values": dict(zip(self.names, self.values.tolist()))}
         if self.gradients is not None:
             out["gradients"] = {n: dict(zip(self.parameters, g.tolist())) for n, g in zip(self.names, self.gradients)}
@@ -53,7 +56,7 @@ class GlobalIndex:
         self.names = tuple(resolve_index(n) for n in names)
         self.gradient = gradient
         w = ca.SX.sym("w")
-        feasible = model.reason == 0
+        feasible = model.reason == int(Reason.FEASIBLE)
         num = ca.vertcat(*[ca.if_else(feasible, w * model.local(n), 0) for n in self.names])
         den = ca.if_else(feasible, w, 0)
         outs = [num, den] + ([ca.jacobian(num, model.p)] if gradient else [])
@@ -66,6 +69,7 @@ class GlobalIndex:
         self._total = float(grid.weights.sum())
 
     def evaluate_vector(self, p: np.ndarray) -> GlobalValues:
+        """Global values at a vector of the model's continuous parameters."""
         out = self.function(self._points, self._weights, ca.DM(p))
         den = float(out[1])
         coverage = den / self._total

@@ -77,6 +77,7 @@ from pardesign.model.kernel import REASONS, Reason, actuator_rate_scale, actuato
 
 @dataclass(frozen=True)
 class IndexInfo:
+    """What a local index is: its unit, which way is better, and its meaning."""
     unit: str
     better: str  # "higher" or "lower"
     doc: str
@@ -123,12 +124,14 @@ def resolve_index(name: str) -> str:
 
 @dataclass(frozen=True)
 class IndexSettings:
+    """Settings shared by every index: characteristic length [m], singular tolerance, threshold deflection, root floor."""
     characteristic_length: float | None = None  # [m]; None: the declaration's
     singular_tolerance: float = 1e-3  # inv_kappa below this is singular
     threshold_deflection: float = 1e-4  # [m or rad], for min_force
     root_floor: float = 1e-12  # floor of square-root arguments (see pardesign.model.symbolic)
 
     def with_length(self, declaration: MechanismDeclaration) -> "IndexSettings":
+        """These settings with the characteristic length resolved (the declaration's if unset)."""
         if self.characteristic_length is not None:
             if not (self.characteristic_length > 0 and np.isfinite(self.characteristic_length)):
                 raise IndexSetupError(f"characteristic length {self.characteristic_length!r} must be a positive number [m]")
@@ -195,10 +198,12 @@ class IndexModel:
     # ---- building blocks -------------------------------------------------------
     @cached_property
     def K(self) -> ca.SX:
+        """The homogenised inverse Jacobian ``D J^-1`` (n_a x n)."""
         return ca.mtimes(self.D, self.Jinv)
 
     @cached_property
     def J(self) -> ca.SX:
+        """The homogenised forward Jacobian ``(K^T K)^-1 K^T`` (n x n_a)."""
         K = self.K
         return ca.mtimes(_inv(ca.mtimes(K.T, K)), K.T)
 
@@ -227,6 +232,7 @@ class IndexModel:
 
     @cached_property
     def acceleration_gram(self) -> ca.SX:
+        """``A A^T`` of the acceleration map ``A = [J, H_1, ..., H_na]``."""
         AAt = ca.mtimes(self.J, self.J.T)
         for Hk in self.H:
             AAt += ca.mtimes(Hk, Hk.T)
@@ -234,6 +240,7 @@ class IndexModel:
 
     @cached_property
     def stiffness_eigenvalues(self) -> list[ca.SX]:
+        """Ascending principal stiffnesses: eigenvalues of ``M^-1 K_x``."""
         return eigenvalues(ca.mtimes(self.Minv, self.K_task))
 
     def _ratio(self, mu: list[ca.SX]) -> ca.SX:
@@ -242,6 +249,7 @@ class IndexModel:
 
     # ---- local indices ---------------------------------------------------------
     def local(self, name: str) -> ca.SX:
+        """The local index ``name`` (or an alias) as an expression of ``(x, p)``."""
         name = resolve_index(name)
         if name in ("inv_kappa", "kappa", "manipulability", "sigma_min"):
             nu = self.velocity_eigenvalues
@@ -296,9 +304,11 @@ class IndexModel:
         return ca.Function("local_indices", [self.x, self.p], [vals, self.reason], ["x", "p"], ["values", "reason"])
 
     def parameter_vector(self, design: Mapping[str, float]) -> np.ndarray:
+        """The vector of continuous parameters of a design, in the model's order."""
         return self.twin.parameter_vector(design)
 
     def structural_of(self) -> dict[str, float]:
+        """The structural (integer) parameters the model was built with."""
         return dict(self.twin.structural)
 
 

@@ -36,6 +36,7 @@ from pardesign.analysis.indices import (
 )
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.workspace import TaskGrid, box_grid, numeric_feasibility
+from pardesign.model.kernel import Reason
 
 
 def _provenance() -> dict[str, str]:
@@ -162,7 +163,7 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     dims = list(grid.names)
     for n, v in zip(names, values):
         info = LOCAL_INDICES[n]
-        v = np.where(reason == 0, v, np.nan)
+        v = np.where(reason == Reason.FEASIBLE, v, np.nan)
         ds[n] = xr.Variable(dims, v, {"long_name": info.doc, "units": index_unit(n, declaration.task.kind), "better": info.better})
     ds["reason"] = xr.Variable(dims, reason, {
         "long_name": "feasibility of the pose", "flag_values": list(range(len(REASONS))),

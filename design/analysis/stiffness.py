@@ -124,6 +124,7 @@ def _actuator_compliance(mech: Mechanism) -> np.ndarray:
 
 
 def elastic_links(mech: Mechanism, rigid_links: bool = False) -> list[ElasticLink]:
+    """The declaration's flexible links at this design (none with ``rigid_links``)."""
     if rigid_links:
         return []
     return list(mech.declaration.elastic_links(mech.design))
@@ -319,6 +320,7 @@ def msa_compliance(mech: Mechanism, q: np.ndarray, rigid_links: bool = False) ->
 
 @dataclass
 class StiffnessReport:
+    """Principal stiffnesses (translational [N/m], rotational [N m/rad]) and their directions; inf where rigid."""
     compliance: np.ndarray  # 6x6, world axes at the platform origin
     translational: np.ndarray  # principal stiffnesses of the translational block [N/m] (inf: rigid)
     rotational: np.ndarray  # [N m/rad]

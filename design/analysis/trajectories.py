@@ -36,6 +36,7 @@ from pardesign.errors import MechanismError, TrajectoryError
 
 @dataclass
 class Trajectory:
+    """Sample times [s] and task coordinates, rates and accelerations (one row per sample)."""
     name: str
     t: np.ndarray  # N [s]
     x: np.ndarray  # N x n
@@ -57,6 +58,7 @@ STAICU_AMPLITUDES = np.array([math.pi / 12, math.pi / 18, math.pi / 36])
 
 
 def staicu(axes: tuple[int, ...], samples: int = 301) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Staicu's rest-to-rest motion about the given axes: ``(t, x, xd, xdd)``."""
     t = np.linspace(0.0, 3.0, samples)
     amp = np.zeros(3)
     amp[list(axes)] = STAICU_AMPLITUDES[list(axes)]
@@ -70,6 +72,7 @@ GAIT_COEFFICIENTS = {"theta_x": (-0.044, -0.1, 0.004, -0.02, 0.066), "theta_y": 
 
 
 def ankle_gait(samples: int = 301) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The ankle paper's Fourier-fitted gait over one period: ``(t, x, xd, xdd)``."""
     w = GAIT_OMEGA
     t = np.linspace(0.0, 2 * math.pi / w, samples)
     cols = []
@@ -84,6 +87,7 @@ def ankle_gait(samples: int = 301) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
 
 
 def puu3_circle(samples: int = 201, radius: float = 0.1, duration: float = 2.0, depth: float = -0.95):
+    """A horizontal circle of the 3-PUU platform with a cycloidal angle law: ``(t, x, xd, xdd)``."""
     t = np.linspace(0.0, duration, samples)
     u = t / duration
     s = 2 * math.pi * (u - np.sin(2 * math.pi * u) / (2 * math.pi))  # cycloidal angle, rest to rest
@@ -105,6 +109,7 @@ BUILTIN: dict[str, tuple[str, Callable[..., tuple]]] = {
 
 
 def builtin(name: str, mechanism: str, samples: int = 301) -> Trajectory:
+    """The built-in trajectory ``name`` for ``mechanism``, or a ``TrajectoryError`` naming those that exist."""
     if name not in BUILTIN:
         raise TrajectoryError(f"unknown trajectory {name!r}; built-in: {', '.join(BUILTIN)} (or a .csv file)")
     owner, make = BUILTIN[name]

@@ -29,11 +29,12 @@ from pardesign.kinematics import velocity as kinematics
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import ClosureError, MechanismError, WorkspaceError
 from pardesign.model.mechanism import Mechanism, task_rate_map_expr
-from pardesign.model.kernel import actuator_rate_scale
+from pardesign.model.kernel import Reason, actuator_rate_scale
 
 
 @dataclass
 class TaskGrid:
+    """A midpoint grid of a task box with its quadrature weights."""
     names: tuple[str, ...]
     units: tuple[str, ...]
     axes: tuple[np.ndarray, ...]  # cell centres along each coordinate
@@ -108,7 +109,7 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
         try:
             res = res or closure.inverse_kinematics(mech, x, check_limits=False)
         except ClosureError as exc:
-            reasons[i] = {"unreachable": 1, "joint limit": 2}.get(exc.reason, 4)
+            reasons[i] = {"unreachable": Reason.UNREACHABLE, "joint limit": Reason.JOINT_LIMIT}.get(exc.reason, Reason.NOT_CONVERGED)
             continue
         solved[i] = res.q
         va = kinematics.velocity_analysis(mech, res.q)
@@ -116,15 +117,15 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
         if measures is not None and not va.type1.singular:
             inertia[i] = dynamics.inertia_condition(mech, res.q, x)
         if closure.limit_violations(mech, res.q):
-            reasons[i] = 2
+            reasons[i] = Reason.JOINT_LIMIT
             continue
         if va.J is None:
-            reasons[i] = 3
+            reasons[i] = Reason.SINGULAR
             continue
         s = np.linalg.svd(mech.task_rate_map(x) @ va.J @ D_inv, compute_uv=False)[: mech.task.dim]
         inv_kappa[i] = s[-1] / s[0]
         if inv_kappa[i] < singular_tolerance:
-            reasons[i] = 3
+            reasons[i] = Reason.SINGULAR
     if measures is not None:
         measures.update(type1_inverse_condition=type1, type2_inverse_condition=type2, inertia_condition=inertia)
     return reasons, inv_kappa

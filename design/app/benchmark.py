@@ -28,6 +28,7 @@ from pardesign.analysis.global_indices import GlobalIndex
 from pardesign.analysis.indices import index_model
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.workspace import box_grid, numeric_feasibility
+from pardesign.model.kernel import Reason
 
 SCHEMA = "pardesign-bench/1"
 
@@ -60,7 +61,7 @@ def global_index_case(name: str, min_poses: int = 10_000, baseline_poses: int = 
 
     def baseline() -> float:
         reasons, inv_kappa = numeric_feasibility(mech, coarse)
-        ok = reasons == 0
+        ok = reasons == Reason.FEASIBLE
         return float(np.average(inv_kappa[ok], weights=coarse.weights[ok]))
 
     baseline_value = baseline()

@@ -21,6 +21,7 @@ COMMANDS: dict[str, ModuleType] = {m.NAME: m for m in (listing, analyze, mapping
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every command in ``COMMANDS``."""
     parser = Parser(prog="optimize.py", description="Optimal design of closed-chain (parallel) mechanisms.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     for name, module in COMMANDS.items():
@@ -29,6 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; the exit status (2 for bad input, with one line on standard error)."""
     try:
         args = build_parser().parse_args(argv)
         return int(COMMANDS[args.command].run(args))

@@ -41,6 +41,7 @@ from pardesign.analysis.indices import IndexSettings
 from pardesign.analysis.maps import best_point, design_map, workspace_map
 from pardesign.io.documents import write_json
 from pardesign.io.stores import write_store
+from pardesign.model.kernel import Reason
 from pardesign.model.mechanism import Mechanism
 from pardesign.viz.plots import plot_map
 
@@ -83,7 +84,7 @@ def puu3(out: Path, reduced: bool = False) -> dict[str, Any]:
     write_store(ds, out / "puu3_stiffness_map.nc")
     plot_map(ds, out / "puu3_stiffness_map.png",
              "3-PUU, slope 72 deg, |OV0| = 0.9 m: smallest force for a 0.1 mm deflection, and Cn (z = -0.9625 m)")
-    feasible = ds["reason"].values == 0
+    feasible = ds["reason"].values == Reason.FEASIBLE
     fmin = ds["min_force"].values[feasible]
     cn = ds["stiffness_isotropy"].values[feasible]
     summary: dict[str, Any] = {"fig6": {"design": fig6, "threshold_deflection_m": 1e-4,
@@ -100,7 +101,7 @@ def puu3(out: Path, reduced: bool = False) -> dict[str, Any]:
         write_store(ws, out / f"puu3_workspace_{label}.nc")
         plot_map(ws.transpose("z", "x", "y"), out / f"puu3_workspace_{label}.png",
                  f"3-PUU, slope {phi / DEG:.0f} deg (R = 0.5 m, r = 0.12 m, L = 0.85 m): section y = 0")
-        ok = ws["reason"].values == 0
+        ok = ws["reason"].values == Reason.FEASIBLE
         layer_ok = ok.any(axis=(0, 1))
         z = ws["z"].values
         kmin = np.where(ok, ws["stiffness_min"].values, np.nan)
@@ -110,7 +111,7 @@ def puu3(out: Path, reduced: bool = False) -> dict[str, Any]:
             "reachable_volume_m3": float(ok.sum() * cell),
             "vertical_extent_m": [float(z[layer_ok].min()), float(z[layer_ok].max())],
             "width_m": float(np.ptp(ws["x"].values[ok.any(axis=(1, 2))])),
-            "singular_share_of_reachable": float(np.mean(ws["reason"].values == 3) / max(np.mean(ws["reason"].values != 1), 1e-12)),
+            "singular_share_of_reachable": float(np.mean(ws["reason"].values == Reason.SINGULAR) / max(np.mean(ws["reason"].values != Reason.UNREACHABLE), 1e-12)),
             "Cn_median": float(np.median(cn_ws)), "share_Cn_below_5": float(np.mean(cn_ws < 5)),
             "stiffness_min_near_base_N_per_m": float(layer_k[-1]), "stiffness_min_far_N_per_m": float(layer_k[0]),
             "stiffness_far_over_near": float(layer_k[0] / layer_k[-1]),
@@ -131,9 +132,9 @@ def spm(out: Path, reduced: bool = False) -> dict[str, Any]:
         plot_map(ds, out / f"spm_coaxial_{legs}legs_workspace.png",
                  f"coaxial SPM, {legs} legs: inv_kappa over roll, pitch (yaw = 0); grey unreachable, black singular")
         r = ds["reason"].values
-        summary[f"{legs}_legs"] = {"feasible_share": float(np.mean(r == 0)), "unreachable_share": float(np.mean(r == 1)),
-                                   "singular_share": float(np.mean(r == 3)),
-                                   "inv_kappa_max": float(np.nanmax(ds["inv_kappa"].values)) if (r == 0).any() else None}
+        summary[f"{legs}_legs"] = {"feasible_share": float(np.mean(r == Reason.FEASIBLE)), "unreachable_share": float(np.mean(r == Reason.UNREACHABLE)),
+                                   "singular_share": float(np.mean(r == Reason.SINGULAR)),
+                                   "inv_kappa_max": float(np.nanmax(ds["inv_kappa"].values)) if (r == Reason.FEASIBLE).any() else None}
     write_json(summary, out / "spm_coaxial_workspace.json")
     return summary
 
@@ -161,12 +162,13 @@ def singularities(out: Path, reduced: bool = False) -> dict[str, Any]:
         plot_map(fig, out / f"singularities_{name}.png", f"{name}: singularity measures (log scale) on a workspace section; grey: not closed")
         r = ds["reason_numeric"].values
         summary[name] = {
-            "closed_share": float(np.mean(r != 1)), "singular_share": float(np.mean(r == 3)),
+            "closed_share": float(np.mean(r != Reason.UNREACHABLE)), "singular_share": float(np.mean(r == Reason.SINGULAR)),
             "joint_limit_share": float(np.mean(r == 2)),
             "type1_min": float(np.nanmin(ds["type1_inverse_condition"].values)),
             "type2_min": float(np.nanmin(ds["type2_inverse_condition"].values)),
             # feasible in both paths, or infeasible in both (the fast path sees no passive limits)
-            "fast_and_numeric_feasibility_agree": float(np.mean(((ds["reason"].values == 0) == (r == 0)) | ((r == 2) & (ds["reason"].values == 0)))),
+            "fast_and_numeric_feasibility_agree": float(np.mean(((ds["reason"].values == Reason.FEASIBLE) == (r == Reason.FEASIBLE))
+                                                         | ((r == Reason.JOINT_LIMIT) & (ds["reason"].values == Reason.FEASIBLE)))),
         }
     write_json(summary, out / "singularities.json")
     return summary

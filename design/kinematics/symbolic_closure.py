@@ -25,6 +25,7 @@ from pardesign.model.kernel import vee
 
 
 def task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
+    """Task residual of the twin at ``q`` for task coordinates ``x``: rotation error [rad] or position error [m]."""
     decl = twin.declaration
     pvals = twin.design_values
     R, t = twin.platform_placement(q, twin.p)

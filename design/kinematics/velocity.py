@@ -39,16 +39,19 @@ from pardesign.model.kernel import RANK_TOL, motion_rows, rank
 
 @dataclass
 class SingularityMeasure:
+    """A singularity measure: smallest singular value, inverse condition number and the verdict."""
     sigma_min: float
     inverse_condition: float
     singular: bool
 
     def as_dict(self) -> dict:
+        """The measure as a JSON-ready dict."""
         return {"sigma_min": self.sigma_min, "inverse_condition": self.inverse_condition, "singular": self.singular}
 
 
 @dataclass
 class VelocityAnalysis:
+    """Mobility, redundancy, parallel Jacobians and singularity measures at one closed configuration."""
     Jc: np.ndarray
     rank: int
     mobility: int
@@ -134,6 +137,7 @@ def parallel_jacobian(mech: Mechanism, q: np.ndarray) -> np.ndarray:
 
 @dataclass
 class KutzbachGrubler:
+    """The Kutzbach-Grubler count of a declaration: links, joints, freedoms and the mobility."""
     links: int  # including the base
     joints: int
     freedoms: int  # sum of joint freedoms

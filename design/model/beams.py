@@ -28,6 +28,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Material:
+    """An isotropic elastic material: Young's modulus ``E`` and shear modulus ``G`` [Pa]."""
     E: float  # Young's modulus [Pa]
     nu: float  # Poisson ratio
 
@@ -38,6 +39,7 @@ class Material:
 
 @dataclass(frozen=True)
 class Section:
+    """A beam cross-section: area [m^2], second moments ``Iy``, ``Iz`` and torsion constant ``J`` [m^4], optional shear factor (Timoshenko)."""
     area: float  # [m^2]
     Iy: float  # second moment about the section's y axis [m^4]
     Iz: float  # about z [m^4]
@@ -53,6 +55,7 @@ class Section:
 
     @staticmethod
     def circle(diameter: float, shear_factor: float | None = None) -> "Section":
+        """A solid round section of ``diameter`` [m]."""
         r = diameter / 2
         I = math.pi * r**4 / 4
         return Section(math.pi * r * r, I, I, 2 * I, shear_factor)

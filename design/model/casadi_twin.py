@@ -139,6 +139,7 @@ class CasadiTwin:
     # ---- closures --------------------------------------------------------------
     @cached_property
     def residual_expr(self) -> ca.SX:
+        """Stacked closure residuals as an expression of ``(q, p)`` (Pinocchio's conventions)."""
         parts = []
         for c in self.record.closures:
             R1, t1 = self.oMf[c.frame1]
@@ -184,10 +185,12 @@ class CasadiTwin:
 
     @cached_property
     def residual(self) -> ca.Function:
+        """``(q, p) -> residual`` of the loop closures."""
         return ca.Function("closure_residual", [self.q, self.p], [self.residual_expr])
 
     @cached_property
     def constraint_jacobian(self) -> ca.Function:
+        """``(q, p) -> Jc``, Pinocchio's stacked constraint Jacobian."""
         return ca.Function("constraint_jacobian", [self.q, self.p], [self.constraint_jacobian_expr])
 
     @cached_property
@@ -197,10 +200,12 @@ class CasadiTwin:
 
     @cached_property
     def platform_jacobian(self) -> ca.Function:
+        """``(q, p) -> J`` (6 x nv) of the platform frame, ``LOCAL_WORLD_ALIGNED``."""
         return ca.Function("platform_jacobian", [self.q, self.p], [self.frame_jacobian_expr(self.record.platform_frame)])
 
     @cached_property
     def platform_placement(self) -> ca.Function:
+        """``(q, p) -> (R, t)`` of the platform frame in the world."""
         R, t = self.oMf[self.record.platform_frame]
         return ca.Function("platform_placement", [self.q, self.p], [R, t])
 
@@ -216,6 +221,7 @@ class CasadiTwin:
 
     @cached_property
     def integrate(self) -> ca.Function:
+        """``(q, dv) -> q'``: the retraction used by the symbolic closure."""
         dv = ca.SX.sym("dv", self.nv)
         return ca.Function("integrate", [self.q, dv], [self.integrate_expr(self.q, dv)])
 

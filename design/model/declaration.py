@@ -99,6 +99,7 @@ class Placement:
         )
 
     def inverse(self) -> "Placement":
+        """The inverse placement: ``self.inverse().compose(self)`` is the identity."""
         rt = sm.transpose(self.rotation)
         return Placement(rt, -sm.matmul(rt, self.translation))
 
@@ -116,6 +117,7 @@ def placement(rotation: Any = None, translation: Any = None) -> Placement:
 
 @dataclass
 class JointSpec:
+    """A declared joint: its parent, kind, placement at q = 0, axes, actuation, home value and bounds."""
     name: str
     parent: str  # a joint name or "universe"
     kind: str
@@ -129,6 +131,7 @@ class JointSpec:
 
 @dataclass
 class BodySpec:
+    """A rigid body fixed to a joint: mass [kg], centre of mass [m] and inertia [kg m^2] in the joint frame."""
     joint: str
     mass: Any
     com: Any  # in the joint frame [m]
@@ -138,6 +141,7 @@ class BodySpec:
 
 @dataclass
 class FrameSpec:
+    """An operational frame fixed to a joint (or the universe)."""
     name: str
     joint: str
     placement: Placement
@@ -145,6 +149,7 @@ class FrameSpec:
 
 @dataclass
 class ClosureSpec:
+    """A loop closure between two frames: ``point`` (cut spherical joint) or ``weld``."""
     name: str
     kind: str
     frame1: str
@@ -235,6 +240,7 @@ class Builder:
         self.platform_frame = frame
 
     def validate(self) -> None:
+        """Check that the record names a platform frame and at least one actuated joint."""
         if not self.platform_frame:
             raise DeclarationError("the declaration names no platform frame")
         if not any(j.actuated for j in self.joints):
@@ -283,6 +289,7 @@ class MechanismDeclaration(abc.ABC):
         raise NotImplementedError
 
     def task_from_position(self, t: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
+        """Task coordinates of a numeric platform position [m] (inverse of task_position)."""
         raise NotImplementedError
 
     def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
@@ -318,6 +325,7 @@ class MechanismDeclaration(abc.ABC):
 
     @classmethod
     def parameter(cls, name: str) -> Parameter:
+        """The design parameter ``name``, or a ``DesignParameterError`` naming the allowed ones."""
         for prm in cls.parameters:
             if prm.name == name:
                 return prm
@@ -327,6 +335,7 @@ class MechanismDeclaration(abc.ABC):
 
     @classmethod
     def defaults(cls) -> dict[str, float]:
+        """Every design parameter at its default value."""
         return {prm.name: prm.default for prm in cls.parameters}
 
     @classmethod
@@ -339,5 +348,6 @@ class MechanismDeclaration(abc.ABC):
 
     @classmethod
     def continuous_parameters(cls) -> tuple[Parameter, ...]:
+        """The parameters that can vary continuously (symbolic in the twin): all but the integer ones."""
         return tuple(prm for prm in cls.parameters if not prm.integer)
 

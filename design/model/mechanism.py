@@ -37,6 +37,7 @@ class Mechanism:
         return self.declaration.task
 
     def home_pose(self) -> np.ndarray:
+        """Task coordinates of the declared home configuration at this design."""
         return np.asarray(self.declaration.home_pose(self.design), dtype=float)
 
     # ---- poses -------------------------------------------------------------------
@@ -75,14 +76,17 @@ class Mechanism:
         return x
 
     def pose_from_placement(self, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+        """Task coordinates of a numeric platform placement (rotation, translation [m])."""
         if self.task.kind == "orientation":
             return self.declaration.task_from_rotation(rotation, self.design)
         return self.declaration.task_from_position(translation, self.design)
 
     def target_rotation(self, x: np.ndarray) -> np.ndarray:
+        """Platform rotation (3x3, world from platform) of task coordinates ``x``."""
         return np.asarray(self.declaration.task_rotation(list(x), self.design), dtype=float)
 
     def target_position(self, x: np.ndarray) -> np.ndarray:
+        """Platform origin [m] of task coordinates ``x``."""
         return np.asarray(self.declaration.task_position(list(x), self.design), dtype=float).reshape(3)
 
     @cached_property

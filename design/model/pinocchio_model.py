@@ -230,9 +230,11 @@ class PinocchioModel:
         return pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas).copy()
 
     def frame_placement(self, name: str) -> pin.SE3:
+        """World placement of a declared frame at the last update."""
         return self.data.oMf[self.frame_ids[name]]
 
     def platform_placement(self, q: np.ndarray | None = None) -> pin.SE3:
+        """World placement of the platform frame at ``q`` (or the last update)."""
         if q is not None:
             self.update(q, jacobians=False)
         return self.data.oMf[self.platform_frame_id]
@@ -242,7 +244,9 @@ class PinocchioModel:
         return pin.getFrameJacobian(self.model, self.data, self.platform_frame_id, reference).copy()
 
     def integrate(self, q: np.ndarray, dv: np.ndarray) -> np.ndarray:
+        """``q (+) v``: Pinocchio's integration on the configuration manifold."""
         return pin.integrate(self.model, q, dv)
 
     def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        """``q1 (-) q0``: the tangent vector from ``q0`` to ``q1``."""
         return pin.difference(self.model, q0, q1)

@@ -41,12 +41,14 @@ from pardesign.analysis.workspace import box_grid
 
 @dataclass(frozen=True)
 class Constraint:
+    """A per-pose constraint ``INDEX>=VALUE`` or ``INDEX<=VALUE`` on a local index."""
     index: str
     op: str  # ">=" or "<="
     value: float
 
     @staticmethod
     def parse(text: str) -> "Constraint":
+        """A constraint from its text, or an ``OptimizationError`` naming the allowed syntax."""
         for op in (">=", "<="):
             if op in text:
                 name, _, value = text.partition(op)
@@ -65,6 +67,7 @@ class Constraint:
 
 @dataclass
 class Problem:
+    """A design optimization: objective index, variables with bounds, constraints, fixed design and workspace grid."""
     declaration: MechanismDeclaration
     objective: str
     vary: list[tuple[str, float, float]]
@@ -102,6 +105,7 @@ class Problem:
 
 @dataclass
 class Result:
+    """An optimizer's answer: the design, objective, margins, active and violated constraints, and its counts."""
     method: str
     status: str  # "optimal", "infeasible", "not converged", ...
     feasible: bool
@@ -118,6 +122,7 @@ class Result:
     numeric_check: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
+        """The result as a JSON-ready dict."""
         return dict(self.__dict__)
 
 
@@ -201,6 +206,7 @@ def _result(fn: _Functions, method: str, status: str, zv: np.ndarray, evals: int
 
 
 def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: _Functions | None = None, max_iter: int = 200) -> Result:
+    """IPOPT from ``z0`` (scaled variables, default the middle of the box) with exact gradients."""
     fn = fn or _Functions(problem)
     k = len(problem.vary)
     z0 = np.full(k, 0.5) if z0 is None else np.asarray(z0, dtype=float)
@@ -215,6 +221,7 @@ def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: _Functions |
 
 
 def solve_multistart(problem: Problem, starts: int = 8, seed: int = 0) -> Result:
+    """IPOPT from ``starts`` seeded random starts; the best feasible result."""
     fn = _Functions(problem)
     rng = np.random.default_rng(seed)
     best: Result | None = None

@@ -55,6 +55,7 @@ def _basis(rows: np.ndarray) -> np.ndarray:
 
 @dataclass
 class StiffnessAllocation:
+    """Actuator stiffnesses found by a convex allocation, with the objective and the equal-shares baseline."""
     k: np.ndarray
     objective: float  # smallest eigenvalue [N/m or N m/rad] or condition number
     equal_allocation_objective: float
@@ -85,6 +86,7 @@ def _cond(rows_list: list[np.ndarray], k: np.ndarray) -> float:
 
 
 def max_min_stiffness(mech: Mechanism, poses: Sequence[Sequence[float] | np.ndarray] | np.ndarray, budget: float) -> StiffnessAllocation:
+    """Actuator stiffnesses within ``budget`` (their sum) maximising the smallest principal stiffness over the poses (an LMI)."""
     if not budget > 0:
         raise ConvexProblemError(f"budget {budget!r} must be positive [N/m or N m/rad]")
     rows_list = physical_rows(mech, poses)
@@ -108,6 +110,7 @@ def max_min_stiffness(mech: Mechanism, poses: Sequence[Sequence[float] | np.ndar
 
 
 def min_condition(mech: Mechanism, poses: Sequence[Sequence[float] | np.ndarray] | np.ndarray, budget: float) -> StiffnessAllocation:
+    """Actuator stiffnesses within ``budget`` minimising the spread of the principal stiffnesses over the poses."""
     rows_list = physical_rows(mech, poses)
     n = rows_list[0].shape[0]
     # homogeneous in k: scale the rows so that unit stiffnesses give K of order one
@@ -132,6 +135,7 @@ def min_condition(mech: Mechanism, poses: Sequence[Sequence[float] | np.ndarray]
 
 @dataclass
 class TorqueDistribution:
+    """Actuator forces balancing a wrench with the smallest peak, or the reason none exists."""
     tau: np.ndarray
     norm: float
     status: str

@@ -188,4 +188,5 @@ def _warm_up(decl: MechanismDeclaration) -> None:
 
 
 def read_sweep(store: str | os.PathLike) -> xr.Dataset:
+    """Load a sweep store into memory."""
     return xr.open_zarr(store, consolidated=False).load()

@@ -45,6 +45,7 @@ def _arc(a: np.ndarray, b: np.ndarray, centre: np.ndarray, n: int = 24) -> np.nd
 
 
 def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | None = None) -> Path:
+    """A 3-D drawing of ``mech`` at configuration ``q`` written to ``path`` (PNG)."""
     pm = mech.model
     pm.update(q, jacobians=False)
     record = pm.record

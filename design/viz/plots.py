@@ -21,6 +21,7 @@ import xarray as xr  # noqa: E402
 
 from pardesign.analysis.maps import best_point  # noqa: E402
 from pardesign.io.atomic import atomic_output  # noqa: E402
+from pardesign.model.kernel import Reason  # noqa: E402
 
 
 def _label(ds: xr.Dataset, name: str) -> str:
@@ -72,7 +73,7 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
             if workspace:
                 assert reason is not None
                 r = reason.values
-                ax.pcolormesh(x, y, np.where(r == 3, 1.0, np.where(r != 0, 0.5, np.nan)), cmap="gray_r", vmin=0, vmax=1, shading="nearest")
+                ax.pcolormesh(x, y, np.where(r == Reason.SINGULAR, 1.0, np.where(r != Reason.FEASIBLE, 0.5, np.nan)), cmap="gray_r", vmin=0, vmax=1, shading="nearest")
             norm = None
             if da.attrs.get("plot_scale") == "log" and np.nanmax(da.values) > 0:
                 positive = da.values[da.values > 0]
