@@ -15,11 +15,7 @@ Layers (each imports only those before it): ``model``, ``kinematics``, ``analysi
 ``synthesis``, ``io`` and ``viz``, ``app``; ``mechanisms`` holds the declarations.
 """
 
-from __future__ import annotations
-
-from typing import Sequence
-
-import numpy as np
+from typing import TYPE_CHECKING as _TYPE_CHECKING
 
 __version__ = "0.2.0"
 
@@ -27,10 +23,16 @@ from pardesign.analysis.global_indices import GlobalIndex, WorkspaceMean
 from pardesign.analysis.indices import LOCAL_INDICES, IndexSettings, index_model
 from pardesign.analysis.workspace import box_grid
 from pardesign.errors import MechanismError
-from pardesign.kinematics.closure import ClosureResult, inverse_kinematics
+from pardesign.kinematics.closure import ClosureResult
+from pardesign.kinematics.closure import inverse_kinematics as _inverse_kinematics
 from pardesign.kinematics.velocity import velocity_analysis
 from pardesign.model.declaration import MechanismDeclaration, Parameter, TaskSpace, placement
 from pardesign.model.mechanism import Mechanism
+
+if _TYPE_CHECKING:
+    from typing import Sequence
+
+    import numpy as np
 
 __all__ = [
     "__version__",
@@ -69,7 +71,7 @@ def mechanism_names() -> list[str]:
     return mechanisms.names()
 
 
-def close(mech: Mechanism, pose: Sequence[float] | np.ndarray) -> ClosureResult:
+def close(mech: Mechanism, pose: "Sequence[float] | np.ndarray") -> ClosureResult:
     """Close the loops of ``mech`` at task coordinates ``pose`` (continuation from home):
     the configuration ``q``, the residual and the iterations, or a ``ClosureError``."""
-    return inverse_kinematics(mech, pose)
+    return _inverse_kinematics(mech, pose)

@@ -118,14 +118,23 @@ class Puu3(MechanismDeclaration):
         return np.array([0.0, 0.0, -float(self.home_geometry(p)["depth"])])
 
     def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> list[Any]:
-        """Slider travels q_i [m]: the smaller root of |P + r e_i - A1_i - q d_i| = L."""
+        """Slider travels q_i [m]: the root of |P + r e_i - A1_i - q d_i| = L on the home
+        assembly branch. The roots are ``q = b -/+ sqrt(b^2 - |w|^2 + L^2)``; on the root
+        taken, the strut (slider to platform joint) has the component ``+/- sqrt(...)``
+        along the guide direction d_i, so the branch is the sign of that component at
+        home, ``g cos(phi) + sqrt(L^2 - g^2) sin(phi)`` (g the home gap): the smaller root
+        when the strut leans along the guide, the larger one when it leans against it
+        (e.g. a slider that has passed the platform radius at home). The sign changes only
+        where the strut is normal to its guide, a type-I singularity."""
         P = sm.vec3(x[0], x[1], x[2])
+        g = p["R"] - p["r"] - p["q_home"] * sm.cos(p["phi"])
+        along = sm.sign(g * sm.cos(p["phi"]) + sm.sqrt(p["L"] ** 2 - g * g) * sm.sin(p["phi"]))
         out = []
         for eta in AZIMUTHS:
             e, _, d = self.guide(p, eta)
             w = P + (p["r"] - p["R"]) * e
             b = sm.dot(w, d)
-            out.append(b - sm.sqrt(b * b - sm.dot(w, w) + p["L"] ** 2))
+            out.append(b - along * sm.sqrt(b * b - sm.dot(w, w) + p["L"] ** 2))
         return out
 
     def elastic_links(self, p: Mapping[str, float]) -> list:

@@ -29,47 +29,13 @@ from typing import Any
 
 import casadi as ca
 
-from pardesign.kinematics.symbolic_closure import inverse_kinematics_function, task_residual
+from pardesign.kinematics.symbolic_closure import gauss_newton_step_function, inverse_kinematics_function, task_residual
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.mechanism import task_rate_map_expr
-from pardesign.model.kernel import GRAVITY, angular_jacobian, motion_rows
+from pardesign.model.kernel import GRAVITY, angular_jacobian, cholesky, cholesky_solve, motion_rows, spd_solve
 
 CLOSURE_TOLERANCE = 1e-11  # [m or rad]: stop Newton once the residual is below this
 GAUSS_NEWTON_STEPS = 4  # closure steps of over-constrained mechanisms (quadratic: zero residual)
-
-
-def cholesky(M: ca.SX) -> list[list[Any]]:
-    """Lower Cholesky factor (as nested lists of SX) of a symmetric positive definite matrix."""
-    n = M.shape[0]
-    L: list[list[Any]] = [[ca.SX(0)] * n for _ in range(n)]
-    for j in range(n):
-        d = M[j, j] - sum((L[j][k] * L[j][k] for k in range(j)), ca.SX(0))
-        L[j][j] = ca.sqrt(d)
-        for i in range(j + 1, n):
-            L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] for k in range(j)), ca.SX(0))) / L[j][j]
-    return L
-
-
-def cholesky_solve(L: list[list[Any]], B: ca.SX) -> ca.SX:
-    """``(L L^T)^-1 B`` by forward and backward substitution."""
-    n = len(L)
-    cols = []
-    for c in range(B.shape[1]):
-        y: list[Any] = []
-        for i in range(n):
-            y.append((B[i, c] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))) / L[i][i])
-        x: list[Any] = [ca.SX(0)] * n
-        for i in reversed(range(n)):
-            x[i] = (y[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))) / L[i][i]
-        cols.append(ca.vertcat(*x))
-    return ca.horzcat(*cols)
-
-
-def spd_solve(M: ca.SX, B: ca.SX) -> ca.SX:
-    """``M^-1 B`` for a symmetric positive definite SX matrix by an explicit Cholesky
-    factorisation and two triangular substitutions (far fewer operations than CasADi's
-    symbolic QR: the factor is shared by every right-hand side)."""
-    return cholesky_solve(cholesky(M), B)
 
 
 class DynamicsTwin:
@@ -194,17 +160,7 @@ class DynamicsTwin:
 
     @cached_property
     def _gauss_newton_step(self) -> ca.Function:
-        """``(q, x, p) -> (q_next, residual)``: one Gauss-Newton step of the closure and
-        task residual (``dv = -(G^T G)^-1 G^T g``), and the residual before it."""
-        twin = self.twin
-        dv = ca.SX.sym("dv", twin.nv)
-        q = twin.integrate_expr(twin.q, dv)
-        g = ca.vertcat(twin.residual(q, twin.p), task_residual(twin, q, self.x))
-        G = ca.substitute(ca.jacobian(g, dv), dv, ca.SX.zeros(twin.nv))
-        g0 = ca.substitute(g, dv, ca.SX.zeros(twin.nv))
-        step = -spd_solve(ca.mtimes(G.T, G), ca.mtimes(G.T, g0))
-        return ca.Function("gauss_newton_step", [twin.q, self.x, twin.p], [twin.integrate_expr(twin.q, step), ca.mmax(ca.fabs(g0))],
-                           {"cse": True})
+        return gauss_newton_step_function(self.twin)
 
     @cached_property
     def inverse_dynamics_function(self) -> ca.Function:

@@ -24,6 +24,7 @@ import casadi as ca
 import numpy as np
 
 from pardesign.codegen import compiled
+from pardesign.kinematics.grid_closure import GridClosure, home_assembly
 from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_index
 from pardesign.analysis.workspace import TaskGrid, box_grid
 from pardesign.errors import DesignParameterError, InfeasibleDesignError
@@ -49,7 +50,13 @@ class GlobalValues:
 
 
 class GlobalIndex:
-    """Compiled workspace means (and optionally their design gradients) on one grid."""
+    """Compiled workspace means (and optionally their design gradients) on one grid.
+
+    On the generic path each evaluation first closes every pose of the grid
+    (``GridClosure``: warm-started from the last design's solutions, cold from the home
+    assembly), then the masked sums and their total design gradients come from one
+    compiled call; poses that do not close carry no weight (their reason is kept in
+    ``last_reason``)."""
 
     def __init__(self, model: IndexModel, grid: TaskGrid, names: Sequence[str], gradient: bool = True, native: bool = True):
         self.model, self.grid = model, grid
@@ -59,18 +66,50 @@ class GlobalIndex:
         feasible = model.reason == int(Reason.FEASIBLE)
         num = ca.vertcat(*[ca.if_else(feasible, w * model.local(n), 0) for n in self.names])
         den = ca.if_else(feasible, w, 0)
-        outs = [num, den] + ([ca.jacobian(num, model.p)] if gradient else [])
-        per_pose = ca.Function("per_pose", [model.x, w, model.p], outs, {"cse": True})
-        tag = hashlib.sha1(repr((model.declaration.name, self.names, gradient, grid.size)).encode()).hexdigest()[:10]
+        outs = [num, den] + ([model.d_dp(num)] if gradient else [])
+        generic = model.path == "generic"
+        inputs = [model.x, w, model.p] + ([model.q] if generic else [])
+        per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})
+        tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, grid.size)).encode()).hexdigest()[:10]
         mapped = per_pose.map(f"global_{model.declaration.name}_{tag}", "serial", grid.size, [2], list(range(len(outs))))
         self.function, self.native = compiled(mapped) if native else (mapped, False)
         self._points = ca.DM(grid.points)
         self._weights = ca.DM(grid.weights.reshape(1, -1))
         self._total = float(grid.weights.sum())
+        self.closure: GridClosure | None = GridClosure(model.twin, grid.size) if generic else None
+        self.last_reason: np.ndarray | None = None  # generic path: the closure's reason per pose
+
+    def _design_of(self, p: np.ndarray) -> dict[str, float]:
+        design = dict(zip((prm.name for prm in self.model.parameters), map(float, p)))
+        design.update(self.model.structural_of())
+        return design
+
+    def _closed(self, p: np.ndarray) -> tuple[ca.DM, ca.DM]:
+        """Weights masked by the closure and the closed configurations (generic path)."""
+        assert self.closure is not None
+        decl = self.model.declaration
+        q_home = x_home = None
+        design = self._design_of(p)
+        x_home = np.asarray(decl.home_pose(decl.resolve_design(design)), dtype=float)
+        if self.closure.last_q is None or not np.isfinite(self.closure.last_q).any():
+            q_home = home_assembly(decl, design)
+        q, reason = self.closure.solve(self.grid.points, self.grid.shape, p, q_home, x_home)
+        if not (reason == int(Reason.FEASIBLE)).any() and q_home is None:  # warm start lost everything: start cold
+            self.closure.last_q = None
+            q, reason = self.closure.solve(self.grid.points, self.grid.shape, p, home_assembly(decl, design), x_home)
+        self.last_reason = reason
+        ok = reason == int(Reason.FEASIBLE)
+        filler = np.nan_to_num(q[:, ok][:, :1] if ok.any() else np.zeros((q.shape[0], 1)))
+        q = np.where(ok, np.nan_to_num(q), filler)
+        return ca.DM(self.grid.weights.reshape(1, -1) * ok), ca.DM(q)
 
     def evaluate_vector(self, p: np.ndarray) -> GlobalValues:
         """Global values at a vector of the model's continuous parameters."""
-        out = self.function(self._points, self._weights, ca.DM(p))
+        if self.closure is None:
+            out = self.function(self._points, self._weights, ca.DM(p))
+        else:
+            weights, q = self._closed(np.asarray(p, dtype=float))
+            out = self.function(self._points, weights, ca.DM(p), q)
         den = float(out[1])
         coverage = den / self._total
         params = tuple(prm.name for prm in self.model.parameters)

@@ -71,7 +71,7 @@ from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import IndexSetupError
 from pardesign.model.mechanism import task_rate_map_expr
 from pardesign.model.spectra import eigenvalues
-from pardesign.model.kernel import REASONS, Reason, actuator_rate_scale, actuator_stiffnesses
+from pardesign.model.kernel import REASONS, Reason, actuator_rate_scale, actuator_stiffnesses, spd_solve
 
 
 
@@ -146,12 +146,30 @@ def _inv(A: ca.SX) -> ca.SX:
     return ca.inv_minor(A) if A.shape[0] <= 3 else ca.inv(A)
 
 
+PATHS = ("closed-form", "generic")
+"""How an index model gets the actuated coordinates of a pose: the declaration's
+closed-form inverse kinematics, or the loop closure of the twin (any declaration)."""
+
+
 class IndexModel:
-    """Per-pose CasADi expressions of every local index of one declaration."""
+    """Per-pose CasADi expressions of every local index of one declaration.
+
+    ``path="closed-form"``: expressions of ``(x, p)`` through the declaration's
+    ``explicit_actuated_ik``. ``path="generic"``: expressions of ``(x, p, q)`` with ``q``
+    the closed configuration of pose ``x`` (``pardesign.kinematics.grid_closure``
+    solves it); derivatives in ``x`` and ``p`` are total derivatives through the closure
+    by the implicit function theorem: with ``g(q, x, p) = 0`` the closure and task
+    residual and ``G = dg/dv``, ``dv/dx = -(G^T G)^-1 G^T dg/dx`` (over-constrained
+    closures included: ``G`` has full column rank away from singularities), likewise in
+    ``p``. Both give the same values and gradients (tested to 1e-9).
+    """
 
     def __init__(self, declaration: MechanismDeclaration, structural: Mapping[str, float] | None = None,
-                 settings: IndexSettings | None = None):
+                 settings: IndexSettings | None = None, path: str = "closed-form"):
+        if path not in PATHS:
+            raise IndexSetupError(f"index path {path!r} unknown; allowed: {', '.join(PATHS)}")
         self.declaration = declaration
+        self.path = path
         self.settings = (settings or IndexSettings()).with_length(declaration)
         self.twin = twin_of(declaration, structural or {})
         self.parameters = self.twin.parameters
@@ -160,13 +178,8 @@ class IndexModel:
         self.x = ca.SX.sym("x", n)
         values = self.twin.design_values
         self.values = values
-        xs = [self.x[i] for i in range(n)]
-        with sm.recorded_square_roots(self.settings.root_floor) as roots:
-            qa = declaration.explicit_actuated_ik(xs, values)
-            if qa is None:
-                raise IndexSetupError(f"{declaration.name} has no closed-form actuated inverse kinematics; indices need it")
-            self.qa = ca.vertcat(*qa)
-        self.roots = [r for r in roots if ca.depends_on(r, self.x)]
+        self.actuated = [j for j in self.twin.record.joints if j.actuated]
+        self.n, self.na = n, len(self.actuated)
         # The home configuration's own square roots: conditions on the design alone for
         # the declared home to exist (the numeric path starts every closure from it).
         from pardesign.model.declaration import Builder
@@ -174,15 +187,53 @@ class IndexModel:
         with sm.recorded_square_roots(self.settings.root_floor) as home_roots:
             declaration.build(Builder(), values)
         self.design_roots = [r for r in home_roots if ca.depends_on(r, self.p)]
-        self.actuated = [j for j in self.twin.record.joints if j.actuated]
-        self.n, self.na = n, len(self.actuated)
-        self.Jinv = ca.jacobian(self.qa, self.x)  # task-coordinate inverse Jacobian
+        if path == "closed-form":
+            xs = [self.x[i] for i in range(n)]
+            with sm.recorded_square_roots(self.settings.root_floor) as roots:
+                qa = declaration.explicit_actuated_ik(xs, values)
+                if qa is None:
+                    raise IndexSetupError(f"{declaration.name} has no closed-form actuated inverse kinematics; "
+                                          "use the generic path (--path generic)")
+                self.qa = ca.vertcat(*qa)
+            self.roots = [r for r in roots if ca.depends_on(r, self.x)]
+            self.q = ca.SX.sym("q", 0)
+            self.Jinv = ca.jacobian(self.qa, self.x)  # task-coordinate inverse Jacobian
+        else:
+            from pardesign.kinematics.symbolic_closure import task_residual
+
+            twin = self.twin
+            self.q = twin.q
+            g = ca.vertcat(twin.residual_expr, task_residual(twin, twin.q, self.x))
+            G = ca.mtimes(ca.jacobian(g, twin.q), twin.tangent_map)  # dg/dv at the closed q
+            normal = ca.mtimes(G.T, G)
+            self._dv_dx = -spd_solve(normal, ca.mtimes(G.T, ca.jacobian(g, self.x)))
+            self._dv_dp = -spd_solve(normal, ca.mtimes(G.T, ca.jacobian(g, self.p)))
+            act_q = [twin.idx_q[j.name] for j in self.actuated]
+            act_v = [twin.idx_v[j.name] for j in self.actuated]
+            self.qa = ca.vertcat(*[twin.q[i] for i in act_q])
+            self.roots = []  # reachability is the closure's (reason from the grid closure)
+            self.Jinv = ca.vertcat(*[self._dv_dx[i, :] for i in act_v])
         Lc = self.settings.characteristic_length
         assert Lc is not None  # with_length resolved it
         self.D = ca.diag(ca.DM(np.array(actuator_rate_scale([j.kind for j in self.actuated], Lc))))
         E = task_rate_map_expr(declaration, self.x, values)
         self.M = ca.mtimes(E.T, E)
         self.Minv = _inv(self.M)
+
+    # ---- total derivatives (through the closure on the generic path) -------------
+    def d_dx(self, expr: ca.SX) -> ca.SX:
+        """Derivative of an expression of ``(x, p[, q])`` in the pose ``x`` (rows: the
+        entries of ``expr``), ``q`` following the closure on the generic path."""
+        if self.path == "closed-form":
+            return ca.jacobian(expr, self.x)
+        return ca.jacobian(expr, self.x) + ca.mtimes([ca.jacobian(expr, self.q), self.twin.tangent_map, self._dv_dx])
+
+    def d_dp(self, expr: ca.SX) -> ca.SX:
+        """Derivative of an expression in the continuous design parameters ``p``, ``q``
+        following the closure on the generic path: the design gradient."""
+        if self.path == "closed-form":
+            return ca.jacobian(expr, self.p)
+        return ca.jacobian(expr, self.p) + ca.mtimes([ca.jacobian(expr, self.q), self.twin.tangent_map, self._dv_dp])
 
     @cached_property
     def K_task(self) -> ca.SX:
@@ -211,7 +262,7 @@ class IndexModel:
     def H(self) -> list[ca.SX]:
         """Second-order influence coefficients ``H_k`` (n x n_a each), k over actuators."""
         J = self.J
-        dJ = ca.jacobian(ca.vec(J), self.x)  # (n n_a) x n
+        dJ = self.d_dx(ca.vec(J))  # (n n_a) x n
         out = []
         for k in range(self.na):
             Hk = ca.SX.zeros(self.n, self.na)
@@ -292,16 +343,33 @@ class IndexModel:
         for r in self.roots:
             reach = ca.logic_and(reach, r > 0)
         stroke = ca.SX(1)
-        for i, j in enumerate(self.actuated):
-            stroke = ca.logic_and(stroke, ca.logic_and(self.qa[i] >= j.lower, self.qa[i] <= j.upper))
+        if self.path == "closed-form":  # actuated strokes
+            for i, j in enumerate(self.actuated):
+                stroke = ca.logic_and(stroke, ca.logic_and(self.qa[i] >= j.lower, self.qa[i] <= j.upper))
+        else:  # every joint but spherical ones, as the numeric path (closure.limit_violations)
+            for j in self.twin.record.joints:
+                if j.kind == "spherical":
+                    continue
+                i = self.twin.idx_q[j.name]
+                for k in range(2 if j.kind == "universal" else 1):
+                    v = self.q[i + k]
+                    stroke = ca.logic_and(stroke, ca.logic_and(v >= j.lower - 1e-12, v <= j.upper + 1e-12))
         singular = self.local("inv_kappa") < self.settings.singular_tolerance
         return ca.if_else(ca.logic_not(reach), int(Reason.UNREACHABLE),
                           ca.if_else(ca.logic_not(stroke), int(Reason.JOINT_LIMIT), ca.if_else(singular, int(Reason.SINGULAR), int(Reason.FEASIBLE))))
 
+    @property
+    def pose_inputs(self) -> list[ca.SX]:
+        """What the per-pose expressions depend on: ``[x, p]``, and ``q`` (the closed
+        configuration of the pose) on the generic path."""
+        return [self.x, self.p] if self.path == "closed-form" else [self.x, self.p, self.q]
+
     def local_function(self, names: Sequence[str]) -> ca.Function:
-        """``(x, p) -> (values, reason)``: the named local indices at one pose."""
+        """``(x, p) -> (values, reason)`` (generic path: ``(x, p, q)``): the named local
+        indices at one pose."""
         vals = ca.vertcat(*[self.local(n) for n in names])
-        return ca.Function("local_indices", [self.x, self.p], [vals, self.reason], ["x", "p"], ["values", "reason"])
+        labels = ["x", "p", "q"][: len(self.pose_inputs)]
+        return ca.Function("local_indices", self.pose_inputs, [vals, self.reason], labels, ["values", "reason"])
 
     def parameter_vector(self, design: Mapping[str, float]) -> np.ndarray:
         """The vector of continuous parameters of a design, in the model's order."""
@@ -312,10 +380,21 @@ class IndexModel:
         return dict(self.twin.structural)
 
 
+def available_paths(declaration: MechanismDeclaration) -> tuple[str, ...]:
+    """The index paths a declaration has: the generic one always, the closed form when it
+    declares ``explicit_actuated_ik``."""
+    has_closed_form = type(declaration).explicit_actuated_ik is not MechanismDeclaration.explicit_actuated_ik
+    return ("closed-form", "generic") if has_closed_form else ("generic",)
+
+
 def index_model(declaration: MechanismDeclaration, design: Mapping[str, float] | None = None,
-                settings: IndexSettings | None = None) -> IndexModel:
-    """The index model of a declaration with the structural parameters of ``design``."""
+                settings: IndexSettings | None = None, path: str | None = None) -> IndexModel:
+    """The index model of a declaration with the structural parameters of ``design``, on
+    ``path`` (default: the closed form where the declaration has one, else generic)."""
     structural = declaration.structural_design(declaration.resolve_design(design))
     settings = settings or IndexSettings()
-    key = (declaration.cache_key(structural), settings)
-    return _MODELS.get(key, lambda: IndexModel(declaration, structural, settings))
+    path = path or available_paths(declaration)[0]
+    if path not in available_paths(declaration):
+        raise IndexSetupError(f"{declaration.name} has no {path} path; it has: {', '.join(available_paths(declaration))}")
+    key = (declaration.cache_key(structural), settings, path)
+    return _MODELS.get(key, lambda: IndexModel(declaration, structural, settings, path))

@@ -28,12 +28,17 @@ from pardesign.errors import DesignParameterError, InfeasibleDesignError, Mechan
 from pardesign.analysis.global_indices import GlobalIndex
 from pardesign.analysis.indices import (
     LOCAL_INDICES,
+    PATHS,
     REASONS,
     IndexSettings,
+    available_paths,
     index_model,
     index_unit,
     resolve_index,
 )
+from pardesign.analysis.paths import choose_path
+from pardesign.errors import IndexSetupError
+from pardesign.kinematics.grid_closure import GridClosure, home_assembly
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.workspace import TaskGrid, box_grid, numeric_feasibility
 from pardesign.model.kernel import Reason
@@ -88,9 +93,13 @@ def parse_vary(text: str, declaration: MechanismDeclaration) -> tuple[str, np.nd
 
 def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: Sequence[str],
                base: Mapping[str, Any] | None = None, bounds: Sequence[tuple[float, float]] | None = None,
-               counts: int | Sequence[int] = 20, settings: IndexSettings | None = None, progress: ProgressFactory | None = None) -> xr.Dataset:
+               counts: int | Sequence[int] = 20, settings: IndexSettings | None = None, progress: ProgressFactory | None = None,
+               path: str | None = None) -> xr.Dataset:
     """Global indices over the grid of design values ``vary`` (the other parameters at
-    ``base``)."""
+    ``base``). ``path``: None takes the closed form at every design where it agrees with
+    the closure from home (checked at each design's home pose, and at sample poses of the
+    base design), the generic path elsewhere; ``"closed-form"`` or ``"generic"`` forces
+    one (a forced closed form that disagrees leaves the design NaN, status 3)."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = [resolve_index(i) for i in indices]
     base_design = declaration.resolve_design(base)
@@ -99,17 +108,36 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
     data = {n: np.full(shape, np.nan) for n in names}
     coverage = np.zeros(shape)
     status = np.zeros(shape, dtype=np.int8)
+    used = np.full(shape, -1, dtype=np.int8)  # index path per design: 0 closed form, 1 generic
+    notes: list[str] = []
     evaluators: dict[tuple, GlobalIndex] = {}
+    samples = grid.points[:, np.linspace(0, grid.size - 1, 5).astype(int)].T
+    if path != "generic" and "closed-form" in available_paths(declaration):
+        base_path, note = choose_path(declaration, path, base_design, samples)  # the sample poses, once
+        if note:
+            notes.append(f"base design: {note}")
+            if path is None:
+                path = "generic"  # off branch inside the workspace: the whole map on the closure
     combos = list(itertools.product(*[range(s) for s in shape]))
     bar = progress(len(combos), f"{declaration.name} design map", "design") if progress else _NoBar()
     for idx in combos:
         design = dict(base_design)
         design.update({name: float(values[i]) for (name, values), i in zip(vary, idx)})
         design = declaration.resolve_design(design)
-        model = index_model(declaration, design, settings)
-        key = tuple(sorted(model.structural_of().items()))
+        try:
+            chosen, note = choose_path(declaration, path, design)
+        except IndexSetupError as exc:  # a forced closed form off the closure's branch
+            status[idx] = 3
+            notes.append(str(exc))
+            bar.update(1)
+            continue
+        if note and len(notes) < 10:
+            notes.append(note)
+        model = index_model(declaration, design, settings, chosen)
+        key = (tuple(sorted(model.structural_of().items())), chosen)
         if key not in evaluators:
             evaluators[key] = GlobalIndex(model, grid, names, gradient=False)
+        used[idx] = PATHS.index(chosen)
         try:
             res = evaluators[key].evaluate(design)
         except InfeasibleDesignError:
@@ -131,31 +159,44 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         ds[n] = xr.Variable(dims, data[n], {"long_name": f"workspace mean of {n}: {info.doc}",
                                             "units": index_unit(n, declaration.task.kind), "better": info.better})
     ds["coverage"] = xr.Variable(dims, coverage, {"long_name": "feasible share of the workspace measure", "units": "1"})
-    ds["design_status"] = xr.Variable(dims, status, {"flag_values": [0, 2], "flag_meanings": "evaluated no_feasible_pose"})
+    ds["design_status"] = xr.Variable(dims, status, {"flag_values": [0, 2, 3], "flag_meanings": "evaluated no_feasible_pose closed_form_off_branch"})
+    ds["index_path"] = xr.Variable(dims, used, {"long_name": "index path of the design", "flag_values": [-1, 0, 1],
+                                                "flag_meanings": "none closed_form generic"})
     ds.attrs.update(_provenance())
     ds.attrs.update(_grid_attrs(grid, settings))
     ds.attrs.update({
         "kind": "design map", "mechanism": declaration.name, "source": declaration.source,
         "base_design": str({k: base_design[k] for k in base_design}),
         "indices": ", ".join(names),
+        "path_notes": "; ".join(notes) or "none",
     })
     return ds
 
 
 def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], design: Mapping[str, Any] | None = None,
                   bounds: Sequence[tuple[float, float]] | None = None, counts: int | Sequence[int] = 40,
-                  settings: IndexSettings | None = None, numeric: bool = False) -> xr.Dataset:
+                  settings: IndexSettings | None = None, numeric: bool = False, path: str | None = None) -> xr.Dataset:
     """Local indices and feasibility reasons over a task grid of one design. With
     ``numeric``, also the reasons of the Pinocchio path (passive joint limits included),
     its type-I and type-II inverse condition numbers and the condition number of the
-    task-space inertia (slower: pose by pose)."""
+    task-space inertia (slower: pose by pose). ``path`` as in ``design_map``."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = [resolve_index(i) for i in indices]
     design = declaration.resolve_design(design)
     grid = box_grid(declaration, bounds, counts, design)
-    model = index_model(declaration, design, settings)
+    samples = grid.points[:, np.linspace(0, grid.size - 1, 5).astype(int)].T
+    chosen, note = choose_path(declaration, path, design, samples)
+    model = index_model(declaration, design, settings, chosen)
     f = model.local_function(names).map(grid.size)
-    values, reason = f(grid.points, model.parameter_vector(design))
+    p = model.parameter_vector(design)
+    if chosen == "generic":
+        closure = GridClosure(model.twin, grid.size)
+        q, closed = closure.solve(grid.points, grid.shape, p, home_assembly(declaration, design), np.asarray(declaration.home_pose(design)))
+        ok = closed == Reason.FEASIBLE
+        values, reason = f(grid.points, p, np.where(ok, np.nan_to_num(q), np.nan_to_num(q[:, ok][:, :1]) if ok.any() else 0.0))
+        reason = np.where(ok, np.asarray(reason).ravel(), closed)
+    else:
+        values, reason = f(grid.points, p)
     values = np.asarray(values).reshape(len(names), *grid.shape)
     reason = np.asarray(reason).reshape(grid.shape).astype(np.int8)
     coords = {n: xr.Variable(n, a, {"units": u}) for n, a, u in zip(grid.names, grid.axes, grid.units)}
@@ -185,7 +226,7 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     ds.attrs.update(_provenance())
     ds.attrs.update(_grid_attrs(grid, settings))
     ds.attrs.update({"kind": "workspace map", "mechanism": declaration.name, "source": declaration.source,
-                     "design": str(design), "indices": ", ".join(names)})
+                     "design": str(design), "indices": ", ".join(names), "index_path": chosen, "path_notes": note or "none"})
     return ds
 
 

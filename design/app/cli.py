@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from types import ModuleType
 from typing import Sequence
 
 from pardesign.app.commands import analyze, bench, dynamics, listing, mapping, optimize, reproduce, show, stiffness, sweep
 from pardesign.app.common import Parser
+from pardesign import __version__
 from pardesign.errors import MechanismError
 
 COMMANDS: dict[str, ModuleType] = {m.NAME: m for m in (listing, analyze, mapping, show, dynamics, stiffness, optimize, sweep, reproduce, bench)}
@@ -21,8 +23,11 @@ COMMANDS: dict[str, ModuleType] = {m.NAME: m for m in (listing, analyze, mapping
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every command in ``COMMANDS``."""
-    parser = Parser(prog="optimize.py", description="Optimal design of closed-chain (parallel) mechanisms.")
+    """The argument parser of every command in ``COMMANDS`` (named after the launcher)."""
+    launcher = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
+    prog = "optimize.py" if launcher == "optimize.py" else "pardesign"
+    parser = Parser(prog=prog, description="Optimal design of closed-chain (parallel) mechanisms.")
+    parser.add_argument("--version", action="version", version=f"pardesign {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     for name, module in COMMANDS.items():
         module.add_arguments(sub.add_parser(name, help=module.HELP))

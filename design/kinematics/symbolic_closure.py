@@ -21,7 +21,7 @@ import numpy as np
 
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.pinocchio_model import PinocchioModel
-from pardesign.model.kernel import vee
+from pardesign.model.kernel import spd_solve, vee
 
 
 def task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
@@ -103,3 +103,18 @@ def actuated_ik_function(twin: CasadiTwin, model: PinocchioModel) -> ca.Function
 
 def as_array(x) -> np.ndarray:
     return np.asarray(ca.DM(x)).reshape(-1)
+
+
+def gauss_newton_step_function(twin: CasadiTwin) -> ca.Function:
+    """``(q, x, p) -> (q_next, residual)``: one Gauss-Newton step on the closure and task
+    residual ``g`` (``dv = -(G^T G)^-1 G^T g``, ``G = dg/dv`` at ``q``, over-constrained
+    closures included), and the max-norm of ``g`` before the step."""
+    x = ca.SX.sym("x", twin.declaration.task.dim)
+    dv = ca.SX.sym("dv", twin.nv)
+    q = twin.integrate_expr(twin.q, dv)
+    g = ca.vertcat(twin.residual(q, twin.p), task_residual(twin, q, x))
+    G = ca.substitute(ca.jacobian(g, dv), dv, ca.SX.zeros(twin.nv))
+    g0 = ca.substitute(g, dv, ca.SX.zeros(twin.nv))
+    step = -spd_solve(ca.mtimes(G.T, G), ca.mtimes(G.T, g0))
+    return ca.Function("gauss_newton_step", [twin.q, x, twin.p], [twin.integrate_expr(twin.q, step), ca.mmax(ca.fabs(g0))],
+                       {"cse": True})

@@ -4,7 +4,7 @@ Each quantity that both paths need is defined here once, so the two cannot drift
 the vee map, angular velocity from a rotation's derivative, the platform motion rows of a
 task kind, the design-value dict of a twin, the homogenising scale of actuator rates, the
 actuator spring constants, the rank tolerance and null space, the feasibility reason
-codes and gravity.
+codes and gravity, and the symbolic Cholesky solve of small SPD systems.
 """
 
 from __future__ import annotations
@@ -112,3 +112,37 @@ def rank(A: np.ndarray, tol: float = RANK_TOL) -> int:
         return 0
     s = np.linalg.svd(A, compute_uv=False)
     return int(np.sum(s > tol * max(s[0], 1e-300)))
+
+
+def cholesky(M: ca.SX) -> list[list[Any]]:
+    """Lower Cholesky factor (as nested lists of SX) of a symmetric positive definite matrix."""
+    n = M.shape[0]
+    L: list[list[Any]] = [[ca.SX(0)] * n for _ in range(n)]
+    for j in range(n):
+        d = M[j, j] - sum((L[j][k] * L[j][k] for k in range(j)), ca.SX(0))
+        L[j][j] = ca.sqrt(d)
+        for i in range(j + 1, n):
+            L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] for k in range(j)), ca.SX(0))) / L[j][j]
+    return L
+
+
+def cholesky_solve(L: list[list[Any]], B: ca.SX) -> ca.SX:
+    """``(L L^T)^-1 B`` by forward and backward substitution."""
+    n = len(L)
+    cols = []
+    for c in range(B.shape[1]):
+        y: list[Any] = []
+        for i in range(n):
+            y.append((B[i, c] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))) / L[i][i])
+        x: list[Any] = [ca.SX(0)] * n
+        for i in reversed(range(n)):
+            x[i] = (y[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))) / L[i][i]
+        cols.append(ca.vertcat(*x))
+    return ca.horzcat(*cols)
+
+
+def spd_solve(M: ca.SX, B: ca.SX) -> ca.SX:
+    """``M^-1 B`` for a symmetric positive definite SX matrix by an explicit Cholesky
+    factorisation and two triangular substitutions (far fewer operations than CasADi's
+    symbolic QR: the factor is shared by every right-hand side)."""
+    return cholesky_solve(cholesky(M), B)

@@ -35,7 +35,7 @@ import numpy as np
 
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import DesignParameterError, MechanismError, OptimizationError
-from pardesign.analysis.indices import LOCAL_INDICES, IndexSettings, index_model, resolve_index
+from pardesign.analysis.indices import LOCAL_INDICES, IndexSettings, available_paths, index_model, resolve_index
 from pardesign.analysis.workspace import box_grid
 
 
@@ -132,7 +132,10 @@ class _Functions:
     def __init__(self, problem: Problem):
         decl = problem.declaration
         self.problem = problem
-        self.model = model = index_model(decl, problem.base_design, problem.settings)
+        if "closed-form" not in available_paths(decl):
+            raise OptimizationError(f"{decl.name} has no closed-form inverse kinematics, and the optimizer runs on the closed-form "
+                                    "path only (the generic closure path serves map, sweep and WorkspaceMean)")
+        self.model = model = index_model(decl, problem.base_design, problem.settings, "closed-form")
         self.grid = grid = box_grid(decl, counts=problem.counts, design=problem.base_design)
         p0 = model.parameter_vector(problem.base_design)
         names = [prm.name for prm in model.parameters]
@@ -287,6 +290,14 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
     if bad:
         result.feasible, result.status = False, "infeasible"
         result.violated.append("numeric check: " + ", ".join(f"{v} of {grid.size} poses {k}" for k, v in bad.items()))
+    from pardesign.analysis.paths import closed_form_disagreement
+
+    # the optimizer ran on the closed form: it must be the closure's branch at the optimum
+    off_branch = closed_form_disagreement(decl, result.design, grid.points[:, np.linspace(0, grid.size - 1, 5).astype(int)].T)
+    result.numeric_check["closed_form_agrees"] = off_branch is None
+    if off_branch:
+        result.feasible, result.status = False, "infeasible"
+        result.violated.append(f"numeric check: {off_branch}")
     return result
 
 

@@ -41,7 +41,7 @@ def _evaluator(decl: MechanismDeclaration, base_design: dict, model, indices: li
     from pardesign.analysis.global_indices import GlobalIndex
     from pardesign.analysis.workspace import box_grid
 
-    key = (decl.cache_key(model.structural_of()), tuple(sorted(base_design.items())), tuple(indices), counts)
+    key = (decl.cache_key(model.structural_of()), model.path, tuple(sorted(base_design.items())), tuple(indices), counts)
     return _EVALUATORS.get(key, lambda: GlobalIndex(model, box_grid(decl, counts=counts, design=base_design), indices, gradient=False))
 
 
@@ -66,10 +66,12 @@ def _inject_client_fault(written: int) -> None:
 
 
 def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str, list[float]]], indices: list[str],
-                    counts: int, first: tuple[int, int], k: int = -1) -> dict[str, np.ndarray]:
+                    counts: int, first: tuple[int, int], k: int = -1, path: str | None = None) -> dict[str, np.ndarray]:
     """Global indices of the designs whose first-dimension index is in [first[0], first[1])
-    (chunk ``k``)."""
+    (chunk ``k``), each on the closed form where it agrees with the closure (or ``path``)."""
     from pardesign.analysis.indices import index_model
+    from pardesign.analysis.paths import choose_path
+    from pardesign.errors import IndexSetupError
 
     _inject_worker_fault(k)
 
@@ -83,7 +85,11 @@ def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str
         for (pname, values), i in zip(vary[1:], idx[1:]):
             design[pname] = values[i]
         design = decl.resolve_design(design)
-        model = index_model(decl, design)
+        try:
+            chosen, _ = choose_path(decl, path, design)
+        except IndexSetupError:  # a forced closed form off the closure's branch: left NaN
+            continue
+        model = index_model(decl, design, path=chosen)
         try:
             res = _evaluator(decl, base_design, model, indices, counts).evaluate(design)
         except InfeasibleDesignError:
@@ -110,7 +116,8 @@ def _template(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
 
 def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: Sequence[str], store: str | os.PathLike,
               base: Mapping[str, Any] | None = None, counts: int = 20, chunk: int = 1, workers: int = 2,
-              scheduler: str | None = None, processes: bool = True, retries: int = 3, progress: ProgressFactory | None = None) -> dict[str, Any]:
+              scheduler: str | None = None, processes: bool = True, retries: int = 3, progress: ProgressFactory | None = None,
+              path: str | None = None) -> dict[str, Any]:
     """Run (or resume) a sweep of ``decl`` into ``store`` (a ``.zarr`` directory)."""
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -124,10 +131,12 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
     base_design = decl.resolve_design(base)
     vary = [(n, np.asarray(v, dtype=float)) for n, v in vary]
     attrs = {"kind": "design sweep", "mechanism": name, "indices": ", ".join(indices), "workspace_counts": counts,
+             "index_path": path or "auto",
              "chunk": chunk, "base_design": str(base_design)}
     if store.exists():
         existing = xr.open_zarr(store, consolidated=False)
         same = (existing.attrs.get("indices") == attrs["indices"] and existing.attrs.get("mechanism") == name
+                and existing.attrs.get("index_path", "auto") == attrs["index_path"]
                 and int(existing.attrs.get("chunk", -1)) == chunk and int(existing.attrs.get("workspace_counts", -1)) == counts
                 and existing.attrs.get("base_design") == attrs["base_design"]
                 and all(np.array_equal(existing[n].values, v) for n, v in vary))
@@ -155,7 +164,7 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
             started = time.perf_counter()
             plain_vary = [(n, v.tolist()) for n, v in vary]
             futures = {client.submit(_evaluate_chunk, decl, dict(base_design), plain_vary, indices, counts,
-                                     (k * chunk, min(n_first, (k + 1) * chunk)), k, retries=retries, pure=False): k for k in todo}
+                                     (k * chunk, min(n_first, (k + 1) * chunk)), k, path, retries=retries, pure=False): k for k in todo}
             bar = progress(len(todo), f"{name} sweep", "chunk") if progress else None
             written = 0
             for fut in as_completed(futures):

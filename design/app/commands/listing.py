@@ -7,6 +7,7 @@ import json
 from typing import Any
 
 from pardesign import mechanisms
+from pardesign.analysis.indices import available_paths
 
 NAME = "list"
 HELP = "mechanisms, their design parameters and task coordinates"
@@ -24,6 +25,7 @@ def describe(name: str) -> dict[str, Any]:
         "summary": decl.summary,
         "source": decl.source,
         "expected_mobility": decl.expected_mobility,
+        "index_paths": list(available_paths(decl)),
         "task": {
             "names": list(decl.task.names),
             "units": list(decl.task.units),
@@ -43,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(docs, indent=2))
         return 0
     for d in docs:
-        print(f"{d['name']}: {d['summary']} (mobility {d['expected_mobility']}; source {d['source']})")
+        print(f"{d['name']}: {d['summary']} (mobility {d['expected_mobility']}; index paths {', '.join(d['index_paths'])}; source {d['source']})")
         t = d["task"]
         print(f"  task ({t['kind']}): " + ", ".join(f"{n} [{u}]" for n, u in zip(t["names"], t["units"])) + f"; {t['convention']}")
         for p in d["parameters"]:

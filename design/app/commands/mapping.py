@@ -22,6 +22,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
     p.add_argument("--counts", default=None, metavar="N[,N...]", help="task grid cells per coordinate (default 20 design map, 40 workspace map)")
     p.add_argument("--characteristic-length", type=float, default=None, metavar="L", help="[m] homogenising length")
+    p.add_argument("--path", choices=["closed-form", "generic"], default=None,
+                   help="index path (default: the closed form where it exists and agrees with the closure, else generic)")
     p.add_argument("--numeric", action="store_true", help="workspace map: add the Pinocchio path's reasons and type-I/II measures")
     p.add_argument("--out", required=True, metavar="FILE.zarr|FILE.nc", help="xarray store to write")
     p.add_argument("--png", default=None, metavar="FILE.png", help="figure (default: next to --out)")
@@ -49,9 +51,9 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
         vary = [parse_vary(v, decl) for v in args.vary]
         if len({n for n, _ in vary}) != len(vary):
             raise UsageError("each design parameter may be varied once")
-        ds = design_map(decl, vary, args.index, sets, bounds, parse_counts(args.counts, 20), settings, progress=progress_bar)
+        ds = design_map(decl, vary, args.index, sets, bounds, parse_counts(args.counts, 20), settings, progress=progress_bar, path=args.path)
     else:
-        ds = workspace_map(decl, args.index, sets, bounds, parse_counts(args.counts, 40), settings, numeric=args.numeric)
+        ds = workspace_map(decl, args.index, sets, bounds, parse_counts(args.counts, 40), settings, numeric=args.numeric, path=args.path)
     write_store(ds, out)
     plot_map(ds, png)
     names = [n.strip() for n in ds.attrs["indices"].split(",")]

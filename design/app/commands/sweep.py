@@ -22,6 +22,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=2, help="local cluster workers (default 2)")
     p.add_argument("--threads", action="store_true", help="local cluster of threads in this process instead of processes")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="an existing dask.distributed scheduler")
+    p.add_argument("--path", choices=["closed-form", "generic"], default=None,
+                   help="index path (default: the closed form where it exists and agrees with the closure, else generic)")
     p.add_argument("--out", required=True, metavar="STORE.zarr", help="Zarr store (resumed if it holds the same sweep)")
 
 
@@ -34,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     if not 2 <= args.counts <= 500:
         raise UsageError("--counts must be in 2..500")
     summary = run_sweep(decl, vary, args.index, args.out, parse_sets(args.set), args.counts, args.chunk,
-                        args.workers, args.scheduler, processes=not args.threads, progress=progress_bar)
+                        args.workers, args.scheduler, processes=not args.threads, progress=progress_bar, path=args.path)
     print(f"wrote {summary['store']}: {summary['chunks']} chunks, {summary['computed']} computed, "
           f"{summary['resumed_from']} already done; {summary['designs']} designs")
     return 0

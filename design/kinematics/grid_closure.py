@@ -1,0 +1,148 @@
+"""Loop closure over a whole task grid, compiled: the generic path of the indices.
+
+Every pose of a grid is closed by Gauss-Newton steps on the twin's closure and task
+residual (``symbolic_closure.gauss_newton_step_function``), unrolled, mapped over the
+grid and compiled, so one call closes every pose from its start configuration. Starts:
+
+- a new design: continuation from the home assembly (the numeric Pinocchio model's, so
+  both paths are on the declared branch) to the grid point nearest the home pose, then
+  outwards over the grid, each pose started from a closed neighbour (breadth first), so
+  the grid stays on the home branch wherever it is connected to home;
+- a design near the last one (an optimizer step, the next cell of a sweep): every pose
+  from its own solution at the last design, in one call; poses that do not close from
+  there are closed again by continuation from their neighbours.
+
+A pose is closed when the max-norm of its residual is below ``TOL``. One that stays far
+from zero (above ``UNREACHABLE``: a least-squares minimum of the residual that is not a
+solution) is ``unreachable``; one in between is ``not converged``.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Sequence
+
+import casadi as ca
+import numpy as np
+
+from pardesign.codegen import compiled
+from pardesign.kinematics.symbolic_closure import gauss_newton_step_function
+from pardesign.model.casadi_twin import CasadiTwin
+from pardesign.model.kernel import Reason
+
+TOL = 1e-10
+"""A pose is closed when the max-norm of its residual is below this [m or rad]."""
+UNREACHABLE = 1e-6
+"""A residual that stays above this [m or rad] after the steps: the pose is unreachable."""
+STEPS = 6
+"""Gauss-Newton steps per call (quadratic convergence from a nearby start)."""
+CONTINUATION_STEP = 0.05
+"""Largest task-space step [rad or m] of the continuation from home."""
+
+
+class GridClosure:
+    """Closes the loops of ``twin`` at the ``size`` poses of a grid in one compiled call."""
+
+    def __init__(self, twin: CasadiTwin, size: int, steps: int = STEPS):
+        self.twin, self.size = twin, size
+        step = gauss_newton_step_function(twin)
+        q0, x, p = ca.MX.sym("q0", twin.nq), ca.MX.sym("x", twin.declaration.task.dim), ca.MX.sym("p", twin.p.shape[0])
+        q = q0
+        for _ in range(steps):
+            q, _ = step(q, x, p)
+        _, residual = step(q, x, p)
+        single = ca.Function("grid_closure_pose", [q0, x, p], [q, residual])
+        self.single, _ = compiled(single)
+        self.mapped, self.native = compiled(single.map(f"grid_closure_{twin.declaration.name}_{size}", "serial", size, [2], []))
+        self.last_q: np.ndarray | None = None  # nq x size, the last design's solutions
+        self.last_p: np.ndarray | None = None
+
+    # ---- one call over the grid ------------------------------------------------
+    def _solve_all(self, points: np.ndarray, p: np.ndarray, q_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q, res = self.mapped(q_start, points, p)
+        return np.asarray(q), np.asarray(res).ravel()
+
+    def _solve_one(self, q0: np.ndarray, x: np.ndarray, p: np.ndarray, rounds: int = 4) -> tuple[np.ndarray, float]:
+        q, res = q0, np.inf
+        for _ in range(rounds):
+            qn, r = self.single(q, x, p)
+            q, res = np.asarray(qn).ravel(), float(r)
+            if res < TOL or not np.all(np.isfinite(q)):
+                break
+        return q, res
+
+    # ---- starts --------------------------------------------------------------
+    def _from_home(self, q_home: np.ndarray, x_home: np.ndarray, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
+        """Continuation in task space from the home assembly to ``x``."""
+        n = max(1, int(np.ceil(np.abs(x - x_home).max() / CONTINUATION_STEP)))
+        q, res = q_home, 0.0
+        for k in range(1, n + 1):
+            q, res = self._solve_one(q, x_home + (x - x_home) * k / n, p)
+            if res >= TOL:
+                break
+        return q, res
+
+    def _spread(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, q: np.ndarray, res: np.ndarray,
+                seeds: list[int]) -> None:
+        """Breadth-first over the grid from the closed ``seeds``: every pose not closed
+        yet is closed from a closed neighbour (in place)."""
+        strides = np.cumprod((1,) + tuple(shape[::-1]))[:-1][::-1]
+        queue = deque(seeds)
+        tried = set(seeds)
+        while queue:
+            i = queue.popleft()
+            index = np.unravel_index(i, tuple(shape))
+            for a in range(len(shape)):
+                for d in (-1, 1):
+                    k = index[a] + d
+                    if not 0 <= k < shape[a]:
+                        continue
+                    j = i + d * int(strides[a])
+                    if j in tried:
+                        continue
+                    tried.add(j)
+                    if res[j] >= TOL:
+                        qj, rj = self._solve_one(q[:, i], points[:, j], p)
+                        if rj < TOL:
+                            q[:, j], res[j] = qj, rj
+                        else:
+                            res[j] = min(res[j], rj) if np.isfinite(res[j]) else rj
+                            continue
+                    queue.append(j)
+
+    def solve(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, q_home: np.ndarray | None, x_home: np.ndarray,
+              warm: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """``(q, reason)`` at every grid point (``q``: nq x size) for design vector ``p``.
+
+        With ``warm`` and a previous solve, every pose starts from its last solution;
+        otherwise (or where that fails) from home by continuation (``q_home``: the home
+        assembly at this design, needed then)."""
+        size = points.shape[1]
+        q = np.full((self.twin.nq, size), np.nan)
+        res = np.full(size, np.inf)
+        if warm and self.last_q is not None:
+            q, res = self._solve_all(points, p, np.nan_to_num(self.last_q))
+            res = np.where(np.isfinite(res) & np.all(np.isfinite(q), axis=0), res, np.inf)
+        closed = res < TOL
+        if not closed.any():
+            if q_home is None:
+                raise ValueError("a cold grid closure needs the home assembly")
+            start = int(np.argmin(np.abs(points - x_home[:, None]).max(axis=0)))
+            q[:, start], res[start] = self._from_home(q_home, x_home, points[:, start], p)
+            closed = res < TOL
+        if not closed.all():
+            self._spread(points, shape, p, q, res, list(np.flatnonzero(res < TOL)))
+        reason = np.where(res < TOL, int(Reason.FEASIBLE),
+                          np.where(res > UNREACHABLE, int(Reason.UNREACHABLE), int(Reason.NOT_CONVERGED))).astype(np.int8)
+        q = np.where(res < TOL, q, np.nan)
+        self.last_q, self.last_p = q.copy(), np.asarray(p, dtype=float).copy()
+        return q, reason
+
+
+def home_assembly(declaration, design) -> np.ndarray:
+    """The declared home configuration closed at ``design`` (the numeric Pinocchio path:
+    ``InfeasibleDesignError`` if the design cannot be assembled)."""
+    from pardesign.kinematics.closure import assemble
+    from pardesign.model.mechanism import Mechanism
+
+    return assemble(Mechanism(declaration, design)).q
