@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -40,15 +41,31 @@ def random_mechanism(decl: MechanismDeclaration, rng: np.random.Generator, shrin
     raise AssertionError(f"no feasible random design of {decl.name} in 50 draws")
 
 
-def pose_span(mech: Mechanism) -> float:
-    """Size of the random pose offsets from home: 0.3 rad or 0.1 m."""
-    return 0.3 if mech.task.kind == "orientation" else 0.1
+def pose_scale(mech: Mechanism, angular: float, linear: float) -> np.ndarray:
+    """Per task coordinate: ``angular`` [rad] for angles, ``linear`` [m] for lengths."""
+    return np.array([angular if u == "rad" else linear for u in mech.task.units])
+
+
+def pose_offset(mech: Mechanism, angular: Sequence[float] = (0.2, -0.15, 0.1), linear: Sequence[float] = (0.05, -0.04, -0.06)) -> np.ndarray:
+    """A fixed offset from home, coordinate i taken from ``angular`` [rad] or ``linear``
+    [m] by its unit."""
+    return np.array([angular[i] if u == "rad" else linear[i] for i, u in enumerate(mech.task.units)])
+
+
+def pose_span(mech: Mechanism) -> np.ndarray:
+    """Size of the random pose offsets from home: 0.3 rad or 0.1 m per coordinate."""
+    return pose_scale(mech, 0.3, 0.1)
 
 
 def random_closed(mech: Mechanism, rng: np.random.Generator) -> closure.ClosureResult:
     """Inverse kinematics at a random pose near home (continuation from home)."""
     x = mech.home_pose() + rng.uniform(-1, 1, mech.task.dim) * pose_span(mech)
     return closure.inverse_kinematics(mech, x)
+
+
+def has_closed_form(decl: MechanismDeclaration) -> bool:
+    """Whether the declaration gives a closed-form inverse kinematics."""
+    return type(decl).explicit_actuated_ik is not MechanismDeclaration.explicit_actuated_ik
 
 
 def run_cli(*args: str, cwd: str | Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess:

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from pardesign import mechanisms
+from pardesign.analysis.indices import available_paths
 
 ALL = mechanisms.names()
 
@@ -29,3 +30,9 @@ def name(request) -> str:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261214)
+
+
+@pytest.fixture(params=[n for n in ALL if "closed-form" in available_paths(mechanisms.get(n))])
+def closed_form_name(request) -> str:
+    """A registered mechanism that declares a closed-form inverse kinematics."""
+    return request.param

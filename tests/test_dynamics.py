@@ -20,12 +20,12 @@ from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.trajectories import Trajectory
 from pardesign.errors import TrajectoryError
 from pardesign.io.trajectory_csv import from_csv
-from pardesign.testing import random_closed, random_mechanism
+from pardesign.testing import pose_offset, random_closed, random_mechanism
 
 
 def swing(mech: Mechanism, samples: int = 11, duration: float = 1.0) -> Trajectory:
     """A rest-to-rest motion from home: x = home + A (1 - cos(pi t / T)) / 2."""
-    amp = np.array([0.2, -0.15, 0.1][: mech.task.dim]) if mech.task.kind == "orientation" else np.array([0.05, -0.04, -0.06])
+    amp = pose_offset(mech)
     t = np.linspace(0, duration, samples)
     w = math.pi / duration
     c, s = np.cos(w * t)[:, None], np.sin(w * t)[:, None]

@@ -13,8 +13,8 @@ from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.testing import random_closed, random_mechanism
 
 
-def test_explicit_actuated_ik_equals_the_generic_closure(name, rng):
-    decl = mechanisms.get(name)
+def test_explicit_actuated_ik_equals_the_generic_closure(closed_form_name, rng):
+    decl = mechanisms.get(closed_form_name)
     twin = CasadiTwin(decl)
     f = twin.explicit_actuated_ik
     assert f is not None
@@ -25,8 +25,8 @@ def test_explicit_actuated_ik_equals_the_generic_closure(name, rng):
         assert np.abs(qa - res.q[mech.model.actuated_q]).max() < 1e-9
 
 
-def test_explicit_inverse_jacobian_and_design_gradient(name, rng):
-    decl = mechanisms.get(name)
+def test_explicit_inverse_jacobian_and_design_gradient(closed_form_name, rng):
+    decl = mechanisms.get(closed_form_name)
     twin = CasadiTwin(decl)
     mech = random_mechanism(decl, rng)
     res = random_closed(mech, rng)

@@ -14,7 +14,9 @@ from pardesign.kinematics import closure
 from pardesign.kinematics import velocity as kinematics
 from pardesign.model import symbolic as sm
 from pardesign.model.declaration import MechanismDeclaration, Parameter, TaskSpace, placement
-from pardesign.errors import IndexSetupError
+from pardesign.errors import ClosureError, IndexSetupError
+from pardesign.analysis.maps import workspace_map
+from pardesign.analysis.indices import available_paths
 from pardesign.analysis.indices import (
     LOCAL_INDICES,
     IndexModel,
@@ -25,7 +27,7 @@ from pardesign.analysis.indices import (
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.workspace import box_grid, numeric_feasibility
 from pardesign.mechanisms.spm import AgileEye
-from pardesign.testing import random_mechanism
+from pardesign.testing import pose_scale, random_mechanism
 
 
 class SkewCartesian(MechanismDeclaration):
@@ -66,8 +68,17 @@ class SkewCartesian(MechanismDeclaration):
 VELOCITY = ("inv_kappa", "kappa", "kappa_frobenius", "manipulability", "sigma_min")
 
 
+def _pose_args(model: IndexModel, x, design) -> list:
+    """The per-pose inputs of ``model`` at pose ``x``: ``(x, p)``, and on the generic path
+    the closed configuration from the numeric (Pinocchio) closure."""
+    args = [np.asarray(x, dtype=float), model.parameter_vector(design)]
+    if model.path == "generic":
+        args.append(closure.inverse_kinematics(Mechanism(model.declaration, design), x).q)
+    return args
+
+
 def _local(model: IndexModel, names, x, design):
-    vals, reason = model.local_function(list(names))(x, model.parameter_vector(design))
+    vals, reason = model.local_function(list(names))(*_pose_args(model, x, design))
     return np.asarray(vals).ravel(), int(reason)
 
 
@@ -77,7 +88,7 @@ def _numeric_singular_values(mech: Mechanism, x: np.ndarray) -> np.ndarray:
     va = kinematics.velocity_analysis(mech, res.q)
     Lc = mech.declaration.characteristic_length
     D_inv = np.diag([Lc if j.kind == "prismatic" else 1.0 for j in mech.model.record.joints if j.actuated])
-    return np.linalg.svd(mech.task_rate_map(x) @ va.J @ D_inv, compute_uv=False)[: mech.task.dim]
+    return np.linalg.svd(mech.task_rate_map(x, Lc) @ va.J @ D_inv, compute_uv=False)[: mech.task.dim]
 
 
 def test_velocity_indices_equal_pinocchio_svd(name, rng):
@@ -85,7 +96,7 @@ def test_velocity_indices_equal_pinocchio_svd(name, rng):
     for _ in range(2):
         mech = random_mechanism(decl, rng, 0.2)
         model = index_model(decl, mech.design)
-        x = mech.home_pose() + rng.uniform(-1, 1, decl.task.dim) * (0.2 if decl.task.kind == "orientation" else 0.05)
+        x = mech.home_pose() + rng.uniform(-1, 1, decl.task.dim) * pose_scale(mech, 0.2, 0.05)
         s = _numeric_singular_values(mech, x)
         vals, reason = _local(model, VELOCITY, x, mech.design)
         assert reason == 0
@@ -101,9 +112,9 @@ def test_second_order_influence_coefficients_are_derivatives_of_pinocchio_J(name
     decl = mechanisms.get(name)
     mech = random_mechanism(decl, rng, 0.2)
     model = index_model(decl, mech.design)
-    x0 = mech.home_pose() + rng.uniform(-1, 1, decl.task.dim) * (0.15 if decl.task.kind == "orientation" else 0.04)
-    f = ca.Function("JH", [model.x, model.p], [model.J] + model.H)
-    out = f(x0, model.parameter_vector(mech.design))
+    x0 = mech.home_pose() + rng.uniform(-1, 1, decl.task.dim) * pose_scale(mech, 0.15, 0.04)
+    f = ca.Function("JH", model.pose_inputs, [model.J] + model.H)
+    out = f(*_pose_args(model, x0, mech.design))
     J = np.asarray(out[0])
     Lc = decl.characteristic_length
     D_inv = np.diag([Lc if j.kind == "prismatic" else 1.0 for j in mech.model.record.joints if j.actuated])
@@ -215,23 +226,38 @@ def test_min_force_is_threshold_times_smallest_principal_stiffness():
 
 def test_fast_path_feasibility_matches_numeric_closure(name):
     """Reason codes and inv_kappa on a coarse grid of a box larger than the prescribed
-    workspace: the closed-form path and Pinocchio with numeric closure agree."""
+    workspace: each index path (the closed form where there is one, and the generic
+    closure) and Pinocchio with numeric closure agree."""
     decl = mechanisms.get(name)
     design = decl.resolve_design()
     grow = 1.6
     lows = [(lo + hi) / 2 - grow * (hi - lo) / 2 for lo, hi in decl.prescribed_workspace]
     highs = [(lo + hi) / 2 + grow * (hi - lo) / 2 for lo, hi in decl.prescribed_workspace]
-    grid = box_grid(decl, list(zip(lows, highs)), 5)
-    model = index_model(decl, design)
-    vals, reason = model.local_function(["inv_kappa"]).map(grid.size)(grid.points, model.parameter_vector(design))
-    reason = np.asarray(reason).ravel().astype(int)
-    numeric, ik = numeric_feasibility(Mechanism(decl, design), grid)
-    # The fast path does not see passive joint limits: numeric may be stricter there.
-    agree = (reason == numeric) | ((numeric == 2) & (reason == 0))
-    assert agree.all(), (reason[~agree], numeric[~agree])
-    both = (reason == 0) & (numeric == 0)
-    assert both.sum() >= grid.size // 3
-    np.testing.assert_allclose(np.asarray(vals).ravel()[both], ik[both], rtol=1e-7)
+    bounds = list(zip(lows, highs))
+    grid = box_grid(decl, bounds, 5)
+    mech = Mechanism(decl, design)
+    numeric, ik = numeric_feasibility(mech, grid)
+
+    def from_home(i: int) -> int:
+        """The numeric reason of pose i by continuation from home (the numeric grid path
+        warm-starts from a neighbour, which can switch an SPM leg's working mode)."""
+        try:
+            closure.inverse_kinematics(mech, grid.points[:, i])
+        except ClosureError as exc:
+            return {"unreachable": 1, "joint limit": 2}.get(exc.reason, 4)
+        return int(numeric[i]) if numeric[i] == 3 else 0
+
+    for path in available_paths(decl):
+        ds = workspace_map(decl, ["inv_kappa"], design, bounds, 5, path=path)
+        reason = ds["reason"].values.ravel().astype(int)
+        vals = ds["inv_kappa"].values.ravel()
+        # The closed form does not see passive joint limits: numeric may be stricter there.
+        agree = (reason == numeric) | ((numeric == 2) & (reason == 0) & (path == "closed-form"))
+        agree |= np.array([not a and reason[i] == from_home(i) for i, a in enumerate(agree)])
+        assert agree.all(), (path, reason[~agree], numeric[~agree])
+        both = (reason == 0) & (numeric == 0)
+        assert both.sum() >= grid.size // 3
+        np.testing.assert_allclose(vals[both], ik[both], rtol=1e-7)
 
 
 def test_unknown_index_and_bad_settings_are_reported():

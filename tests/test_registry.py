@@ -12,9 +12,13 @@ from pardesign.model.mechanism import Mechanism
 from pardesign.testing import random_closed, random_mechanism
 
 
-def test_registry_lists_the_four_source_mechanisms_the_agile_eye_and_the_up_r_ankle():
-    assert mechanisms.names() == ["ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr"]
-    assert mechanisms.DEFAULT_MECHANISM in mechanisms.names()
+def test_registry_holds_the_source_mechanisms_under_unique_names():
+    """The four source mechanisms, the Agile Eye, the UP+R ankle and the planar ones are
+    registered (a user's own registrations may add more), each under its own name."""
+    names = mechanisms.names()
+    assert {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar"} <= set(names)
+    assert len(set(names)) == len(names) and names[0] == mechanisms.DEFAULT_MECHANISM
+    assert all(mechanisms.get(n).name == n for n in names)
 
 
 def test_unknown_mechanism_names_the_allowed_ones():

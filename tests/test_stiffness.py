@@ -12,6 +12,7 @@ from pardesign.kinematics import closure
 from pardesign.analysis import stiffness
 from pardesign.errors import SingularPoseError
 from pardesign.analysis.indices import index_model
+from pardesign.model.kernel import motion_rows
 from pardesign.model.mechanism import Mechanism
 from pardesign.synthesis.stiffness_allocation import (
     ConvexProblemError,
@@ -44,13 +45,16 @@ def test_rigid_link_vjm_is_the_actuator_spring_model_of_the_indices(name, rng):
     res = random_closed(mech, rng)
     C = stiffness.vjm_compliance(mech, res.q, rigid_links=True)
     model = index_model(decl, mech.design)
-    Jinv = np.asarray(ca.Function("J", [model.x, model.p], [model.Jinv])(res.pose, model.parameter_vector(mech.design)))
+    args = [res.pose, model.parameter_vector(mech.design)] + ([res.q] if model.path == "generic" else [])
+    Jinv = np.asarray(ca.Function("J", model.pose_inputs, [model.Jinv])(*args))
     k = np.array(decl.actuator_stiffness * (Jinv.shape[0] if len(decl.actuator_stiffness) == 1 else 1))
     E = mech.task_rate_map(res.pose)
     ref = E @ np.linalg.inv(Jinv.T @ np.diag(k) @ Jinv) @ E.T
-    free = slice(3, 6) if decl.task.kind == "orientation" else slice(0, 3)
-    fixed = slice(0, 3) if decl.task.kind == "orientation" else slice(3, 6)
-    assert np.abs(C[free, free] - ref).max() <= 1e-8 * np.abs(ref).max()
+    free = motion_rows(decl.task.kind, decl.task.dim)
+    fixed = [i for i in range(6) if i not in free]
+    if decl.task.kind == "point":  # the end frame turns freely: its rotations carry no load
+        fixed = [i for i in fixed if i < 3]
+    assert np.abs(C[np.ix_(free, free)] - ref).max() <= 1e-8 * np.abs(ref).max()
     assert np.abs(C[fixed, :]).max() <= 1e-12 * np.abs(ref).max()
 
 

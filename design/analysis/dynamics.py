@@ -71,7 +71,7 @@ def reaction_labels(closures: list[tuple[str, str]]) -> list[str]:
 
 def _platform_rows(mech: Mechanism) -> np.ndarray:
     Jp = mech.model.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)
-    return Jp[motion_rows(mech.task.kind)]
+    return Jp[motion_rows(mech.task.kind, mech.task.dim)]
 
 
 def _jacobians(mech: Mechanism, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

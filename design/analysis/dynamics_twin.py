@@ -98,7 +98,7 @@ class DynamicsTwin:
     @cached_property
     def _platform_rows(self) -> ca.SX:
         J = self.twin.frame_jacobian_expr(self.twin.record.platform_frame)
-        return J[motion_rows(self.decl.task.kind), :]
+        return J[motion_rows(self.decl.task.kind, self.decl.task.dim), :]
 
     def _E(self) -> ca.SX:
         values = self.twin.design_values

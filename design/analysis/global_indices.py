@@ -76,7 +76,7 @@ class GlobalIndex:
         self._points = ca.DM(grid.points)
         self._weights = ca.DM(grid.weights.reshape(1, -1))
         self._total = float(grid.weights.sum())
-        self.closure: GridClosure | None = GridClosure(model.twin, grid.size) if generic else None
+        self.closure: GridClosure | None = GridClosure(model.twin, grid.size, native=native) if generic else None
         self.last_reason: np.ndarray | None = None  # generic path: the closure's reason per pose
 
     def _design_of(self, p: np.ndarray) -> dict[str, float]:

@@ -69,9 +69,9 @@ from pardesign.model import symbolic as sm
 from pardesign.model.casadi_twin import CasadiTwin, twin_of
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import IndexSetupError
-from pardesign.model.mechanism import task_rate_map_expr
+from pardesign.model.mechanism import homogenised, task_rate_map_expr
 from pardesign.model.spectra import eigenvalues
-from pardesign.model.kernel import REASONS, Reason, actuator_rate_scale, actuator_stiffnesses, spd_solve
+from pardesign.model.kernel import REASONS, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky, cholesky_solve
 
 
 
@@ -159,9 +159,9 @@ class IndexModel:
     the closed configuration of pose ``x`` (``pardesign.kinematics.grid_closure``
     solves it); derivatives in ``x`` and ``p`` are total derivatives through the closure
     by the implicit function theorem: with ``g(q, x, p) = 0`` the closure and task
-    residual and ``G = dg/dv``, ``dv/dx = -(G^T G)^-1 G^T dg/dx`` (over-constrained
-    closures included: ``G`` has full column rank away from singularities), likewise in
-    ``p``. Both give the same values and gradients (tested to 1e-9).
+    residual and ``G = dg/dv``, ``dv/dx`` is the least-squares solution of
+    ``G dv/dx = -dg/dx`` (over-constrained closures included: ``G`` has full column rank
+    away from singularities; corrected semi-normal equations), likewise in ``p``. Both give the same values and gradients (tested to 1e-9).
     """
 
     def __init__(self, declaration: MechanismDeclaration, structural: Mapping[str, float] | None = None,
@@ -205,9 +205,17 @@ class IndexModel:
             self.q = twin.q
             g = ca.vertcat(twin.residual_expr, task_residual(twin, twin.q, self.x))
             G = ca.mtimes(ca.jacobian(g, twin.q), twin.tangent_map)  # dg/dv at the closed q
-            normal = ca.mtimes(G.T, G)
-            self._dv_dx = -spd_solve(normal, ca.mtimes(G.T, ca.jacobian(g, self.x)))
-            self._dv_dp = -spd_solve(normal, ca.mtimes(G.T, ca.jacobian(g, self.p)))
+            factor = cholesky(ca.mtimes(G.T, G))
+
+            def least_squares(B: ca.SX) -> ca.SX:
+                """``argmin |G Z - B|`` by the corrected semi-normal equations: the normal
+                equations and one refinement step on the residual, as accurate as QR near
+                constraint singularities (where the normal equations alone lose cond(G))."""
+                Z = cholesky_solve(factor, ca.mtimes(G.T, B))
+                return Z + cholesky_solve(factor, ca.mtimes(G.T, B - ca.mtimes(G, Z)))
+
+            self._dv_dx = -least_squares(ca.jacobian(g, self.x))
+            self._dv_dp = -least_squares(ca.jacobian(g, self.p))
             act_q = [twin.idx_q[j.name] for j in self.actuated]
             act_v = [twin.idx_v[j.name] for j in self.actuated]
             self.qa = ca.vertcat(*[twin.q[i] for i in act_q])
@@ -216,7 +224,7 @@ class IndexModel:
         Lc = self.settings.characteristic_length
         assert Lc is not None  # with_length resolved it
         self.D = ca.diag(ca.DM(np.array(actuator_rate_scale([j.kind for j in self.actuated], Lc))))
-        E = task_rate_map_expr(declaration, self.x, values)
+        E = homogenised(task_rate_map_expr(declaration, self.x, values), declaration.task.kind, n, Lc)
         self.M = ca.mtimes(E.T, E)
         self.Minv = _inv(self.M)
 

@@ -122,7 +122,7 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
         if va.J is None:
             reasons[i] = Reason.SINGULAR
             continue
-        s = np.linalg.svd(mech.task_rate_map(x) @ va.J @ D_inv, compute_uv=False)[: mech.task.dim]
+        s = np.linalg.svd(mech.task_rate_map(x, Lc) @ va.J @ D_inv, compute_uv=False)[: mech.task.dim]
         inv_kappa[i] = s[-1] / s[0]
         if inv_kappa[i] < singular_tolerance:
             reasons[i] = Reason.SINGULAR

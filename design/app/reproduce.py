@@ -43,6 +43,7 @@ from pardesign.io.documents import write_json
 from pardesign.io.stores import write_store
 from pardesign.model.kernel import Reason
 from pardesign.model.mechanism import Mechanism
+from pardesign.testing import pose_offset
 from pardesign.viz.plots import plot_map
 
 DEG = math.pi / 180
@@ -394,7 +395,7 @@ def show(out: Path, reduced: bool = False) -> dict[str, Any]:
     written = {}
     for name in mechanisms.names():
         mech = Mechanism(mechanisms.get(name))
-        x = mech.home_pose() + (np.array([0.2, -0.15, 0.1][: mech.task.dim]) if mech.task.kind == "orientation" else np.array([0.04, -0.03, -0.05]))
+        x = mech.home_pose() + pose_offset(mech, (0.2, -0.15, 0.1), (0.04, -0.03, -0.05))
         res = closure.inverse_kinematics(mech, x)
         label = ", ".join(f"{n}={v:.3g}" for n, v in zip(mech.task.names, x))
         written[name] = str(draw(mech, res.q, out / f"show_{name}.png", f"{name} at {label}"))

@@ -45,13 +45,19 @@ def _task_residual(mech: Mechanism, x_target: np.ndarray, jacobian: bool = True)
     """Task residual and (if asked, after an update with Jacobians) its Jacobian (3 x nv)."""
     pm = mech.model
     M = pm.data.oMf[pm.platform_frame_id]
-    if mech.task.kind == "orientation":
+    kind = mech.task.kind
+    if kind == "orientation":
         E = mech.target_rotation(x_target).T @ M.rotation
         r = pin.log3(E)
         J = pin.Jlog3(E) @ pm.platform_jacobian(pin.LOCAL)[3:] if jacobian else None
+    elif kind == "planar":  # in-plane position error and the angle error about z
+        E = mech.target_rotation(x_target).T @ M.rotation
+        r = np.concatenate([(M.translation - mech.target_position(x_target))[:2], [math.atan2(E[1, 0], E[0, 0])]])
+        J = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)[[0, 1, 5]] if jacobian else None
     else:
-        r = M.translation - mech.target_position(x_target)
-        J = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)[:3] if jacobian else None
+        rows = list(range(mech.task.dim)) if kind == "point" else [0, 1, 2]
+        r = (M.translation - mech.target_position(x_target))[rows]
+        J = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)[rows] if jacobian else None
     return r, J
 
 

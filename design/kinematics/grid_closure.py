@@ -43,7 +43,7 @@ CONTINUATION_STEP = 0.05
 class GridClosure:
     """Closes the loops of ``twin`` at the ``size`` poses of a grid in one compiled call."""
 
-    def __init__(self, twin: CasadiTwin, size: int, steps: int = STEPS):
+    def __init__(self, twin: CasadiTwin, size: int, steps: int = STEPS, native: bool = True):
         self.twin, self.size = twin, size
         step = gauss_newton_step_function(twin)
         q0, x, p = ca.MX.sym("q0", twin.nq), ca.MX.sym("x", twin.declaration.task.dim), ca.MX.sym("p", twin.p.shape[0])
@@ -52,8 +52,9 @@ class GridClosure:
             q, _ = step(q, x, p)
         _, residual = step(q, x, p)
         single = ca.Function("grid_closure_pose", [q0, x, p], [q, residual])
-        self.single, _ = compiled(single)
-        self.mapped, self.native = compiled(single.map(f"grid_closure_{twin.declaration.name}_{size}", "serial", size, [2], []))
+        mapped = single.map(f"grid_closure_{twin.declaration.name}_{size}", "serial", size, [2], [])
+        self.single, _ = compiled(single) if native else (single, False)
+        self.mapped, self.native = compiled(mapped) if native else (mapped, False)
         self.last_q: np.ndarray | None = None  # nq x size, the last design's solutions
         self.last_p: np.ndarray | None = None
 

@@ -30,13 +30,18 @@ def task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
     pvals = twin.design_values
     R, t = twin.platform_placement(q, twin.p)
     xs = [x[i] for i in range(x.shape[0])]
-    if decl.task.kind == "orientation":
+    kind = decl.task.kind
+    if kind in ("orientation", "planar"):
         Rs = decl.task_rotation(xs, pvals)
         Rs = Rs if isinstance(Rs, ca.SX) else ca.SX(Rs)
-        E = ca.mtimes(Rs.T, R)
-        return vee(E)
+        rotation_error = vee(ca.mtimes(Rs.T, R))
+        if kind == "orientation":
+            return rotation_error
     ts = decl.task_position(xs, pvals)
-    return t - (ts if isinstance(ts, ca.SX) else ca.SX(ts))
+    position_error = t - (ts if isinstance(ts, ca.SX) else ca.SX(ts))
+    if kind == "planar":  # in-plane position and the rotation about z
+        return ca.vertcat(position_error[:2], rotation_error[2])
+    return position_error[: decl.task.dim] if kind == "point" else position_error
 
 
 def _solver(name: str, unknown: ca.SX, g: ca.SX, params: list[ca.SX], abstol: float = 1e-13) -> ca.Function:

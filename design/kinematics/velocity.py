@@ -91,7 +91,7 @@ def task_jacobian(mech: Mechanism, q: np.ndarray) -> np.ndarray:
     """``Jt`` (n x nv): task-coordinate rates per joint velocity at ``q`` (model updated)."""
     pm = mech.model
     Jp = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)
-    part = Jp[motion_rows(mech.task.kind)]
+    part = Jp[motion_rows(mech.task.kind, mech.task.dim)]
     M = pm.data.oMf[pm.platform_frame_id]
     x = mech.pose_from_placement(M.rotation, M.translation)
     return np.linalg.pinv(mech.task_rate_map(x)) @ part

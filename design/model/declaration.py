@@ -69,8 +69,11 @@ class Parameter:
 class TaskSpace:
     """The task coordinates of the platform and how they are read.
 
-    ``kind`` is ``"orientation"`` (the platform rotates about a fixed point; the task
-    residual is the rotation error) or ``"translation"`` (the platform translates with a
+    ``kind`` is one of ``pardesign.model.kernel.TASK_KINDS``: ``"planar"`` (x, y [m] of
+    the platform origin in the world xy-plane and its rotation phi [rad] about z) and
+    ``"point"`` (the first 2 or 3 coordinates [m] of the platform origin, orientation
+    free) need no task maps of their own; ``"orientation"`` (the platform rotates about a
+    fixed point; the task residual is the rotation error) or ``"translation"`` (the platform translates with a
     constant orientation; the residual is the position error).
     """
 
@@ -274,23 +277,37 @@ class MechanismDeclaration(abc.ABC):
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         """Task coordinates of the home configuration."""
 
-    # Orientation tasks implement these two:
+    # Orientation tasks implement these two (planar tasks have them: a rotation about z):
     def task_rotation(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         """Platform rotation (3x3, world from platform) for task coordinates ``x``."""
+        if self.task.kind == "planar":
+            return sm.rot_z(x[2])
         raise NotImplementedError
 
     def task_from_rotation(self, R: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         """Task coordinates of a numeric platform rotation (inverse of task_rotation)."""
         raise NotImplementedError
 
-    # Translation tasks implement these two:
+    # Translation tasks implement these two (planar and point tasks have them):
     def task_position(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         """Platform frame origin [m] for task coordinates ``x``."""
+        if self.task.kind in ("planar", "point"):
+            return sm.vec3(x[0], x[1], x[2] if self.task.kind == "point" and self.task.dim == 3 else 0.0)
         raise NotImplementedError
 
     def task_from_position(self, t: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         """Task coordinates of a numeric platform position [m] (inverse of task_position)."""
+        if self.task.kind == "point":
+            return np.array(t, dtype=float)[: self.task.dim]  # a copy: t may be a view of Pinocchio data
         raise NotImplementedError
+
+    def task_from_placement(self, R: np.ndarray, t: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
+        """Task coordinates of a numeric platform placement (rotation, origin [m])."""
+        if self.task.kind == "orientation":
+            return np.asarray(self.task_from_rotation(R, p), dtype=float)
+        if self.task.kind == "planar":
+            return np.array([t[0], t[1], math.atan2(R[1, 0], R[0, 0])])
+        return np.asarray(self.task_from_position(t, p), dtype=float)
 
     def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         """Optional fast path: actuated coordinates of pose ``x`` in closed form, written

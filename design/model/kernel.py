@@ -63,10 +63,25 @@ def angular_jacobian(R: ca.SX, wrt: ca.SX, tangent: ca.SX | None = None) -> ca.S
     return ca.horzcat(*[vee(ca.mtimes(ca.reshape(dR[:, k], 3, 3), R.T)) for k in range(dR.shape[1])])
 
 
-def motion_rows(task_kind: str) -> slice:
+TASK_KINDS = ("orientation", "translation", "planar", "point")
+"""What task coordinates describe: ``orientation`` (3 angles; the platform turns about a
+fixed point), ``translation`` (3 coordinates of the platform origin; constant
+orientation), ``planar`` (x, y of the origin and the rotation phi about z; motion in the
+xy-plane), ``point`` (the first 2 or 3 coordinates of the platform origin; the platform
+frame may turn)."""
+
+
+def motion_rows(task_kind: str, dim: int = 3) -> list[int]:
     """Rows of a ``LOCAL_WORLD_ALIGNED`` frame Jacobian (linear; angular) that the task
-    describes: angular velocity for orientation tasks, linear velocity otherwise."""
-    return slice(3, 6) if task_kind == "orientation" else slice(0, 3)
+    describes: angular velocity (orientation), linear velocity (translation, and the
+    first ``dim`` components for a point), (v_x, v_y, omega_z) for planar tasks."""
+    return {"orientation": [3, 4, 5], "translation": [0, 1, 2], "planar": [0, 1, 5]}.get(task_kind, list(range(dim)))
+
+
+def linear_rows(task_kind: str, dim: int = 3) -> list[int]:
+    """Which of the task's physical velocity rows are linear [m/s] (the others angular):
+    what the characteristic length homogenises when a task mixes them."""
+    return {"orientation": [], "translation": [0, 1, 2], "planar": [0, 1]}.get(task_kind, list(range(dim)))
 
 
 def symbolic_design(parameters: Sequence[Any], p: ca.SX, structural: Mapping[str, float] | None = None) -> dict[str, Any]:

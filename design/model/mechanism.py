@@ -17,7 +17,7 @@ from pardesign.model import symbolic as sm
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import PoseError
 from pardesign.model.pinocchio_model import PinocchioModel
-from pardesign.model.kernel import angular_jacobian
+from pardesign.model.kernel import angular_jacobian, linear_rows
 
 
 class Mechanism:
@@ -77,9 +77,7 @@ class Mechanism:
 
     def pose_from_placement(self, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
         """Task coordinates of a numeric platform placement (rotation, translation [m])."""
-        if self.task.kind == "orientation":
-            return self.declaration.task_from_rotation(rotation, self.design)
-        return self.declaration.task_from_position(translation, self.design)
+        return self.declaration.task_from_placement(rotation, translation, self.design)
 
     def target_rotation(self, x: np.ndarray) -> np.ndarray:
         """Platform rotation (3x3, world from platform) of task coordinates ``x``."""
@@ -94,18 +92,43 @@ class Mechanism:
         x = ca.SX.sym("x", self.task.dim)
         return ca.Function("task_rate_map", [x], [task_rate_map_expr(self.declaration, x, self.design)])
 
-    def task_rate_map(self, x: np.ndarray) -> np.ndarray:
-        """3 x n matrix E(x) with (angular or linear) platform velocity = E(x) x_dot."""
-        return np.asarray(self._task_rate_map(x)).reshape(3, self.task.dim)
+    def task_rate_map(self, x: np.ndarray, characteristic_length: float = 1.0) -> np.ndarray:
+        """Matrix E(x) with the platform's physical velocity = E(x) x_dot (angular, linear,
+        or (v_x, v_y, omega_z) for planar tasks; its linear rows divided by the
+        characteristic length [m] when the task mixes units)."""
+        E = np.asarray(self._task_rate_map(x)).reshape(-1, self.task.dim)
+        return homogenised(E, self.task.kind, self.task.dim, characteristic_length)
 
 
 def task_rate_map_expr(declaration: MechanismDeclaration, x: ca.SX, values: Mapping[str, Any]) -> ca.SX:
-    """``E(x)`` (3 x n) with platform velocity = E x_dot: angular velocity (world axes)
-    for orientation tasks, linear velocity for translation tasks; ``values`` may be
-    numeric or symbolic design values."""
+    """``E(x)`` with platform velocity = E x_dot: angular velocity (world axes) for
+    orientation tasks, linear velocity for translation and point tasks, (v_x, v_y,
+    omega_z) for planar tasks; ``values`` may be numeric or symbolic design values."""
     xs = [x[i] for i in range(x.shape[0])]
-    if declaration.task.kind == "orientation":
+    kind = declaration.task.kind
+    if kind == "planar":
+        t = declaration.task_position(xs, values)
+        t = t if isinstance(t, ca.SX) else ca.SX(t)
+        R = declaration.task_rotation(xs, values)
+        w = angular_jacobian(R if isinstance(R, ca.SX) else ca.SX(R), x)
+        return ca.vertcat(ca.jacobian(t[:2], x), w[2, :])
+    if kind == "point":
+        t = declaration.task_position(xs, values)
+        return ca.jacobian((t if isinstance(t, ca.SX) else ca.SX(t))[: x.shape[0]], x)
+    if kind == "orientation":
         R = declaration.task_rotation(xs, values)
         return angular_jacobian(R if isinstance(R, ca.SX) else ca.SX(R), x)
     t = declaration.task_position(xs, values)
     return ca.jacobian(t if isinstance(t, ca.SX) else ca.SX(t), x)
+
+
+def homogenised(E: Any, kind: str, dim: int, characteristic_length: float) -> Any:
+    """``E`` with its linear rows divided by the characteristic length [m] where the task
+    mixes linear and angular rows (planar tasks); unchanged otherwise."""
+    linear = linear_rows(kind, dim)
+    if not linear or len(linear) == E.shape[0] or characteristic_length == 1.0:
+        return E
+    scale = [1.0 / characteristic_length if i in linear else 1.0 for i in range(E.shape[0])]
+    if isinstance(E, (ca.SX, ca.MX, ca.DM)):
+        return ca.mtimes(ca.diag(ca.DM(scale)), E)
+    return np.diag(scale) @ E
