@@ -25,7 +25,7 @@ import numpy as np
 
 from pardesign import mechanisms
 from pardesign.analysis.global_indices import GlobalIndex
-from pardesign.analysis.indices import index_model
+from pardesign.analysis.indices import available_paths, index_model
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.workspace import box_grid, numeric_feasibility
 from pardesign.model.kernel import Reason
@@ -82,6 +82,49 @@ def global_index_case(name: str, min_poses: int = 10_000, baseline_poses: int = 
         "baseline_value_coarse_grid": baseline_value,
         "gradient": dict(zip(result.parameters, map(float, result.gradients[0]))) if result.gradients is not None else {},
     }
+
+
+def generic_index_case(name: str, min_poses: int = 10_000, baseline_poses: int = 1_000, repeats: int = 9) -> dict[str, Any]:
+    """The GCI with its exact gradient on the generic path (grid closure of the twin,
+    warm-started from a design 1 % away, as an optimizer or a sweep steps), against the
+    closed-form path and the Pinocchio pose-by-pose loop, all in this run."""
+    decl = mechanisms.get(name)
+    design = decl.resolve_design()
+    n = decl.task.dim
+    grid = box_grid(decl, counts=math.ceil(min_poses ** (1 / n)))
+    t0 = time.perf_counter()
+    generic = GlobalIndex(index_model(decl, design, path="generic"), grid, ["inv_kappa"], gradient=True)
+    build = time.perf_counter() - t0
+    first = next(prm.name for prm in decl.continuous_parameters() if prm.unit in ("m", "rad"))
+    nearby = decl.resolve_design(dict(design, **{first: design[first] * 1.01}))
+    result = generic.evaluate(design)  # cold: continuation from home over the grid
+
+    def alternate() -> None:  # every call a new design, warm-started from the last one
+        generic.evaluate(nearby)
+        generic.evaluate(design)
+
+    fast = median_time(alternate, repeats) / 2
+    closed = None
+    if "closed-form" in available_paths(decl):
+        cf = GlobalIndex(index_model(decl, design, path="closed-form"), grid, ["inv_kappa"], gradient=True)
+        p = cf.model.parameter_vector(design)
+        closed = median_time(lambda: cf.evaluate_vector(p), repeats)
+        closed_value = float(cf.evaluate_vector(p).values[0])
+    coarse = box_grid(decl, counts=max(2, math.ceil(baseline_poses ** (1 / n))))
+    mech = Mechanism(decl, design)
+    slow = median_time(lambda: numeric_feasibility(mech, coarse), max(1, repeats // 5))
+    per_pose = slow / coarse.size
+    out = {
+        "name": f"generic_conditioning_with_gradient/{name}",
+        "poses": grid.size, "native": generic.native, "build_seconds": build, "seconds": fast,
+        "baseline": "pose-by-pose Pinocchio + numeric closure, index only",
+        "baseline_poses": coarse.size, "baseline_seconds_per_pose": per_pose, "baseline_seconds_full_grid": per_pose * grid.size,
+        "ratio": per_pose * grid.size / fast, "value": float(result.values[0]),
+    }
+    if closed is not None:
+        out.update({"closed_form_seconds": closed, "generic_over_closed_form": fast / closed,
+                    "closed_form_value": closed_value})
+    return out
 
 
 def dynamics_case(name: str, trajectory: str, samples: int = 1000, repeats: int = 10) -> dict[str, Any]:
@@ -188,10 +231,12 @@ def machine() -> dict[str, Any]:
     return {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(), "system": platform.system()}
 
 
-def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False) -> dict[str, Any]:
+def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False, generic: bool = False) -> dict[str, Any]:
     names = names or [mechanisms.DEFAULT_MECHANISM]
     kwargs = {"baseline_poses": 200, "repeats": 5} if quick else {}
-    cases = [global_index_case(n, **kwargs) for n in names]
+    cases = [global_index_case(n, **kwargs) for n in names if "closed-form" in available_paths(mechanisms.get(n))]
+    if generic:
+        cases += [generic_index_case(n, **kwargs) for n in names]
     for n in names:
         trajectory = DYNAMICS_TRAJECTORY.get(n)
         if trajectory:

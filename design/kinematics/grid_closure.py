@@ -1,7 +1,7 @@
 """Loop closure over a whole task grid, compiled: the generic path of the indices.
 
-Every pose of a grid is closed by Gauss-Newton steps on the twin's closure and task
-residual (``symbolic_closure.gauss_newton_step_function``), unrolled, mapped over the
+Every pose of a grid is closed by a Gauss-Newton step and chord steps on the twin's
+closure and task residual (``symbolic_closure.chord_closure_function``), mapped over the
 grid and compiled, so one call closes every pose from its start configuration. Starts:
 
 - a new design: continuation from the home assembly (the numeric Pinocchio model's, so
@@ -26,7 +26,7 @@ import casadi as ca
 import numpy as np
 
 from pardesign.codegen import compiled
-from pardesign.kinematics.symbolic_closure import gauss_newton_step_function
+from pardesign.kinematics.symbolic_closure import chord_closure_function
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.kernel import Reason
 
@@ -34,8 +34,12 @@ TOL = 1e-10
 """A pose is closed when the max-norm of its residual is below this [m or rad]."""
 UNREACHABLE = 1e-6
 """A residual that stays above this [m or rad] after the steps: the pose is unreachable."""
-STEPS = 6
-"""Gauss-Newton steps per call (quadratic convergence from a nearby start)."""
+STEPS = 3
+"""Chord steps per call, after its Gauss-Newton step (``chord_closure_function``): from
+a 1 % design change the first correction is about 1e-3 and each chord step multiplies
+the error by about as much; poses not closed after them get another call."""
+ROUNDS = 3
+"""Calls over the grid at most, each ``STEPS`` more steps for the poses still open."""
 CONTINUATION_STEP = 0.05
 """Largest task-space step [rad or m] of the continuation from home."""
 
@@ -45,13 +49,7 @@ class GridClosure:
 
     def __init__(self, twin: CasadiTwin, size: int, steps: int = STEPS, native: bool = True):
         self.twin, self.size = twin, size
-        step = gauss_newton_step_function(twin)
-        q0, x, p = ca.MX.sym("q0", twin.nq), ca.MX.sym("x", twin.declaration.task.dim), ca.MX.sym("p", twin.p.shape[0])
-        q = q0
-        for _ in range(steps):
-            q, _ = step(q, x, p)
-        _, residual = step(q, x, p)
-        single = ca.Function("grid_closure_pose", [q0, x, p], [q, residual])
+        single = chord_closure_function(twin, steps)
         mapped = single.map(f"grid_closure_{twin.declaration.name}_{size}", "serial", size, [2], [])
         self.single, _ = compiled(single) if native else (single, False)
         self.mapped, self.native = compiled(mapped) if native else (mapped, False)
@@ -123,6 +121,12 @@ class GridClosure:
         res = np.full(size, np.inf)
         if warm and self.last_q is not None:
             q, res = self._solve_all(points, p, np.nan_to_num(self.last_q))
+            for _ in range(ROUNDS - 1):  # more steps where the first ones were not enough
+                open_ = (res >= TOL) & (res < UNREACHABLE) & np.all(np.isfinite(q), axis=0)
+                if not open_.any():
+                    break
+                q2, res2 = self._solve_all(points, p, np.nan_to_num(q))
+                q[:, open_], res[open_] = q2[:, open_], res2[open_]
             res = np.where(np.isfinite(res) & np.all(np.isfinite(q), axis=0), res, np.inf)
         closed = res < TOL
         if not closed.any():

@@ -21,7 +21,7 @@ import numpy as np
 
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.pinocchio_model import PinocchioModel
-from pardesign.model.kernel import spd_solve, vee
+from pardesign.model.kernel import cholesky, cholesky_solve, spd_solve, vee
 
 
 def task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
@@ -123,3 +123,24 @@ def gauss_newton_step_function(twin: CasadiTwin) -> ca.Function:
     step = -spd_solve(ca.mtimes(G.T, G), ca.mtimes(G.T, g0))
     return ca.Function("gauss_newton_step", [twin.q, x, twin.p], [twin.integrate_expr(twin.q, step), ca.mmax(ca.fabs(g0))],
                        {"cse": True})
+
+
+def chord_closure_function(twin: CasadiTwin, chord_steps: int = 3) -> ca.Function:
+    """``(q, x, p) -> (q_next, residual)``: one Gauss-Newton step on the closure and task
+    residual, then ``chord_steps`` chord steps that reuse its Jacobian and Cholesky factor
+    (each costs a residual and two triangular solves, not a Jacobian: the Newton-Shamanskii
+    scheme, linearly convergent at a rate of the size of the first correction), and the
+    max-norm of the residual at ``q_next``."""
+    x = ca.SX.sym("x", twin.declaration.task.dim)
+
+    def residual(q: ca.SX) -> ca.SX:
+        return ca.vertcat(twin.residual(q, twin.p), task_residual(twin, q, x))
+
+    dv = ca.SX.sym("dv", twin.nv)
+    g = residual(twin.integrate_expr(twin.q, dv))
+    G = ca.substitute(ca.jacobian(g, dv), dv, ca.SX.zeros(twin.nv))
+    factor = cholesky(ca.mtimes(G.T, G))
+    q = twin.q
+    for _ in range(1 + chord_steps):
+        q = twin.integrate_expr(q, -cholesky_solve(factor, ca.mtimes(G.T, residual(q))))
+    return ca.Function("chord_closure", [twin.q, x, twin.p], [q, ca.mmax(ca.fabs(residual(q)))], {"cse": True})

@@ -20,11 +20,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", default=None, metavar="FILE", help="write the JSON document here")
     p.add_argument("--compare", default=None, metavar="OLD.json", help="exit 1 on a regression against an earlier document")
     p.add_argument("--sweep", action="store_true", help="add the Dask throughput case (1 against 2 workers)")
+    p.add_argument("--generic", action="store_true", help="add the generic closure path's GCI cases (against the closed form and Pinocchio)")
 
 
 def print_case(case: dict) -> None:
     how = "compiled" if case["native"] else "CasADi VM"
-    if "baseline_seconds_per_pose" in case:
+    if "generic_over_closed_form" in case:
+        print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.1f} ms ({how}); closed form "
+              f"{case['closed_form_seconds'] * 1e3:.1f} ms (x{case['generic_over_closed_form']:.1f}); Pinocchio loop "
+              f"{case['baseline_seconds_full_grid']:.2f} s for the grid; ratio {case['ratio']:.0f}")
+    elif "baseline_seconds_per_pose" in case:
         print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms ({how}); Pinocchio loop "
               f"{case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose = {case['baseline_seconds_full_grid']:.2f} s for the grid; ratio {case['ratio']:.0f}")
     elif "samples" in case:
@@ -46,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
             old = json.loads(Path(args.compare).read_text())
         except (OSError, ValueError) as exc:
             raise UsageError(f"--compare {args.compare!r}: cannot read a benchmark document ({exc})") from None
-    doc = benchmark.run(args.mechanism, args.quick, args.sweep)
+    doc = benchmark.run(args.mechanism, args.quick, args.sweep, args.generic)
     for case in doc["cases"]:
         print_case(case)
     if args.json:
