@@ -24,7 +24,7 @@ import casadi as ca
 import numpy as np
 
 from pardesign.codegen import compiled
-from pardesign.kinematics.grid_closure import GridClosure, home_assembly
+from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure, home_assembly
 from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_index
 from pardesign.analysis.workspace import TaskGrid, box_grid
 from pardesign.errors import DesignParameterError, InfeasibleDesignError
@@ -72,6 +72,7 @@ class GlobalIndex:
         per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})
         tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, grid.size)).encode()).hexdigest()[:10]
         mapped = per_pose.map(f"global_{model.declaration.name}_{tag}", "serial", grid.size, [2], list(range(len(outs))))
+        native = native and (not generic or grid.size >= COMPILE_MIN_POSES)  # see grid_closure.COMPILE_MIN_POSES
         self.function, self.native = compiled(mapped) if native else (mapped, False)
         self._points = ca.DM(grid.points)
         self._weights = ca.DM(grid.weights.reshape(1, -1))
@@ -88,15 +89,9 @@ class GlobalIndex:
         """Weights masked by the closure and the closed configurations (generic path)."""
         assert self.closure is not None
         decl = self.model.declaration
-        q_home = x_home = None
         design = self._design_of(p)
         x_home = np.asarray(decl.home_pose(decl.resolve_design(design)), dtype=float)
-        if self.closure.last_q is None or not np.isfinite(self.closure.last_q).any():
-            q_home = home_assembly(decl, design)
-        q, reason = self.closure.solve(self.grid.points, self.grid.shape, p, q_home, x_home)
-        if not (reason == int(Reason.FEASIBLE)).any() and q_home is None:  # warm start lost everything: start cold
-            self.closure.last_q = None
-            q, reason = self.closure.solve(self.grid.points, self.grid.shape, p, home_assembly(decl, design), x_home)
+        q, reason = self.closure.solve(self.grid.points, self.grid.shape, p, lambda: home_assembly(decl, design), x_home)
         self.last_reason = reason
         ok = reason == int(Reason.FEASIBLE)
         filler = np.nan_to_num(q[:, ok][:, :1] if ok.any() else np.zeros((q.shape[0], 1)))

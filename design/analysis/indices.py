@@ -99,7 +99,11 @@ LOCAL_INDICES: dict[str, IndexInfo] = {
     "kappa_acceleration": IndexInfo("-", "lower", "condition number of the acceleration map [J, H]"),
     "inv_kappa_inertial": IndexInfo("-", "higher", "inverse of k_{J+H}"),
     "kappa_inertial": IndexInfo("-", "lower", "k_{J+H}: condition number of J^T M [J, H]"),
+    "type2_measure": IndexInfo("-", "higher", "constraint (type-II) conditioning: geometric over arithmetic mean of the "
+                                               "eigenvalues of Jc_u^T Jc_u (0 at a type-II singularity; generic path only)"),
 }
+GENERIC_ONLY = ("type2_measure",)
+"""Indices that need the passive joints, hence the generic path."""
 ALIASES = {"gci": "inv_kappa", "conditioning": "inv_kappa", "velocity": "inv_kappa",
            "acceleration": "inv_kappa_acceleration", "inertial_force": "inv_kappa_inertial", "Cn": "stiffness_isotropy"}
 
@@ -310,6 +314,10 @@ class IndexModel:
     def local(self, name: str) -> ca.SX:
         """The local index ``name`` (or an alias) as an expression of ``(x, p)``."""
         name = resolve_index(name)
+        if name in GENERIC_ONLY:
+            if self.path != "generic":
+                raise IndexSetupError(f"index {name} needs the passive joints: the generic path (--path generic)")
+            return self.type2_measure
         if name in ("inv_kappa", "kappa", "manipulability", "sigma_min"):
             nu = self.velocity_eigenvalues
         if name == "inv_kappa":
@@ -343,6 +351,22 @@ class IndexModel:
         G = ca.mtimes([self.M, self.acceleration_gram, self.M, self.J, self.J.T])
         r = self._ratio(eigenvalues(G))
         return r if name.startswith("inv") else 1 / r
+
+    @cached_property
+    def type2_measure(self) -> ca.SX:
+        """``det(A)^(1/n_u) / (tr(A) / n_u)`` with ``A = Jc_u^T Jc_u`` (the closure Jacobian's
+        passive columns): in [0, 1], zero exactly where ``Jc_u`` loses rank (a type-II,
+        constraint singularity), smooth elsewhere (``det`` from a Cholesky factor)."""
+        twin = self.twin
+        Jc = ca.mtimes(ca.jacobian(twin.residual_expr, twin.q), twin.tangent_map)
+        actuated_v = {twin.idx_v[j.name] for j in self.actuated}
+        passive = [i for i in range(twin.nv) if i not in actuated_v]
+        Ju = ca.horzcat(*[Jc[:, i] for i in passive])
+        A = ca.mtimes(Ju.T, Ju)
+        n_u = len(passive)
+        L = cholesky(A + 1e-300 * ca.SX.eye(n_u))
+        log_det = sum(2 * ca.log(ca.fmax(L[i][i], 1e-150)) for i in range(n_u))
+        return ca.exp(log_det / n_u) / (ca.trace(A) / n_u)
 
     @cached_property
     def reason(self) -> ca.SX:

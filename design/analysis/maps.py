@@ -191,7 +191,7 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     p = model.parameter_vector(design)
     if chosen == "generic":
         closure = GridClosure(model.twin, grid.size)
-        q, closed = closure.solve(grid.points, grid.shape, p, home_assembly(declaration, design), np.asarray(declaration.home_pose(design)))
+        q, closed = closure.solve(grid.points, grid.shape, p, lambda: home_assembly(declaration, design), np.asarray(declaration.home_pose(design)))
         ok = closed == Reason.FEASIBLE
         values, reason = f(grid.points, p, np.where(ok, np.nan_to_num(q), np.nan_to_num(q[:, ok][:, :1]) if ok.any() else 0.0))
         reason = np.where(ok, np.asarray(reason).ravel(), closed)

@@ -20,7 +20,7 @@ solution) is ``unreachable``; one in between is ``not converged``.
 from __future__ import annotations
 
 from collections import deque
-from typing import Sequence
+from typing import Callable, Sequence
 
 import casadi as ca
 import numpy as np
@@ -32,14 +32,17 @@ from pardesign.model.kernel import Reason
 
 TOL = 1e-10
 """A pose is closed when the max-norm of its residual is below this [m or rad]."""
-UNREACHABLE = 1e-6
-"""A residual that stays above this [m or rad] after the steps: the pose is unreachable."""
+UNREACHABLE = 1e-8
+"""A residual that stays above this [m or rad] after every round (a least-squares minimum that is not a solution, or a slow approach to the boundary of the workspace): the pose is unreachable."""
 STEPS = 3
 """Chord steps per call, after its Gauss-Newton step (``chord_closure_function``): from
 a 1 % design change the first correction is about 1e-3 and each chord step multiplies
 the error by about as much; poses not closed after them get another call."""
 ROUNDS = 3
 """Calls over the grid at most, each ``STEPS`` more steps for the poses still open."""
+COMPILE_MIN_POSES = 1000
+"""Grids smaller than this run the generic path's functions on the CasADi virtual machine:
+compiling their large expressions (tens of seconds) would cost more than it saves."""
 CONTINUATION_STEP = 0.05
 """Largest task-space step [rad or m] of the continuation from home."""
 
@@ -51,6 +54,7 @@ class GridClosure:
         self.twin, self.size = twin, size
         single = chord_closure_function(twin, steps)
         mapped = single.map(f"grid_closure_{twin.declaration.name}_{size}", "serial", size, [2], [])
+        native = native and size >= COMPILE_MIN_POSES
         self.single, _ = compiled(single) if native else (single, False)
         self.mapped, self.native = compiled(mapped) if native else (mapped, False)
         self.last_q: np.ndarray | None = None  # nq x size, the last design's solutions
@@ -61,24 +65,27 @@ class GridClosure:
         q, res = self.mapped(q_start, points, p)
         return np.asarray(q), np.asarray(res).ravel()
 
-    def _solve_one(self, q0: np.ndarray, x: np.ndarray, p: np.ndarray, rounds: int = 4) -> tuple[np.ndarray, float]:
+    def _solve_one(self, q0: np.ndarray, x: np.ndarray, p: np.ndarray, rounds: int = 12) -> tuple[np.ndarray, float]:
         q, res = q0, np.inf
         for _ in range(rounds):
             qn, r = self.single(q, x, p)
             q, res = np.asarray(qn).ravel(), float(r)
             if res < TOL or not np.all(np.isfinite(q)):
                 break
-        return q, res
+        return q, (res if np.isfinite(res) and np.all(np.isfinite(q)) else np.inf)
 
     # ---- starts --------------------------------------------------------------
-    def _from_home(self, q_home: np.ndarray, x_home: np.ndarray, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
-        """Continuation in task space from the home assembly to ``x``."""
-        n = max(1, int(np.ceil(np.abs(x - x_home).max() / CONTINUATION_STEP)))
-        q, res = q_home, 0.0
+    def _continue(self, q_start: np.ndarray, x_start: np.ndarray, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
+        """Continuation in task space from a closed ``q_start`` at ``x_start`` to ``x``, in
+        steps of at most ``CONTINUATION_STEP`` (large steps can jump to another assembly
+        branch or working mode)."""
+        n = max(1, int(np.ceil(np.abs(x - x_start).max() / CONTINUATION_STEP)))
+        q, res = q_start, 0.0
         for k in range(1, n + 1):
-            q, res = self._solve_one(q, x_home + (x - x_home) * k / n, p)
-            if res >= TOL:
-                break
+            q, res = self._solve_one(q, x_start + (x - x_start) * k / n, p)
+            if not res < TOL:  # NaN included: a diverged solve
+                # the path broke before the pose: not reachable from there on this branch
+                return q, (res if k == n else np.inf)
         return q, res
 
     def _spread(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, q: np.ndarray, res: np.ndarray,
@@ -100,8 +107,8 @@ class GridClosure:
                     if j in tried:
                         continue
                     tried.add(j)
-                    if res[j] >= TOL:
-                        qj, rj = self._solve_one(q[:, i], points[:, j], p)
+                    if not res[j] < TOL:
+                        qj, rj = self._continue(q[:, i], points[:, i], points[:, j], p)
                         if rj < TOL:
                             q[:, j], res[j] = qj, rj
                         else:
@@ -109,13 +116,13 @@ class GridClosure:
                             continue
                     queue.append(j)
 
-    def solve(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, q_home: np.ndarray | None, x_home: np.ndarray,
+    def solve(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, home: Callable[[], np.ndarray], x_home: np.ndarray,
               warm: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """``(q, reason)`` at every grid point (``q``: nq x size) for design vector ``p``.
 
         With ``warm`` and a previous solve, every pose starts from its last solution;
-        otherwise (or where that fails) from home by continuation (``q_home``: the home
-        assembly at this design, needed then)."""
+        where no pose closes from there (or cold), from home by continuation (``home()``:
+        the home assembly at this design, called only then)."""
         size = points.shape[1]
         q = np.full((self.twin.nq, size), np.nan)
         res = np.full(size, np.inf)
@@ -130,13 +137,12 @@ class GridClosure:
             res = np.where(np.isfinite(res) & np.all(np.isfinite(q), axis=0), res, np.inf)
         closed = res < TOL
         if not closed.any():
-            if q_home is None:
-                raise ValueError("a cold grid closure needs the home assembly")
             start = int(np.argmin(np.abs(points - x_home[:, None]).max(axis=0)))
-            q[:, start], res[start] = self._from_home(q_home, x_home, points[:, start], p)
+            q[:, start], res[start] = self._continue(home(), x_home, points[:, start], p)
             closed = res < TOL
         if not closed.all():
             self._spread(points, shape, p, q, res, list(np.flatnonzero(res < TOL)))
+        res = np.where(np.isfinite(res), res, np.inf)  # a diverged solve: unreachable
         reason = np.where(res < TOL, int(Reason.FEASIBLE),
                           np.where(res > UNREACHABLE, int(Reason.UNREACHABLE), int(Reason.NOT_CONVERGED))).astype(np.int8)
         q = np.where(res < TOL, q, np.nan)

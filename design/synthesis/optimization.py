@@ -35,8 +35,12 @@ import numpy as np
 
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import DesignParameterError, MechanismError, OptimizationError
-from pardesign.analysis.indices import LOCAL_INDICES, IndexSettings, available_paths, index_model, resolve_index
+from pardesign.analysis.indices import GENERIC_ONLY, LOCAL_INDICES, IndexSettings, available_paths, index_model, resolve_index
 from pardesign.analysis.workspace import box_grid
+
+
+PASSIVE_LIMITS = "passive_limits"
+"""The constraint that every passive joint stays inside its declared range at every pose."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +53,8 @@ class Constraint:
     @staticmethod
     def parse(text: str) -> "Constraint":
         """A constraint from its text, or an ``OptimizationError`` naming the allowed syntax."""
+        if text.strip() == PASSIVE_LIMITS:
+            return Constraint(PASSIVE_LIMITS, ">=", 0.0)
         for op in (">=", "<="):
             if op in text:
                 name, _, value = text.partition(op)
@@ -59,10 +65,16 @@ class Constraint:
                 if not math.isfinite(v):
                     raise OptimizationError(f"constraint {text!r}: the bound must be finite")
                 return Constraint(resolve_index(name.strip()), op, v)
-        raise OptimizationError(f"constraint {text!r} must be INDEX>=VALUE or INDEX<=VALUE (a local index at every pose)")
+        raise OptimizationError(f"constraint {text!r} must be INDEX>=VALUE or INDEX<=VALUE (a local index at every pose), "
+                                f"or {PASSIVE_LIMITS}")
 
     def __str__(self) -> str:
-        return f"{self.index}{self.op}{self.value:g}"
+        return PASSIVE_LIMITS if self.index == PASSIVE_LIMITS else f"{self.index}{self.op}{self.value:g}"
+
+    @property
+    def needs_generic_path(self) -> bool:
+        """Passive joint limits and indices of the passive joints need the generic path."""
+        return self.index == PASSIVE_LIMITS or self.index in GENERIC_ONLY
 
 
 @dataclass
@@ -76,6 +88,7 @@ class Problem:
     counts: int = 20
     settings: IndexSettings = field(default_factory=IndexSettings)
     stroke_margin: float = 0.0  # every actuated coordinate this far inside its range [m or rad]
+    path: str | None = None  # index path: None = the closed form where it exists, agrees and suffices
 
     def __post_init__(self) -> None:
         self.objective = resolve_index(self.objective)
@@ -96,6 +109,15 @@ class Problem:
                 raise DesignParameterError(f"--vary {name}={lo}:{hi}: the upper bound must exceed the lower")
         if not (math.isfinite(self.stroke_margin) and self.stroke_margin >= 0):
             raise OptimizationError(f"stroke margin {self.stroke_margin!r} must be a non-negative number [m or rad]")
+        generic_needed = any(c.needs_generic_path for c in self.constraints) or self.objective in GENERIC_ONLY
+        if self.path == "closed-form" and generic_needed:
+            raise OptimizationError("passive joint limits and type2_measure need the generic path, not --path closed-form")
+        if self.path is None:
+            from pardesign.analysis.paths import choose_path
+
+            self.path = "generic" if generic_needed else choose_path(self.declaration, None, self.base_design)[0]
+        elif self.path == "closed-form" and "closed-form" not in available_paths(self.declaration):
+            raise OptimizationError(f"{self.declaration.name} has no closed-form inverse kinematics; it has the generic path only")
 
     @property
     def sense(self) -> float:
@@ -132,9 +154,6 @@ class _Functions:
     def __init__(self, problem: Problem):
         decl = problem.declaration
         self.problem = problem
-        if "closed-form" not in available_paths(decl):
-            raise OptimizationError(f"{decl.name} has no closed-form inverse kinematics, and the optimizer runs on the closed-form "
-                                    "path only (the generic closure path serves map, sweep and WorkspaceMean)")
         self.model = model = index_model(decl, problem.base_design, problem.settings, "closed-form")
         self.grid = grid = box_grid(decl, counts=problem.counts, design=problem.base_design)
         p0 = model.parameter_vector(problem.base_design)
@@ -192,7 +211,197 @@ class _Functions:
         return mins, active, violated
 
 
-def _result(fn: _Functions, method: str, status: str, zv: np.ndarray, evals: int, grads: int, iters: int, starts: int = 1) -> Result:
+class _GenericNLP(ca.Callback):
+    """The objective and per-pose margins of the generic path as a CasADi function of the
+    scaled variables, with their exact Jacobian (``get_jacobian``): IPOPT sees an
+    ordinary NLP while every evaluation closes the grid (``GridClosure``, warm-started)."""
+
+    def __init__(self, fn: "_GenericFunctions"):
+        ca.Callback.__init__(self)
+        self.fn = fn
+        self._jacobian: ca.Callback | None = None
+        self.construct("generic_design_nlp", {"enable_fd": False})
+
+    def get_n_in(self) -> int:
+        return 1
+
+    def get_n_out(self) -> int:
+        return 2
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self.fn.nz, 1)
+
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(1, 1) if i == 0 else ca.Sparsity.dense(self.fn.ng, 1)
+
+    def eval(self, arg: Sequence[ca.DM]) -> list:
+        mean, g, _, _ = self.fn.evaluate(np.asarray(arg[0]).ravel())
+        return [ca.DM(mean), ca.DM(g)]
+
+    def has_jacobian(self) -> bool:
+        return True
+
+    def get_jacobian(self, name: str, inames: Sequence[str], onames: Sequence[str], opts: Mapping[str, Any]) -> ca.Function:
+        fn = self.fn
+
+        class Jacobian(ca.Callback):
+            def __init__(self) -> None:
+                ca.Callback.__init__(self)
+                self.construct(name, {"enable_fd": False})
+
+            def get_n_in(self) -> int:
+                return 3
+
+            def get_n_out(self) -> int:
+                return 2
+
+            def get_sparsity_in(self, i: int) -> ca.Sparsity:
+                return [ca.Sparsity.dense(fn.nz, 1), ca.Sparsity.dense(1, 1), ca.Sparsity.dense(fn.ng, 1)][i]
+
+            def get_sparsity_out(self, i: int) -> ca.Sparsity:
+                return ca.Sparsity.dense(1, fn.nz) if i == 0 else ca.Sparsity.dense(fn.ng, fn.nz)
+
+            def eval(self, arg: Sequence[ca.DM]) -> list:
+                _, _, dmean, dg = fn.evaluate(np.asarray(arg[0]).ravel())
+                return [ca.DM(dmean.reshape(1, -1)), ca.DM(dg)]
+
+        self._jacobian = Jacobian()  # kept alive: CasADi holds only a reference
+        return self._jacobian
+
+
+class _GenericFunctions:
+    """The generic path's objective and margins, same interface as ``_Functions``: per
+    pose the index and the margins with their total design derivatives (implicit
+    function theorem, ``IndexModel.d_dp``), one compiled call over the grid after its
+    closure. Families: reachable (the pose closes), home assembly, strokes, passive joint
+    limits (with ``passive_limits``), the user's constraints."""
+
+    def __init__(self, problem: Problem):
+        from pardesign.codegen import compiled
+        from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure, home_assembly
+
+        decl = problem.declaration
+        self.problem = problem
+        self.model = model = index_model(decl, problem.base_design, problem.settings, "generic")
+        self.grid = grid = box_grid(decl, counts=problem.counts, design=problem.base_design)
+        self.p0 = model.parameter_vector(problem.base_design)
+        names = [prm.name for prm in model.parameters]
+        self.var_index = [names.index(n) for n, _, _ in problem.vary]
+        self.lo = np.array([lo for _, lo, _ in problem.vary])
+        self.hi = np.array([hi for _, _, hi in problem.vary])
+        margins, labels = [], []
+        # the home assembly's conditions depend on the design alone: evaluated apart from
+        # the closure, so that they stay smooth (and guide IPOPT back) where it fails
+        roots = ca.vertcat(*model.design_roots) if model.design_roots else ca.SX(0, 1)
+        self.design_roots = ca.Function("design_roots", [model.p], [roots, ca.jacobian(roots, model.p)])
+        self.n_roots = roots.shape[0]
+        for i, j in enumerate(model.actuated):
+            margins += [model.qa[i] - j.lower - problem.stroke_margin, j.upper - model.qa[i] - problem.stroke_margin]
+            labels += [f"stroke {j.name}", f"stroke {j.name}"]
+        if any(c.index == PASSIVE_LIMITS for c in problem.constraints):
+            twin = model.twin
+            for j in twin.record.joints:
+                if j.actuated or j.kind == "spherical":
+                    continue
+                for k in range(2 if j.kind == "universal" else 1):
+                    v = model.q[twin.idx_q[j.name] + k]
+                    margins += [v - j.lower, j.upper - v]
+                    labels += [f"passive {j.name}", f"passive {j.name}"]
+        for c in problem.constraints:
+            if c.index == PASSIVE_LIMITS:
+                continue
+            v = model.local(c.index)
+            margins.append(v - c.value if c.op == ">=" else c.value - v)
+            labels.append(str(c))
+        self.labels = ["reachable"] + ["home assembly"] * self.n_roots + labels
+        outs = ca.vertcat(model.local(problem.objective), *margins)
+        per_pose = ca.Function("generic_nlp_pose", model.pose_inputs, [outs, model.d_dp(outs)], {"cse": True})
+        mapped = per_pose.map(f"generic_nlp_{decl.name}_{grid.size}_{len(margins)}", "serial", grid.size, [1], [])
+        self.function = compiled(mapped)[0] if grid.size >= COMPILE_MIN_POSES else mapped
+        self.closure = GridClosure(model.twin, grid.size)
+        self._home = home_assembly
+        self.nz, self.ng = len(problem.vary), len(self.labels) * grid.size
+        self._cache: tuple[bytes, tuple] | None = None
+        self.callback = _GenericNLP(self)
+        z = ca.MX.sym("z", self.nz)
+        mean, g = self.callback(z)
+        self.nlp: dict[str, Any] = {"x": z, "f": -problem.sense * mean, "g": g}
+
+    def p_of(self, zv: np.ndarray) -> np.ndarray:
+        p = self.p0.copy()
+        p[self.var_index] = self.lo + (self.hi - self.lo) * np.asarray(zv, dtype=float)
+        return p
+
+    def design_of(self, zv: np.ndarray) -> dict[str, float]:
+        d = dict(self.problem.base_design)
+        for k, (name, _, _) in enumerate(self.problem.vary):
+            d[name] = float(self.lo[k] + (self.hi[k] - self.lo[k]) * zv[k])
+        return d
+
+    def evaluate(self, zv: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        """``(mean, g, dmean/dz, dg/dz)`` at scaled variables ``zv`` (``g``: the margins,
+        families x poses, flattened column by column as the closed-form path's)."""
+        zv = np.clip(np.asarray(zv, dtype=float), 0.0, 1.0)  # IPOPT may step a hair outside the bounds
+        key = zv.tobytes()
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
+        decl, grid = self.problem.declaration, self.grid
+        p = self.p_of(zv)
+        design = self.design_of(zv)
+        x_home = np.asarray(decl.home_pose(decl.resolve_design(design)), dtype=float)
+        try:
+            q, reason = self.closure.solve(grid.points, grid.shape, p, lambda: self._home(decl, design), x_home)
+        except MechanismError:  # the design cannot be assembled
+            reason, q = np.full(grid.size, 1), np.zeros((self.model.twin.nq, grid.size))
+        closed = reason == 0
+        q = np.where(closed, np.nan_to_num(q), np.nan_to_num(q[:, closed][:, :1]) if closed.any() else 0.0)
+        outs, jac = self.function(grid.points, p, q)
+        outs = np.asarray(outs)  # (1 + families) x poses
+        n_rows, n_p = outs.shape[0], self.p0.size
+        jac = np.asarray(jac).reshape(n_rows, grid.size, n_p)  # the map puts pose blocks side by side
+        w = grid.weights * closed
+        W = max(float(w.sum()), 1e-300)
+        values = np.where(closed & np.isfinite(outs[0]), outs[0], 0.0)
+        mean = float(np.sum(w * values) / W)
+        dz = (self.hi - self.lo)  # dp/dz on the varied columns
+        dmean = (np.einsum("i,ik->k", w, np.nan_to_num(jac[0])) / W)[self.var_index] * dz
+        margins = np.vstack([np.where(closed, 1.0, -1.0)[None, :], outs[1:]])  # reachable: the pose closes
+        dmargins = np.concatenate([np.zeros((1, grid.size, n_p)), jac[1:]], axis=0)[:, :, self.var_index] * dz
+        broken = ~closed | ~np.all(np.isfinite(margins), axis=0)  # a pose that does not close violates every family
+        margins[:, broken] = -1.0
+        dmargins[:, broken, :] = 0.0
+        r, dr = self.design_roots(p)
+        r = np.asarray(r).ravel()
+        dr = np.asarray(dr).reshape(self.n_roots, n_p)[:, self.var_index] * dz
+        margins = np.vstack([margins[:1], np.repeat(r[:, None], grid.size, axis=1), margins[1:]])
+        dmargins = np.concatenate([dmargins[:1], np.repeat(dr[:, None, :], grid.size, axis=1), dmargins[1:]], axis=0)
+        g = margins.ravel(order="F")
+        dg = dmargins.transpose(1, 0, 2).reshape(-1, self.nz)
+        result = (mean, g, dmean, dg)
+        self._cache = (key, result)
+        return result
+
+    def mean(self, zv: np.ndarray) -> float:
+        return self.evaluate(zv)[0]
+
+    def margins(self, zv: np.ndarray) -> np.ndarray:
+        return self.evaluate(zv)[1].reshape(len(self.labels), -1, order="F")
+
+    def mean_and_margins(self, zv: np.ndarray) -> tuple[float, np.ndarray]:
+        mean, g, _, _ = self.evaluate(zv)
+        return mean, g.reshape(len(self.labels), -1, order="F")
+
+    def assess(self, zv: np.ndarray, tol: float = 1e-7) -> tuple[dict[str, float], list[str], list[str]]:
+        """Smallest margin per family, the active and the violated families (as ``_Functions``)."""
+        return _Functions.assess(self, zv, tol)  # type: ignore[arg-type]
+
+
+def _functions(problem: Problem) -> "_Functions | _GenericFunctions":
+    """The objective and margins of ``problem`` on its index path."""
+    return _GenericFunctions(problem) if problem.path == "generic" else _Functions(problem)
+
+
+def _result(fn: "_Functions | _GenericFunctions", method: str, status: str, zv: np.ndarray, evals: int, grads: int, iters: int, starts: int = 1) -> Result:
     mins, active, violated = fn.assess(zv)
     for k, (name, lo, hi) in enumerate(fn.problem.vary):
         if zv[k] <= 1e-7:
@@ -208,9 +417,9 @@ def _result(fn: _Functions, method: str, status: str, zv: np.ndarray, evals: int
     )
 
 
-def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: _Functions | None = None, max_iter: int = 200) -> Result:
+def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: "_Functions | _GenericFunctions | None" = None, max_iter: int = 200) -> Result:
     """IPOPT from ``z0`` (scaled variables, default the middle of the box) with exact gradients."""
-    fn = fn or _Functions(problem)
+    fn = fn or _functions(problem)
     k = len(problem.vary)
     z0 = np.full(k, 0.5) if z0 is None else np.asarray(z0, dtype=float)
     opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
@@ -225,7 +434,7 @@ def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: _Functions |
 
 def solve_multistart(problem: Problem, starts: int = 8, seed: int = 0) -> Result:
     """IPOPT from ``starts`` seeded random starts; the best feasible result."""
-    fn = _Functions(problem)
+    fn = _functions(problem)
     rng = np.random.default_rng(seed)
     best: Result | None = None
     evals = grads = iters = 0
@@ -241,7 +450,7 @@ def solve_multistart(problem: Problem, starts: int = 8, seed: int = 0) -> Result
 
 def solve_grid(problem: Problem, points: int = 11) -> Result:
     """The best feasible design of a full grid (``points`` per varied parameter)."""
-    fn = _Functions(problem)
+    fn = _functions(problem)
     axes = [np.linspace(0, 1, points)] * len(problem.vary)
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(problem.vary))
     best_z, best_val = None, -math.inf
@@ -319,6 +528,8 @@ def pareto_front(problem: Problem, second: str, levels: Sequence[float] | np.nda
     ``second`` held at or beyond each level (in its own ``better`` direction)."""
     second = resolve_index(second)
     sense2 = 1.0 if LOCAL_INDICES[second].better == "higher" else -1.0
+    if problem.path != "closed-form":
+        raise OptimizationError("Pareto fronts run on the closed-form path only (not yet on the generic path)")
     fn = _Functions(problem)
     model, grid = fn.model, fn.grid
     per_pose = ca.Function("second", [model.x, model.p], [model.local(second)]).map(grid.size)
@@ -354,7 +565,7 @@ def pareto_study(problem: Problem, second: str, n: int) -> list[dict]:
     from the value of ``second`` at the first objective's optimum to its own optimum."""
     first_opt = solve_ipopt(problem)
     other = Problem(problem.declaration, second, problem.vary, problem.constraints, problem.base, problem.counts, problem.settings,
-                    problem.stroke_margin)
+                    problem.stroke_margin, problem.path)
     second_opt = solve_ipopt(other)
     fn_other = _Functions(other)
     z_first = np.array([(first_opt.design[nm] - lo) / (hi - lo) for nm, lo, hi in problem.vary])
@@ -371,6 +582,6 @@ def optimum_map(problem: Problem, result: Result, points: int = 15):
     from pardesign.analysis.maps import design_map
 
     vary = [(n, np.linspace(lo, hi, points)) for n, lo, hi in problem.vary[:2]]
-    ds = design_map(problem.declaration, vary, [problem.objective], dict(result.design), counts=problem.counts)
+    ds = design_map(problem.declaration, vary, [problem.objective], dict(result.design), counts=problem.counts, path=problem.path)
     ds[problem.objective] = ds[problem.objective].where(ds["coverage"] > 1 - 1e-9)  # designs that lose poses: blank
     return ds

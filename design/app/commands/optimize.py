@@ -16,7 +16,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mechanism", help=mechanism_help())
     p.add_argument("--objective", required=True, metavar="INDEX", help="local index whose workspace mean is optimised")
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI", help="design variable and bounds; repeatable")
-    p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE", help="at every pose of the workspace; repeatable")
+    p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE|passive_limits",
+                   help="at every pose of the workspace (type2_measure and passive_limits: generic path); repeatable")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
     p.add_argument("--method", choices=["ipopt", "grid", "multistart"], default="ipopt")
     p.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
@@ -25,6 +26,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="multistart: random seed (default 0)")
     p.add_argument("--grid-points", type=int, default=11, help="grid: points per variable (default 11)")
     p.add_argument("--pareto", metavar="INDEX:N", help="also an epsilon-constraint Pareto front against INDEX with N levels")
+    p.add_argument("--path", choices=["closed-form", "generic"], default=None,
+                   help="index path (default: the closed form where it exists, agrees with the closure and suffices)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
 
 
@@ -53,7 +56,7 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     if not 2 <= args.counts <= 200 or args.starts < 1 or not 2 <= args.grid_points <= 1000:
         raise UsageError("--counts must be in 2..200, --starts >= 1, --grid-points in 2..1000")
     problem = opt.Problem(decl, args.objective, parse_bounds(args.vary), [opt.Constraint.parse(c) for c in args.constraint or []],
-                          parse_sets(args.set), args.counts, stroke_margin=args.stroke_margin)
+                          parse_sets(args.set), args.counts, stroke_margin=args.stroke_margin, path=args.path)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
     result = opt.solve(problem, args.method, **kwargs)
     out.mkdir(parents=True, exist_ok=True)
@@ -61,7 +64,7 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
         "mechanism": decl.name, "objective": f"mean {problem.objective} ({'maximised' if problem.sense > 0 else 'minimised'})",
         "vary": [{"name": n, "lower": lo, "upper": hi} for n, lo, hi in problem.vary],
         "constraints": [str(c) for c in problem.constraints] + ["every pose reachable", f"actuator strokes (margin {problem.stroke_margin:g})"],
-        "workspace_counts": problem.counts, "result": result.as_dict()}
+        "workspace_counts": problem.counts, "index_path": problem.path, "result": result.as_dict()}
     if args.pareto:
         name, _, n = args.pareto.partition(":")
         try:
