@@ -12,7 +12,7 @@ from pardesign.errors import UsageError
 
 NAME = "reproduce"
 HELP = "regenerate the maps, tables and pictures of results/"
-TASKS = ["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show"]
+TASKS = ["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show", "generic"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
