@@ -28,6 +28,7 @@ from pardesign.errors import DesignParameterError, InfeasibleDesignError, Mechan
 from pardesign.analysis.global_indices import GlobalIndex
 from pardesign.analysis.indices import (
     LOCAL_INDICES,
+    GENERIC_ONLY,
     PATHS,
     REASONS,
     IndexSettings,
@@ -102,6 +103,8 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
     one (a forced closed form that disagrees leaves the design NaN, status 3)."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = [resolve_index(i) for i in indices]
+    if path is None and any(n in GENERIC_ONLY for n in names):
+        path = "generic"  # an index of the passive joints
     base_design = declaration.resolve_design(base)
     grid = box_grid(declaration, bounds, counts, base_design)
     shape = tuple(v.size for _, v in vary)
@@ -182,6 +185,8 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     task-space inertia (slower: pose by pose). ``path`` as in ``design_map``."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = [resolve_index(i) for i in indices]
+    if path is None and any(n in GENERIC_ONLY for n in names):
+        path = "generic"  # an index of the passive joints
     design = declaration.resolve_design(design)
     grid = box_grid(declaration, bounds, counts, design)
     samples = grid.points[:, np.linspace(0, grid.size - 1, 5).astype(int)].T

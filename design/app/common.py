@@ -28,6 +28,14 @@ def mechanism_help() -> str:
     return f"one of: {', '.join(mechanisms.names())}"
 
 
+def add_mechanism_arguments(p: argparse.ArgumentParser, pose: bool = True) -> None:
+    """The arguments of a command that works on one mechanism at one design (and pose)."""
+    p.add_argument("mechanism", help=mechanism_help())
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
+    if pose:
+        p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
+
+
 def declaration(name: str) -> MechanismDeclaration:
     """The registered declaration ``name`` (an ``UnknownMechanismError`` naming the allowed)."""
     return mechanisms.get(name)

@@ -444,13 +444,12 @@ def generic(out: Path, reduced: bool = False) -> dict[str, Any]:
     start = np.array([0.75, 0.1])
     free = opt.solve_ipopt(opt.Problem(decl, "inv_kappa", vary, base={"R": 0.8}, counts=3 if reduced else 5, path="generic"), start)
     check_counts = 4 if reduced else 10
-    for label, result in (("unconstrained", free), ("type2_measure constrained", None)):
-        if result is None:
-            ws = workspace_map(decl, ["type2_measure"], free.design, counts=3 if reduced else 5, path="generic")
-            threshold = round(float(np.nanmin(ws["type2_measure"].values)) + 0.02, 3)
-            cons = [opt.Constraint.parse(f"type2_measure>={threshold}"), opt.Constraint.parse("passive_limits")]
-            result = opt.solve_ipopt(opt.Problem(decl, "inv_kappa", vary, cons, base={"R": 0.8}, counts=3 if reduced else 5), start)
-            study["threshold"] = threshold
+    ws = workspace_map(decl, ["type2_measure"], free.design, counts=3 if reduced else 5, path="generic")
+    threshold = round(float(np.nanmin(ws["type2_measure"].values)) + 0.02, 3)
+    study["threshold"] = threshold
+    cons = [opt.Constraint.parse(f"type2_measure>={threshold}"), opt.Constraint.parse("passive_limits")]
+    constrained = opt.solve_ipopt(opt.Problem(decl, "inv_kappa", vary, cons, base={"R": 0.8}, counts=3 if reduced else 5), start)
+    for label, result in (("unconstrained", free), ("type2_measure constrained", constrained)):
         fine = workspace_map(decl, ["inv_kappa", "type2_measure"], result.design, counts=check_counts, numeric=True, path="generic")
         study[label] = {"design": {k: result.design[k] for k, _, _ in vary}, "gci": result.objective, "status": result.status,
                         "min_type2_measure_fine_grid": float(np.nanmin(fine["type2_measure"].values)),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from pardesign.app.common import declaration, emit, finite, matrix, mechanism_help, parse_numbers, parse_sets
+from pardesign.app.common import add_mechanism_arguments, declaration, emit, finite, matrix, parse_numbers, parse_sets
 from pardesign.errors import UsageError
 from pardesign.kinematics import closure
 from pardesign.kinematics import velocity as kinematics
@@ -17,9 +17,7 @@ HELP = "loop closure, mobility, Jacobian and singularities at a pose"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mechanism", help=mechanism_help())
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
-    p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
+    add_mechanism_arguments(p)
     p.add_argument("--rotvec", metavar="X,Y,Z", help="platform rotation vector [rad] (orientation mechanisms)")
     p.add_argument("--json", action="store_true", help="one JSON object")
 

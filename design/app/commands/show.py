@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from pardesign.app.common import mechanism_at, mechanism_help, pose_of
+from pardesign.app.common import add_mechanism_arguments, mechanism_at, pose_of
 from pardesign.errors import UsageError
 from pardesign.kinematics import closure
 
@@ -14,9 +14,7 @@ HELP = "3-D drawing of the mechanism at a pose"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mechanism", help=mechanism_help())
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
-    p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
+    add_mechanism_arguments(p)
     p.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
 
 

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from pardesign.app.common import emit, finite, matrix, mechanism_at, mechanism_help, parse_numbers, pose_of
+from pardesign.app.common import add_mechanism_arguments, emit, finite, matrix, mechanism_at, parse_numbers, pose_of
 from pardesign.errors import UsageError
 from pardesign.kinematics import closure
 
@@ -16,9 +16,7 @@ HELP = "Cartesian stiffness at a pose: principal stiffnesses, deflection under a
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mechanism", help=mechanism_help())
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
-    p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
+    add_mechanism_arguments(p)
     p.add_argument("--wrench", metavar="FX,FY,FZ,MX,MY,MZ", help="platform wrench [N, N m] (world axes, at the platform origin)")
     p.add_argument("--method", choices=["vjm", "msa"], default="vjm", help="virtual joint method or matrix structural analysis")
     p.add_argument("--rigid-links", action="store_true", help="actuator springs only (rigid links)")
