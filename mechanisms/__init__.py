@@ -12,10 +12,11 @@ def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
     from pardesign.mechanisms.ankle_uprs import AnkleUpr, AnkleUprs
     from pardesign.mechanisms.puu3 import Puu3
     from pardesign.mechanisms.spm import AgileEye, SpmCoaxial
+    from pardesign.mechanisms.delta import Delta
     from pardesign.mechanisms.planar import FiveBar, Rpr3
     from pardesign.mechanisms.ups3s import Ups3s
 
-    return {cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr, Rpr3, FiveBar)}
+    return {cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr, Rpr3, FiveBar, Delta)}
 
 
 DEFAULT_MECHANISM = "ankle_uprs"

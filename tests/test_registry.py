@@ -13,10 +13,10 @@ from pardesign.testing import random_closed, random_mechanism
 
 
 def test_registry_holds_the_source_mechanisms_under_unique_names():
-    """The four source mechanisms, the Agile Eye, the UP+R ankle and the planar ones are
+    """The four source mechanisms, the Agile Eye, the UP+R ankle, the planar ones and the Delta are
     registered (a user's own registrations may add more), each under its own name."""
     names = mechanisms.names()
-    assert {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar"} <= set(names)
+    assert {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar", "delta"} <= set(names)
     assert len(set(names)) == len(names) and names[0] == mechanisms.DEFAULT_MECHANISM
     assert all(mechanisms.get(n).name == n for n in names)
 

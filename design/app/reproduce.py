@@ -405,7 +405,7 @@ def show(out: Path, reduced: bool = False) -> dict[str, Any]:
 
 def generic(out: Path, reduced: bool = False) -> dict[str, Any]:
     """The generic closure path on mechanisms declared without closed forms (planar 3-RPR,
-    five-bar): a workspace map, a design map and an optimum each (their kinematics are
+    five-bar, Delta): a workspace map, a design map and an optimum each (their kinematics are
     checked against independently written closed forms in the tests), and the 3-PUU
     optimized with and without the type-II measure as a constraint, each optimum checked
     by the numeric (Pinocchio) path's type-II measure on a finer workspace map."""
@@ -418,13 +418,15 @@ def generic(out: Path, reduced: bool = False) -> dict[str, Any]:
                  [("base_radius", 0.3, 0.8), ("platform_radius", 0.1, 0.3)]),
         "fivebar": ([("d", np.linspace(0.05, 0.4, 4 if reduced else 15)), ("l2", np.linspace(0.25, 0.4, 3 if reduced else 11))],
                     [("d", 0.05, 0.4), ("l2", 0.25, 0.4)]),
+        "delta": ([("arm", np.linspace(0.15, 0.3, 3 if reduced else 9)), ("forearm", np.linspace(0.4, 0.6, 3 if reduced else 9))],
+                  [("arm", 0.15, 0.3), ("forearm", 0.4, 0.6)]),
     }
     for name, (grid_vary, bounds) in cases.items():
         decl = mechanisms.get(name)
-        ws = workspace_map(decl, ["inv_kappa", "type2_measure"], counts=6 if reduced else 25)
+        ws = workspace_map(decl, ["inv_kappa", "type2_measure"], counts=(6 if reduced else 25) if decl.task.dim < 3 or name == "rpr3" else (4 if reduced else 12))
         write_store(ws, out / f"{name}_workspace.nc")
         plot_map(ws, out / f"{name}_workspace.png", f"{name} (generic closure path): local conditioning and type-II measure")
-        dm = design_map(decl, grid_vary, ["inv_kappa"], counts=3 if reduced else 8)
+        dm = design_map(decl, grid_vary, ["inv_kappa"], counts=3 if reduced else (6 if name == "delta" else 8))
         write_store(dm, out / f"{name}_design_map.nc")
         plot_map(dm, out / f"{name}_design_map.png", f"{name} (generic closure path): GCI over the design")
         problem = opt.Problem(decl, "inv_kappa", bounds, counts=3 if reduced else 6)
