@@ -88,3 +88,13 @@ def test_bad_input_exits_2_with_one_line(args, words):
     assert words in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
     assert out.stdout == ""
+
+
+@pytest.mark.parametrize("args, shown", [
+    (["analyze", "puu3", "--pose", "-0.02,0.01,-0.9"], "x=-0.02"),
+    (["analyze", "agile_eye", "--rotvec", "-0.1,0.2,0.1"], "agile_eye at pose"),
+])
+def test_a_negative_first_number_is_read_as_users_write_it(args, shown):
+    res = run(*args)
+    assert res.returncode == 0, res.stderr
+    assert shown in res.stdout

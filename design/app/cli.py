@@ -34,10 +34,31 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+NUMBER_LIST_OPTIONS = ("--pose", "--rotvec", "--wrench")
+"""Options whose value is a comma-separated list of numbers, which may start with a minus."""
+
+
+def join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--pose -0.1,0.2`` as ``--pose=-0.1,0.2``: argparse would read a value that starts
+    with a minus sign as another option."""
+    out: list[str] = []
+    items = list(argv)
+    i = 0
+    while i < len(items):
+        item = items[i]
+        if item in NUMBER_LIST_OPTIONS and i + 1 < len(items) and items[i + 1].startswith("-") and not items[i + 1].startswith("--"):
+            out.append(f"{item}={items[i + 1]}")
+            i += 2
+            continue
+        out.append(item)
+        i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; the exit status (2 for bad input, with one line on standard error)."""
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
         return int(COMMANDS[args.command].run(args))
     except MechanismError as e:
         print(f"error: {e}", file=sys.stderr)
