@@ -79,3 +79,16 @@ def test_generic_only_constraints_are_refused_on_the_closed_form_path():
         opt.Problem(mechanisms.get("puu3"), "inv_kappa", [("phi", 0.8, 1.4)], [opt.Constraint.parse("passive_limits")], path="closed-form")
     with pytest.raises(OptimizationError, match="no closed-form"):
         opt.Problem(mechanisms.get("fivebar"), "inv_kappa", [("d", 0.1, 0.3)], path="closed-form")
+
+
+def test_the_optimize_command_on_a_mechanism_without_a_closed_form(tmp_path):
+    """Exit 0 and a feasible optimum (the numeric check does not look for a closed form
+    that is not there)."""
+    import json
+
+    from pardesign.testing import run_cli
+
+    res = run_cli("optimize", "fivebar", "--objective", "gci", "--vary", "d=0.05:0.4", "--counts", "3", "--out", str(tmp_path))
+    assert res.returncode == 0, res.stdout + res.stderr
+    doc = json.loads((tmp_path / "optimum.json").read_text())
+    assert doc["index_path"] == "generic" and doc["result"]["feasible"] and set(doc["result"]["numeric_check"]["reasons"]) == {"feasible"}

@@ -77,3 +77,11 @@ def test_a_store_of_another_sweep_is_refused(tmp_path):
         run_sweep(ANKLE, [("r", np.linspace(0.04, 0.06, 2)), ("L", np.array([0.1]))], ["gci"], store, counts=8, workers=1, processes=False)
     with pytest.raises(SweepError, match="must end in .zarr"):
         run_sweep(ANKLE, [("r", np.array([0.04]))], ["gci"], tmp_path / "s.nc", counts=8)
+
+
+def test_a_sweep_on_a_path_the_mechanism_lacks_is_refused_before_it_starts(tmp_path):
+    with pytest.raises(SweepError, match="no closed-form"):
+        run_sweep(mechanisms.get("rpr3"), [("base_radius", np.array([0.5]))], ["gci"], tmp_path / "a.zarr", counts=2, path="closed-form")
+    with pytest.raises(SweepError, match="needs the passive joints"):
+        run_sweep(mechanisms.get("puu3"), [("R", np.array([0.5]))], ["type2_measure"], tmp_path / "b.zarr", counts=2, path="closed-form")
+    assert not (tmp_path / "a.zarr").exists() and not (tmp_path / "b.zarr").exists()

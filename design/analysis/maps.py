@@ -171,7 +171,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         "kind": "design map", "mechanism": declaration.name, "source": declaration.source,
         "base_design": str({k: base_design[k] for k in base_design}),
         "indices": ", ".join(names),
-        "path_notes": "; ".join(notes) or "none",
+        "path_notes": "; ".join(dict.fromkeys(notes)) or "none",
     })
     return ds
 

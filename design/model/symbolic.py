@@ -86,7 +86,10 @@ def sqrt(x: Scalar) -> Scalar:
         records, floor = recorder
         records.append(x)
         return ca.sqrt(ca.fmax(x, floor))
-    return _pick(x).sqrt(x)
+    if is_symbolic(x):
+        return ca.sqrt(x)
+    with np.errstate(invalid="ignore"):  # a geometry that cannot be built: NaN, reported by the model's check
+        return np.sqrt(x)
 
 
 def arcsin(x: Scalar) -> Scalar:

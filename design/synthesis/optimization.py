@@ -501,6 +501,8 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
         result.violated.append("numeric check: " + ", ".join(f"{v} of {grid.size} poses {k}" for k, v in bad.items()))
     from pardesign.analysis.paths import closed_form_disagreement
 
+    if problem.path != "closed-form":
+        return result  # the generic path ran on the closure itself
     # the optimizer ran on the closed form: it must be the closure's branch at the optimum
     off_branch = closed_form_disagreement(decl, result.design, grid.points[:, np.linspace(0, grid.size - 1, 5).astype(int)].T)
     result.numeric_check["closed_form_agrees"] = off_branch is None

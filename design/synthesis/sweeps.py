@@ -123,6 +123,16 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
 
     name = decl.name
     indices = [resolve_index(i) for i in indices]
+    from pardesign.analysis.indices import GENERIC_ONLY, available_paths
+
+    if path is None and any(i in GENERIC_ONLY for i in indices):
+        path = "generic"  # an index of the passive joints
+    if path not in (None, "closed-form", "generic"):
+        raise SweepError(f"path {path!r} unknown; allowed: closed-form, generic")
+    if path == "closed-form" and "closed-form" not in available_paths(decl):
+        raise SweepError(f"{name} has no closed-form inverse kinematics; it has the generic path only")
+    if path == "closed-form" and any(i in GENERIC_ONLY for i in indices):
+        raise SweepError(f"{', '.join(i for i in indices if i in GENERIC_ONLY)} needs the passive joints: the generic path")
     store = Path(store)
     if store.suffix != ".zarr":
         raise SweepError(f"sweep store {str(store)!r} must end in .zarr")
