@@ -24,7 +24,7 @@ import casadi as ca
 import numpy as np
 
 from pardesign.codegen import compiled
-from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure, home_assembly
+from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
 from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_index
 from pardesign.analysis.workspace import TaskGrid, box_grid
 from pardesign.errors import DesignParameterError, InfeasibleDesignError
@@ -88,14 +88,9 @@ class GlobalIndex:
     def _closed(self, p: np.ndarray) -> tuple[ca.DM, ca.DM]:
         """Weights masked by the closure and the closed configurations (generic path)."""
         assert self.closure is not None
-        decl = self.model.declaration
-        design = self._design_of(p)
-        x_home = np.asarray(decl.home_pose(decl.resolve_design(design)), dtype=float)
-        q, reason = self.closure.solve(self.grid.points, self.grid.shape, p, lambda: home_assembly(decl, design), x_home)
+        q, reason = self.closure.solve_design(self.grid.points, self.grid.shape, self.model.declaration, self._design_of(p))
         self.last_reason = reason
         ok = reason == int(Reason.FEASIBLE)
-        filler = np.nan_to_num(q[:, ok][:, :1] if ok.any() else np.zeros((q.shape[0], 1)))
-        q = np.where(ok, np.nan_to_num(q), filler)
         return ca.DM(self.grid.weights.reshape(1, -1) * ok), ca.DM(q)
 
     def evaluate_vector(self, p: np.ndarray) -> GlobalValues:

@@ -28,7 +28,6 @@ from pardesign.errors import DesignParameterError, InfeasibleDesignError, Mechan
 from pardesign.analysis.global_indices import GlobalIndex
 from pardesign.analysis.indices import (
     LOCAL_INDICES,
-    GENERIC_ONLY,
     PATHS,
     REASONS,
     IndexSettings,
@@ -37,9 +36,9 @@ from pardesign.analysis.indices import (
     index_unit,
     resolve_index,
 )
-from pardesign.analysis.paths import choose_path
+from pardesign.analysis.paths import choose_path, path_for_indices, sample_poses
 from pardesign.errors import IndexSetupError
-from pardesign.kinematics.grid_closure import GridClosure, home_assembly
+from pardesign.kinematics.grid_closure import GridClosure
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.workspace import TaskGrid, box_grid, numeric_feasibility
 from pardesign.model.kernel import Reason
@@ -103,8 +102,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
     one (a forced closed form that disagrees leaves the design NaN, status 3)."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = [resolve_index(i) for i in indices]
-    if path is None and any(n in GENERIC_ONLY for n in names):
-        path = "generic"  # an index of the passive joints
+    path = path_for_indices(path, names)
     base_design = declaration.resolve_design(base)
     grid = box_grid(declaration, bounds, counts, base_design)
     shape = tuple(v.size for _, v in vary)
@@ -114,7 +112,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
     used = np.full(shape, -1, dtype=np.int8)  # index path per design: 0 closed form, 1 generic
     notes: list[str] = []
     evaluators: dict[tuple, GlobalIndex] = {}
-    samples = grid.points[:, np.linspace(0, grid.size - 1, 5).astype(int)].T
+    samples = sample_poses(grid.points)
     if path != "generic" and "closed-form" in available_paths(declaration):
         base_path, note = choose_path(declaration, path, base_design, samples)  # the sample poses, once
         if note:
@@ -185,21 +183,18 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     task-space inertia (slower: pose by pose). ``path`` as in ``design_map``."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = [resolve_index(i) for i in indices]
-    if path is None and any(n in GENERIC_ONLY for n in names):
-        path = "generic"  # an index of the passive joints
+    path = path_for_indices(path, names)
     design = declaration.resolve_design(design)
     grid = box_grid(declaration, bounds, counts, design)
-    samples = grid.points[:, np.linspace(0, grid.size - 1, 5).astype(int)].T
+    samples = sample_poses(grid.points)
     chosen, note = choose_path(declaration, path, design, samples)
     model = index_model(declaration, design, settings, chosen)
     f = model.local_function(names).map(grid.size)
     p = model.parameter_vector(design)
     if chosen == "generic":
-        closure = GridClosure(model.twin, grid.size)
-        q, closed = closure.solve(grid.points, grid.shape, p, lambda: home_assembly(declaration, design), np.asarray(declaration.home_pose(design)))
-        ok = closed == Reason.FEASIBLE
-        values, reason = f(grid.points, p, np.where(ok, np.nan_to_num(q), np.nan_to_num(q[:, ok][:, :1]) if ok.any() else 0.0))
-        reason = np.where(ok, np.asarray(reason).ravel(), closed)
+        q, closed = GridClosure(model.twin, grid.size).solve_design(grid.points, grid.shape, declaration, design)
+        values, reason = f(grid.points, p, q)
+        reason = np.where(closed == Reason.FEASIBLE, np.asarray(reason).ravel(), closed)
     else:
         values, reason = f(grid.points, p)
     values = np.asarray(values).reshape(len(names), *grid.shape)

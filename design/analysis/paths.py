@@ -74,3 +74,17 @@ def choose_path(declaration: MechanismDeclaration, requested: str | None, design
     if requested == "closed-form":
         raise IndexSetupError(f"{disagreement}; use the generic path")
     return "generic", disagreement
+
+
+def path_for_indices(requested: str | None, indices: Sequence[str]) -> str | None:
+    """The requested path, or ``"generic"`` when none is requested and an index needs the
+    passive joints (``indices`` resolved names)."""
+    from pardesign.analysis.indices import GENERIC_ONLY
+
+    return "generic" if requested is None and any(n in GENERIC_ONLY for n in indices) else requested
+
+
+def sample_poses(points: np.ndarray, n: int = 5) -> np.ndarray:
+    """``n`` poses spread over a grid (``points``: dim x size), first and last included:
+    where a closed form is checked beyond the home pose."""
+    return points[:, np.linspace(0, points.shape[1] - 1, n).astype(int)].T

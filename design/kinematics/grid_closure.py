@@ -20,7 +20,7 @@ solution) is ``unreachable``; one in between is ``not converged``.
 from __future__ import annotations
 
 from collections import deque
-from typing import Callable, Sequence
+from typing import Callable, Mapping, Sequence
 
 import casadi as ca
 import numpy as np
@@ -57,8 +57,7 @@ class GridClosure:
         native = native and size >= COMPILE_MIN_POSES
         self.single, _ = compiled(single) if native else (single, False)
         self.mapped, self.native = compiled(mapped) if native else (mapped, False)
-        self.last_q: np.ndarray | None = None  # nq x size, the last design's solutions
-        self.last_p: np.ndarray | None = None
+        self.last_q: np.ndarray | None = None  # nq x size, the last design's solutions (the warm start)
 
     # ---- one call over the grid ------------------------------------------------
     def _solve_all(self, points: np.ndarray, p: np.ndarray, q_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -116,17 +115,17 @@ class GridClosure:
                             continue
                     queue.append(j)
 
-    def solve(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, home: Callable[[], np.ndarray], x_home: np.ndarray,
-              warm: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    def solve(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, home: Callable[[], np.ndarray],
+              x_home: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(q, reason)`` at every grid point (``q``: nq x size) for design vector ``p``.
 
-        With ``warm`` and a previous solve, every pose starts from its last solution;
-        where no pose closes from there (or cold), from home by continuation (``home()``:
-        the home assembly at this design, called only then)."""
+        After a previous solve every pose starts from its last solution; where no pose
+        closes from there (or the first time), from home by continuation (``home()``: the
+        home assembly at this design, called only then)."""
         size = points.shape[1]
         q = np.full((self.twin.nq, size), np.nan)
         res = np.full(size, np.inf)
-        if warm and self.last_q is not None:
+        if self.last_q is not None:
             q, res = self._solve_all(points, p, np.nan_to_num(self.last_q))
             for _ in range(ROUNDS - 1):  # more steps where the first ones were not enough
                 open_ = (res >= TOL) & (res < UNREACHABLE) & np.all(np.isfinite(q), axis=0)
@@ -146,8 +145,24 @@ class GridClosure:
         reason = np.where(res < TOL, int(Reason.FEASIBLE),
                           np.where(res > UNREACHABLE, int(Reason.UNREACHABLE), int(Reason.NOT_CONVERGED))).astype(np.int8)
         q = np.where(res < TOL, q, np.nan)
-        self.last_q, self.last_p = q.copy(), np.asarray(p, dtype=float).copy()
+        self.last_q = q.copy()
         return q, reason
+
+    def solve_design(self, points: np.ndarray, shape: Sequence[int], declaration, design: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
+        """``solve`` at a design given as values (its home assembly from the numeric model
+        when needed: ``InfeasibleDesignError`` if it cannot be assembled), with the poses
+        that did not close ``filled``."""
+        design = declaration.resolve_design(design)
+        x_home = np.asarray(declaration.home_pose(design), dtype=float)
+        q, reason = self.solve(points, shape, self.twin.parameter_vector(design), lambda: home_assembly(declaration, design), x_home)
+        return filled(q, reason == int(Reason.FEASIBLE)), reason
+
+
+def filled(q: np.ndarray, closed: np.ndarray) -> np.ndarray:
+    """``q`` with the columns of poses that did not close replaced by a closed pose's (or
+    zeros): finite inputs for compiled per-pose functions, which give those poses no weight."""
+    filler = np.nan_to_num(q[:, closed][:, :1]) if closed.any() else np.zeros((q.shape[0], 1))
+    return np.where(closed, np.nan_to_num(q), filler)
 
 
 def home_assembly(declaration, design) -> np.ndarray:

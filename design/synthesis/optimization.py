@@ -148,19 +148,76 @@ class Result:
         return dict(self.__dict__)
 
 
-class _Functions:
-    """Objective and per-pose constraint functions of the scaled variables."""
+class _ScaledProblem:
+    """What both index paths' NLPs share: the index model and grid of a problem, its
+    variables scaled to [0, 1], the per-pose margins of strokes and of the user's
+    constraints, and the assessment of the margins at a design."""
 
-    def __init__(self, problem: Problem):
+    labels: list[str]
+
+    def __init__(self, problem: Problem, path: str):
         decl = problem.declaration
         self.problem = problem
-        self.model = model = index_model(decl, problem.base_design, problem.settings, "closed-form")
-        self.grid = grid = box_grid(decl, counts=problem.counts, design=problem.base_design)
-        p0 = model.parameter_vector(problem.base_design)
-        names = [prm.name for prm in model.parameters]
+        self.model = index_model(decl, problem.base_design, problem.settings, path)
+        self.grid = box_grid(decl, counts=problem.counts, design=problem.base_design)
+        self.p0 = self.model.parameter_vector(problem.base_design)
+        names = [prm.name for prm in self.model.parameters]
         self.var_index = [names.index(n) for n, _, _ in problem.vary]
         self.lo = np.array([lo for _, lo, _ in problem.vary])
         self.hi = np.array([hi for _, _, hi in problem.vary])
+
+    def pose_margins(self) -> tuple[list[ca.SX], list[str]]:
+        """Per-pose margins (>= 0 when met) of the actuator strokes, the passive joint
+        limits (``passive_limits``, generic path) and the user's index constraints."""
+        model, problem = self.model, self.problem
+        margins: list[ca.SX] = []
+        labels: list[str] = []
+        for i, j in enumerate(model.actuated):
+            margins += [model.qa[i] - j.lower - problem.stroke_margin, j.upper - model.qa[i] - problem.stroke_margin]
+            labels += [f"stroke {j.name}", f"stroke {j.name}"]
+        if any(c.index == PASSIVE_LIMITS for c in problem.constraints):
+            twin = model.twin
+            for j in twin.record.joints:
+                if j.actuated or j.kind == "spherical":
+                    continue
+                for k in range(2 if j.kind == "universal" else 1):
+                    v = model.q[twin.idx_q[j.name] + k]
+                    margins += [v - j.lower, j.upper - v]
+                    labels += [f"passive {j.name}", f"passive {j.name}"]
+        for c in problem.constraints:
+            if c.index == PASSIVE_LIMITS:
+                continue
+            v = model.local(c.index)
+            margins.append(v - c.value if c.op == ">=" else c.value - v)
+            labels.append(str(c))
+        return margins, labels
+
+    def design_of(self, zv: np.ndarray) -> dict[str, float]:
+        d = dict(self.problem.base_design)
+        for k, (name, _, _) in enumerate(self.problem.vary):
+            d[name] = float(self.lo[k] + (self.hi[k] - self.lo[k]) * zv[k])
+        return d
+
+    margins: Any  # zv -> margins (families x poses): a CasADi function or a method
+
+    def assess(self, zv: np.ndarray, tol: float = 1e-7) -> tuple[dict[str, float], list[str], list[str]]:
+        """Smallest margin per family, the active and the violated families."""
+        g = np.asarray(self.margins(zv))
+        mins: dict[str, float] = {}
+        for label, row in zip(self.labels, g):
+            mins[label] = min(mins.get(label, math.inf), float(row.min()))
+        violated = [k for k, v in mins.items() if v < -tol * max(1.0, abs(v))]
+        scale = {label: max(1e-12, float(np.abs(row).max())) for label, row in zip(self.labels, g)}
+        active = [k for k, v in mins.items() if abs(v) <= 1e-6 * scale[k]]
+        return mins, active, violated
+
+
+class _Functions(_ScaledProblem):
+    """Objective and per-pose constraint functions of the scaled variables (closed form)."""
+
+    def __init__(self, problem: Problem):
+        super().__init__(problem, "closed-form")
+        model, grid, p0 = self.model, self.grid, self.p0
         z = ca.MX.sym("z", len(problem.vary))
         p = ca.MX(ca.DM(p0))
         for k, i in enumerate(self.var_index):
@@ -175,14 +232,9 @@ class _Functions:
         for r in model.design_roots:  # constant over the poses, repeated per pose for one layout
             margins.append(r + 0 * model.x[0])
             labels.append("home assembly")
-        for i, j in enumerate(model.actuated):
-            margins += [model.qa[i] - j.lower - problem.stroke_margin, j.upper - model.qa[i] - problem.stroke_margin]
-            labels += [f"stroke {j.name}", f"stroke {j.name}"]
-        for c in problem.constraints:
-            v = model.local(c.index)
-            margins.append(v - c.value if c.op == ">=" else c.value - v)
-            labels.append(str(c))
-        self.labels = labels
+        more, more_labels = self.pose_margins()
+        self.labels = labels + more_labels
+        margins += more
         per_pose = ca.Function("per_pose", [model.x, model.p], [value, ca.vertcat(*margins)])
         mapped = per_pose.map(grid.size)
         X = ca.DM(grid.points)
@@ -193,22 +245,6 @@ class _Functions:
         self.margins = ca.Function("margins", [z], [g])  # (families x poses)
         self.mean_and_margins = ca.Function("mean_and_margins", [z], [mean, g])  # one pass over the grid
         self.nlp: dict[str, Any] = {"x": z, "f": -problem.sense * mean, "g": ca.vec(g)}
-
-    def design_of(self, zv: np.ndarray) -> dict[str, float]:
-        d = dict(self.problem.base_design)
-        for k, (name, _, _) in enumerate(self.problem.vary):
-            d[name] = float(self.lo[k] + (self.hi[k] - self.lo[k]) * zv[k])
-        return d
-
-    def assess(self, zv: np.ndarray, tol: float = 1e-7) -> tuple[dict[str, float], list[str], list[str]]:
-        g = np.asarray(self.margins(zv))
-        mins: dict[str, float] = {}
-        for label, row in zip(self.labels, g):
-            mins[label] = min(mins.get(label, math.inf), float(row.min()))
-        violated = [k for k, v in mins.items() if v < -tol * max(1.0, abs(v))]
-        scale = {label: max(1e-12, float(np.abs(row).max())) for label, row in zip(self.labels, g)}
-        active = [k for k, v in mins.items() if abs(v) <= 1e-6 * scale[k]]
-        return mins, active, violated
 
 
 class _GenericNLP(ca.Callback):
@@ -269,7 +305,7 @@ class _GenericNLP(ca.Callback):
         return self._jacobian
 
 
-class _GenericFunctions:
+class _GenericFunctions(_ScaledProblem):
     """The generic path's objective and margins, same interface as ``_Functions``: per
     pose the index and the margins with their total design derivatives (implicit
     function theorem, ``IndexModel.d_dp``), one compiled call over the grid after its
@@ -278,48 +314,22 @@ class _GenericFunctions:
 
     def __init__(self, problem: Problem):
         from pardesign.codegen import compiled
-        from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure, home_assembly
+        from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
 
-        decl = problem.declaration
-        self.problem = problem
-        self.model = model = index_model(decl, problem.base_design, problem.settings, "generic")
-        self.grid = grid = box_grid(decl, counts=problem.counts, design=problem.base_design)
-        self.p0 = model.parameter_vector(problem.base_design)
-        names = [prm.name for prm in model.parameters]
-        self.var_index = [names.index(n) for n, _, _ in problem.vary]
-        self.lo = np.array([lo for _, lo, _ in problem.vary])
-        self.hi = np.array([hi for _, _, hi in problem.vary])
-        margins, labels = [], []
+        super().__init__(problem, "generic")
+        decl, model, grid = problem.declaration, self.model, self.grid
         # the home assembly's conditions depend on the design alone: evaluated apart from
         # the closure, so that they stay smooth (and guide IPOPT back) where it fails
         roots = ca.vertcat(*model.design_roots) if model.design_roots else ca.SX(0, 1)
         self.design_roots = ca.Function("design_roots", [model.p], [roots, ca.jacobian(roots, model.p)])
         self.n_roots = roots.shape[0]
-        for i, j in enumerate(model.actuated):
-            margins += [model.qa[i] - j.lower - problem.stroke_margin, j.upper - model.qa[i] - problem.stroke_margin]
-            labels += [f"stroke {j.name}", f"stroke {j.name}"]
-        if any(c.index == PASSIVE_LIMITS for c in problem.constraints):
-            twin = model.twin
-            for j in twin.record.joints:
-                if j.actuated or j.kind == "spherical":
-                    continue
-                for k in range(2 if j.kind == "universal" else 1):
-                    v = model.q[twin.idx_q[j.name] + k]
-                    margins += [v - j.lower, j.upper - v]
-                    labels += [f"passive {j.name}", f"passive {j.name}"]
-        for c in problem.constraints:
-            if c.index == PASSIVE_LIMITS:
-                continue
-            v = model.local(c.index)
-            margins.append(v - c.value if c.op == ">=" else c.value - v)
-            labels.append(str(c))
+        margins, labels = self.pose_margins()
         self.labels = ["reachable"] + ["home assembly"] * self.n_roots + labels
         outs = ca.vertcat(model.local(problem.objective), *margins)
         per_pose = ca.Function("generic_nlp_pose", model.pose_inputs, [outs, model.d_dp(outs)], {"cse": True})
         mapped = per_pose.map(f"generic_nlp_{decl.name}_{grid.size}_{len(margins)}", "serial", grid.size, [1], [])
         self.function = compiled(mapped)[0] if grid.size >= COMPILE_MIN_POSES else mapped
         self.closure = GridClosure(model.twin, grid.size)
-        self._home = home_assembly
         self.nz, self.ng = len(problem.vary), len(self.labels) * grid.size
         self._cache: tuple[bytes, tuple] | None = None
         self.callback = _GenericNLP(self)
@@ -332,12 +342,6 @@ class _GenericFunctions:
         p[self.var_index] = self.lo + (self.hi - self.lo) * np.asarray(zv, dtype=float)
         return p
 
-    def design_of(self, zv: np.ndarray) -> dict[str, float]:
-        d = dict(self.problem.base_design)
-        for k, (name, _, _) in enumerate(self.problem.vary):
-            d[name] = float(self.lo[k] + (self.hi[k] - self.lo[k]) * zv[k])
-        return d
-
     def evaluate(self, zv: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
         """``(mean, g, dmean/dz, dg/dz)`` at scaled variables ``zv`` (``g``: the margins,
         families x poses, flattened column by column as the closed-form path's)."""
@@ -345,16 +349,13 @@ class _GenericFunctions:
         key = zv.tobytes()
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
-        decl, grid = self.problem.declaration, self.grid
+        grid = self.grid
         p = self.p_of(zv)
-        design = self.design_of(zv)
-        x_home = np.asarray(decl.home_pose(decl.resolve_design(design)), dtype=float)
         try:
-            q, reason = self.closure.solve(grid.points, grid.shape, p, lambda: self._home(decl, design), x_home)
+            q, reason = self.closure.solve_design(grid.points, grid.shape, self.problem.declaration, self.design_of(zv))
         except MechanismError:  # the design cannot be assembled
             reason, q = np.full(grid.size, 1), np.zeros((self.model.twin.nq, grid.size))
         closed = reason == 0
-        q = np.where(closed, np.nan_to_num(q), np.nan_to_num(q[:, closed][:, :1]) if closed.any() else 0.0)
         outs, jac = self.function(grid.points, p, q)
         outs = np.asarray(outs)  # (1 + families) x poses
         n_rows, n_p = outs.shape[0], self.p0.size
@@ -390,10 +391,6 @@ class _GenericFunctions:
     def mean_and_margins(self, zv: np.ndarray) -> tuple[float, np.ndarray]:
         mean, g, _, _ = self.evaluate(zv)
         return mean, g.reshape(len(self.labels), -1, order="F")
-
-    def assess(self, zv: np.ndarray, tol: float = 1e-7) -> tuple[dict[str, float], list[str], list[str]]:
-        """Smallest margin per family, the active and the violated families (as ``_Functions``)."""
-        return _Functions.assess(self, zv, tol)  # type: ignore[arg-type]
 
 
 def _functions(problem: Problem) -> "_Functions | _GenericFunctions":
@@ -499,12 +496,12 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
     if bad:
         result.feasible, result.status = False, "infeasible"
         result.violated.append("numeric check: " + ", ".join(f"{v} of {grid.size} poses {k}" for k, v in bad.items()))
-    from pardesign.analysis.paths import closed_form_disagreement
+    from pardesign.analysis.paths import closed_form_disagreement, sample_poses
 
     if problem.path != "closed-form":
         return result  # the generic path ran on the closure itself
     # the optimizer ran on the closed form: it must be the closure's branch at the optimum
-    off_branch = closed_form_disagreement(decl, result.design, grid.points[:, np.linspace(0, grid.size - 1, 5).astype(int)].T)
+    off_branch = closed_form_disagreement(decl, result.design, sample_poses(grid.points))
     result.numeric_check["closed_form_agrees"] = off_branch is None
     if off_branch:
         result.feasible, result.status = False, "infeasible"

@@ -124,9 +124,9 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
     name = decl.name
     indices = [resolve_index(i) for i in indices]
     from pardesign.analysis.indices import GENERIC_ONLY, available_paths
+    from pardesign.analysis.paths import path_for_indices
 
-    if path is None and any(i in GENERIC_ONLY for i in indices):
-        path = "generic"  # an index of the passive joints
+    path = path_for_indices(path, indices)
     if path not in (None, "closed-form", "generic"):
         raise SweepError(f"path {path!r} unknown; allowed: closed-form, generic")
     if path == "closed-form" and "closed-form" not in available_paths(decl):
