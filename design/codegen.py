@@ -7,6 +7,10 @@ and loads it with ``casadi.external``. The same source is compiled once per mach
 library is written to a temporary name and renamed, so concurrent runs never load a
 half-written file. With no compiler (or ``PARDESIGN_NO_COMPILE=1``) or a failed build,
 the CasADi virtual machine runs ``f`` itself, with a warning for a failed build.
+
+``BufferedCall(f)`` calls a function on numpy arrays through buffers bound once
+(``casadi.FunctionBuffer``): converting a 10,000-pose grid to and from ``DM`` costs
+about as much as evaluating a compiled index on it.
 """
 
 from __future__ import annotations
@@ -17,10 +21,13 @@ import shlex
 import shutil
 import subprocess
 import tempfile
+import threading
 import warnings
 from pathlib import Path
+from typing import Sequence
 
 import casadi as ca
+import numpy as np
 
 FLAGS = ("-O3", "-fPIC", "-shared")
 
@@ -68,3 +75,59 @@ def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
                 return f, False
             os.replace(partial, lib)  # the compiler wrote partial: renamed whole, as io.atomic does
     return ca.external(f.name(), str(lib)), True
+
+
+class BufferedCall:
+    """``f(*arrays) -> [arrays]`` through bound buffers: inputs are copied into them (any
+    array with the input's number of entries, read in the input's shape), outputs come back as dense numpy arrays of
+    the output's shape (new arrays, never views of the buffers). One set of buffers per
+    thread, so threads may share the object."""
+
+    def __init__(self, f: ca.Function):
+        self.function = f
+        self._local = threading.local()
+        self._in_shapes = [(f.size1_in(i), f.size2_in(i)) for i in range(f.n_in())]
+        for i in range(f.n_in()):
+            if not f.sparsity_in(i).is_dense():
+                raise ValueError(f"BufferedCall needs dense inputs; input {i} of {f.name()} is sparse")
+        # outputs: nonzeros scattered into dense arrays
+        self._out_shapes = [(f.size1_out(i), f.size2_out(i)) for i in range(f.n_out())]
+        self._out_index = []
+        for i in range(f.n_out()):
+            sp = f.sparsity_out(i)
+            rows, cols = sp.get_triplet()
+            self._out_index.append((np.asarray(rows, dtype=int), np.asarray(cols, dtype=int), sp.is_dense()))
+
+    def _buffers(self) -> tuple:
+        local = self._local
+        if not hasattr(local, "evaluate"):
+            buffer, evaluate = self.function.buffer()
+            ins = [np.zeros(r * c) for r, c in self._in_shapes]
+            outs = [np.zeros(self.function.nnz_out(i)) for i in range(self.function.n_out())]
+            for i, a in enumerate(ins):
+                buffer.set_arg(i, memoryview(a))
+            for i, a in enumerate(outs):
+                buffer.set_res(i, memoryview(a))
+            local.buffer, local.evaluate, local.ins, local.outs = buffer, evaluate, ins, outs
+        return local.buffer, local.evaluate, local.ins, local.outs
+
+    def __call__(self, *args: "np.ndarray | float") -> list[np.ndarray]:
+        buffer, evaluate, ins, outs = self._buffers()
+        if len(args) != len(ins):
+            raise TypeError(f"{self.function.name()} takes {len(ins)} inputs, got {len(args)}")
+        for a, target, shape in zip(args, ins, self._in_shapes):
+            # the buffer holds the input column-major; a view of that shape takes any layout
+            np.copyto(target.reshape(shape, order="F"), np.asarray(a, dtype=float).reshape(shape))
+        evaluate()
+        if buffer.ret() != 0:
+            raise RuntimeError(f"evaluating {self.function.name()} failed (return code {buffer.ret()})")
+        results = []
+        for out, shape, (rows, cols, dense) in zip(outs, self._out_shapes, self._out_index):
+            if dense:
+                results.append(out.reshape(shape, order="F").copy())
+            else:
+                full = np.zeros(shape)
+                full[rows, cols] = out
+                results.append(full)
+        return results
+

@@ -56,3 +56,46 @@ def test_a_compiler_command_with_arguments_is_split(tmp_path, monkeypatch):
     f, native = codegen.compiled(_function("split"))
     assert native
     np.testing.assert_allclose(np.asarray(f(X)).ravel(), EXPECTED, rtol=1e-15)
+
+
+def _matrix_function() -> ca.Function:
+    """Matrix inputs, a repeated scalar, and a sparse output (structural zeros)."""
+    A, b = ca.SX.sym("A", 2, 3), ca.SX.sym("b")
+    sparse = ca.SX(3, 2)
+    sparse[0, 1], sparse[2, 0] = A[0, 2] * b, ca.sin(A[1, 0])
+    return ca.Function("g", [A, b], [ca.mtimes(A, A.T) * b, sparse])
+
+
+@pytest.mark.parametrize("native", [False, True])
+def test_buffered_call_equals_the_ordinary_call(native, tmp_path, monkeypatch):
+    monkeypatch.setenv("PARDESIGN_CACHE", str(tmp_path))
+    f = _matrix_function()
+    f = codegen.compiled(f)[0] if native else f
+    call = codegen.BufferedCall(f)
+    rng = np.random.default_rng(3)
+    for _ in range(3):  # the buffers are reused: each call sees its own inputs
+        A, b = rng.normal(size=(2, 3)), float(rng.normal())
+        dense, sparse = call(A, b)
+        expected = [np.asarray(ca.densify(v)) for v in f(A, b)]
+        np.testing.assert_allclose(dense, expected[0], rtol=1e-15)
+        np.testing.assert_allclose(sparse, expected[1], rtol=1e-15)
+        assert sparse[1, 1] == 0 and sparse.shape == (3, 2)
+    first = call(np.ones((2, 3)), 1.0)[0]
+    first[0, 0] = 99.0  # results are copies: the next call is not affected by edits
+    assert call(np.ones((2, 3)), 1.0)[0][0, 0] == 3.0
+
+
+def test_buffered_call_gives_each_thread_its_own_buffers():
+    from concurrent.futures import ThreadPoolExecutor
+
+    call = codegen.BufferedCall(_matrix_function())
+    inputs = [(np.full((2, 3), k + 1.0), 1.0) for k in range(8)]
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(lambda a: call(*a)[0], inputs))
+    for (A, _), r in zip(inputs, results):
+        np.testing.assert_allclose(r, A @ A.T, rtol=1e-15)
+
+
+def test_buffered_call_refuses_a_wrong_number_of_inputs():
+    with pytest.raises(TypeError, match="takes 2 inputs, got 1"):
+        codegen.BufferedCall(_matrix_function())(np.ones((2, 3)))

@@ -129,3 +129,28 @@ def test_analytic_derivatives_match_central_differences(closed_form, designs, de
             J = closed_form(p, X)[1]
             fd = _central_differences(closed_form, p, X)
             assert np.abs(J - fd).max() <= 1e-6 * np.abs(J).max(), (p, X, J, fd)
+
+
+@pytest.mark.parametrize("name, closed_form, poses", [("rpr3", _rpr3, _rpr3_poses), ("fivebar", _fivebar, _fivebar_poses)])
+def test_task_stiffness_with_rigid_links_is_the_actuator_springs_through_the_closed_form(name, closed_form, poses, rng):
+    """The VJM's principal stiffnesses of a planar and a point task (rigid links: the
+    actuator springs only) against ``J^T k J`` from the closed-form inverse Jacobian; only
+    the task's directions are reported (in-plane x, y and the rotation about z for the
+    3-RPR; the point's x, y for the five-bar)."""
+    from pardesign.analysis import stiffness
+
+    mech = _mechanism(name, None)
+    k = float(mech.declaration.actuator_stiffness[0])
+    for X in poses(rng)[:4]:
+        q = pardesign.close(mech, X).q
+        rep = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q, rigid_links=True), mech.task.kind, mech.task.dim)
+        J = closed_form(mech.design, X)[1]
+        C = np.linalg.inv(k * J.T @ J)  # task compliance: (x, y[, phi]) under (f_x, f_y[, m_z])
+        expected_translational = np.sort(1 / np.linalg.eigvalsh(C[:2, :2]))
+        np.testing.assert_allclose(rep.translational, expected_translational, rtol=1e-8)
+        assert np.all(rep.translational_directions[2] == 0)  # in the plane
+        if name == "rpr3":
+            np.testing.assert_allclose(rep.rotational, [1 / C[2, 2]], rtol=1e-8)
+            assert np.allclose(np.abs(rep.rotational_directions[:, 0]), [0, 0, 1])
+        else:
+            assert rep.rotational.size == 0  # a point task has no rotation to be stiff in

@@ -23,7 +23,7 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from pardesign.codegen import compiled
+from pardesign.codegen import BufferedCall, compiled
 from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
 from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_index
 from pardesign.analysis.workspace import TaskGrid, box_grid
@@ -73,9 +73,10 @@ class GlobalIndex:
         tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, grid.size)).encode()).hexdigest()[:10]
         mapped = per_pose.map(f"global_{model.declaration.name}_{tag}", "serial", grid.size, [2], list(range(len(outs))))
         native = native and (not generic or grid.size >= COMPILE_MIN_POSES)  # see grid_closure.COMPILE_MIN_POSES
-        self.function, self.native = compiled(mapped) if native else (mapped, False)
-        self._points = ca.DM(grid.points)
-        self._weights = ca.DM(grid.weights.reshape(1, -1))
+        function, self.native = compiled(mapped) if native else (mapped, False)
+        self.function = BufferedCall(function)
+        self._points = grid.points
+        self._weights = grid.weights.reshape(1, -1)
         self._total = float(grid.weights.sum())
         self.closure: GridClosure | None = GridClosure(model.twin, grid.size, native=native) if generic else None
         self.last_reason: np.ndarray | None = None  # generic path: the closure's reason per pose
@@ -85,22 +86,22 @@ class GlobalIndex:
         design.update(self.model.structural_of())
         return design
 
-    def _closed(self, p: np.ndarray) -> tuple[ca.DM, ca.DM]:
+    def _closed(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Weights masked by the closure and the closed configurations (generic path)."""
         assert self.closure is not None
         q, reason = self.closure.solve_design(self.grid.points, self.grid.shape, self.model.declaration, self._design_of(p))
         self.last_reason = reason
         ok = reason == int(Reason.FEASIBLE)
-        return ca.DM(self.grid.weights.reshape(1, -1) * ok), ca.DM(q)
+        return self._weights * ok, q
 
     def evaluate_vector(self, p: np.ndarray) -> GlobalValues:
         """Global values at a vector of the model's continuous parameters."""
         if self.closure is None:
-            out = self.function(self._points, self._weights, ca.DM(p))
+            out = self.function(self._points, self._weights, p)
         else:
             weights, q = self._closed(np.asarray(p, dtype=float))
-            out = self.function(self._points, weights, ca.DM(p), q)
-        den = float(out[1])
+            out = self.function(self._points, weights, p, q)
+        den = float(out[1][0, 0])
         coverage = den / self._total
         params = tuple(prm.name for prm in self.model.parameters)
         if den <= 0:

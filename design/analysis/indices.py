@@ -218,6 +218,16 @@ class IndexModel:
                 Z = cholesky_solve(factor, ca.mtimes(G.T, B))
                 return Z + cholesky_solve(factor, ca.mtimes(G.T, B - ca.mtimes(G, Z)))
 
+            def adjoint(C: ca.SX) -> ca.SX:
+                """``G (G^T G)^-1 C``, the adjoint of ``least_squares``: ``C^T least_squares(B)
+                = adjoint(C)^T B``, one solve per column of ``C`` instead of one per column of
+                ``B`` (refined the same way)."""
+                Z = cholesky_solve(factor, C)
+                Z = Z + cholesky_solve(factor, C - ca.mtimes(G.T, ca.mtimes(G, Z)))
+                return ca.mtimes(G, Z)
+
+            self._adjoint = adjoint
+            self._g = g
             self._dv_dx = -least_squares(ca.jacobian(g, self.x))
             self._dv_dp = -least_squares(ca.jacobian(g, self.p))
             act_q = [twin.idx_q[j.name] for j in self.actuated]
@@ -245,7 +255,15 @@ class IndexModel:
         following the closure on the generic path: the design gradient."""
         if self.path == "closed-form":
             return ca.jacobian(expr, self.p)
-        return ca.jacobian(expr, self.p) + ca.mtimes([ca.jacobian(expr, self.q), self.twin.tangent_map, self._dv_dp])
+        nq, nv = self.q.numel(), self.twin.tangent_map.shape[1]
+        if expr.numel() >= self.p.numel():
+            return ca.jacobian(expr, self.p) + ca.mtimes([ca.jacobian(expr, self.q), self.twin.tangent_map, self._dv_dp])
+        # Few rows (a global index's sum): the adjoint form, one reverse sweep through
+        # (q, p) and one closure solve per row instead of one per parameter.
+        both = ca.jacobian(expr, ca.vertcat(self.q, self.p))
+        d_dv = ca.mtimes(both[:, :nq], self.twin.tangent_map)  # rows x nv
+        assert d_dv.shape[1] == nv
+        return both[:, nq:] - ca.mtimes(self._adjoint(d_dv.T).T, ca.jacobian(self._g, self.p))
 
     @cached_property
     def K_task(self) -> ca.SX:

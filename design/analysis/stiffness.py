@@ -39,7 +39,7 @@ from pardesign.model import symbolic as sm
 from pardesign.model.elastic import ElasticLink, transport
 from pardesign.errors import DeclarationError, SingularPoseError
 from pardesign.model.mechanism import Mechanism
-from pardesign.model.kernel import actuator_stiffnesses, null_space
+from pardesign.model.kernel import actuator_stiffnesses, motion_rows, null_space
 
 
 class _Geometry:
@@ -320,23 +320,47 @@ def msa_compliance(mech: Mechanism, q: np.ndarray, rigid_links: bool = False) ->
 
 @dataclass
 class StiffnessReport:
-    """Principal stiffnesses (translational [N/m], rotational [N m/rad]) and their directions; inf where rigid."""
+    """Principal stiffnesses (translational [N/m], rotational [N m/rad]) and their
+    directions (unit world vectors, one per column); inf where rigid.
+
+    Only what the task kind means: for a planar task the in-plane translations (x, y) and
+    the rotation about z (a planar model says nothing out of its plane); for a point task
+    the point's translations (its frame's rotation is free, not a stiffness); for
+    translation and orientation tasks both blocks, the one the task does not describe
+    being the stiffness with which the legs hold the platform (``held``)."""
     compliance: np.ndarray  # 6x6, world axes at the platform origin
     translational: np.ndarray  # principal stiffnesses of the translational block [N/m] (inf: rigid)
     rotational: np.ndarray  # [N m/rad]
-    translational_directions: np.ndarray
+    translational_directions: np.ndarray  # 3 x (number of translational values)
     rotational_directions: np.ndarray
+    held: str | None = None  # "translational" or "rotational": the block the legs hold, not the task
 
 
-def principal_stiffnesses(C: np.ndarray, rigid_tol: float = 1e-15) -> StiffnessReport:
-    """Eigen-decomposition of the translational and rotational compliance blocks; a
-    principal stiffness is the inverse of a principal compliance (inf where the model is
-    rigid, i.e. the compliance is below ``rigid_tol`` relative to the largest)."""
+def reported_rows(task_kind: str | None, dim: int = 3) -> tuple[list[int], list[int], str | None]:
+    """Rows of the 6-D (translation; rotation) compliance that a task kind reports:
+    ``(translational, rotational, held)`` (see ``StiffnessReport``)."""
+    if task_kind in ("planar", "point"):
+        rows = motion_rows(task_kind, dim)
+        return [r for r in rows if r < 3], [r - 3 for r in rows if r >= 3], None
+    held = {"translation": "rotational", "orientation": "translational"}.get(task_kind or "")
+    return [0, 1, 2], [0, 1, 2], held
+
+
+def principal_stiffnesses(C: np.ndarray, task_kind: str | None = None, dim: int = 3, rigid_tol: float = 1e-15) -> StiffnessReport:
+    """Eigen-decomposition of the translational and rotational compliance blocks (the
+    rows ``task_kind`` reports, ``reported_rows``; every row without one); a principal
+    stiffness is the inverse of a principal compliance (inf where the model is rigid,
+    i.e. the compliance is below ``rigid_tol`` relative to the largest)."""
+    lin, ang, held = reported_rows(task_kind, dim)
+    scale = max(np.abs(C).max(), 1e-300)
     out = []
-    for blk in (C[:3, :3], C[3:, 3:]):
+    for rows, offset in ((lin, 0), (ang, 3)):
+        idx = [offset + r for r in rows]
+        blk = C[np.ix_(idx, idx)]
         lam, vec = np.linalg.eigh((blk + blk.T) / 2)
-        scale = max(np.abs(C).max(), 1e-300)
         k = np.array([1 / v if v > rigid_tol * scale else math.inf for v in lam])
         order = np.argsort(k)
-        out.append((k[order], vec[:, order]))
-    return StiffnessReport(C, out[0][0], out[1][0], out[0][1], out[1][1])
+        directions = np.zeros((3, len(rows)))
+        directions[rows, :] = vec[:, order]  # world vectors, zero off the reported axes
+        out.append((k[order], directions))
+    return StiffnessReport(C, out[0][0], out[1][0], out[0][1], out[1][1], held)

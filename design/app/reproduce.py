@@ -322,7 +322,7 @@ def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
         for label, a in (("pi/12", math.pi / 12), ("pi/6", math.pi / 6), ("pi/3", math.pi / 3)):
             res = closure.inverse_kinematics(mech, [a, a], check_limits=False)
             C = stiffness.vjm_compliance(mech, res.q)
-            rep = stiffness.principal_stiffnesses(C)
+            rep = stiffness.principal_stiffnesses(C, mech.task.kind, mech.task.dim)
             load = np.array([0.0, 0.0, -600.0])
             lever = mech.target_rotation(np.array([a, a])) @ np.array([float(mech.design["r"]), 0.0, 0.0])
             w_centre = np.concatenate([load, np.zeros(3)])

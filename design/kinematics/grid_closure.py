@@ -25,7 +25,7 @@ from typing import Callable, Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from pardesign.codegen import compiled
+from pardesign.codegen import BufferedCall, compiled
 from pardesign.kinematics.symbolic_closure import chord_closure_function
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.kernel import Reason
@@ -55,20 +55,21 @@ class GridClosure:
         single = chord_closure_function(twin, steps)
         mapped = single.map(f"grid_closure_{twin.declaration.name}_{size}", "serial", size, [2], [])
         native = native and size >= COMPILE_MIN_POSES
-        self.single, _ = compiled(single) if native else (single, False)
-        self.mapped, self.native = compiled(mapped) if native else (mapped, False)
+        single_f, _ = compiled(single) if native else (single, False)
+        mapped_f, self.native = compiled(mapped) if native else (mapped, False)
+        self.single, self.mapped = BufferedCall(single_f), BufferedCall(mapped_f)
         self.last_q: np.ndarray | None = None  # nq x size, the last design's solutions (the warm start)
 
     # ---- one call over the grid ------------------------------------------------
     def _solve_all(self, points: np.ndarray, p: np.ndarray, q_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q, res = self.mapped(q_start, points, p)
-        return np.asarray(q), np.asarray(res).ravel()
+        return q, res.ravel()
 
     def _solve_one(self, q0: np.ndarray, x: np.ndarray, p: np.ndarray, rounds: int = 12) -> tuple[np.ndarray, float]:
         q, res = q0, np.inf
         for _ in range(rounds):
             qn, r = self.single(q, x, p)
-            q, res = np.asarray(qn).ravel(), float(r)
+            q, res = qn.ravel(), float(r[0, 0])
             if res < TOL or not np.all(np.isfinite(q)):
                 break
         return q, (res if np.isfinite(res) and np.all(np.isfinite(q)) else np.inf)

@@ -313,7 +313,7 @@ class _GenericFunctions(_ScaledProblem):
     limits (with ``passive_limits``), the user's constraints."""
 
     def __init__(self, problem: Problem):
-        from pardesign.codegen import compiled
+        from pardesign.codegen import BufferedCall, compiled
         from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
 
         super().__init__(problem, "generic")
@@ -328,7 +328,7 @@ class _GenericFunctions(_ScaledProblem):
         outs = ca.vertcat(model.local(problem.objective), *margins)
         per_pose = ca.Function("generic_nlp_pose", model.pose_inputs, [outs, model.d_dp(outs)], {"cse": True})
         mapped = per_pose.map(f"generic_nlp_{decl.name}_{grid.size}_{len(margins)}", "serial", grid.size, [1], [])
-        self.function = compiled(mapped)[0] if grid.size >= COMPILE_MIN_POSES else mapped
+        self.function = BufferedCall(compiled(mapped)[0] if grid.size >= COMPILE_MIN_POSES else mapped)
         self.closure = GridClosure(model.twin, grid.size)
         self.nz, self.ng = len(problem.vary), len(self.labels) * grid.size
         self._cache: tuple[bytes, tuple] | None = None
@@ -357,9 +357,8 @@ class _GenericFunctions(_ScaledProblem):
             reason, q = np.full(grid.size, 1), np.zeros((self.model.twin.nq, grid.size))
         closed = reason == 0
         outs, jac = self.function(grid.points, p, q)
-        outs = np.asarray(outs)  # (1 + families) x poses
         n_rows, n_p = outs.shape[0], self.p0.size
-        jac = np.asarray(jac).reshape(n_rows, grid.size, n_p)  # the map puts pose blocks side by side
+        jac = jac.reshape(n_rows, grid.size, n_p)  # the map puts pose blocks side by side
         w = grid.weights * closed
         W = max(float(w.sum()), 1e-300)
         values = np.where(closed & np.isfinite(outs[0]), outs[0], 0.0)

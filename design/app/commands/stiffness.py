@@ -31,7 +31,7 @@ def run_stiffness(args: argparse.Namespace) -> dict[str, Any]:
     res = closure.inverse_kinematics(mech, x)
     method = stiffness.vjm_compliance if args.method == "vjm" else stiffness.msa_compliance
     C = method(mech, res.q, args.rigid_links)
-    rep = stiffness.principal_stiffnesses(C)
+    rep = stiffness.principal_stiffnesses(C, mech.task.kind, mech.task.dim)
     out: dict[str, Any] = {
         "mechanism": mech.name, "design": mech.design, "pose": {n: float(v) for n, v in zip(mech.task.names, x)},
         "method": args.method, "rigid_links": args.rigid_links,
@@ -41,6 +41,8 @@ def run_stiffness(args: argparse.Namespace) -> dict[str, Any]:
             "translational_directions": matrix(rep.translational_directions.T),
             "rotational_N_m_per_rad": [finite(v) for v in rep.rotational],
             "rotational_directions": matrix(rep.rotational_directions.T),
+            "task_kind": mech.task.kind,
+            "held_by_the_legs": rep.held,
         },
     }
     if args.wrench is not None:
@@ -62,8 +64,14 @@ def print_stiffness(s: dict[str, Any]) -> None:
     def fmt(v: float | None) -> str:
         return "rigid" if v is None else f"{v:.4g}"
 
-    print("  principal translational stiffness [N/m]: " + ", ".join(fmt(v) for v in ps["translational_N_per_m"]))
-    print("  principal rotational stiffness [N m/rad]: " + ", ".join(fmt(v) for v in ps["rotational_N_m_per_rad"]))
+    kind, held = ps["task_kind"], ps["held_by_the_legs"]
+    where = {"planar": " in the plane (x, y)", "point": " of the task point"}.get(kind, "")
+    about = " about z" if kind == "planar" else ""
+    for block, unit, values in (("translational", "N/m", ps["translational_N_per_m"]), ("rotational", "N m/rad", ps["rotational_N_m_per_rad"])):
+        if values:  # a planar model has nothing out of its plane; a point task no rotation
+            note = " (held by the legs; not a task coordinate)" if block == held else ""
+            print(f"  principal {block} stiffness{where if block == 'translational' else about} [{unit}]{note}: "
+                  + ", ".join(fmt(v) for v in values))
     if "deflection" in s:
         d = s["deflection"]
         print(f"  deflection under {s['wrench']}: translation {[f'{v:.4g}' for v in d['translation_m']]} m, "
