@@ -104,10 +104,11 @@ class BufferedCall:
             buffer, evaluate = self.function.buffer()
             ins = [np.zeros(r * c) for r, c in self._in_shapes]
             outs = [np.zeros(self.function.nnz_out(i)) for i in range(self.function.n_out())]
+            # CasADi's stubs name a size argument that its Python binding takes from the buffer
             for i, a in enumerate(ins):
-                buffer.set_arg(i, memoryview(a))
+                buffer.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]
             for i, a in enumerate(outs):
-                buffer.set_res(i, memoryview(a))
+                buffer.set_res(i, memoryview(a))  # type: ignore[call-arg, arg-type]
             local.buffer, local.evaluate, local.ins, local.outs = buffer, evaluate, ins, outs
         return local.buffer, local.evaluate, local.ins, local.outs
 

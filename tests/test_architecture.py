@@ -15,7 +15,7 @@ import pardesign
 PACKAGE = Path(pardesign.__file__).resolve().parent
 MECHANISMS = Path(pardesign.mechanisms.__file__).resolve().parent if hasattr(pardesign, "mechanisms") else None
 
-BASE = {"pardesign.errors", "pardesign.caching", "pardesign.codegen"}
+BASE = {"pardesign.errors", "pardesign.caching", "pardesign.codegen", "pardesign.provenance"}
 ALLOWED = {  # layer -> the pardesign modules (prefixes) it may import
     "model": BASE | {"pardesign.model"},
     "kinematics": BASE | {"pardesign.model", "pardesign.kinematics"},

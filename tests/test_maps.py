@@ -148,3 +148,51 @@ def test_bench_compare_exit_status(tmp_path, monkeypatch, capsys, old, status, s
     assert main(["bench", "--compare", str(old_path)]) == status
     captured = capsys.readouterr()
     assert stream in captured.out + captured.err
+
+
+def test_coverage_is_exactly_one_where_every_pose_is_feasible_and_best_needs_it():
+    """A 3-PUU design map with designs that lose part of the workspace: ``coverage == 1``
+    holds exactly where the reasons of the closed form, evaluated apart at every pose,
+    are all feasible; the best design is chosen among those (or at a lower threshold)."""
+    from pardesign.analysis.indices import index_model
+    from pardesign.analysis.maps import best_point, design_map
+    from pardesign.analysis.workspace import box_grid
+    from pardesign.model.kernel import Reason
+
+    decl = mechanisms.get("puu3")
+    vary = [("R", np.linspace(0.2, 0.9, 4)), ("phi", np.linspace(0.2, 1.5, 4))]
+    ds = design_map(decl, vary, ["inv_kappa"], counts=4)
+    coverage = ds["coverage"].values
+    assert ((coverage > 0) & (coverage < 1)).any() and (coverage == 1).any()
+    for i, R in enumerate(ds["R"].values):
+        for j, phi in enumerate(ds["phi"].values):
+            design = decl.resolve_design({"R": float(R), "phi": float(phi)})
+            model = index_model(decl, design)
+            grid = box_grid(decl, counts=4, design=design)
+            _, reason = model.local_function(["inv_kappa"]).map(grid.size)(grid.points, model.parameter_vector(design))
+            assert (coverage[i, j] == 1.0) == bool(np.all(np.asarray(reason) == int(Reason.FEASIBLE)))
+    best = best_point(ds, "inv_kappa")
+    assert best["coverage"] == 1.0
+    v = ds["inv_kappa"].values
+    assert best["inv_kappa"] == np.nanmax(np.where(coverage == 1, v, np.nan))
+    anywhere = best_point(ds, "inv_kappa", min_coverage=0.0)
+    assert anywhere["inv_kappa"] == np.nanmax(v)
+
+
+def test_best_point_skips_a_better_design_that_covers_little():
+    import xarray as xr
+
+    from pardesign.analysis.maps import best_point
+
+    ds = xr.Dataset({"gci": (("r",), np.array([0.9, 0.5, 0.4]), {"better": "higher"}),
+                     "coverage": (("r",), np.array([0.02, 1.0, 1.0]))}, coords={"r": [1.0, 2.0, 3.0]})
+    assert best_point(ds, "gci") == {"r": 2.0, "gci": 0.5, "coverage": 1.0}
+    assert best_point(ds, "gci", 0.01)["r"] == 1.0
+    ds["coverage"][:] = 0.5
+    assert best_point(ds, "gci") is None
+
+
+def test_map_refuses_a_coverage_threshold_outside_0_1(tmp_path):
+    res = run("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--index", "gci", "--min-coverage", "1.5", "--out", str(tmp_path / "m.zarr"))
+    assert res.returncode == 2 and "--min-coverage 1.5 must be a share of the workspace in 0..1" in res.stderr
+    assert "Traceback" not in res.stderr and not (tmp_path / "m.zarr").exists()

@@ -140,3 +140,74 @@ def test_the_numeric_check_catches_what_the_fast_path_cannot_see():
     assert ok.feasible and ok.numeric_check["reasons"] == {"feasible": 25}
     bad = solve(Problem(TightAnkle(), "inv_kappa", vary, counts=6))
     assert not bad.feasible and any("joint limit" in v for v in bad.violated)
+
+
+SCREENED = ("ankle_uprs", "stiffness_min", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], "inv_kappa>=0.2")
+"""A problem whose per-pose constraint is active at the optimum."""
+
+
+def test_constraint_screening_meets_every_pose_and_finds_the_optimum_of_all_poses(monkeypatch):
+    from pardesign.analysis.indices import index_model
+    from pardesign.analysis.workspace import box_grid
+    from pardesign.synthesis import optimization as opt
+
+    name, objective, vary, constraint = SCREENED
+    decl = mechanisms.get(name)
+    problem = Problem(decl, objective, vary, [Constraint.parse(constraint)], counts=8)
+    screened = solve_ipopt(problem)
+    assert screened.feasible and constraint in screened.active
+    monkeypatch.setattr(opt, "SCREEN_MARGIN", np.inf)  # every pose a constraint from the start
+    every = solve_ipopt(problem)
+    assert every.screening_rounds == 1
+    monkeypatch.setattr(opt, "SCREEN_MARGIN", 0.1)
+    # a first screen that misses the binding poses: the pose of largest margin only
+    real_screen, screens = opt._GridFunctions.screen, []
+
+    def misleading(self, zv):
+        screens.append(zv)
+        if len(screens) > 1:
+            return real_screen(self, zv)
+        M = self.evaluate(zv).margins
+        selected = np.zeros(M.shape, dtype=bool)
+        selected[-1, int(np.argmax(M[-1]))] = True  # the constraint's largest margin only
+        return selected
+
+    monkeypatch.setattr(opt._GridFunctions, "screen", misleading)
+    sparse = solve_ipopt(problem)
+    assert sparse.screening_rounds >= 2  # the grid check found poses it had not seen
+    for r in (screened, sparse):
+        assert r.objective == pytest.approx(every.objective, rel=1e-6)
+        for k, _, _ in vary:
+            assert r.design[k] == pytest.approx(every.design[k], rel=1e-5)
+        # the constraint at every pose of the grid, evaluated apart from the NLP
+        model = index_model(decl, r.design)
+        grid = box_grid(decl, counts=8, design=r.design)
+        values = np.asarray(model.local_function(["inv_kappa"]).map(grid.size)(grid.points, model.parameter_vector(r.design))[0])
+        assert values.min() >= 0.2 - 1e-7
+
+
+def test_a_failed_start_is_reported_and_never_chosen(monkeypatch):
+    """Failures are injected into starts 2 and 3 (deterministically): an IPOPT failure
+    with an objective better than any real one, and a success whose margins are NaN."""
+    from pardesign.synthesis import optimization as opt
+
+    problem = Problem(mechanisms.get("ankle_uprs"), "inv_kappa", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], counts=4)
+    real, calls = opt.solve_ipopt, []
+
+    def flaky(*args, **kwargs):
+        r = real(*args, **kwargs)
+        calls.append(r)
+        if len(calls) == 2:
+            r.status, r.objective = "Invalid_Number_Detected", 10.0
+        elif len(calls) == 3:
+            r.min_margins = {k: float("nan") for k in r.min_margins}
+            r.objective = 20.0
+        return r
+
+    monkeypatch.setattr(opt, "solve_ipopt", flaky)
+    best = opt.solve_multistart(problem, starts=4, seed=1)
+    reports = best.start_reports
+    assert [s["failed"] for s in reports] == [False, True, True, False]
+    assert reports[1]["status"] == "Invalid_Number_Detected" and not reports[2]["feasible"]
+    assert best.objective == max(reports[i]["objective"] for i in (0, 3)) < 1
+    assert best.starts == 4 and best.method == "multistart"

@@ -66,7 +66,8 @@ class GlobalIndex:
         feasible = model.reason == int(Reason.FEASIBLE)
         num = ca.vertcat(*[ca.if_else(feasible, w * model.local(n), 0) for n in self.names])
         den = ca.if_else(feasible, w, 0)
-        outs = [num, den] + ([model.d_dp(num)] if gradient else [])
+        count = ca.if_else(feasible, 1, 0)  # summed exactly: coverage is exactly 1 when every pose is feasible
+        outs = [num, den] + ([model.d_dp(num)] if gradient else []) + [count]
         generic = model.path == "generic"
         inputs = [model.x, w, model.p] + ([model.q] if generic else [])
         per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})
@@ -102,7 +103,8 @@ class GlobalIndex:
             weights, q = self._closed(np.asarray(p, dtype=float))
             out = self.function(self._points, weights, p, q)
         den = float(out[1][0, 0])
-        coverage = den / self._total
+        feasible_poses = int(round(float(out[-1][0, 0])))
+        coverage = 1.0 if feasible_poses == self.grid.size else min(den / self._total, 1.0)
         params = tuple(prm.name for prm in self.model.parameters)
         if den <= 0:
             nan = np.full(len(self.names), np.nan)

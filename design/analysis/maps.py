@@ -16,7 +16,6 @@ Writing them is ``pardesign.io.stores``.
 
 from __future__ import annotations
 
-import datetime as _dt
 import itertools
 from typing import Any, Callable, Mapping, Protocol, Sequence
 
@@ -45,13 +44,14 @@ from pardesign.model.kernel import Reason
 
 
 def _provenance() -> dict[str, str]:
-    import casadi
-    import pinocchio
+    """Store attributes (strings: NetCDF and Zarr keep them as they are)."""
+    import json
 
-    return {
-        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "software": f"parallel-design; casadi {casadi.__version__}; pinocchio {pinocchio.__version__}; xarray {xr.__version__}",  # type: ignore[attr-defined]
-    }
+    from pardesign.provenance import provenance
+
+    record = provenance()
+    return {"created": record["created"], "provenance": json.dumps(record),
+            "software": f"pardesign {record['pardesign']}; casadi {record['libraries']['casadi']}; pinocchio {record['libraries']['pinocchio']}; xarray {xr.__version__}"}
 
 
 def _grid_attrs(grid: TaskGrid, settings: IndexSettings) -> dict[str, Any]:
@@ -230,15 +230,26 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     return ds
 
 
-def best_point(ds: xr.Dataset, index: str) -> dict[str, float] | None:
-    """Coordinates and value of the best finite entry of ``index`` (by its ``better``)."""
-    v = ds[index].values
+FULL_COVERAGE = 1.0
+"""Default ``min_coverage`` of ``best_point``: designs that reach the whole workspace."""
+
+
+def best_point(ds: xr.Dataset, index: str, min_coverage: float = FULL_COVERAGE) -> dict[str, float] | None:
+    """Coordinates and value of the best finite entry of ``index`` (by its ``better``);
+    in a design map only among designs whose ``coverage`` (the feasible share of the
+    workspace) is at least ``min_coverage``, and the coverage is given with it."""
+    v = np.asarray(ds[index].values, dtype=float)
+    coverage = ds["coverage"].transpose(*ds[index].dims).values if "coverage" in ds and set(ds["coverage"].dims) == set(ds[index].dims) else None
+    if coverage is not None:
+        v = np.where(coverage >= min_coverage, v, np.nan)
     if not np.isfinite(v).any():
         return None
     flat = np.nanargmax(v) if ds[index].attrs.get("better", "higher") == "higher" else np.nanargmin(v)
     idx = np.unravel_index(flat, v.shape)
     out = {str(d): float(ds[d].values[i]) for d, i in zip(ds[index].dims, idx)}
     out[index] = float(v[idx])
+    if coverage is not None:
+        out["coverage"] = float(coverage[idx])
     return out
 
 

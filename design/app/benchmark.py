@@ -211,20 +211,74 @@ def stiffness_case(name: str = "spm_coaxial", repeats: int = 5) -> dict[str, Any
             "vjm_msa_relative_difference": float(np.abs(Cv - Cm).max() / np.abs(Cv).max())}
 
 
-def optimization_case() -> dict[str, Any]:
-    """IPOPT with exact gradients against a 21 x 21 grid search (ankle, GCI over r, L)."""
-    from pardesign.synthesis.optimization import Problem, solve_grid, solve_ipopt
+OPTIMIZATION_CASES = {
+    "ankle_uprs": [("r", 0.04, 0.08), ("L", 0.08, 0.12)],
+    "puu3": [("R", 0.3, 0.8), ("phi", 0.3, 1.4)],
+    "ups3s": [("l", 0.5, 1.0), ("l1", 0.15, 0.4)],
+    "agile_eye": [("alpha1", 1.2, 1.9), ("alpha2", 1.2, 1.9)],
+}
+"""Two design variables of each source mechanism for the optimizer against a grid search."""
 
-    problem = Problem(mechanisms.get("ankle_uprs"), "inv_kappa", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], counts=20)
+
+def optimization_case(name: str, min_poses: int = 8000, repeats: int = 5) -> dict[str, Any]:
+    """One IPOPT start (GCI, exact gradients, constraint screening) against a 21 x 21 grid
+    search over the same variables with the same compiled per-pose function (values
+    only for the grid: it needs no derivatives), on a workspace grid of at least
+    ``min_poses`` poses (20^3 for the 3-D tasks, 90^2 for the ankle); both built and warm
+    before timing."""
+    from pardesign.synthesis import optimization as opt
+
+    decl = mechanisms.get(name)
+    counts = math.ceil(min_poses ** (1 / decl.task.dim) - 1e-9)
+    problem = opt.Problem(decl, "inv_kappa", OPTIMIZATION_CASES[name], counts=counts)
+    fn, values_only = opt._GridFunctions(problem), opt._GridFunctions(problem, gradient=False)
+
+    def ipopt() -> Any:
+        fn._cache = None  # every run evaluates from scratch
+        return opt.solve_ipopt(problem, fn=fn)
+
+    best = ipopt()
+    fast = median_time(ipopt, repeats)
     t0 = time.perf_counter()
-    best = solve_ipopt(problem)
+    grid = opt.solve_grid(problem, 21, values_only)
+    slow = time.perf_counter() - t0
+    return {"name": f"optimization/{name}_gci", "native": True, "poses": fn.grid.size, "seconds": fast, "baseline": "21 x 21 grid search",
+            "baseline_seconds": slow, "ratio": slow / fast, "value": best.objective, "grid_value": grid.objective,
+            "at_least_as_good_as_the_grid": bool(best.objective >= grid.objective - 1e-9),
+            "evaluations": best.evaluations, "grid_evaluations": grid.evaluations, "screening_rounds": best.screening_rounds}
+
+
+def optimize_against_map_case(name: str = "agile_eye", min_poses: int = 10_000) -> dict[str, Any]:
+    """The whole ``optimize`` solve (multistart, 4 starts, screening, the numeric check of
+    the optimum) over >= ``min_poses`` poses and two variables, against one design map of
+    21 x 21 designs over the same workspace, each from its own model build (compiled
+    code already in the cache, as on a second run)."""
+    from pardesign.analysis.maps import design_map
+    from pardesign.synthesis import optimization as opt
+
+    decl = mechanisms.get(name)
+    counts = math.ceil(min_poses ** (1 / decl.task.dim))
+    vary = OPTIMIZATION_CASES[name]
+    axes = [(n, np.linspace(lo, hi, 21)) for n, lo, hi in vary]
+
+    def optimize() -> Any:
+        problem = opt.Problem(decl, "inv_kappa", vary, counts=counts)
+        return opt.solve(problem, "multistart", starts=4)
+
+    def mapping() -> Any:
+        return design_map(decl, axes, ["inv_kappa"], counts=counts)
+
+    optimize(), mapping()  # compile once (the cache), as a user's second run
+    t0 = time.perf_counter()
+    result = optimize()
     fast = time.perf_counter() - t0
     t0 = time.perf_counter()
-    grid = solve_grid(problem, 21)
+    ds = mapping()
     slow = time.perf_counter() - t0
-    return {"name": "optimization/ankle_uprs_gci", "native": False, "seconds": fast, "baseline": "21 x 21 grid search",
-            "baseline_seconds": slow, "ratio": slow / fast, "value": best.objective, "grid_value": grid.objective,
-            "evaluations": best.evaluations, "grid_evaluations": grid.evaluations}
+    best_map = float(np.nanmax(np.where(ds["coverage"] > 1 - 1e-9, ds["inv_kappa"], np.nan)))
+    return {"name": f"optimize_against_design_map/{name}_gci", "native": True, "poses": counts ** decl.task.dim,
+            "seconds": fast, "baseline": "one 21 x 21 design map", "baseline_seconds": slow, "ratio": slow / fast,
+            "value": result.objective, "map_best_value": best_map, "feasible": result.feasible}
 
 
 def machine() -> dict[str, Any]:
@@ -241,7 +295,10 @@ def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False
         trajectory = DYNAMICS_TRAJECTORY.get(n)
         if trajectory:
             cases.append(dynamics_case(n, trajectory, repeats=3 if quick else 10))
-    cases += [closure_case(repeats=3 if quick else 10), stiffness_case(), optimization_case()]
+    cases += [closure_case(repeats=3 if quick else 10), stiffness_case()]
+    cases += [optimization_case(n, repeats=3 if quick else 5) for n in (OPTIMIZATION_CASES if not quick else names) if n in OPTIMIZATION_CASES]
+    if not quick:
+        cases.append(optimize_against_map_case())
     if sweep:
         cases.append(sweep_case())
     return {"schema": SCHEMA, "machine": machine(), "quick": quick, "cases": cases}

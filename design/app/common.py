@@ -4,7 +4,6 @@ poses, workspace boxes and counts, the registry look-up, and printing a result."
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 from typing import Any, Callable, Sequence
@@ -15,6 +14,7 @@ from pardesign import mechanisms
 from pardesign.errors import PoseError, UsageError
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.model.mechanism import Mechanism
+from pardesign.io.documents import dumps
 
 
 class Parser(argparse.ArgumentParser):
@@ -120,7 +120,7 @@ def output_directory(text: str) -> Path:
 def emit(result: Any, as_json: bool, printer: Callable[[Any], None]) -> int:
     """Print a command's result as one JSON document or as text."""
     if as_json:
-        print(json.dumps(result, indent=2))
+        print(dumps(result), end="")
     else:
         printer(result)
     return 0

@@ -376,7 +376,7 @@ def optimization_results(out: Path, reduced: bool = False) -> dict[str, Any]:
         problem = opt.Problem(decl, objective, vary, [opt.Constraint.parse(c) for c in cons], counts=3 if reduced else counts)
         result = opt.numeric_check(problem, opt.solve_multistart(problem, 2 if reduced else 4, seed=0))
         paper = opt.Problem(decl, objective, vary, problem.constraints, counts=problem.counts)
-        fn = opt._Functions(paper)
+        fn = opt._functions(paper)
         z_paper = np.array([(decl.defaults()[n] - lo) / (hi - lo) for n, lo, hi in vary])
         mins, _, violated = fn.assess(z_paper)  # the papers' designs may lie outside the ranges
         summary[name] = {
@@ -476,8 +476,8 @@ def run(out: Path, only: list[str] | None = None, reduced: bool = False) -> dict
     return {name: TASKS[name](out, reduced) for name in (only or list(TASKS))}
 
 
-TIMING_KEYS = ("seconds", "speedup", "time", "ratio", "evaluations", "iterations", "starts")
-"""Summary keys that measure the run, not the result: not compared."""
+TIMING_KEYS = ("seconds", "speedup", "time", "ratio", "evaluations", "iterations", "starts", "provenance")
+"""Summary keys that measure or describe the run, not the result: not compared."""
 
 
 def compare_summaries(old_dir: Path, new_dir: Path, rel_tol: float = 1e-6) -> list[str]:

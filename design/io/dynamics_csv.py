@@ -1,4 +1,5 @@
-"""The ``dynamics`` command's CSV: one row per sample of a trajectory."""
+"""The ``dynamics`` command's CSV: one row per sample of a trajectory, and its provenance
+in ``NAME.provenance.json`` next to it (the CSV stays plain: a header row, then numbers)."""
 
 from __future__ import annotations
 
@@ -9,11 +10,15 @@ from pathlib import Path
 from pardesign.analysis.dynamics import InverseDynamics, reaction_labels
 from pardesign.analysis.trajectories import Trajectory
 from pardesign.io.atomic import atomic_output
+from pardesign.io.documents import write_json
+from pardesign.provenance import provenance
 
 
-def write_csv(result: InverseDynamics, traj: Trajectory, task_names: list[str], path: str | os.PathLike) -> None:
+def write_csv(result: InverseDynamics, traj: Trajectory, task_names: list[str], path: str | os.PathLike,
+              context: dict | None = None) -> None:
     """One row per sample: t, task coordinates, actuator forces, powers, energies and the
-    closure reactions; written to a temporary file and renamed."""
+    closure reactions; written to a temporary file and renamed. ``context`` (the design,
+    the trajectory) goes into the provenance file."""
     path = Path(path)
     header = ["t [s]"] + list(task_names)
     header += [f"force {n} [{u}]" for n, u in zip(result.actuators, result.units)]
@@ -25,3 +30,4 @@ def write_csv(result: InverseDynamics, traj: Trajectory, task_names: list[str], 
         for k in range(traj.size):
             w.writerow([f"{v:.10g}" for v in [traj.t[k], *traj.x[k], *result.tau[k], *result.power[k], result.kinetic[k],
                                                result.potential[k], *result.multipliers[k]]])
+    write_json({"provenance": provenance(csv=path.name, **(context or {}))}, path.with_suffix(".provenance.json"))

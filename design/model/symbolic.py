@@ -70,7 +70,8 @@ def recorded_square_roots(floor: float) -> Iterator[list]:
     The recorded arguments are the reachability conditions of a closed-form inverse
     kinematics (a pose is reachable when all of them are positive); the floor keeps the
     expressions finite, with finite derivatives, at unreachable poses so that a masked
-    sum over a grid stays free of NaN. Numeric (float) calls are not affected.
+    sum over a grid stays free of NaN. ``arcsin(a)`` and ``arccos(a)`` record
+    ``1 - a^2`` the same way (``_domain_recorded``). Numeric (float) calls are not affected.
     """
     records: list = []
     token = _ROOT_RECORDER.set((records, floor))
@@ -92,12 +93,24 @@ def sqrt(x: Scalar) -> Scalar:
         return np.sqrt(x)
 
 
+def _domain_recorded(x: Scalar) -> Scalar:
+    """``x`` for ``arcsin``/``arccos``: while square roots are recorded, the condition
+    ``1 - x^2 >= 0`` is recorded too (the angle exists) and ``x`` is clamped inside
+    [-1, 1] by the floor, so that the expression stays finite where it does not."""
+    recorder = _ROOT_RECORDER.get()
+    if recorder is None:
+        return x
+    records, floor = recorder
+    records.append(1 - x * x)
+    return ca.fmin(ca.fmax(x, -1 + floor), 1 - floor)
+
+
 def arcsin(x: Scalar) -> Scalar:
-    return ca.asin(x) if is_symbolic(x) else np.arcsin(x)
+    return ca.asin(_domain_recorded(x)) if is_symbolic(x) else np.arcsin(x)
 
 
 def arccos(x: Scalar) -> Scalar:
-    return ca.acos(x) if is_symbolic(x) else np.arccos(x)
+    return ca.acos(_domain_recorded(x)) if is_symbolic(x) else np.arccos(x)
 
 
 def atan2(y: Scalar, x: Scalar) -> Scalar:

@@ -142,6 +142,8 @@ class Result:
     iterations: int
     starts: int = 1
     numeric_check: dict = field(default_factory=dict)
+    start_reports: list = field(default_factory=list)  # multistart: every start's status and objective
+    screening_rounds: int = 0  # IPOPT solves, each on the poses screened so far (constraint screening)
 
     def as_dict(self) -> dict:
         """The result as a JSON-ready dict."""
@@ -198,7 +200,9 @@ class _ScaledProblem:
             d[name] = float(self.lo[k] + (self.hi[k] - self.lo[k]) * zv[k])
         return d
 
-    margins: Any  # zv -> margins (families x poses): a CasADi function or a method
+    def margins(self, zv: np.ndarray) -> np.ndarray:
+        """Every family's margin at every pose (families x poses) at scaled variables ``zv``."""
+        raise NotImplementedError
 
     def assess(self, zv: np.ndarray, tol: float = 1e-7) -> tuple[dict[str, float], list[str], list[str]]:
         """Smallest margin per family, the active and the violated families."""
@@ -212,51 +216,152 @@ class _ScaledProblem:
         return mins, active, violated
 
 
-class _Functions(_ScaledProblem):
-    """Objective and per-pose constraint functions of the scaled variables (closed form)."""
-
-    def __init__(self, problem: Problem):
-        super().__init__(problem, "closed-form")
-        model, grid, p0 = self.model, self.grid, self.p0
-        z = ca.MX.sym("z", len(problem.vary))
-        p = ca.MX(ca.DM(p0))
-        for k, i in enumerate(self.var_index):
-            p[i] = self.lo[k] + (self.hi[k] - self.lo[k]) * z[k]
-        self.z, self.p_of_z = z, p
-        # per-pose quantities
-        value = model.local(problem.objective)
-        margins, labels = [], []
-        for r in model.roots:
-            margins.append(r)
-            labels.append("reachable")
-        for r in model.design_roots:  # constant over the poses, repeated per pose for one layout
-            margins.append(r + 0 * model.x[0])
-            labels.append("home assembly")
-        more, more_labels = self.pose_margins()
-        self.labels = labels + more_labels
-        margins += more
-        per_pose = ca.Function("per_pose", [model.x, model.p], [value, ca.vertcat(*margins)])
-        mapped = per_pose.map(grid.size)
-        X = ca.DM(grid.points)
-        values, g = mapped(X, ca.repmat(p, 1, grid.size))
-        w = ca.DM(grid.weights.reshape(1, -1))
-        mean = ca.sum2(w * values) / float(grid.weights.sum())
-        self.mean = ca.Function("mean", [z], [mean])
-        self.margins = ca.Function("margins", [z], [g])  # (families x poses)
-        self.mean_and_margins = ca.Function("mean_and_margins", [z], [mean, g])  # one pass over the grid
-        self.nlp: dict[str, Any] = {"x": z, "f": -problem.sense * mean, "g": ca.vec(g)}
+SCREEN_MARGIN = 0.1
+"""Poses whose margin in some family is within this share of the family's range of
+violation are among the constraints IPOPT sees (constraint screening)."""
+SCREEN_PER_FAMILY = 8
+"""The poses of smallest margin in each family are always among them too."""
+SCREEN_ROUNDS = 8
+"""Solves at most: after each, the whole grid is checked and its violators added."""
+SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+"""IPOPT return statuses that count as a success; any other is a failed start."""
 
 
-class _GenericNLP(ca.Callback):
-    """The objective and per-pose margins of the generic path as a CasADi function of the
-    scaled variables, with their exact Jacobian (``get_jacobian``): IPOPT sees an
-    ordinary NLP while every evaluation closes the grid (``GridClosure``, warm-started)."""
+@dataclass
+class _Evaluation:
+    """Everything an NLP needs at one design, from one compiled call over the grid."""
+    means: np.ndarray  # workspace means of the objective and the extra indices
+    d_means: np.ndarray  # (means x variables)
+    margins: np.ndarray  # per-pose families x poses (>= 0 when met)
+    d_margins: np.ndarray  # families x poses x variables
+    roots: np.ndarray  # the home assembly's conditions (design only)
+    d_roots: np.ndarray  # roots x variables
 
-    def __init__(self, fn: "_GenericFunctions"):
+
+class _GridFunctions(_ScaledProblem):
+    """The objective and margins of a problem on either index path: per pose the local
+    indices and margins with their total design derivatives (``IndexModel.d_dp``: the
+    closed form's, or the implicit function theorem through the closure), one compiled
+    call over the grid (after its closure on the generic path). Families: reachable
+    (closed form: its square-root arguments; generic: the pose closes), home assembly,
+    strokes, passive joint limits (with ``passive_limits``), the user's constraints.
+    ``extra`` indices get their workspace means too (a Pareto front's second index)."""
+
+    def __init__(self, problem: Problem, extra: Sequence[str] = (), gradient: bool = True):
+        from pardesign.codegen import BufferedCall, compiled
+        from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
+
+        super().__init__(problem, problem.path or "closed-form")
+        decl, model, grid = problem.declaration, self.model, self.grid
+        self.generic = model.path == "generic"
+        # the home assembly's conditions depend on the design alone: evaluated apart from
+        # the grid, so that they stay smooth (and guide IPOPT back) where the closure fails
+        roots = ca.vertcat(*model.design_roots) if model.design_roots else ca.SX(0, 1)
+        self.design_roots = ca.Function("design_roots", [model.p], [roots, ca.jacobian(roots, model.p)])
+        self.n_roots = roots.shape[0]
+        reach = [] if self.generic else list(model.roots)
+        self.n_reach = 1 if self.generic else len(reach)
+        margins, labels = self.pose_margins()
+        self.labels = ["reachable"] * self.n_reach + ["home assembly"] * self.n_roots + labels
+        self.extra = tuple(resolve_index(e) for e in extra)
+        self.n_means = 1 + len(self.extra)
+        outs = ca.vertcat(model.local(problem.objective), *[model.local(e) for e in self.extra], *reach, *margins)
+        self.gradient = gradient  # without: values only (a grid search), derivatives zero
+        derivatives = model.d_dp(outs) if gradient else ca.SX(outs.shape[0], model.p.numel())
+        per_pose = ca.Function("nlp_pose", model.pose_inputs, [outs, derivatives], {"cse": True})
+        tag = f"{decl.name}_{model.path.replace('-', '_')}_{grid.size}_{outs.shape[0]}{'' if gradient else '_values'}"
+        mapped = per_pose.map(f"nlp_{tag}", "serial", grid.size, [1], [])
+        native = not self.generic or grid.size >= COMPILE_MIN_POSES  # small generic grids: compiling costs more than it saves
+        self.function = BufferedCall(compiled(mapped)[0] if native else mapped)
+        self.closure = GridClosure(model.twin, grid.size, native=native) if self.generic else None
+        self.nz = len(problem.vary)
+        self._cache: tuple[bytes, _Evaluation] | None = None
+
+    def p_of(self, zv: np.ndarray) -> np.ndarray:
+        p = self.p0.copy()
+        p[self.var_index] = self.lo + (self.hi - self.lo) * np.asarray(zv, dtype=float)
+        return p
+
+    def evaluate(self, zv: np.ndarray) -> _Evaluation:
+        """Means, margins and their derivatives in the scaled variables at ``zv``."""
+        zv = np.clip(np.asarray(zv, dtype=float), 0.0, 1.0)  # IPOPT may step a hair outside the bounds
+        key = zv.tobytes()
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
+        grid, n_p = self.grid, self.p0.size
+        p = self.p_of(zv)
+        dz = self.hi - self.lo  # dp/dz on the varied columns
+        if self.generic:
+            assert self.closure is not None
+            try:
+                q, reason = self.closure.solve_design(grid.points, grid.shape, self.problem.declaration, self.design_of(zv))
+            except MechanismError:  # the design cannot be assembled
+                reason, q = np.full(grid.size, 1), np.zeros((self.model.twin.nq, grid.size))
+            closed = reason == 0
+            outs, jac = self.function(grid.points, p, q)
+        else:
+            closed = np.ones(grid.size, dtype=bool)
+            outs, jac = self.function(grid.points, p)
+        jac = jac.reshape(outs.shape[0], grid.size, n_p)[:, :, self.var_index] * dz  # pose blocks side by side
+        m = self.n_means
+        w = grid.weights * closed
+        W = max(float(w.sum()), 1e-300)
+        values = np.where(closed & np.isfinite(outs[:m]), outs[:m], 0.0)
+        means = values @ w / W
+        d_means = np.einsum("i,mik->mk", w, np.nan_to_num(jac[:m])) / W
+        margins, d_margins = outs[m:], jac[m:]
+        if self.generic:  # reachable: the pose closes
+            margins = np.vstack([np.where(closed, 1.0, -1.0)[None, :], margins])
+            d_margins = np.concatenate([np.zeros((1, grid.size, self.nz)), d_margins], axis=0)
+        broken = ~closed | ~np.all(np.isfinite(margins), axis=0)  # a pose that does not close violates every family
+        margins[:, broken] = -1.0
+        d_margins[:, broken, :] = 0.0
+        r, dr = self.design_roots(p)
+        result = _Evaluation(means, d_means, margins, d_margins, np.asarray(r).ravel(),
+                             np.asarray(dr).reshape(self.n_roots, n_p)[:, self.var_index] * dz)
+        self._cache = (key, result)
+        return result
+
+    def mean(self, zv: np.ndarray) -> float:
+        return float(self.evaluate(zv).means[0])
+
+    def margins(self, zv: np.ndarray) -> np.ndarray:
+        """Every family at every pose (families x poses, in the order of ``labels``)."""
+        e = self.evaluate(zv)
+        home = np.repeat(e.roots[:, None], self.grid.size, axis=1)
+        return np.vstack([e.margins[: self.n_reach], home, e.margins[self.n_reach:]])
+
+    def mean_and_margins(self, zv: np.ndarray) -> tuple[float, np.ndarray]:
+        return self.mean(zv), self.margins(zv)
+
+    def screen(self, zv: np.ndarray) -> np.ndarray:
+        """Which margins (families x poses, boolean) are near violation at ``zv``: within
+        ``SCREEN_MARGIN`` of their family's range, or among its ``SCREEN_PER_FAMILY`` smallest."""
+        M = self.evaluate(zv).margins
+        scale = np.maximum(np.abs(M).max(axis=1, keepdims=True), 1e-12)
+        near = M <= SCREEN_MARGIN * scale
+        k = min(SCREEN_PER_FAMILY, M.shape[1])
+        if M.size:
+            smallest = np.argpartition(M, k - 1, axis=1)[:, :k]
+            near[np.arange(M.shape[0])[:, None], smallest] = True
+        return near
+
+
+class _ScreenedNLP(ca.Callback):
+    """The NLP on a set of margins (``selected``: families x poses, boolean) as a CasADi
+    function of the scaled variables with its exact Jacobian: ``z -> (means, g)`` with
+    ``g`` the home assembly's conditions and the selected margins. IPOPT sees an ordinary
+    NLP while each evaluation is one compiled call over the whole grid (cached per design)."""
+
+    def __init__(self, fn: _GridFunctions, selected: np.ndarray):
         ca.Callback.__init__(self)
-        self.fn = fn
+        self.fn, self.selected = fn, np.asarray(selected, dtype=bool)
+        self.ng = fn.n_roots + int(self.selected.sum())
         self._jacobian: ca.Callback | None = None
-        self.construct("generic_design_nlp", {"enable_fd": False})
+        self.construct("screened_design_nlp", {"enable_fd": False})
+
+    def g_of(self, e: _Evaluation) -> tuple[np.ndarray, np.ndarray]:
+        return np.concatenate([e.roots, e.margins[self.selected]]), np.vstack([e.d_roots, e.d_margins[self.selected]])
 
     def get_n_in(self) -> int:
         return 1
@@ -268,17 +373,17 @@ class _GenericNLP(ca.Callback):
         return ca.Sparsity.dense(self.fn.nz, 1)
 
     def get_sparsity_out(self, i: int) -> ca.Sparsity:
-        return ca.Sparsity.dense(1, 1) if i == 0 else ca.Sparsity.dense(self.fn.ng, 1)
+        return ca.Sparsity.dense(self.fn.n_means, 1) if i == 0 else ca.Sparsity.dense(self.ng, 1)
 
     def eval(self, arg: Sequence[ca.DM]) -> list:
-        mean, g, _, _ = self.fn.evaluate(np.asarray(arg[0]).ravel())
-        return [ca.DM(mean), ca.DM(g)]
+        e = self.fn.evaluate(np.asarray(arg[0]).ravel())
+        return [ca.DM(e.means), ca.DM(self.g_of(e)[0])]
 
     def has_jacobian(self) -> bool:
         return True
 
     def get_jacobian(self, name: str, inames: Sequence[str], onames: Sequence[str], opts: Mapping[str, Any]) -> ca.Function:
-        fn = self.fn
+        outer = self
 
         class Jacobian(ca.Callback):
             def __init__(self) -> None:
@@ -292,120 +397,33 @@ class _GenericNLP(ca.Callback):
                 return 2
 
             def get_sparsity_in(self, i: int) -> ca.Sparsity:
-                return [ca.Sparsity.dense(fn.nz, 1), ca.Sparsity.dense(1, 1), ca.Sparsity.dense(fn.ng, 1)][i]
+                return [ca.Sparsity.dense(outer.fn.nz, 1), ca.Sparsity.dense(outer.fn.n_means, 1), ca.Sparsity.dense(outer.ng, 1)][i]
 
             def get_sparsity_out(self, i: int) -> ca.Sparsity:
-                return ca.Sparsity.dense(1, fn.nz) if i == 0 else ca.Sparsity.dense(fn.ng, fn.nz)
+                return ca.Sparsity.dense(outer.fn.n_means, outer.fn.nz) if i == 0 else ca.Sparsity.dense(outer.ng, outer.fn.nz)
 
             def eval(self, arg: Sequence[ca.DM]) -> list:
-                _, _, dmean, dg = fn.evaluate(np.asarray(arg[0]).ravel())
-                return [ca.DM(dmean.reshape(1, -1)), ca.DM(dg)]
+                e = outer.fn.evaluate(np.asarray(arg[0]).ravel())
+                return [ca.DM(e.d_means), ca.DM(outer.g_of(e)[1])]
 
         self._jacobian = Jacobian()  # kept alive: CasADi holds only a reference
         return self._jacobian
 
 
-class _GenericFunctions(_ScaledProblem):
-    """The generic path's objective and margins, same interface as ``_Functions``: per
-    pose the index and the margins with their total design derivatives (implicit
-    function theorem, ``IndexModel.d_dp``), one compiled call over the grid after its
-    closure. Families: reachable (the pose closes), home assembly, strokes, passive joint
-    limits (with ``passive_limits``), the user's constraints."""
-
-    def __init__(self, problem: Problem):
-        from pardesign.codegen import BufferedCall, compiled
-        from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
-
-        super().__init__(problem, "generic")
-        decl, model, grid = problem.declaration, self.model, self.grid
-        # the home assembly's conditions depend on the design alone: evaluated apart from
-        # the closure, so that they stay smooth (and guide IPOPT back) where it fails
-        roots = ca.vertcat(*model.design_roots) if model.design_roots else ca.SX(0, 1)
-        self.design_roots = ca.Function("design_roots", [model.p], [roots, ca.jacobian(roots, model.p)])
-        self.n_roots = roots.shape[0]
-        margins, labels = self.pose_margins()
-        self.labels = ["reachable"] + ["home assembly"] * self.n_roots + labels
-        outs = ca.vertcat(model.local(problem.objective), *margins)
-        per_pose = ca.Function("generic_nlp_pose", model.pose_inputs, [outs, model.d_dp(outs)], {"cse": True})
-        mapped = per_pose.map(f"generic_nlp_{decl.name}_{grid.size}_{len(margins)}", "serial", grid.size, [1], [])
-        self.function = BufferedCall(compiled(mapped)[0] if grid.size >= COMPILE_MIN_POSES else mapped)
-        self.closure = GridClosure(model.twin, grid.size)
-        self.nz, self.ng = len(problem.vary), len(self.labels) * grid.size
-        self._cache: tuple[bytes, tuple] | None = None
-        self.callback = _GenericNLP(self)
-        z = ca.MX.sym("z", self.nz)
-        mean, g = self.callback(z)
-        self.nlp: dict[str, Any] = {"x": z, "f": -problem.sense * mean, "g": g}
-
-    def p_of(self, zv: np.ndarray) -> np.ndarray:
-        p = self.p0.copy()
-        p[self.var_index] = self.lo + (self.hi - self.lo) * np.asarray(zv, dtype=float)
-        return p
-
-    def evaluate(self, zv: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-        """``(mean, g, dmean/dz, dg/dz)`` at scaled variables ``zv`` (``g``: the margins,
-        families x poses, flattened column by column as the closed-form path's)."""
-        zv = np.clip(np.asarray(zv, dtype=float), 0.0, 1.0)  # IPOPT may step a hair outside the bounds
-        key = zv.tobytes()
-        if self._cache is not None and self._cache[0] == key:
-            return self._cache[1]
-        grid = self.grid
-        p = self.p_of(zv)
-        try:
-            q, reason = self.closure.solve_design(grid.points, grid.shape, self.problem.declaration, self.design_of(zv))
-        except MechanismError:  # the design cannot be assembled
-            reason, q = np.full(grid.size, 1), np.zeros((self.model.twin.nq, grid.size))
-        closed = reason == 0
-        outs, jac = self.function(grid.points, p, q)
-        n_rows, n_p = outs.shape[0], self.p0.size
-        jac = jac.reshape(n_rows, grid.size, n_p)  # the map puts pose blocks side by side
-        w = grid.weights * closed
-        W = max(float(w.sum()), 1e-300)
-        values = np.where(closed & np.isfinite(outs[0]), outs[0], 0.0)
-        mean = float(np.sum(w * values) / W)
-        dz = (self.hi - self.lo)  # dp/dz on the varied columns
-        dmean = (np.einsum("i,ik->k", w, np.nan_to_num(jac[0])) / W)[self.var_index] * dz
-        margins = np.vstack([np.where(closed, 1.0, -1.0)[None, :], outs[1:]])  # reachable: the pose closes
-        dmargins = np.concatenate([np.zeros((1, grid.size, n_p)), jac[1:]], axis=0)[:, :, self.var_index] * dz
-        broken = ~closed | ~np.all(np.isfinite(margins), axis=0)  # a pose that does not close violates every family
-        margins[:, broken] = -1.0
-        dmargins[:, broken, :] = 0.0
-        r, dr = self.design_roots(p)
-        r = np.asarray(r).ravel()
-        dr = np.asarray(dr).reshape(self.n_roots, n_p)[:, self.var_index] * dz
-        margins = np.vstack([margins[:1], np.repeat(r[:, None], grid.size, axis=1), margins[1:]])
-        dmargins = np.concatenate([dmargins[:1], np.repeat(dr[:, None, :], grid.size, axis=1), dmargins[1:]], axis=0)
-        g = margins.ravel(order="F")
-        dg = dmargins.transpose(1, 0, 2).reshape(-1, self.nz)
-        result = (mean, g, dmean, dg)
-        self._cache = (key, result)
-        return result
-
-    def mean(self, zv: np.ndarray) -> float:
-        return self.evaluate(zv)[0]
-
-    def margins(self, zv: np.ndarray) -> np.ndarray:
-        return self.evaluate(zv)[1].reshape(len(self.labels), -1, order="F")
-
-    def mean_and_margins(self, zv: np.ndarray) -> tuple[float, np.ndarray]:
-        mean, g, _, _ = self.evaluate(zv)
-        return mean, g.reshape(len(self.labels), -1, order="F")
-
-
-def _functions(problem: Problem) -> "_Functions | _GenericFunctions":
+def _functions(problem: Problem, extra: Sequence[str] = ()) -> _GridFunctions:
     """The objective and margins of ``problem`` on its index path."""
-    return _GenericFunctions(problem) if problem.path == "generic" else _Functions(problem)
+    return _GridFunctions(problem, extra)
 
 
-def _result(fn: "_Functions | _GenericFunctions", method: str, status: str, zv: np.ndarray, evals: int, grads: int, iters: int, starts: int = 1) -> Result:
+def _result(fn: _GridFunctions, method: str, status: str, zv: np.ndarray, evals: int, grads: int, iters: int, starts: int = 1) -> Result:
     mins, active, violated = fn.assess(zv)
     for k, (name, lo, hi) in enumerate(fn.problem.vary):
         if zv[k] <= 1e-7:
             active.append(f"{name} at its lower bound {lo:g}")
         elif zv[k] >= 1 - 1e-7:
             active.append(f"{name} at its upper bound {hi:g}")
-    feasible = not violated
     objective = float(fn.mean(zv))
+    feasible = not violated and math.isfinite(objective) and all(math.isfinite(v) for v in mins.values())
     return Result(
         method=method, status=status if feasible else "infeasible", feasible=feasible, design=fn.design_of(zv),
         objective=objective, index_values={f"mean {fn.problem.objective}": objective}, min_margins=mins,
@@ -413,46 +431,102 @@ def _result(fn: "_Functions | _GenericFunctions", method: str, status: str, zv: 
     )
 
 
-def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: "_Functions | _GenericFunctions | None" = None, max_iter: int = 200) -> Result:
-    """IPOPT from ``z0`` (scaled variables, default the middle of the box) with exact gradients."""
+def _screened_solve(fn: _GridFunctions, z0: np.ndarray, max_iter: int,
+                    mean_bounds: Sequence[tuple[float, float]] = ()) -> tuple[np.ndarray, str, dict[str, int]]:
+    """IPOPT with constraint screening: solve on the poses near violation, check the whole
+    grid at the solution, add its violators and the poses now near violation, solve
+    again from there; until the whole grid is met (or ``SCREEN_ROUNDS``). ``mean_bounds``:
+    (lower, upper) on the extra means, in order. Returns the scaled design, IPOPT's status
+    of the last solve and the counts."""
+    sense = fn.problem.sense
+    counts = {"evaluations": 0, "gradients": 0, "iterations": 0, "rounds": 0}
+    selected = fn.screen(z0)
+    zv, status = np.asarray(z0, dtype=float), "not solved"
+    opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
+                            "ipopt.max_iter": max_iter, "ipopt.hessian_approximation": "limited-memory"}
+    for _ in range(SCREEN_ROUNDS):
+        nlp_f = _ScreenedNLP(fn, selected)
+        z = ca.MX.sym("z", fn.nz)
+        means, g = nlp_f(z)
+        lbg = [0.0] * nlp_f.ng + [lo for lo, _ in mean_bounds]
+        ubg = [ca.inf] * nlp_f.ng + [hi for _, hi in mean_bounds]
+        g_all = ca.vertcat(g, means[1:]) if fn.n_means > 1 else g
+        solver = ca.nlpsol("design", "ipopt", {"x": z, "f": -sense * means[0], "g": g_all}, opts)
+        sol = solver(x0=zv, lbx=0, ubx=1, lbg=ca.DM(lbg), ubg=ca.DM(ubg))
+        st = solver.stats()
+        counts["evaluations"] += int(st.get("n_call_nlp_f", 0))
+        counts["gradients"] += int(st.get("n_call_nlp_grad_f", 0))
+        counts["iterations"] += int(st.get("iter_count", 0))
+        counts["rounds"] += 1
+        status = str(st["return_status"])
+        zv = np.clip(np.asarray(sol["x"]).ravel(), 0, 1)
+        if not np.all(np.isfinite(zv)):
+            return np.clip(np.nan_to_num(zv, nan=0.5), 0, 1), status, counts
+        M = fn.evaluate(zv).margins
+        scale = np.maximum(np.abs(M).max(axis=1, keepdims=True), 1.0)
+        missing = (M < -1e-7 * scale) & ~selected
+        if not missing.any():
+            break  # every margin of the grid that IPOPT did not see is met
+        selected = selected | missing | fn.screen(zv)
+    return zv, status, counts
+
+
+def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: _GridFunctions | None = None, max_iter: int = 200) -> Result:
+    """IPOPT from ``z0`` (scaled variables, default the middle of the box) with exact
+    gradients and constraint screening (``_screened_solve``); at the returned design the
+    whole grid is checked (``Result.violated``)."""
     fn = fn or _functions(problem)
     k = len(problem.vary)
     z0 = np.full(k, 0.5) if z0 is None else np.asarray(z0, dtype=float)
-    opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
-            "ipopt.max_iter": max_iter, "ipopt.hessian_approximation": "limited-memory"}
-    solver = ca.nlpsol("design", "ipopt", fn.nlp, opts)
-    sol = solver(x0=z0, lbx=0, ubx=1, lbg=0, ubg=ca.inf)
-    st = solver.stats()
-    zv = np.clip(np.asarray(sol["x"]).ravel(), 0, 1)
-    status = "optimal" if st["success"] else str(st["return_status"])
-    return _result(fn, "ipopt", status, zv, int(st.get("n_call_nlp_f", 0)), int(st.get("n_call_nlp_grad_f", 0)), int(st.get("iter_count", 0)))
+    zv, status, counts = _screened_solve(fn, z0, max_iter)
+    result = _result(fn, "ipopt", "optimal" if status in SUCCESS else status, zv, counts["evaluations"], counts["gradients"], counts["iterations"])
+    result.screening_rounds = counts["rounds"]
+    return result  # status: "optimal", "infeasible" (a violated constraint) or IPOPT's failure
 
 
 def solve_multistart(problem: Problem, starts: int = 8, seed: int = 0) -> Result:
-    """IPOPT from ``starts`` seeded random starts; the best feasible result."""
+    """IPOPT from the middle of the box and ``starts - 1`` seeded random starts: the best
+    feasible result of a start that succeeded. A start fails if IPOPT does not succeed or
+    its objective or a margin is not finite; failed starts are reported
+    (``Result.start_reports``) and never chosen."""
     fn = _functions(problem)
     rng = np.random.default_rng(seed)
+    k = len(problem.vary)
+    z_starts = np.vstack([np.full((1, k), 0.5), rng.uniform(0, 1, (starts - 1, k))])
     best: Result | None = None
     evals = grads = iters = 0
-    for z0 in rng.uniform(0, 1, (starts, len(problem.vary))):
+    reports = []
+    for z0 in z_starts:
         r = solve_ipopt(problem, z0, fn)
         evals, grads, iters = evals + r.evaluations, grads + r.gradient_evaluations, iters + r.iterations
+        failed = r.status not in ("optimal", "infeasible") or not math.isfinite(r.objective) \
+            or not all(math.isfinite(v) for v in r.min_margins.values())
+        reports.append({"start": {n: float(lo + (hi - lo) * z) for (n, lo, hi), z in zip(problem.vary, z0)},
+                        "status": r.status, "feasible": r.feasible and not failed, "failed": failed,
+                        "objective": r.objective if math.isfinite(r.objective) else None,
+                        "design": {n: r.design[n] for n, _, _ in problem.vary}})
+        if failed:
+            continue
         if best is None or (r.feasible and not best.feasible) or (r.feasible == best.feasible and problem.sense * r.objective > problem.sense * best.objective):
             best = r
-    assert best is not None
+    if best is None:  # every start failed: report the middle start, never as feasible
+        best = _result(fn, "multistart", "every start failed", np.full(k, 0.5), 0, 0, 0)
+        best.feasible, best.status = False, "every start failed"
     best.method, best.evaluations, best.gradient_evaluations, best.iterations, best.starts = "multistart", evals, grads, iters, starts
+    best.start_reports = reports
     return best
 
 
-def solve_grid(problem: Problem, points: int = 11) -> Result:
-    """The best feasible design of a full grid (``points`` per varied parameter)."""
-    fn = _functions(problem)
+def solve_grid(problem: Problem, points: int = 11, fn: _GridFunctions | None = None) -> Result:
+    """The best feasible design of a full grid (``points`` per varied parameter; values
+    only: a grid search needs no derivatives)."""
+    fn = fn or _GridFunctions(problem, gradient=False)
     axes = [np.linspace(0, 1, points)] * len(problem.vary)
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(problem.vary))
     best_z, best_val = None, -math.inf
     for zv in mesh:
         mean, g = fn.mean_and_margins(zv)
-        if float(ca.mmin(g)) < 0:
+        if not (g.min() >= 0 and math.isfinite(mean)):
             continue
         v = problem.sense * float(mean)
         if v > best_val:
@@ -523,34 +597,21 @@ def solve(problem: Problem, method: str = "ipopt", check: bool = True, **kwargs)
 
 def pareto_front(problem: Problem, second: str, levels: Sequence[float] | np.ndarray) -> list[Result]:
     """Epsilon-constraint Pareto front: the problem's objective optimised with the mean of
-    ``second`` held at or beyond each level (in its own ``better`` direction)."""
+    ``second`` held at or beyond each level (in its own ``better`` direction); either path."""
     second = resolve_index(second)
     sense2 = 1.0 if LOCAL_INDICES[second].better == "higher" else -1.0
-    if problem.path != "closed-form":
-        raise OptimizationError("Pareto fronts run on the closed-form path only (not yet on the generic path)")
-    fn = _Functions(problem)
-    model, grid = fn.model, fn.grid
-    per_pose = ca.Function("second", [model.x, model.p], [model.local(second)]).map(grid.size)
-    vals = per_pose(ca.DM(grid.points), ca.repmat(fn.p_of_z, 1, grid.size))
-    mean2 = ca.sum2(ca.DM(grid.weights.reshape(1, -1)) * vals) / float(grid.weights.sum())
-    mean2_f = ca.Function("mean2", [fn.z], [mean2])
+    fn = _functions(problem, [second])
     out = []
     z0 = np.full(len(problem.vary), 0.5)
     for level in levels:
-        nlp = dict(fn.nlp)
-        nlp["g"] = ca.vertcat(fn.nlp["g"], sense2 * (mean2 - level))
-        opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
-                "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": 200}
-        solver = ca.nlpsol("pareto", "ipopt", nlp, opts)
-        sol = solver(x0=z0, lbx=0, ubx=1, lbg=0, ubg=ca.inf)
-        st = solver.stats()
-        zv = np.clip(np.asarray(sol["x"]).ravel(), 0, 1)
-        r = _result(fn, "pareto", "optimal" if st["success"] else str(st["return_status"]), zv,
-                    int(st.get("n_call_nlp_f", 0)), int(st.get("n_call_nlp_grad_f", 0)), int(st.get("iter_count", 0)))
-        m2 = float(mean2_f(zv))
+        bounds = [(level, ca.inf) if sense2 > 0 else (-ca.inf, level)]
+        zv, status, counts = _screened_solve(fn, z0, 200, bounds)
+        r = _result(fn, "pareto", "optimal" if status in SUCCESS else status, zv, counts["evaluations"], counts["gradients"], counts["iterations"])
+        r.screening_rounds = counts["rounds"]
+        m2 = float(fn.evaluate(zv).means[1])
         r.index_values[f"mean {second}"] = m2
-        if sense2 * (m2 - level) < -1e-7 * max(1, abs(level)):
-            r.feasible, r.status = False, "infeasible"
+        if not (sense2 * (m2 - level) >= -1e-7 * max(1, abs(level))) or status not in SUCCESS:
+            r.feasible, r.status = False, "infeasible" if status in SUCCESS else status
             r.violated.append(f"mean {second} {'>=' if sense2 > 0 else '<='} {level:g}")
         out.append(r)
         if r.feasible:
@@ -565,7 +626,7 @@ def pareto_study(problem: Problem, second: str, n: int) -> list[dict]:
     other = Problem(problem.declaration, second, problem.vary, problem.constraints, problem.base, problem.counts, problem.settings,
                     problem.stroke_margin, problem.path)
     second_opt = solve_ipopt(other)
-    fn_other = _Functions(other)
+    fn_other = _functions(other)
     z_first = np.array([(first_opt.design[nm] - lo) / (hi - lo) for nm, lo, hi in problem.vary])
     levels = np.linspace(float(fn_other.mean(z_first)), second_opt.objective, n)
     front = pareto_front(problem, other.objective, levels)

@@ -154,7 +154,12 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
             raise SweepError(f"{store} holds a different sweep; remove it or choose another store")
         done = existing["chunk_done"].values.copy()
     else:
+        import json
+
+        from pardesign.provenance import provenance
+
         tmpl = _template(decl, vary, indices, chunk, attrs)
+        tmpl.attrs["provenance"] = json.dumps(provenance())  # of the run that laid the store out
         encoding = {n: {"chunks": (chunk,) + tuple(len(v) for _, v in vary[1:])} for n in indices + ["coverage"]}
         with atomic_output(store) as tmp:
             tmpl.to_zarr(tmp, mode="w", consolidated=False, encoding=encoding)

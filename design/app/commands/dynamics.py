@@ -35,7 +35,8 @@ def run_dynamics(args: argparse.Namespace) -> dict[str, Any]:
     result = dynamics.inverse_dynamics(mech, traj)
     out.mkdir(parents=True, exist_ok=True)
     stem = f"{decl.name}_{traj.name}"
-    write_csv(result, traj, list(decl.task.names), out / f"{stem}.csv")
+    write_csv(result, traj, list(decl.task.names), out / f"{stem}.csv",
+              {"mechanism": decl.name, "design": mech.design, "trajectory": args.trajectory, "samples": traj.size})
     plot_dynamics(result, traj, f"{decl.name}: {traj.name}", out / f"{stem}.png")
     return {
         "csv": str(out / f"{stem}.csv"), "figure": str(out / f"{stem}.png"), "samples": traj.size,

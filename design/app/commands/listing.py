@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 from pardesign import mechanisms
 from pardesign.analysis.indices import available_paths
+from pardesign.io.documents import dumps
 
 NAME = "list"
 HELP = "mechanisms, their design parameters and task coordinates"
@@ -42,7 +42,7 @@ def describe(name: str) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     docs = [describe(n) for n in mechanisms.names()]
     if args.json:
-        print(json.dumps(docs, indent=2))
+        print(dumps(docs), end="")
         return 0
     for d in docs:
         print(f"{d['name']}: {d['summary']} (mobility {d['expected_mobility']}; index paths {', '.join(d['index_paths'])}; source {d['source']})")

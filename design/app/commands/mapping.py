@@ -25,6 +25,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--path", choices=["closed-form", "generic"], default=None,
                    help="index path (default: the closed form where it exists and agrees with the closure, else generic)")
     p.add_argument("--numeric", action="store_true", help="workspace map: add the Pinocchio path's reasons and type-I/II measures")
+    p.add_argument("--min-coverage", type=float, default=1.0, metavar="C",
+                   help="design map: the best design among those reaching this share of the workspace (0..1, default 1: all of it)")
     p.add_argument("--out", required=True, metavar="FILE.zarr|FILE.nc", help="xarray store to write")
     p.add_argument("--png", default=None, metavar="FILE.png", help="figure (default: next to --out)")
 
@@ -45,6 +47,8 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     settings = IndexSettings(characteristic_length=args.characteristic_length)
     bounds = task_bounds(decl, args.workspace)
     sets = parse_sets(args.set)
+    if not 0.0 <= args.min_coverage <= 1.0:  # NaN fails too
+        raise UsageError(f"--min-coverage {args.min_coverage!r} must be a share of the workspace in 0..1")
     if args.vary and args.numeric:
         raise UsageError("--numeric applies to workspace maps (without --vary)")
     if args.vary:
@@ -55,14 +59,19 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     else:
         ds = workspace_map(decl, args.index, sets, bounds, parse_counts(args.counts, 40), settings, numeric=args.numeric, path=args.path)
     write_store(ds, out)
-    plot_map(ds, png)
+    plot_map(ds, png, min_coverage=args.min_coverage)
     names = [n.strip() for n in ds.attrs["indices"].split(",")]
-    return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "best": {n: best_point(ds, n) for n in names}}
+    return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": args.min_coverage,
+            "best": {n: best_point(ds, n, args.min_coverage) for n in names}}
 
 
 def run(args: argparse.Namespace) -> int:
     summary = run_map(args)
     print(f"wrote {summary['store']} and {summary['figure']} ({summary['kind']})")
     for n, b in summary["best"].items():
-        print(f"  best {n}: " + ("none feasible" if b is None else ", ".join(f"{k}={v:.6g}" for k, v in b.items())))
+        if b is None:
+            print(f"  best {n}: " + ("none feasible" if summary["kind"] == "workspace map" else
+                                     f"none (no design covers {summary['min_coverage']:.0%} of the workspace; see --min-coverage)"))
+        else:
+            print(f"  best {n}: " + ", ".join(f"{k}={v:.6g}" for k, v in b.items()))
     return 0

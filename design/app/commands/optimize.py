@@ -19,10 +19,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE|passive_limits",
                    help="at every pose of the workspace (type2_measure and passive_limits: generic path); repeatable")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
-    p.add_argument("--method", choices=["ipopt", "grid", "multistart"], default="ipopt")
+    p.add_argument("--method", choices=["multistart", "ipopt", "grid"], default="multistart",
+                   help="multistart (default: IPOPT from the box centre and seeded random starts), ipopt (one start), grid")
     p.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
     p.add_argument("--stroke-margin", type=float, default=0.0, metavar="D", help="keep actuators D [m or rad] inside their strokes")
-    p.add_argument("--starts", type=int, default=8, help="multistart: number of starts (default 8)")
+    p.add_argument("--starts", type=int, default=4, help="multistart: number of starts, the first at the box centre (default 4)")
     p.add_argument("--seed", type=int, default=0, help="multistart: random seed (default 0)")
     p.add_argument("--grid-points", type=int, default=11, help="grid: points per variable (default 11)")
     p.add_argument("--pareto", metavar="INDEX:N", help="also an epsilon-constraint Pareto front against INDEX with N levels")
@@ -48,6 +49,7 @@ def parse_bounds(items: Sequence[str]) -> list[tuple[str, float, float]]:
 
 def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.io.documents import write_json
+    from pardesign.provenance import provenance
     from pardesign.synthesis import optimization as opt
     from pardesign.viz.optimization_plots import plot_optimum, plot_pareto
 
@@ -64,7 +66,9 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
         "mechanism": decl.name, "objective": f"mean {problem.objective} ({'maximised' if problem.sense > 0 else 'minimised'})",
         "vary": [{"name": n, "lower": lo, "upper": hi} for n, lo, hi in problem.vary],
         "constraints": [str(c) for c in problem.constraints] + ["every pose reachable", f"actuator strokes (margin {problem.stroke_margin:g})"],
-        "workspace_counts": problem.counts, "index_path": problem.path, "result": result.as_dict()}
+        "workspace_counts": problem.counts, "index_path": problem.path, "result": result.as_dict(),
+        "provenance": provenance(base_design=problem.base_design, workspace={n: list(b) for n, b in zip(decl.task.names, decl.prescribed_workspace)},
+                                 workspace_counts=problem.counts)}
     if args.pareto:
         name, _, n = args.pareto.partition(":")
         try:
@@ -90,5 +94,12 @@ def run(args: argparse.Namespace) -> int:
         print("  active: " + "; ".join(r["active"]))
     if r["violated"]:
         print("  VIOLATED: " + "; ".join(r["violated"]))
+    if r["method"] == "ipopt":
+        print("  warning: one IPOPT start finds a local optimum only; the default --method multistart tries several")
+    if r["status"] not in ("optimal", "infeasible"):
+        print(f"  warning: the solver did not succeed ({r['status']}); the design meets the constraints but is not a verified optimum")
+    failed = [s for s in r.get("start_reports", []) if s["failed"]]
+    if failed:
+        print(f"  {len(failed)} of {r['starts']} starts failed (listed in optimum.json) and were not considered")
     print(f"  wrote {args.out}/optimum.json and optimum.png")
     return 0 if r["feasible"] else 3

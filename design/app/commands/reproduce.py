@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 from pardesign.app.common import output_directory
 from pardesign.errors import UsageError
+from pardesign.io.documents import dumps
 
 NAME = "reproduce"
 HELP = "regenerate the maps, tables and pictures of results/"
@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     if args.compare is not None and not Path(args.compare).is_dir():
         raise UsageError(f"--compare {args.compare!r} is not a directory of an earlier reproduce run")
     summary = reproduce.run(out, args.only, args.reduced)
-    print(json.dumps(summary, indent=2, default=float))
+    print(dumps(summary), end="")
     if args.compare is None:
         return 0
     problems = reproduce.compare_summaries(Path(args.compare), out, args.rel_tol)
