@@ -82,11 +82,15 @@ def task_bounds(decl: MechanismDeclaration, items: Sequence[str] | None) -> list
     if not items:
         return None
     bounds = dict(zip(decl.task.names, decl.prescribed_workspace))
+    given: set[str] = set()
     for item in items:
         name, _, rng = item.partition("=")
         name = name.strip()
         if name not in decl.task.names:
             raise UsageError(f"--workspace {item!r}: unknown task coordinate {name!r}; allowed: {', '.join(decl.task.names)}")
+        if name in given:
+            raise UsageError(f"--workspace {name} is given twice; give each task coordinate once")
+        given.add(name)
         if rng.count(":") != 1:
             raise UsageError(f"--workspace {item!r} must be COORD=LO:HI")
         values = parse_numbers(rng.replace(":", ","), f"--workspace {name}")
@@ -94,6 +98,38 @@ def task_bounds(decl: MechanismDeclaration, items: Sequence[str] | None) -> list
             raise UsageError(f"--workspace {item!r} must be COORD=LO:HI")
         bounds[name] = (values[0], values[1])
     return [bounds[n] for n in decl.task.names]
+
+
+MAX_POSES = 1_000_000
+"""Most poses in one task grid: beyond, the per-pose arrays outgrow memory."""
+MAX_DESIGNS = 1_000_000
+"""Most designs in one design map, sweep or optimizer grid."""
+MAX_POSE_EVALUATIONS = 10_000_000_000
+"""Most designs x poses in one run (days of work at about a microsecond per pose)."""
+
+
+def check_work(decl: MechanismDeclaration, counts: int | Sequence[int], designs: int = 1, what: str = "--counts") -> None:
+    """Refuse, before starting, a task grid or a design grid too large to compute."""
+    per = [int(counts)] * decl.task.dim if isinstance(counts, (int, np.integer)) else [int(c) for c in counts]
+    poses = math.prod(per)
+    if poses > MAX_POSES:
+        raise UsageError(f"{what} {','.join(map(str, per))}: {poses:,} poses in the task grid of {decl.name}; at most {MAX_POSES:,}")
+    if designs > MAX_DESIGNS:
+        raise UsageError(f"{designs:,} designs; at most {MAX_DESIGNS:,} in one run (fewer values per --vary)")
+    if designs * poses > MAX_POSE_EVALUATIONS:
+        raise UsageError(f"{designs:,} designs x {poses:,} poses = {designs * poses:.3g} pose evaluations; at most "
+                         f"{MAX_POSE_EVALUATIONS:.0e} in one run (fewer designs or a coarser --counts)")
+
+
+def check_vary_against_set(vary_names: Sequence[str], sets: dict[str, str]) -> None:
+    """A parameter is either varied or fixed, and varied once."""
+    seen: set[str] = set()
+    for n in vary_names:
+        if n in seen:
+            raise UsageError(f"--vary {n} is given twice; each design parameter may be varied once")
+        seen.add(n)
+        if n in sets:
+            raise UsageError(f"{n} is both varied (--vary) and fixed (--set {n}={sets[n]}); give one of them")
 
 
 def parse_counts(text: str | None, default: int) -> int | list[int]:
@@ -109,11 +145,46 @@ def parse_counts(text: str | None, default: int) -> int | list[int]:
     return values[0] if len(values) == 1 else values
 
 
-def output_directory(text: str) -> Path:
-    """``--out DIR``: an existing directory or a path where one can be made."""
+def _writable_directory(directory: Path, flag: str, text: str) -> None:
+    """Refuse (before any work) a directory that is missing, not a directory or not
+    writable (read-only or immutable): a file is made and removed there to be sure."""
+    import tempfile
+
+    if not directory.exists():
+        raise UsageError(f"{flag} {text!r}: directory {str(directory)!r} does not exist")
+    if not directory.is_dir():
+        raise UsageError(f"{flag} {text!r}: {str(directory)!r} is not a directory")
+    try:
+        with tempfile.NamedTemporaryFile(dir=directory, prefix=".pardesign-probe-"):
+            pass
+    except OSError as exc:
+        raise UsageError(f"{flag} {text!r}: cannot write in {str(directory)!r} ({exc.strerror or exc})") from None
+
+
+def output_file(text: str, flag: str = "--out", directory_store: bool = False) -> Path:
+    """An output file (or a directory store such as ``.zarr`` with ``directory_store``)
+    that can be written: its directory exists and is writable, and nothing of the other
+    kind stands at its place."""
     out = Path(text)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {text!r} is not a directory")
+    if out.exists():
+        if directory_store and not out.is_dir():
+            raise UsageError(f"{flag} {text!r} is a file; a {out.suffix or 'store'} store is a directory")
+        if not directory_store and out.is_dir():
+            raise UsageError(f"{flag} {text!r} is a directory; expected a file")
+    _writable_directory(out.parent if str(out.parent) else Path("."), flag, text)
+    return out
+
+
+def output_directory(text: str, flag: str = "--out") -> Path:
+    """``--out DIR``: an existing writable directory, or one that can be made in an
+    existing writable directory."""
+    out = Path(text)
+    if out.exists():
+        if not out.is_dir():
+            raise UsageError(f"{flag} {text!r} is not a directory")
+        _writable_directory(out, flag, text)
+    else:
+        _writable_directory(out.parent if str(out.parent) else Path("."), flag, text)
     return out
 
 

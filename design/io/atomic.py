@@ -2,8 +2,10 @@
 
 A result is written to a temporary name beside its target and renamed over it only when
 complete, so a reader (or a user whose run was interrupted) sees either the old file or
-the new one, never half of one. The temporary names start with a dot and end in
-``.tmp``; a failed write removes its temporary.
+the new one, never half of one. The temporary names start with a dot, carry the writer's process id
+and end in ``.tmp`` (``.old`` for a directory being swapped out); a failed write removes
+its temporary, and the next write of the same target removes those that a killed writer
+left (its process is gone).
 """
 
 from __future__ import annotations
@@ -17,8 +19,41 @@ from typing import Iterator
 
 
 def temporary_sibling(path: Path, tag: str = "tmp") -> Path:
-    """A unique hidden name in the directory of ``path`` (same file system: rename is atomic)."""
-    return path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.{tag}")
+    """A unique hidden name in the directory of ``path`` (same file system: rename is
+    atomic), with this process's id in it."""
+    return path.with_name(f".{path.name}.{os.getpid()}-{uuid.uuid4().hex[:8]}.{tag}")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive
+        return True
+    return True
+
+
+def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
+    """Remove the temporaries of ``path`` left by writers that no longer run; the removed."""
+    target = Path(path)
+    removed = []
+    if not target.parent.is_dir():
+        return removed
+    for tag in ("tmp", "old"):
+        for tmp in target.parent.glob(f".{glob_escape(target.name)}.*-*.{tag}"):
+            pid_text = tmp.name[len(target.name) + 2:].split("-", 1)[0]
+            if pid_text.isdigit() and not _alive(int(pid_text)):
+                _remove(tmp)
+                removed.append(tmp)
+    return removed
+
+
+def glob_escape(name: str) -> str:
+    """``name`` with glob metacharacters escaped."""
+    import glob
+
+    return glob.escape(name)
 
 
 def _remove(path: Path) -> None:
@@ -34,6 +69,7 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     on success it replaces ``path`` (a directory by a swap through a second temporary),
     on an exception it is removed and ``path`` is left as it was."""
     target = Path(path)
+    remove_stale_temporaries(target)
     tmp = temporary_sibling(target)
     try:
         yield tmp

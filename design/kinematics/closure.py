@@ -159,8 +159,20 @@ def pose_of(mech: Mechanism, q: np.ndarray) -> np.ndarray:
     return mech.pose_from_placement(M.rotation, M.translation)
 
 
-def _steps(delta: np.ndarray, step: float) -> int:
-    return max(1, int(math.ceil(float(np.abs(delta).max()) / step))) if delta.size else 1
+MAX_CONTINUATION_STEPS = 2000
+"""A continuation longer than this many steps (100 rad or m at the default step) is
+refused as unreachable before it starts: no closed chain reaches that far, and the
+work would have no bound."""
+
+
+def _steps(delta: np.ndarray, step: float, label: str = "the target") -> int:
+    if not delta.size:
+        return 1
+    distance = float(np.abs(delta).max())
+    if not distance / step <= MAX_CONTINUATION_STEPS:  # NaN included
+        raise ClosureError(f"{label} is {distance:.3g} [rad or m] from home: beyond the {MAX_CONTINUATION_STEPS * step:g} "
+                           "that a continuation from home covers; not reachable", math.inf, 0, "unreachable")
+    return max(1, int(math.ceil(distance / step)))
 
 
 def inverse_kinematics(
@@ -188,7 +200,7 @@ def inverse_kinematics(
         return res
     home = assemble(mech)
     x0 = mech.home_pose()
-    n = _steps(x - x0, step)
+    n = _steps(x - x0, step, label)
     q, iters = home.q, home.iterations
     for k in range(1, n + 1):
         xk = x0 + (x - x0) * k / n
@@ -234,7 +246,7 @@ def forward_kinematics(
     if q_start is None:
         q = assemble(mech).q
         qa0 = q[pm.actuated_q].copy()
-        n = _steps(qa - qa0, step)
+        n = _steps(qa - qa0, step, label)
         targets = [qa0 + (qa - qa0) * k / n for k in range(1, n + 1)]
     else:
         q, targets = np.array(q_start, dtype=float), [qa]

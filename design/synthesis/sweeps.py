@@ -119,8 +119,6 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
               scheduler: str | None = None, processes: bool = True, retries: int = 3, progress: ProgressFactory | None = None,
               path: str | None = None) -> dict[str, Any]:
     """Run (or resume) a sweep of ``decl`` into ``store`` (a ``.zarr`` directory)."""
-    from dask.distributed import Client, LocalCluster, as_completed
-
     name = decl.name
     indices = [resolve_index(i) for i in indices]
     from pardesign.analysis.indices import GENERIC_ONLY, available_paths
@@ -140,67 +138,149 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
         raise SweepError("chunk and workers must be >= 1")
     base_design = decl.resolve_design(base)
     vary = [(n, np.asarray(v, dtype=float)) for n, v in vary]
+    names = [n for n, _ in vary]
+    if not names or len(set(names)) != len(names):
+        raise SweepError(f"vary each design parameter once (got: {', '.join(names) or 'none'})")
     attrs = {"kind": "design sweep", "mechanism": name, "indices": ", ".join(indices), "workspace_counts": counts,
              "index_path": path or "auto",
              "chunk": chunk, "base_design": str(base_design)}
+    client, cluster = _connect(scheduler, workers, processes)  # before the store: a bad address leaves nothing behind
+    try:
+        with _store_lock(store):
+            done = _open_or_lay_out(decl, store, vary, indices, chunk, attrs)
+            return _fill(decl, store, vary, indices, counts, chunk, base_design, path, done, client, progress, retries, name)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _connect(scheduler: str | None, workers: int, processes: bool):
+    """A Dask client: a local cluster, or the scheduler at ``scheduler`` (``SweepError``
+    for an address that is not one or a scheduler that does not answer in 10 s)."""
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes, dashboard_address=None)
+        return Client(cluster), cluster
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(scheduler)
+    try:
+        port = parts.port
+    except ValueError:
+        port = None
+    if parts.scheme not in ("tcp", "tls", "inproc", "ucx", "ws", "wss") or not parts.hostname or port is None:
+        raise SweepError(f"--scheduler {scheduler!r} is not a scheduler address; expected e.g. tcp://HOST:8786")
+    try:
+        return Client(scheduler, timeout="10s"), None
+    except (OSError, TimeoutError) as exc:
+        raise SweepError(f"--scheduler {scheduler!r}: no Dask scheduler answers there ({exc.__class__.__name__}: {exc})") from None
+
+
+class _store_lock:
+    """An exclusive lock on a sweep store (``.NAME.lock`` beside it, holding the owner's
+    process id), so that two sweeps never lay out or fill the same store at once; a lock
+    whose process is gone is taken over."""
+
+    def __init__(self, store: Path):
+        self.path = store.with_name(f".{store.name}.lock")
+
+    def __enter__(self) -> "_store_lock":
+        from pardesign.io.atomic import _alive
+
+        for _ in range(2):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                try:
+                    owner = int(self.path.read_text().strip() or "0")
+                except (OSError, ValueError):
+                    owner = 0
+                if owner and _alive(owner):
+                    raise SweepError(f"another sweep (process {owner}) is writing {self.path.name[1:-5]}; "
+                                     "wait for it, or remove the lock file if it is gone") from None
+                self.path.unlink(missing_ok=True)  # a killed sweep's lock
+                continue
+            except OSError as exc:
+                raise SweepError(f"cannot lock the sweep store beside {str(self.path.parent)!r}: {exc}") from None
+            with os.fdopen(fd, "w") as fh:
+                fh.write(str(os.getpid()))
+            return self
+        raise SweepError(f"cannot take the lock {str(self.path)!r}")
+
+    def __exit__(self, *exc: object) -> None:
+        self.path.unlink(missing_ok=True)
+
+
+def _open_or_lay_out(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndarray]], indices: list[str],
+                     chunk: int, attrs: dict) -> np.ndarray:
+    """The ``chunk_done`` flags of the store: an existing store of the same sweep (same
+    axes in the same order, values, indices and settings), or a new one laid out atomically."""
     if store.exists():
-        existing = xr.open_zarr(store, consolidated=False)
-        same = (existing.attrs.get("indices") == attrs["indices"] and existing.attrs.get("mechanism") == name
-                and existing.attrs.get("index_path", "auto") == attrs["index_path"]
-                and int(existing.attrs.get("chunk", -1)) == chunk and int(existing.attrs.get("workspace_counts", -1)) == counts
-                and existing.attrs.get("base_design") == attrs["base_design"]
-                and all(np.array_equal(existing[n].values, v) for n, v in vary))
-        if not same:
-            raise SweepError(f"{store} holds a different sweep; remove it or choose another store")
-        done = existing["chunk_done"].values.copy()
-    else:
-        import json
+        if not store.is_dir():
+            raise SweepError(f"--out {str(store)!r} is a file, not a sweep store")
+        try:
+            existing = xr.open_zarr(store, consolidated=False)
+            kind = existing.attrs.get("kind")
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise SweepError(f"--out {str(store)!r} exists but is not a sweep store ({exc.__class__.__name__}); remove it or choose another") from None
+        if kind != "design sweep" or "chunk_done" not in existing:
+            raise SweepError(f"--out {str(store)!r} is not a sweep store of pardesign; remove it or choose another")
+        axes = [str(d) for d in existing["coverage"].dims] if "coverage" in existing else []
+        names = [n for n, _ in vary]
+        if axes != names:
+            raise SweepError(f"{store} holds a sweep over ({', '.join(axes)}); this one is over ({', '.join(names)}): "
+                             "give the same --vary axes in the same order, or another store")
+        differs = [key for key in ("indices", "mechanism", "index_path", "chunk", "workspace_counts", "base_design")
+                   if str(existing.attrs.get(key, "auto" if key == "index_path" else None)) != str(attrs[key])]
+        differs += [f"{n} values" for n, v in vary if not np.array_equal(existing[n].values, v)]
+        if differs:
+            raise SweepError(f"{store} holds a different sweep ({', '.join(differs)} differ); remove it or choose another store")
+        return existing["chunk_done"].values.copy()
+    import json
 
-        from pardesign.provenance import provenance
+    from pardesign.provenance import provenance
 
-        tmpl = _template(decl, vary, indices, chunk, attrs)
-        tmpl.attrs["provenance"] = json.dumps(provenance())  # of the run that laid the store out
-        encoding = {n: {"chunks": (chunk,) + tuple(len(v) for _, v in vary[1:])} for n in indices + ["coverage"]}
-        with atomic_output(store) as tmp:
-            tmpl.to_zarr(tmp, mode="w", consolidated=False, encoding=encoding)
-        done = np.zeros(tmpl.sizes["chunk"], dtype=bool)
+    tmpl = _template(decl, vary, indices, chunk, attrs)
+    tmpl.attrs["provenance"] = json.dumps(provenance())  # of the run that laid the store out
+    encoding = {n: {"chunks": (chunk,) + tuple(len(v) for _, v in vary[1:])} for n in indices + ["coverage"]}
+    with atomic_output(store) as tmp:
+        tmpl.to_zarr(tmp, mode="w", consolidated=False, encoding=encoding)
+    return np.zeros(tmpl.sizes["chunk"], dtype=bool)
+
+
+def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndarray]], indices: list[str], counts: int, chunk: int,
+          base_design: dict, path: str | None, done: np.ndarray, client, progress, retries: int, name: str) -> dict[str, Any]:
+    """Compute the chunks not done yet on ``client`` and write each into the store as it comes."""
+    from dask.distributed import as_completed
+
     todo = [k for k in range(done.size) if not done[k]]
     n_first = len(vary[0][1])
     compute = 0.0
     if todo:
-        cluster = None
-        if scheduler is None:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes, dashboard_address=None)
-            client = Client(cluster)
-        else:
-            client = Client(scheduler)
-        try:
-            client.run(_warm_up, decl)  # imports and model set-up on every worker, outside the timing
-            started = time.perf_counter()
-            plain_vary = [(n, v.tolist()) for n, v in vary]
-            futures = {client.submit(_evaluate_chunk, decl, dict(base_design), plain_vary, indices, counts,
-                                     (k * chunk, min(n_first, (k + 1) * chunk)), k, path, retries=retries, pure=False): k for k in todo}
-            bar = progress(len(todo), f"{name} sweep", "chunk") if progress else None
-            written = 0
-            for fut in as_completed(futures):
-                k = futures[fut]
-                values = fut.result()
-                region = {vary[0][0]: slice(k * chunk, min(n_first, (k + 1) * chunk))}
-                part = xr.Dataset({n: ([nm for nm, _ in vary], values[n]) for n in indices + ["coverage"]})
-                part.to_zarr(store, region=region, consolidated=False)
-                flag = xr.Dataset({"chunk_done": ("chunk", np.array([True]))})
-                flag.to_zarr(store, region={"chunk": slice(k, k + 1)}, consolidated=False)
-                written += 1
-                _inject_client_fault(written)
-                if bar is not None:
-                    bar.update(1)
+        client.run(_warm_up, decl)  # imports and model set-up on every worker, outside the timing
+        started = time.perf_counter()
+        plain_vary = [(n, v.tolist()) for n, v in vary]
+        futures = {client.submit(_evaluate_chunk, decl, dict(base_design), plain_vary, indices, counts,
+                                 (k * chunk, min(n_first, (k + 1) * chunk)), k, path, retries=retries, pure=False): k for k in todo}
+        bar = progress(len(todo), f"{name} sweep", "chunk") if progress else None
+        written = 0
+        for fut in as_completed(futures):
+            k = futures[fut]
+            values = fut.result()
+            region = {vary[0][0]: slice(k * chunk, min(n_first, (k + 1) * chunk))}
+            part = xr.Dataset({n: ([nm for nm, _ in vary], values[n]) for n in indices + ["coverage"]})
+            part.to_zarr(store, region=region, consolidated=False)
+            flag = xr.Dataset({"chunk_done": ("chunk", np.array([True]))})
+            flag.to_zarr(store, region={"chunk": slice(k, k + 1)}, consolidated=False)
+            written += 1
+            _inject_client_fault(written)
             if bar is not None:
-                bar.close()
-            compute = time.perf_counter() - started
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+                bar.update(1)
+        if bar is not None:
+            bar.close()
+        compute = time.perf_counter() - started
     return {"store": str(store), "chunks": int(done.size), "computed": len(todo), "resumed_from": int(done.sum()),
             "designs": int(np.prod([len(v) for _, v in vary])), "compute_seconds": compute}
 

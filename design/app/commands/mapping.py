@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 from typing import Any
 
-from pardesign.app.common import declaration, mechanism_help, parse_counts, parse_sets, task_bounds
+from pardesign.app.common import (check_vary_against_set, check_work, declaration, mechanism_help, output_file, parse_counts,
+                                  parse_sets, task_bounds)
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
@@ -44,6 +46,9 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     png = Path(args.png) if args.png else out.with_suffix(".png")
     if png.suffix != ".png":
         raise UsageError(f"--png {args.png!r} must end in .png")
+    # every output checked before the work: nothing is computed for a file that cannot be written
+    output_file(args.out, "--out", directory_store=out.suffix == ".zarr")
+    output_file(str(png), "--png")
     settings = IndexSettings(characteristic_length=args.characteristic_length)
     bounds = task_bounds(decl, args.workspace)
     sets = parse_sets(args.set)
@@ -53,13 +58,25 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
         raise UsageError("--numeric applies to workspace maps (without --vary)")
     if args.vary:
         vary = [parse_vary(v, decl) for v in args.vary]
-        if len({n for n, _ in vary}) != len(vary):
-            raise UsageError("each design parameter may be varied once")
-        ds = design_map(decl, vary, args.index, sets, bounds, parse_counts(args.counts, 20), settings, progress=progress_bar, path=args.path)
+        check_vary_against_set([n for n, _ in vary], sets)
+        counts = parse_counts(args.counts, 20)
+        check_work(decl, counts, math.prod(len(v) for _, v in vary))
+        ds = design_map(decl, vary, args.index, sets, bounds, counts, settings, progress=progress_bar, path=args.path)
     else:
-        ds = workspace_map(decl, args.index, sets, bounds, parse_counts(args.counts, 40), settings, numeric=args.numeric, path=args.path)
-    write_store(ds, out)
-    plot_map(ds, png, min_coverage=args.min_coverage)
+        counts = parse_counts(args.counts, 40)
+        check_work(decl, counts)
+        ds = workspace_map(decl, args.index, sets, bounds, counts, settings, numeric=args.numeric, path=args.path)
+    # the figure first, under a temporary name: renamed over the old one only once the
+    # store is written, so a failure of either leaves the earlier pair as it was
+    from pardesign.io.atomic import temporary_sibling
+
+    staged = temporary_sibling(png)
+    try:
+        plot_map(ds, staged, min_coverage=args.min_coverage)
+        write_store(ds, out)
+        staged.replace(png)
+    finally:
+        staged.unlink(missing_ok=True)
     names = [n.strip() for n in ds.attrs["indices"].split(",")]
     return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": args.min_coverage,
             "best": {n: best_point(ds, n, args.min_coverage) for n in names}}

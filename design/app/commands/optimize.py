@@ -5,8 +5,11 @@ from __future__ import annotations
 import argparse
 from typing import Any, Sequence
 
-from pardesign.app.common import declaration, mechanism_help, output_directory, parse_sets
+from pardesign.app.common import check_vary_against_set, check_work, declaration, mechanism_help, output_directory, parse_sets
 from pardesign.errors import UsageError
+
+MAX_STARTS = 1000
+"""Most multistart starts in one run."""
 
 NAME = "optimize"
 HELP = "optimal design: IPOPT with exact gradients, multistart, or a grid search"
@@ -55,10 +58,16 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
 
     decl = declaration(args.mechanism)
     out = output_directory(args.out)
-    if not 2 <= args.counts <= 200 or args.starts < 1 or not 2 <= args.grid_points <= 1000:
-        raise UsageError("--counts must be in 2..200, --starts >= 1, --grid-points in 2..1000")
-    problem = opt.Problem(decl, args.objective, parse_bounds(args.vary), [opt.Constraint.parse(c) for c in args.constraint or []],
-                          parse_sets(args.set), args.counts, stroke_margin=args.stroke_margin, path=args.path)
+    if not 2 <= args.counts <= 200 or not 1 <= args.starts <= MAX_STARTS or not 2 <= args.grid_points <= 1000:
+        raise UsageError(f"--counts must be in 2..200, --starts in 1..{MAX_STARTS}, --grid-points in 2..1000")
+    if args.seed < 0:
+        raise UsageError(f"--seed {args.seed} must be a non-negative integer")
+    vary = parse_bounds(args.vary)
+    sets = parse_sets(args.set)
+    check_vary_against_set([n for n, _, _ in vary], sets)
+    check_work(decl, args.counts, args.grid_points ** len(vary) if args.method == "grid" else args.starts)
+    problem = opt.Problem(decl, args.objective, vary, [opt.Constraint.parse(c) for c in args.constraint or []],
+                          sets, args.counts, stroke_margin=args.stroke_margin, path=args.path)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
     result = opt.solve(problem, args.method, **kwargs)
     out.mkdir(parents=True, exist_ok=True)

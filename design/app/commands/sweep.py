@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import math
 
-from pardesign.app.common import declaration, mechanism_help, parse_sets
+from pardesign.app.common import check_vary_against_set, check_work, declaration, mechanism_help, output_file, parse_sets
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
@@ -35,6 +36,9 @@ def run(args: argparse.Namespace) -> int:
     vary = [parse_vary(v, decl) for v in args.vary]
     if not 2 <= args.counts <= 500:
         raise UsageError("--counts must be in 2..500")
+    check_vary_against_set([n for n, _ in vary], parse_sets(args.set))
+    check_work(decl, args.counts, math.prod(len(v) for _, v in vary))
+    output_file(args.out, "--out", directory_store=True)
     summary = run_sweep(decl, vary, args.index, args.out, parse_sets(args.set), args.counts, args.chunk,
                         args.workers, args.scheduler, processes=not args.threads, progress=progress_bar, path=args.path)
     print(f"wrote {summary['store']}: {summary['chunks']} chunks, {summary['computed']} computed, "

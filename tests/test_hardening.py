@@ -1,0 +1,147 @@
+"""Bad input is one clear line and exit 2, before any work, and leaves nothing behind
+(the cases of the hardening issue; each checks the message names the bad value)."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pardesign.testing import run_cli
+
+GCI = ["--index", "gci", "--counts", "4"]
+
+
+def _refused(res, *fragments: str) -> None:
+    assert res.returncode == 2, (res.returncode, res.stdout, res.stderr)
+    assert "Traceback" not in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    for f in fragments:
+        assert f in res.stderr, res.stderr
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["map", "ankle_uprs", "--vary", "r=0.04:0.08:1", *GCI, "--out", "m.zarr"], ["N = 1", "needs LO = HI"]),
+    (["map", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--set", "r=0.05", *GCI, "--out", "m.zarr"], ["r is both varied", "--set r=0.05"]),
+    (["map", "ankle_uprs", "--vary", "r=0.04:0.08:10000000", *GCI, "--out", "m.zarr"], ["10,000,000 designs", "at most 1,000,000"]),
+    (["map", "puu3", "--index", "gci", "--counts", "2000", "--out", "m.zarr"], ["8,000,000,000 poses", "at most 1,000,000"]),
+    (["map", "ankle_uprs", "--vary", "r=0.04:0.08:1000", "--vary", "L=0.08:0.12:1000", "--index", "gci", "--counts", "200", "--out", "m.zarr"],
+     ["1,000,000 designs x 40,000 poses", "pose evaluations"]),
+    (["map", "puu3", "--index", "gci", "--workspace", "x=-0.1:0.1", "--workspace", "x=-0.2:0.2", "--out", "m.zarr"], ["--workspace x is given twice"]),
+    (["map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "/nonexistent-dir/m.zarr"], ["directory '/nonexistent-dir' does not exist"]),
+    (["map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "m.nc", "--png", "/nonexistent-dir/m.png"], ["--png", "does not exist"]),
+    (["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--seed", "-1", "--out", "o"], ["--seed -1 must be a non-negative integer"]),
+    (["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--starts", "1000000000", "--out", "o"], ["--starts in 1..1000"]),
+    (["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--set", "r=0.05", "--out", "o"], ["r is both varied"]),
+    (["optimize", "ups3s", "--objective", "gci", "--vary", "l=0.5:1", "--vary", "l1=0.15:0.4", "--vary", "l3=0.3:2",
+      "--method", "grid", "--grid-points", "1000", "--out", "o"], ["1,000,000,000 designs"]),
+    (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--vary", "r=0.04:0.08:3", *GCI, "--out", "s.zarr"], ["--vary r is given twice"]),
+    (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "s.zarr", "--scheduler", "not an address"], ["is not a scheduler address"]),
+    (["analyze", "ankle_uprs", "--pose=1e300,0"], ["1e+300 [rad or m] from home", "not reachable"]),
+])
+def test_bad_input_is_refused_before_any_work(args, fragments, tmp_path):
+    res = run_cli(*args, cwd=tmp_path, timeout=120)
+    _refused(res, *fragments)
+    assert [p.name for p in tmp_path.iterdir()] == []  # nothing written, not even a temporary
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="needs /proc, a file system where nothing can be written")
+def test_an_output_where_nothing_can_be_written_is_refused_before_the_work():
+    _refused(run_cli("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "/proc/m.zarr"), "cannot write in '/proc'")
+    _refused(run_cli("optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--out", "/proc/opt"), "cannot write in '/proc'")
+
+
+def test_outputs_of_the_wrong_kind_are_refused(tmp_path):
+    (tmp_path / "file.zarr").write_text("not a store")
+    (tmp_path / "dir.png").mkdir()
+    (tmp_path / "dir.nc").mkdir()
+    _refused(run_cli("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "file.zarr", cwd=tmp_path), "is a file")
+    _refused(run_cli("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "m.nc", "--png", "dir.png", cwd=tmp_path), "is a directory")
+    _refused(run_cli("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "dir.nc", cwd=tmp_path), "is a directory")
+    _refused(run_cli("sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "file.zarr", cwd=tmp_path), "is a file")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dir.nc", "dir.png", "file.zarr"]
+
+
+def test_a_sweep_refuses_stores_that_are_not_its_own(tmp_path):
+    args = ["sweep", "ankle_uprs", *GCI, "--threads", "--workers", "1"]
+    (tmp_path / "empty.zarr").mkdir()
+    _refused(run_cli(*args, "--vary", "r=0.04:0.08:3", "--out", "empty.zarr", cwd=tmp_path), "is not a sweep store")
+    (tmp_path / "foreign.zarr").mkdir()
+    (tmp_path / "foreign.zarr" / "zarr.json").write_text('{"zarr_format": 3, "node_type": "group", "attributes": {}}')
+    _refused(run_cli(*args, "--vary", "r=0.04:0.08:3", "--out", "foreign.zarr", cwd=tmp_path), "is not a sweep store of pardesign")
+    res = run_cli(*args, "--vary", "r=0.04:0.08:2", "--vary", "L=0.08:0.12:2", "--out", "s.zarr", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    _refused(run_cli(*args, "--vary", "L=0.08:0.12:2", "--vary", "r=0.04:0.08:2", "--out", "s.zarr", cwd=tmp_path),
+             "holds a sweep over (r, L); this one is over (L, r)")
+    _refused(run_cli(*args, "--vary", "r=0.04:0.08:2", "--out", "s.zarr", cwd=tmp_path), "this one is over (r)")
+    _refused(run_cli(*args, "--vary", "r=0.04:0.08:2", "--vary", "L=0.08:0.12:2", "--vary", "fork_radius=0.05:0.07:2", "--out", "s.zarr",
+                     cwd=tmp_path), "this one is over (r, L, fork_radius)")
+    _refused(run_cli(*args, "--vary", "r=0.04:0.08:2", "--vary", "guide_offset=0:0.01:2", "--out", "s.zarr", cwd=tmp_path),
+             "this one is over (r, guide_offset)")
+    _refused(run_cli(*args, "--vary", "r=0.04:0.09:2", "--vary", "L=0.08:0.12:2", "--out", "s.zarr", cwd=tmp_path), "r values differ")
+
+
+def test_a_sweep_store_is_locked_while_a_sweep_writes_it(tmp_path):
+    """The lock is made deterministic: one held by a live process (this one), then one
+    left by a process that is gone."""
+    args = ["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:2", *GCI, "--threads", "--workers", "1", "--out", "s.zarr"]
+    lock = tmp_path / ".s.zarr.lock"
+    lock.write_text(str(os.getpid()))
+    _refused(run_cli(*args, cwd=tmp_path), f"another sweep (process {os.getpid()}) is writing s.zarr")
+    assert not (tmp_path / "s.zarr").exists()
+    lock.write_text("999999999")  # no such process: a killed sweep's lock is taken over
+    res = run_cli(*args, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert not lock.exists() and (tmp_path / "s.zarr").is_dir()
+
+
+def test_temporaries_of_a_killed_writer_are_removed_on_the_next_write(tmp_path):
+    from pardesign.io.atomic import temporary_sibling, write_text
+
+    target = tmp_path / "out.json"
+    dead = tmp_path / f".out.json.999999999-deadbeef.tmp"
+    dead.write_text("half")
+    dead_dir = tmp_path / f".out.json.999999999-cafecafe.old"
+    dead_dir.mkdir()
+    mine = temporary_sibling(target)  # a live writer's (this process): kept
+    mine.write_text("in progress")
+    other = tmp_path / ".other.json.999999999-deadbeef.tmp"  # another target's: kept
+    other.write_text("x")
+    write_text(target, "{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([mine.name, other.name, "out.json"])
+
+
+def test_a_failed_store_write_leaves_the_earlier_map_and_figure(tmp_path, monkeypatch):
+    import argparse
+
+    from pardesign.app.commands import mapping
+    from pardesign.errors import StoreError
+    from pardesign.io import stores
+
+    out, png = tmp_path / "m.nc", tmp_path / "m.png"
+    out.write_text("earlier store")
+    png.write_bytes(b"earlier figure")
+
+    def failing(ds, path):
+        raise StoreError(f"cannot write map store {str(path)!r}: disk full")
+
+    monkeypatch.setattr(stores, "write_store", failing)
+    args = argparse.Namespace(mechanism="ankle_uprs", vary=["r=0.04:0.08:2"], index=["gci"], set=None, workspace=None, counts="3",
+                              characteristic_length=None, path=None, numeric=False, min_coverage=1.0, out=str(out), png=None)
+    with pytest.raises(StoreError, match="disk full"):
+        mapping.run_map(args)
+    assert out.read_text() == "earlier store" and png.read_bytes() == b"earlier figure"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.nc", "m.png"]
+
+
+def test_continuation_far_from_home_is_refused_in_the_api():
+    import pardesign
+    from pardesign.errors import ClosureError
+
+    mech = pardesign.Mechanism(pardesign.load("ankle_uprs"))
+    with pytest.raises(ClosureError, match="beyond the 100") as info:
+        pardesign.close(mech, [1e6, 0.0])
+    assert info.value.reason == "unreachable"
+    assert np.isinf(info.value.residual)
