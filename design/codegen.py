@@ -44,37 +44,88 @@ def compiler() -> str | None:
     return os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc") or shutil.which("clang")
 
 
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _valid(lib: Path) -> bool:
+    """A cached library is loaded only if it is a file whose SHA-256 is the one recorded
+    beside it when it was built (a truncated, replaced or damaged file could crash the
+    process on loading, e.g. with a bus error)."""
+    record = lib.with_name(lib.name + ".sha256")
+    try:
+        return lib.is_file() and not lib.is_symlink() and record.read_text().strip() == _digest(lib)
+    except OSError:
+        return False
+
+
+def _discard(lib: Path) -> None:
+    """Remove a cache entry that failed validation (a file or a directory in its place)."""
+    for entry in (lib, lib.with_name(lib.name + ".sha256")):
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry, ignore_errors=True)
+        else:
+            entry.unlink(missing_ok=True)
+
+
+def _build(name: str, source: bytes, cc: str, lib: Path) -> str:
+    """Compile ``source`` into ``lib`` with its checksum beside it; the failure or ''."""
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / f"{name}.c"
+        src.write_bytes(source)
+        partial = lib.with_name(f"{lib.name}.{os.getpid()}.part")
+        try:
+            run = subprocess.run([*shlex.split(cc), *FLAGS, str(src), "-o", str(partial), "-lm"], capture_output=True, text=True)
+            failure = "" if run.returncode == 0 else (run.stderr.strip()[:200] or f"exit status {run.returncode}")
+        except (OSError, ValueError) as exc:  # CC names no program, or cannot be split
+            failure = f"cannot run the C compiler {cc!r}: {exc}"
+        if failure:
+            partial.unlink(missing_ok=True)
+            return failure
+        record = lib.with_name(f"{lib.name}.sha256.{os.getpid()}.part")
+        record.write_text(_digest(partial))
+        os.replace(record, lib.with_name(lib.name + ".sha256"))  # the checksum first: a library is never without one
+        os.replace(partial, lib)  # the compiler wrote partial: renamed whole, as io.atomic does
+    return ""
+
+
 def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
-    """``(function, is_native)``: the compiled ``f`` if possible, else ``f`` itself."""
+    """``(function, is_native)``: the compiled ``f`` if possible, else ``f`` itself (with
+    a warning when a build or the cache fails)."""
     cc = compiler()
     if cc is None:
         return f, False
+    name = f.name()
+    directory = cache_dir()
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:  # PARDESIGN_CACHE names a file, or cannot be made
+        warnings.warn(f"the compiled-code cache {str(directory)!r} is not a usable directory ({exc.strerror or exc}); "
+                      "using the CasADi virtual machine (set PARDESIGN_CACHE to a directory)", stacklevel=2)
+        return f, False
     with tempfile.TemporaryDirectory() as tmp:
-        name = f.name()
         c_file = Path(tmp) / f"{name}.c"
         cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
         cg.add(f)
         cg.generate(tmp + os.sep)
         source = c_file.read_bytes()
     key = hashlib.sha256(source + " ".join((cc,) + FLAGS).encode()).hexdigest()[:20]
-    lib = cache_dir() / f"{name}_{key}.so"
-    if not lib.exists():
-        lib.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory() as tmp:
-            src = Path(tmp) / f"{name}.c"
-            src.write_bytes(source)
-            partial = lib.with_name(f"{lib.name}.{os.getpid()}.part")
-            try:
-                run = subprocess.run([*shlex.split(cc), *FLAGS, str(src), "-o", str(partial), "-lm"], capture_output=True, text=True)
-                failure = "" if run.returncode == 0 else (run.stderr.strip()[:200] or f"exit status {run.returncode}")
-            except OSError as exc:  # CC names no program
-                failure = f"cannot run the C compiler {cc!r}: {exc}"
+    lib = directory / f"{name}_{key}.so"
+    for attempt in range(2):
+        if not _valid(lib):
+            _discard(lib)  # damaged or foreign: rebuilt
+            failure = _build(name, source, cc, lib)
             if failure:
                 warnings.warn(f"compiling {name} failed ({failure}); using the CasADi virtual machine", stacklevel=2)
-                partial.unlink(missing_ok=True)
                 return f, False
-            os.replace(partial, lib)  # the compiler wrote partial: renamed whole, as io.atomic does
-    return ca.external(f.name(), str(lib)), True
+        try:
+            return ca.external(name, str(lib)), True
+        except RuntimeError as exc:  # a valid file that still does not load: rebuild once
+            _discard(lib)
+            if attempt:
+                warnings.warn(f"loading the compiled {name} failed ({str(exc).splitlines()[0][:200]}); using the CasADi virtual machine",
+                              stacklevel=2)
+    return f, False
 
 
 class BufferedCall:

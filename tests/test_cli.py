@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from pardesign import mechanisms
+from pardesign.analysis.indices import available_paths, index_model
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -42,8 +43,32 @@ def test_analyze_json_has_the_documented_keys(name):
     J = np.array(a["jacobian"])
     assert J.shape == (mechanisms.get(name).task.dim, len(a["actuated"]))
     s = np.linalg.svd(J, compute_uv=False)
-    assert abs(a["condition_number"] - s[0] / s[-1]) < 1e-9 * a["condition_number"]
+    assert abs(a["coordinate_condition_number"] - s[0] / s[-1]) < 1e-9 * a["coordinate_condition_number"]
     assert set(a["singularity"]) >= {"type_I", "type_II"}
+
+
+@pytest.mark.parametrize("name", [n for n in mechanisms.names() if "closed-form" in available_paths(mechanisms.get(n))])
+def test_analyze_condition_number_is_the_kappa_index_of_the_closed_form(name):
+    """At a pose off home (a symmetric home has a double eigenvalue, which the closed-form
+    3x3 eigenvalues resolve to sqrt(eps) only; see results/VALIDATION.md)."""
+    from pardesign.model.mechanism import Mechanism
+    from pardesign.testing import pose_offset
+
+    decl = mechanisms.get(name)
+    mech = Mechanism(decl)
+    x = mech.home_pose() + 0.5 * pose_offset(mech)
+    a = json.loads(run("analyze", name, "--pose=" + ",".join(repr(float(v)) for v in x), "--json").stdout)
+    model = index_model(decl, a["design"], path="closed-form")
+    kappa = float(np.asarray(model.local_function(["kappa"])(x, model.parameter_vector(a["design"]))[0]).ravel()[0])
+    assert abs(a["condition_number"] - kappa) < 1e-9 * kappa
+
+
+def test_analyze_reports_the_homogenised_condition_number_of_the_indices():
+    """The ankle at home: the kappa index is 3.5, where the Euler-rate Jacobian's
+    coordinate condition number is 28.57 (the issue's numbers)."""
+    a = json.loads(run("analyze", "ankle_uprs", "--json").stdout)
+    assert a["condition_number"] == pytest.approx(3.5, rel=1e-6)
+    assert a["coordinate_condition_number"] == pytest.approx(28.5714, rel=1e-5)
 
 
 def test_analyze_with_design_pose_and_rotation_vector():
@@ -56,7 +81,7 @@ def test_analyze_with_design_pose_and_rotation_vector():
 def test_a_singular_pose_is_reported_as_such():
     a = json.loads(run("analyze", "spm_coaxial", "--pose", "0,0,0", "--json").stdout)
     assert a["singularity"]["singular"] and a["singularity"]["type_II"]["singular"]
-    assert a["jacobian"] is None and a["condition_number"] is None
+    assert a["jacobian"] is None and a["condition_number"] is None and a["coordinate_condition_number"] is None
 
 
 def test_default_text_output_of_the_readme_command():

@@ -99,3 +99,43 @@ def test_buffered_call_gives_each_thread_its_own_buffers():
 def test_buffered_call_refuses_a_wrong_number_of_inputs():
     with pytest.raises(TypeError, match="takes 2 inputs, got 1"):
         codegen.BufferedCall(_matrix_function())(np.ones((2, 3)))
+
+
+@pytest.mark.parametrize("damage", ["truncated", "empty", "random bytes", "directory", "unrelated library", "no checksum"])
+def test_a_damaged_cache_entry_is_rebuilt_not_loaded(damage, tmp_path, monkeypatch):
+    """Each damage is made to the cached library of a function, then the function is
+    compiled again in a fresh process-level call: the entry is rebuilt (or, for a
+    checksum file alone missing, rebuilt too) and the values are right, where loading
+    the damaged file could crash the process (a truncated one: a bus error)."""
+    monkeypatch.setenv("PARDESIGN_CACHE", str(tmp_path))
+    codegen.compiled(_function("cached"))
+    lib = next(tmp_path.glob("f_cached_*.so"))
+    size = lib.stat().st_size
+    if damage == "truncated":
+        with open(lib, "r+b") as fh:
+            fh.truncate(4096)
+    elif damage == "empty":
+        lib.write_bytes(b"")
+    elif damage == "random bytes":
+        lib.write_bytes(np.random.default_rng(0).bytes(size))
+    elif damage == "directory":
+        lib.unlink()
+        lib.mkdir()
+    elif damage == "unrelated library":
+        codegen.compiled(_function("other"))
+        lib.write_bytes(next(tmp_path.glob("f_other_*.so")).read_bytes())
+    else:
+        lib.with_name(lib.name + ".sha256").unlink()
+    f, native = codegen.compiled(_function("cached"))
+    assert native and lib.is_file() and lib.stat().st_size == size
+    np.testing.assert_allclose(np.asarray(f(X)).ravel(), EXPECTED, rtol=1e-15)
+
+
+def test_a_cache_that_is_a_file_falls_back_to_the_virtual_machine(tmp_path, monkeypatch):
+    cache = tmp_path / "cache"
+    cache.write_text("not a directory")
+    monkeypatch.setenv("PARDESIGN_CACHE", str(cache))
+    with pytest.warns(UserWarning, match="is not a usable directory"):
+        f, native = codegen.compiled(_function("filecache"))
+    assert not native
+    np.testing.assert_allclose(np.asarray(f(X)).ravel(), EXPECTED, rtol=1e-15)

@@ -145,3 +145,55 @@ def test_continuation_far_from_home_is_refused_in_the_api():
         pardesign.close(mech, [1e6, 0.0])
     assert info.value.reason == "unreachable"
     assert np.isinf(info.value.residual)
+
+
+@pytest.mark.parametrize("steps, fragment", [(1e-300, "time step 1e-300 s outside"), (1e300, "time step 1e+300 s outside")])
+def test_trajectory_time_steps_outside_a_sane_range_are_refused(steps, fragment, tmp_path):
+    rows = "\n".join(f"{k * steps!r},{0.01 * k},0,0" for k in range(6))
+    (tmp_path / "t.csv").write_text("t,alpha1,alpha2,alpha3\n" + rows + "\n")
+    res = run_cli("dynamics", "ups3s", "--trajectory", str(tmp_path / "t.csv"), "--out", str(tmp_path / "out"))
+    _refused(res, fragment, "line 3")
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("wrench, fragment", [("1e308,0,0,0,0,0", "within +-1e+09"), ("nan,0,0,0,0,0", "six finite numbers")])
+def test_a_wrench_beyond_the_model_is_refused(wrench, fragment):
+    res = run_cli("stiffness", "puu3", f"--wrench={wrench}", "--json")
+    _refused(res, fragment)
+    assert res.stdout == ""
+
+
+def test_stiffness_text_prints_vectors_not_python_lists():
+    res = run_cli("stiffness", "puu3", "--wrench=10,0,0,0,0,0")
+    assert res.returncode == 0, res.stderr
+    line = next(l for l in res.stdout.splitlines() if "deflection" in l)
+    assert "['" not in line and "'" not in line and "translation (" in line
+
+
+def test_show_and_stiffness_take_a_rotation_vector_as_the_readme_says(tmp_path):
+    res = run_cli("show", "agile_eye", "--rotvec", "0.1,0,0", "--out", str(tmp_path / "s.png"))
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "s.png").stat().st_size > 5000
+    _refused(run_cli("show", "puu3", "--rotvec", "0.1,0,0", "--out", str(tmp_path / "t.png")), "puu3 is a translation mechanism")
+    _refused(run_cli("stiffness", "agile_eye", "--rotvec", "0.1,0,0", "--pose", "0,0,0"), "either --pose or --rotvec")
+
+
+def test_messages_name_what_is_allowed():
+    _refused(run_cli("dynamics", "agile_eye", "--trajectory", "ankle_gait", "--out", "x"),
+             "is for ankle_uprs, not agile_eye; for agile_eye: none built in")
+    _refused(run_cli("map", "ankle_uprs", "--index", "inertia_condition", "--out", "x.zarr"),
+             "inertia_condition is a measure of the numeric (Pinocchio) path", "--numeric")
+
+
+@pytest.mark.parametrize("command, names", [
+    ("optimize", ["--objective", "inv_kappa", "stiffness_isotropy", "gci = inv_kappa", "multistart,ipopt,grid"]),
+    ("map", ["inv_kappa_inertial", "type2_measure"]),
+    ("sweep", ["kappa_acceleration"]),
+    ("dynamics", ["ankle_gait for", "ankle_uprs", "staicu_general", "puu3_circle"]),
+])
+def test_help_lists_the_names_a_user_can_give(command, names):
+    res = run_cli(command, "--help")
+    assert res.returncode == 0
+    text = " ".join(res.stdout.split())  # argparse wraps lines
+    for n in names:
+        assert n in text, n

@@ -143,6 +143,7 @@ def test_bench_compare_exit_status(tmp_path, monkeypatch, capsys, old, status, s
     from pardesign.app.cli import main
 
     monkeypatch.setattr(benchmark, "run", lambda *args, **kwargs: _bench_doc(0.25, 100.0))
+    monkeypatch.setattr(benchmark, "remeasure", lambda name: _bench_doc(0.25, 100.0)["cases"][0])
     old_path = tmp_path / "old.json"
     old_path.write_text(old if isinstance(old, str) else json.dumps(old))
     assert main(["bench", "--compare", str(old_path)]) == status
@@ -196,3 +197,60 @@ def test_map_refuses_a_coverage_threshold_outside_0_1(tmp_path):
     res = run("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--index", "gci", "--min-coverage", "1.5", "--out", str(tmp_path / "m.zarr"))
     assert res.returncode == 2 and "--min-coverage 1.5 must be a share of the workspace in 0..1" in res.stderr
     assert "Traceback" not in res.stderr and not (tmp_path / "m.zarr").exists()
+
+
+@pytest.mark.parametrize("old, fragment", [
+    ([], "a benchmark document is a JSON object, not list"),
+    ({"schema": "pardesign-bench/1"}, "'cases' must be a non-empty list"),
+    ({"schema": "pardesign-bench/1", "cases": [{"name": "gci", "ratio": "fast"}]}, "gci: ratio 'fast' is not a positive number"),
+    ({"schema": "pardesign-bench/1", "cases": [{"name": "gci", "ratio": 3.0, "value": "x"}]}, "value 'x' is not a finite number"),
+])
+def test_bench_compare_refuses_a_wrong_document_before_running(tmp_path, monkeypatch, capsys, old, fragment):
+    from pardesign.app import benchmark
+    from pardesign.app.cli import main
+
+    ran = []
+    monkeypatch.setattr(benchmark, "run", lambda *args, **kwargs: ran.append(1) or _bench_doc(0.25, 100.0))
+    (tmp_path / "old.json").write_text(json.dumps(old))
+    assert main(["bench", "--compare", str(tmp_path / "old.json")]) == 2
+    assert fragment in capsys.readouterr().err and not ran
+
+
+def test_bench_compare_flags_a_non_finite_new_ratio_or_value():
+    from pardesign.app import benchmark
+
+    old = _bench_doc(0.25, 100.0)
+    for key in ("ratio", "value"):
+        for bad in (float("nan"), None):
+            new = _bench_doc(0.25, 100.0)
+            new["cases"][0][key] = bad
+            assert any("not a" in p for p in benchmark.compare(old, new)), (key, bad)
+
+
+def test_a_false_regression_under_noise_is_cleared_by_measuring_again(tmp_path, monkeypatch, capsys):
+    """A ratio that fell in one measurement (a loaded machine) and recovers when the case
+    is measured again is not a regression; one that stays low is. The measurements are
+    fixed sequences: no timing involved."""
+    from pardesign.app import benchmark
+    from pardesign.app.cli import main
+
+    (tmp_path / "old.json").write_text(json.dumps(_bench_doc(0.25, 66.9)))
+    monkeypatch.setattr(benchmark, "run", lambda *args, **kwargs: _bench_doc(0.25, 4.92))
+    again = iter([30.0, 70.0])
+    monkeypatch.setattr(benchmark, "remeasure", lambda name: _bench_doc(0.25, next(again))["cases"][0])
+    assert main(["bench", "--compare", str(tmp_path / "old.json")]) == 0
+    assert "no regression" in capsys.readouterr().out
+    monkeypatch.setattr(benchmark, "remeasure", lambda name: _bench_doc(0.25, 5.0)["cases"][0])
+    assert main(["bench", "--compare", str(tmp_path / "old.json")]) == 1
+    assert "speed ratio fell from 66.9 to 5" in capsys.readouterr().err
+
+
+def test_a_quick_run_is_compared_with_a_full_one_on_the_cases_of_both():
+    from pardesign.app import benchmark
+
+    full = {"schema": benchmark.SCHEMA, "quick": False, "cases": [{"name": "a", "value": 1.0, "ratio": 10.0}, {"name": "b", "ratio": 5.0}]}
+    quick = {"schema": benchmark.SCHEMA, "quick": True, "cases": [{"name": "a", "value": 1.0, "ratio": 9.0}]}
+    assert benchmark.compare(full, quick) == []
+    assert benchmark.compare(dict(full, quick=True), quick) == ["b: missing from the new run"]
+    other = {"schema": benchmark.SCHEMA, "quick": True, "cases": [{"name": "c", "ratio": 9.0}]}
+    assert benchmark.compare(full, other) == ["a quick and a full run share no case to compare"]

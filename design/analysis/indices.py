@@ -117,9 +117,16 @@ def index_unit(name: str, task_kind: str) -> str:
     return unit
 
 
+NUMERIC_MEASURES = ("type1_inverse_condition", "type2_inverse_condition", "inertia_condition", "reason_numeric")
+"""What a workspace map adds with ``--numeric`` (the Pinocchio path per pose): not indices of the CasADi paths."""
+
+
 def resolve_index(name: str) -> str:
     """Canonical local index name, or an error naming the allowed ones."""
     canonical = ALIASES.get(name, name)
+    if canonical in NUMERIC_MEASURES:
+        raise IndexSetupError(f"{name} is a measure of the numeric (Pinocchio) path, not an index: a workspace map "
+                              f"with --numeric adds it (e.g. map MECH --index gci --numeric)")
     if canonical not in LOCAL_INDICES:
         allowed = ", ".join(list(LOCAL_INDICES) + list(ALIASES))
         raise IndexSetupError(f"unknown index {name!r}; allowed: {allowed}")

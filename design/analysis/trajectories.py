@@ -114,8 +114,9 @@ def builtin(name: str, mechanism: str, samples: int = 301) -> Trajectory:
         raise TrajectoryError(f"unknown trajectory {name!r}; built-in: {', '.join(BUILTIN)} (or a .csv file)")
     owner, make = BUILTIN[name]
     if owner != mechanism:
+        own = ", ".join(k for k, (m, _) in BUILTIN.items() if m == mechanism)
         raise TrajectoryError(f"trajectory {name!r} is for {owner}, not {mechanism}; for {mechanism}: "
-                              + ", ".join(k for k, (m, _) in BUILTIN.items() if m == mechanism) or "none (use a .csv file)")
+                              + (own or "none built in (give a .csv file of t," + "task coordinates)"))
     if samples < 4:
         raise TrajectoryError(f"samples {samples} must be at least 4")
     t, x, xd, xdd = make(samples)

@@ -285,48 +285,111 @@ def machine() -> dict[str, Any]:
     return {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(), "system": platform.system()}
 
 
+_THUNKS: dict[str, Any] = {}
+"""The last run's cases by name, each a call that measures it again (``remeasure``)."""
+
+
 def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False, generic: bool = False) -> dict[str, Any]:
     names = names or [mechanisms.DEFAULT_MECHANISM]
     kwargs = {"baseline_poses": 200, "repeats": 5} if quick else {}
-    cases = [global_index_case(n, **kwargs) for n in names if "closed-form" in available_paths(mechanisms.get(n))]
+    thunks: list[Any] = [lambda n=n: global_index_case(n, **kwargs) for n in names if "closed-form" in available_paths(mechanisms.get(n))]
     if generic:
-        cases += [generic_index_case(n, **kwargs) for n in names]
+        thunks += [lambda n=n: generic_index_case(n, **kwargs) for n in names]
     for n in names:
         trajectory = DYNAMICS_TRAJECTORY.get(n)
         if trajectory:
-            cases.append(dynamics_case(n, trajectory, repeats=3 if quick else 10))
-    cases += [closure_case(repeats=3 if quick else 10), stiffness_case()]
-    cases += [optimization_case(n, repeats=3 if quick else 5) for n in (OPTIMIZATION_CASES if not quick else names) if n in OPTIMIZATION_CASES]
+            thunks.append(lambda n=n, t=trajectory: dynamics_case(n, t, repeats=3 if quick else 10))
+    thunks += [lambda: closure_case(repeats=3 if quick else 10), stiffness_case]
+    thunks += [lambda n=n: optimization_case(n, repeats=3 if quick else 5) for n in (OPTIMIZATION_CASES if not quick else names)
+               if n in OPTIMIZATION_CASES]
     if not quick:
-        cases.append(optimize_against_map_case())
+        thunks.append(optimize_against_map_case)
     if sweep:
-        cases.append(sweep_case())
+        thunks.append(sweep_case)
+    cases = []
+    _THUNKS.clear()
+    for thunk in thunks:
+        case = thunk()
+        _THUNKS[case["name"]] = thunk
+        cases.append(case)
     return {"schema": SCHEMA, "machine": machine(), "quick": quick, "cases": cases}
+
+
+def remeasure(name: str) -> dict[str, Any]:
+    """Measure a case of the last ``run`` again (a suspected regression under noise)."""
+    return _THUNKS[name]()
 
 
 # Regression thresholds of ``compare`` (documented in the README):
 VALUE_TOLERANCE = 1e-6  # relative change of a case's "value"
 RATIO_DROP = 0.5  # a speed ratio may fall to half of the old one before it is a regression
+REMEASURE = 2  # a case whose ratio fell is measured this many more times; its best ratio counts
+
+
+def _number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def document_problems(doc: Any) -> list[str]:
+    """What makes ``doc`` not a benchmark document to compare against (empty: fine)."""
+    if not isinstance(doc, dict):
+        return [f"a benchmark document is a JSON object, not {type(doc).__name__}"]
+    if doc.get("schema") != SCHEMA:
+        return [f"schema must be {SCHEMA!r} (got {doc.get('schema')!r})"]
+    cases = doc.get("cases")
+    if not isinstance(cases, list) or not cases:
+        return ["'cases' must be a non-empty list"]
+    problems = []
+    for i, c in enumerate(cases):
+        if not isinstance(c, dict) or not isinstance(c.get("name"), str):
+            problems.append(f"case {i} has no name")
+            continue
+        if not (_number(c.get("ratio")) and c["ratio"] > 0):
+            problems.append(f"{c['name']}: ratio {c.get('ratio')!r} is not a positive number")
+        if "value" in c and not _number(c["value"]):
+            problems.append(f"{c['name']}: value {c['value']!r} is not a finite number")
+    return problems
+
+
+def ratio_regressions(old: dict, new: dict) -> list[str]:
+    """Names of the cases measured in both whose ratio fell by more than ``RATIO_DROP``
+    (or is not a number)."""
+    new_cases = {c["name"]: c for c in new["cases"]}
+    out = []
+    for c in old["cases"]:
+        n = new_cases.get(c["name"])
+        if n is not None and not (_number(n.get("ratio")) and n["ratio"] >= RATIO_DROP * c["ratio"]):
+            out.append(c["name"])
+    return out
 
 
 def compare(old: dict, new: dict) -> list[str]:
-    """Regressions of ``new`` against ``old``: changed values, speed ratios that fell by
-    more than ``RATIO_DROP``, cases that disappeared."""
-    problems = []
-    if old.get("schema") != SCHEMA or new.get("schema") != SCHEMA:
-        return [f"schema must be {SCHEMA} (old {old.get('schema')!r}, new {new.get('schema')!r})"]
+    """Regressions of ``new`` against ``old``: changed or non-finite values, speed ratios
+    that fell by more than ``RATIO_DROP`` (or are not numbers), cases that disappeared.
+    A quick run and a full one are compared on the cases measured in both."""
+    problems = document_problems(old) + document_problems(new)
+    if problems:
+        return problems
+    both_kinds = bool(old.get("quick")) == bool(new.get("quick"))
     new_cases = {c["name"]: c for c in new["cases"]}
     for c in old["cases"]:
         n = new_cases.get(c["name"])
         if n is None:
-            problems.append(f"{c['name']}: missing from the new run")
+            if both_kinds:
+                problems.append(f"{c['name']}: missing from the new run")
             continue
-        if "value" in c and "value" in n:
-            scale = max(abs(c["value"]), 1e-300)
-            if abs(n["value"] - c["value"]) > VALUE_TOLERANCE * scale and not (abs(c["value"]) < 1e-9 and abs(n["value"]) < 1e-9):
-                problems.append(f"{c['name']}: value {n['value']:.10g} differs from {c['value']:.10g}")
-        if n["ratio"] < RATIO_DROP * c["ratio"]:
-            problems.append(f"{c['name']}: speed ratio fell from {c['ratio']:.3g} to {n['ratio']:.3g}")
+        if "value" in c:
+            if not _number(n.get("value")):
+                problems.append(f"{c['name']}: value {n.get('value')!r} is not a finite number")
+            else:
+                scale = max(abs(c["value"]), 1e-300)
+                if abs(n["value"] - c["value"]) > VALUE_TOLERANCE * scale and not (abs(c["value"]) < 1e-9 and abs(n["value"]) < 1e-9):
+                    problems.append(f"{c['name']}: value {n['value']:.10g} differs from {c['value']:.10g}")
+        if c["name"] in ratio_regressions({"cases": [c]}, new):
+            now = f"{n['ratio']:.3g}" if _number(n.get("ratio")) else f"{n.get('ratio')!r} (not a number)"
+            problems.append(f"{c['name']}: speed ratio fell from {c['ratio']:.3g} to {now}")
+    if not both_kinds and not any(c["name"] in new_cases for c in old["cases"]):
+        problems.append("a quick and a full run share no case to compare")
     return problems
 
 

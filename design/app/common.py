@@ -28,12 +28,29 @@ def mechanism_help() -> str:
     return f"one of: {', '.join(mechanisms.names())}"
 
 
+def index_help(what: str) -> str:
+    """Help text naming every index and alias (``--index``, ``--objective``)."""
+    from pardesign.analysis.indices import ALIASES, LOCAL_INDICES
+
+    aliases = ", ".join(f"{a} = {c}" for a, c in ALIASES.items())
+    return f"{what}; one of: {', '.join(LOCAL_INDICES)} (aliases {aliases})"
+
+
+def trajectory_help() -> str:
+    """Help text naming the built-in trajectories and their mechanisms."""
+    from pardesign.analysis.trajectories import BUILTIN
+
+    return ("a built-in trajectory (" + ", ".join(f"{n} for {m}" for n, (m, _) in BUILTIN.items())
+            + ") or a CSV file 't,<task names>'")
+
+
 def add_mechanism_arguments(p: argparse.ArgumentParser, pose: bool = True) -> None:
     """The arguments of a command that works on one mechanism at one design (and pose)."""
     p.add_argument("mechanism", help=mechanism_help())
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
     if pose:
         p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
+        p.add_argument("--rotvec", metavar="X,Y,Z", help="platform rotation vector [rad], instead of --pose (orientation mechanisms)")
 
 
 def declaration(name: str) -> MechanismDeclaration:
@@ -64,8 +81,12 @@ def mechanism_at(args: argparse.Namespace) -> Mechanism:
     return Mechanism(declaration(args.mechanism), parse_sets(args.set))
 
 
-def pose_of(mech: Mechanism, pose: str | None) -> np.ndarray:
-    """``--pose`` as task coordinates (default: the home pose)."""
+def pose_of(mech: Mechanism, pose: str | None, rotvec: str | None = None) -> np.ndarray:
+    """``--pose`` (or ``--rotvec``) as task coordinates (default: the home pose)."""
+    if pose is not None and rotvec is not None:
+        raise UsageError("give either --pose or --rotvec, not both")
+    if rotvec is not None:
+        return mech.pose_from_rotvec(parse_numbers(rotvec, "--rotvec"))
     return mech.home_pose() if pose is None else mech.check_pose(parse_numbers(pose, "--pose"))
 
 

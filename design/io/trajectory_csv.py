@@ -1,5 +1,6 @@
 """Trajectory CSV files: a header row ``t,<task names>`` (the mechanism's task coordinate
-names, in task units) then one row of numbers per sample, times strictly increasing.
+names, in task units) then one row of numbers per sample, times strictly increasing by
+steps of 1e-6 to 1e6 s.
 
 A file is parsed as data (no code is run); a malformed one gets a ``TrajectoryError``
 naming the line.
@@ -16,6 +17,13 @@ import numpy as np
 from pardesign.analysis.trajectories import Trajectory, from_samples
 from pardesign.errors import TrajectoryError
 from pardesign.model.declaration import MechanismDeclaration
+
+
+MIN_TIME_STEP = 1e-6
+"""Shortest time step between samples [s] (1 MHz sampling): shorter ones make the spline's
+rates and accelerations overflow or lose every digit."""
+MAX_TIME_STEP = 1e6
+"""Longest time step [s] (11 days)."""
 
 
 def from_csv(path: str | Path, declaration: MechanismDeclaration) -> Trajectory:
@@ -47,6 +55,9 @@ def from_csv(path: str | Path, declaration: MechanismDeclaration) -> Trajectory:
             raise TrajectoryError(f"{path}, line {lineno}: values must be finite")
         if data and values[0] <= data[-1][0]:
             raise TrajectoryError(f"{path}, line {lineno}: time {values[0]} does not increase (previous {data[-1][0]})")
+        if data and not MIN_TIME_STEP <= values[0] - data[-1][0] <= MAX_TIME_STEP:
+            raise TrajectoryError(f"{path}, line {lineno}: time step {values[0] - data[-1][0]:.3g} s outside "
+                                  f"{MIN_TIME_STEP:g}..{MAX_TIME_STEP:g} s (rates from it would be meaningless)")
         data.append(values)
     if len(data) < 4:
         raise TrajectoryError(f"{path}: {len(data)} samples; a trajectory needs at least 4")

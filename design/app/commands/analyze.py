@@ -18,7 +18,6 @@ HELP = "loop closure, mobility, Jacobian and singularities at a pose"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_mechanism_arguments(p)
-    p.add_argument("--rotvec", metavar="X,Y,Z", help="platform rotation vector [rad] (orientation mechanisms)")
     p.add_argument("--json", action="store_true", help="one JSON object")
 
 
@@ -36,6 +35,7 @@ def analyze(name: str, sets: dict[str, str], pose: list[float] | None, rotvec: l
     kg = kinematics.kutzbach_grubler(mech.model.record)
     pm = mech.model
     M = pm.platform_placement(res.q)
+    kappa = _index_kappa(mech, x, res.q) if not va.singular else None
     passive = {}
     for jn in pm.passive_joints:
         ji = pm.joints[jn]
@@ -59,7 +59,9 @@ def analyze(name: str, sets: dict[str, str], pose: list[float] | None, rotvec: l
         "jacobian": matrix(va.J),
         "inverse_jacobian": matrix(va.Jinv),
         "platform_velocity_jacobian": matrix(va.platform_J),
-        "condition_number": finite(va.condition_number),
+        "condition_number": None if kappa is None else finite(kappa),
+        "condition_number_definition": "the kappa index: homogenised, with the task's physical-velocity metric (invariant)",
+        "coordinate_condition_number": finite(va.condition_number),
         "singularity": {"singular": va.singular, "type_I": va.type1.as_dict(), "type_II": va.type2.as_dict()},
         "platform": {
             "rotation": matrix(M.rotation),
@@ -67,6 +69,18 @@ def analyze(name: str, sets: dict[str, str], pose: list[float] | None, rotvec: l
             "rotvec": [float(v) for v in sm.rot_to_rotvec(M.rotation)],
         },
     }
+
+
+def _index_kappa(mech: Mechanism, x, q) -> float:
+    """The ``kappa`` index at the closed pose (the generic path at ``q``: one definition
+    with the maps and the optimizer)."""
+    import numpy as np
+
+    from pardesign.analysis.indices import index_model
+
+    model = index_model(mech.declaration, mech.design, path="generic")
+    values, _ = model.local_function(["kappa"])(np.asarray(x, dtype=float), model.parameter_vector(mech.design), np.asarray(q, dtype=float))
+    return float(np.asarray(values).ravel()[0])
 
 
 def print_analysis(a: dict[str, Any]) -> None:
@@ -84,7 +98,9 @@ def print_analysis(a: dict[str, Any]) -> None:
     if a["jacobian"] is None:
         print("  J is not defined at this singular pose")
     else:
-        print(f"  J (task rates = J x actuated rates), condition number {a['condition_number']:.6g}:")
+        if a["condition_number"] is not None:
+            print(f"  condition number {a['condition_number']:.6g} (the kappa index: homogenised, physical velocities)")
+        print(f"  J (task rates = J x actuated rates), in task coordinates (condition number {a['coordinate_condition_number']:.6g}):")
         for row in a["jacobian"]:
             print("    [" + ", ".join(f"{v: .6g}" for v in row) + "]")
 

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from pardesign.app.common import declaration
+from pardesign.app.common import declaration, output_file
 from pardesign.errors import UsageError
 
 NAME = "bench"
@@ -51,12 +51,26 @@ def run(args: argparse.Namespace) -> int:
             old = json.loads(Path(args.compare).read_text())
         except (OSError, ValueError) as exc:
             raise UsageError(f"--compare {args.compare!r}: cannot read a benchmark document ({exc})") from None
+        problems = benchmark.document_problems(old)
+        if problems:  # before the run: a wrong document is a usage error, not a regression
+            raise UsageError(f"--compare {args.compare!r}: {problems[0]}")
+    if args.json:
+        output_file(args.json, "--json")
     doc = benchmark.run(args.mechanism, args.quick, args.sweep, args.generic)
+    if old is not None:
+        # noise: a case whose ratio fell is measured again; its best ratio counts
+        for name in benchmark.ratio_regressions(old, doc):
+            case = next(c for c in doc["cases"] if c["name"] == name)
+            ratios = [case["ratio"]] + [benchmark.remeasure(name)["ratio"] for _ in range(benchmark.REMEASURE)]
+            case["ratio"], case["remeasured_ratios"] = max(ratios), ratios
     for case in doc["cases"]:
         print_case(case)
     if args.json:
         write_json(doc, args.json)
     if old is not None:
+        if bool(old.get("quick")) != bool(doc.get("quick")):
+            print(f"note: a {'quick' if doc.get('quick') else 'full'} run against a {'quick' if old.get('quick') else 'full'} one: "
+                  "compared on the cases measured in both")
         problems = benchmark.compare(old, doc)
         for p in problems:
             print(f"REGRESSION {p}", file=sys.stderr)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from pardesign.app.common import add_mechanism_arguments, declaration, output_directory, parse_sets
+from pardesign.app.common import trajectory_help, add_mechanism_arguments, declaration, output_directory, parse_sets
 from pardesign.model.mechanism import Mechanism
 
 NAME = "dynamics"
@@ -14,7 +14,7 @@ HELP = "closed-chain inverse dynamics along a trajectory: CSV and plots"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_mechanism_arguments(p, pose=False)
-    p.add_argument("--trajectory", required=True, metavar="NAME|FILE.csv", help="built-in trajectory or a CSV file 't,<task names>'")
+    p.add_argument("--trajectory", required=True, metavar="NAME|FILE.csv", help=trajectory_help())
     p.add_argument("--samples", type=int, default=301, help="samples of a built-in trajectory (default 301)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
 

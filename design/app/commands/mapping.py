@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pardesign.app.common import (check_vary_against_set, check_work, declaration, mechanism_help, output_file, parse_counts,
+from pardesign.app.common import (index_help, check_vary_against_set, check_work, declaration, mechanism_help, output_file, parse_counts,
                                   parse_sets, task_bounds)
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
@@ -19,7 +19,7 @@ HELP = "design map (global indices over design parameters) or workspace map (loc
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mechanism", help=mechanism_help())
     p.add_argument("--vary", action="append", metavar="NAME=LO:HI:N", help="design parameter grid; none: a workspace map")
-    p.add_argument("--index", nargs="+", required=True, metavar="NAME", help="local index names (design maps show their workspace means)")
+    p.add_argument("--index", nargs="+", required=True, metavar="NAME", help=index_help("local indices (design maps show their workspace means)"))
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
     p.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
     p.add_argument("--counts", default=None, metavar="N[,N...]", help="task grid cells per coordinate (default 20 design map, 40 workspace map)")

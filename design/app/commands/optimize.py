@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any, Sequence
 
-from pardesign.app.common import check_vary_against_set, check_work, declaration, mechanism_help, output_directory, parse_sets
+from pardesign.app.common import index_help, check_vary_against_set, check_work, declaration, mechanism_help, output_directory, parse_sets
 from pardesign.errors import UsageError
 
 MAX_STARTS = 1000
@@ -17,7 +17,7 @@ HELP = "optimal design: IPOPT with exact gradients, multistart, or a grid search
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mechanism", help=mechanism_help())
-    p.add_argument("--objective", required=True, metavar="INDEX", help="local index whose workspace mean is optimised")
+    p.add_argument("--objective", required=True, metavar="INDEX", help=index_help("local index whose workspace mean is optimised"))
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI", help="design variable and bounds; repeatable")
     p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE|passive_limits",
                    help="at every pose of the workspace (type2_measure and passive_limits: generic path); repeatable")

@@ -25,7 +25,7 @@ def run(args: argparse.Namespace) -> int:
     if out.suffix != ".png":
         raise UsageError(f"--out {args.out!r} must end in .png")
     mech = mechanism_at(args)
-    x = pose_of(mech, args.pose)
+    x = pose_of(mech, args.pose, args.rotvec)
     res = closure.inverse_kinematics(mech, x)
     label = ", ".join(f"{n}={v:.3g}" for n, v in zip(mech.task.names, x))
     draw(mech, res.q, out, title=f"{mech.name} at {label}")

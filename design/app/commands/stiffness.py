@@ -11,6 +11,9 @@ from pardesign.app.common import add_mechanism_arguments, emit, finite, matrix, 
 from pardesign.errors import UsageError
 from pardesign.kinematics import closure
 
+MAX_WRENCH = 1e9
+"""Largest wrench component accepted [N or N m]: far beyond any load a linear model serves."""
+
 NAME = "stiffness"
 HELP = "Cartesian stiffness at a pose: principal stiffnesses, deflection under a wrench"
 
@@ -27,14 +30,26 @@ def run_stiffness(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.analysis import stiffness
 
     mech = mechanism_at(args)
-    x = pose_of(mech, args.pose)
+    x = pose_of(mech, args.pose, args.rotvec)
     res = closure.inverse_kinematics(mech, x)
     method = stiffness.vjm_compliance if args.method == "vjm" else stiffness.msa_compliance
     C = method(mech, res.q, args.rigid_links)
     rep = stiffness.principal_stiffnesses(C, mech.task.kind, mech.task.dim)
+    from pardesign.model.kernel import actuator_stiffnesses
+
+    actuators = [(j, mech.model.joints[j].kind) for j in mech.model.actuated_joints]
+    springs = actuator_stiffnesses(mech.declaration, len(actuators))
+    links = stiffness.elastic_links(mech, args.rigid_links)
     out: dict[str, Any] = {
         "mechanism": mech.name, "design": mech.design, "pose": {n: float(v) for n, v in zip(mech.task.names, x)},
         "method": args.method, "rigid_links": args.rigid_links,
+        "model": {
+            "actuator_stiffness": [{"joint": j, "stiffness": finite(k), "units": "N/m" if kind == "prismatic" else "N m/rad"}
+                                   for (j, kind), k in zip(actuators, springs)],
+            "flexible_links": [{"joint": link.joint, "tip": link.tip, "kind": link.kind, "area_m2": link.section.area,
+                                "Iy_m4": link.section.Iy, "Iz_m4": link.section.Iz, "J_m4": link.section.J,
+                                "E_Pa": link.material.E, "nu": link.material.nu} for link in links],
+        },
         "compliance": matrix(C), "compliance_units": "rows/cols (force [N], moment [N m]) -> (translation [m], rotation [rad]); world axes",
         "principal_stiffness": {
             "translational_N_per_m": [finite(v) for v in rep.translational],
@@ -49,7 +64,13 @@ def run_stiffness(args: argparse.Namespace) -> dict[str, Any]:
         w = np.asarray(parse_numbers(args.wrench, "--wrench"))
         if w.size != 6 or not np.all(np.isfinite(w)):
             raise UsageError(f"--wrench {args.wrench!r} must be six finite numbers FX,FY,FZ,MX,MY,MZ [N, N m]")
-        d = C @ w
+        if np.abs(w).max() > MAX_WRENCH:
+            raise UsageError(f"--wrench {args.wrench!r}: each component must be within +-{MAX_WRENCH:g} [N, N m] "
+                             "(a linear elastic model says nothing beyond)")
+        with np.errstate(over="ignore", invalid="ignore"):
+            d = C @ w
+        if not np.all(np.isfinite(d)):
+            raise UsageError(f"--wrench {args.wrench!r} gives a deflection beyond floating point (overflow); give a smaller wrench")
         out["wrench"] = w.tolist()
         out["deflection"] = {"translation_m": d[:3].tolist(), "rotation_rad": d[3:].tolist(),
                              "translation_norm_m": float(np.linalg.norm(d[:3])), "rotation_norm_rad": float(np.linalg.norm(d[3:]))}
@@ -60,6 +81,14 @@ def print_stiffness(s: dict[str, Any]) -> None:
     print(f"{s['mechanism']} at " + ", ".join(f"{k}={v:.6g}" for k, v in s["pose"].items()) + f" ({s['method'].upper()}"
           + (", rigid links)" if s["rigid_links"] else ", flexible links)"))
     ps = s["principal_stiffness"]
+    model = s["model"]
+    print("  actuator springs: " + ", ".join(f"{a['joint']} {'rigid' if a['stiffness'] is None else format(a['stiffness'], '.4g')} {a['units']}"
+                                           for a in model["actuator_stiffness"]))
+    if model["flexible_links"]:
+        print(f"  flexible links ({len(model['flexible_links'])}): " + "; ".join(
+            f"{link['joint']} ({link['kind']}, A {link['area_m2']:.3g} m^2, E {link['E_Pa']:.3g} Pa)" for link in model["flexible_links"]))
+    elif not s["rigid_links"]:
+        print("  flexible links: none declared (rigid links)")
 
     def fmt(v: float | None) -> str:
         return "rigid" if v is None else f"{v:.4g}"
@@ -74,8 +103,11 @@ def print_stiffness(s: dict[str, Any]) -> None:
                   + ", ".join(fmt(v) for v in values))
     if "deflection" in s:
         d = s["deflection"]
-        print(f"  deflection under {s['wrench']}: translation {[f'{v:.4g}' for v in d['translation_m']]} m, "
-              f"rotation {[f'{v:.4g}' for v in d['rotation_rad']]} rad")
+        def vector(values: list[float]) -> str:
+            return "(" + ", ".join(f"{v:.4g}" for v in values) + ")"
+
+        print(f"  deflection under the wrench {vector(s['wrench'])} [N, N m]: translation {vector(d['translation_m'])} m "
+              f"(norm {d['translation_norm_m']:.4g} m), rotation {vector(d['rotation_rad'])} rad (norm {d['rotation_norm_rad']:.4g} rad)")
 
 
 def run(args: argparse.Namespace) -> int:
