@@ -68,6 +68,23 @@ def has_closed_form(decl: MechanismDeclaration) -> bool:
     return type(decl).explicit_actuated_ik is not MechanismDeclaration.explicit_actuated_ik
 
 
+STIFFNESS_INDICES = ("stiffness_isotropy", "inv_stiffness_isotropy", "stiffness_condition", "stiffness_min", "min_force")
+"""Indices that need the declaration's ``actuator_stiffness`` (or its stiffness model)."""
+
+
+def declares_stiffness(decl: MechanismDeclaration) -> bool:
+    """Whether a declaration gives what stiffness needs: actuator springs (or its own model)."""
+    return bool(tuple(getattr(decl, "actuator_stiffness", ()) or ())) or type(decl).cartesian_stiffness is not MechanismDeclaration.cartesian_stiffness
+
+
+def require_stiffness(decl: MechanismDeclaration) -> None:
+    """Skip a generic stiffness test, with the reason, for a declaration without springs."""
+    import pytest
+
+    if not declares_stiffness(decl):
+        pytest.skip(f"{decl.name} declares no actuator_stiffness: its stiffness is not defined")
+
+
 def run_cli(*args: str, cwd: str | Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
     """Run ``python -m pardesign ARGS`` in a subprocess and capture its output."""
     return subprocess.run([sys.executable, "-m", "pardesign", *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)

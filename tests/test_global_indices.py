@@ -12,7 +12,7 @@ from pardesign.errors import InfeasibleDesignError
 from pardesign.analysis.global_indices import GlobalIndex
 from pardesign.analysis.indices import index_model
 from pardesign.analysis.workspace import box_grid
-from pardesign.testing import random_design
+from pardesign.testing import STIFFNESS_INDICES, declares_stiffness, random_design
 
 INDICES = ["inv_kappa", "inv_kappa_frobenius", "inv_stiffness_isotropy", "min_force", "inv_kappa_acceleration", "inv_kappa_inertial"]
 
@@ -31,8 +31,12 @@ def _feasible_random_design(decl, rng, gi_factory):
 
 def test_global_index_gradients_match_central_differences(name, rng):
     decl = mechanisms.get(name)
+    if decl.task.dim == 1:
+        pytest.skip(f"{name} has one task coordinate: every ratio index is 1 there, its gradient zero")
     grid = box_grid(decl, counts=10 if decl.task.dim == 2 else 4)
-    design, gi = _feasible_random_design(decl, rng, lambda d: GlobalIndex(index_model(decl, d), grid, INDICES, native=False))
+    # the stiffness indices only where the declaration gives springs (a user's may not)
+    indices = [i for i in INDICES if declares_stiffness(decl) or i not in STIFFNESS_INDICES]
+    design, gi = _feasible_random_design(decl, rng, lambda d: GlobalIndex(index_model(decl, d), grid, indices, native=False))
     p = gi.model.parameter_vector(design)
     res = gi.evaluate_vector(p)
     fd = np.zeros_like(res.gradients)
@@ -45,7 +49,7 @@ def test_global_index_gradients_match_central_differences(name, rng):
         assert ru.coverage == rd.coverage == res.coverage  # same feasible set on both sides
         fd[:, k] = (ru.values - rd.values) / (2 * h)
     scale = np.abs(p)  # compare gradients in relative parameter units
-    for i, index in enumerate(INDICES):
+    for i, index in enumerate(indices):
         g, f = res.gradients[i] * scale, fd[i] * scale
         assert np.linalg.norm(g) > 0, index
         assert np.linalg.norm(g - f) <= 1e-6 * np.linalg.norm(g), (index, g, f)

@@ -197,3 +197,33 @@ def test_help_lists_the_names_a_user_can_give(command, names):
     text = " ".join(res.stdout.split())  # argparse wraps lines
     for n in names:
         assert n in text, n
+
+
+def _roll_to_zero(path: Path) -> Path:
+    t = np.linspace(0.0, 1.0, 21)
+    path.write_text("t,roll,pitch,yaw\n" + "\n".join(f"{float(a)!r},{0.2 * (1 - float(a))!r},0,0" for a in t) + "\n")
+    return path
+
+
+def test_dynamics_through_a_type2_singularity_is_flagged(tmp_path):
+    """The coaxial SPM rolled from 0.2 rad to 0, a type-II singularity (the analysis says
+    so at roll 0): the last sample is flagged in the CSV and on standard error."""
+    import csv
+
+    assert run_cli("analyze", "spm_coaxial", "--pose", "0,0,0", "--json").stdout.count('"singular": true') >= 1
+    res = run_cli("dynamics", "spm_coaxial", "--trajectory", str(_roll_to_zero(tmp_path / "roll.csv")), "--out", str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    assert "1 of 21 samples at or near a type-II singularity" in res.stderr and "first at t = 1 s" in res.stderr
+    rows = list(csv.DictReader((tmp_path / "spm_coaxial_roll.csv").read_text().splitlines()))
+    assert [r["singular"] for r in rows] == ["0"] * 20 + ["1"]
+    assert float(rows[-1]["actuation inverse condition"]) < 1e-9 < float(rows[0]["actuation inverse condition"])
+
+
+def test_a_regular_trajectory_has_no_flag(tmp_path):
+    import csv
+
+    res = run_cli("dynamics", "ups3s", "--trajectory", "staicu_z", "--samples", "21", "--out", str(tmp_path))
+    assert res.returncode == 0 and "warning" not in res.stderr, res.stderr
+    rows = list(csv.DictReader((tmp_path / "ups3s_staicu_z.csv").read_text().splitlines()))
+    assert all(r["singular"] == "0" for r in rows)
+    assert max(float(r["equilibrium residual [N or N m]"]) for r in rows) < 1e-9

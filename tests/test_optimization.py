@@ -100,7 +100,8 @@ def test_benchmark_comparison_flags_value_changes_and_slowdowns():
     new["cases"][1]["ratio"] = 4.0
     problems = benchmark.compare(old, new)
     assert any("a: value" in p for p in problems) and any("b: speed ratio fell" in p for p in problems)
-    assert benchmark.compare(old, {"schema": benchmark.SCHEMA, "cases": []}) == ["a: missing from the new run", "b: missing from the new run"]
+    assert benchmark.compare(old, {"schema": benchmark.SCHEMA, "cases": old["cases"][:1]}) == ["b: missing from the new run"]
+    assert benchmark.compare(old, {"schema": benchmark.SCHEMA, "cases": []}) == ["'cases' must be a non-empty list"]
     # the value gate sits at its stated relative tolerance: just inside passes, just outside fails
     for factor, flagged in ((0.5, False), (2.0, True)):
         moved = copy.deepcopy(old)

@@ -22,12 +22,13 @@ from pardesign.synthesis.stiffness_allocation import (
     torque_distribution,
 )
 from pardesign.analysis.workspace import box_grid
-from pardesign.testing import random_closed, random_mechanism
+from pardesign.testing import random_closed, random_mechanism, require_stiffness
 
 
 @pytest.mark.parametrize("rigid", [True, False])
 def test_vjm_and_msa_agree_on_the_same_model(name, rigid, rng):
     decl = mechanisms.get(name)
+    require_stiffness(decl)
     for _ in range(2):
         mech = random_mechanism(decl, rng, 0.2)
         q = random_closed(mech, rng).q
@@ -41,6 +42,7 @@ def test_rigid_link_vjm_is_the_actuator_spring_model_of_the_indices(name, rng):
     """With rigid links the free-motion block of the compliance is E (J^-T K_a J^-1)^-1 E^T
     (pardesign.analysis.indices), and the constrained block is zero."""
     decl = mechanisms.get(name)
+    require_stiffness(decl)
     mech = random_mechanism(decl, rng, 0.2)
     res = random_closed(mech, rng)
     C = stiffness.vjm_compliance(mech, res.q, rigid_links=True)

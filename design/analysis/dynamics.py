@@ -57,6 +57,19 @@ class InverseDynamics:
     kinetic: np.ndarray  # N [J]
     potential: np.ndarray  # N [J]
     closures: list[tuple[str, str]]  # (name, kind) of every closure, in multiplier order
+    actuation_condition: np.ndarray | None = None  # N: inverse condition number of N^T S (0 at a type-II singularity)
+    equilibrium_residual: np.ndarray | None = None  # N: |N^T (S tau - tau_tree)|, what the actuators cannot balance [N, N m]
+
+    def singular_samples(self) -> np.ndarray:
+        """Samples at or near a type-II singularity (``SINGULAR_ACTUATION``): forces there are not reliable."""
+        assert self.actuation_condition is not None
+        return np.flatnonzero(~(self.actuation_condition >= SINGULAR_ACTUATION))
+
+
+SINGULAR_ACTUATION = 1e-3
+"""Inverse condition number of the actuation map in the motion space (``N^T S``) below
+which a sample counts as at a type-II singularity: the actuator forces grow as its
+inverse, and the ones computed there are not to be trusted."""
 
 
 def reaction_labels(closures: list[tuple[str, str]]) -> list[str]:
@@ -117,19 +130,25 @@ def inverse_dynamics(mech: Mechanism, traj: Trajectory, motion: Motion | None = 
     N = traj.size
     tau, lam = np.zeros((N, act.size)), np.zeros((N, pm.constraint_dim))
     T, V = np.zeros(N), np.zeros(N)
+    conditioning, residual = np.zeros(N), np.zeros(N)
     for k in range(N):
         q, v, a = motion.q[k], motion.v[k], motion.a[k]
         tau_tree = pin.rnea(pm.model, pm.data, q, v, a).copy()
         Jc = pm.constraint_jacobian(q)
         Nul = null_space(Jc)
-        tau[k] = np.linalg.lstsq(Nul.T @ S, Nul.T @ tau_tree, rcond=None)[0]
+        A = Nul.T @ S
+        tau[k] = np.linalg.lstsq(A, Nul.T @ tau_tree, rcond=None)[0]
+        sv = np.linalg.svd(A, compute_uv=False)
+        conditioning[k] = sv[-1] / sv[0] if sv.size and sv[0] > 0 else 0.0  # of its min(dof, n_a) singular values
+        residual[k] = float(np.linalg.norm(A @ tau[k] - Nul.T @ tau_tree))
         lam[k] = np.linalg.lstsq(Jc.T, tau_tree - S @ tau[k], rcond=None)[0]
         T[k] = pin.computeKineticEnergy(pm.model, pm.data, q, v)
         V[k] = pin.computePotentialEnergy(pm.model, pm.data, q)
     kinds = [j.kind for j in pm.record.joints if j.actuated]
     units = ["N" if k == "prismatic" else "N m" for k in kinds]
     closures = [(c.name, c.kind) for c in pm.record.closures]
-    return InverseDynamics(motion, list(pm.actuated_joints), units, tau, tau * motion.v[:, act], lam, T, V, closures)
+    return InverseDynamics(motion, list(pm.actuated_joints), units, tau, tau * motion.v[:, act], lam, T, V, closures,
+                           conditioning, residual)
 
 
 def forward_accelerations(mech: Mechanism, q: np.ndarray, v: np.ndarray, tau_a: np.ndarray) -> np.ndarray:

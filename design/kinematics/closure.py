@@ -24,7 +24,7 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
-from pardesign.errors import ClosureError, PoseError
+from pardesign.errors import ClosureError, DeclarationError, PoseError
 from pardesign.model.mechanism import Mechanism
 
 TOL = 1e-10
@@ -126,8 +126,27 @@ def solve(
     )
 
 
+HOME_TOL = 1e-8
+"""The declared home configuration must close to this [m or rad] (max-norm of the closure
+residual): it is where every closure starts, and a home that is off would silently move
+the mechanism to some nearby assembly."""
+
+
+def check_home(mech: Mechanism) -> None:
+    """``DeclarationError`` if the declared home configuration does not close."""
+    r = np.abs(mech.model.closure_residual(mech.model.q_home))
+    if r.size and not r.max() <= HOME_TOL:
+        worst = int(np.argmax(r))
+        raise DeclarationError(f"the declared home configuration of {mech.name} does not close: closure residual "
+                               f"{r.max():.3g} [m or rad] (row {worst}; at most {HOME_TOL:g}); fix its home joint values "
+                               f"or frame placements (pardesign check {mech.name} reports more)")
+
+
 def assemble(mech: Mechanism, q0: np.ndarray | None = None) -> ClosureResult:
-    """A closed configuration near ``q0`` (default: the declared home configuration)."""
+    """A closed configuration near ``q0`` (default: the declared home configuration,
+    which must itself close: ``check_home``)."""
+    if q0 is None:
+        check_home(mech)
     res = solve(mech, mech.model.q_home if q0 is None else q0, what=f"{mech.name} assembly")
     res.pose = pose_of(mech, res.q)
     return res

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+import numpy as np
+
 from pardesign.app.common import trajectory_help, add_mechanism_arguments, declaration, output_directory, parse_sets
 from pardesign.model.mechanism import Mechanism
 
@@ -38,16 +40,41 @@ def run_dynamics(args: argparse.Namespace) -> dict[str, Any]:
     write_csv(result, traj, list(decl.task.names), out / f"{stem}.csv",
               {"mechanism": decl.name, "design": mech.design, "trajectory": args.trajectory, "samples": traj.size})
     plot_dynamics(result, traj, f"{decl.name}: {traj.name}", out / f"{stem}.png")
+    singular = result.singular_samples()
+    assert result.equilibrium_residual is not None and result.actuation_condition is not None
+    scale = max(float(np.abs(result.tau).max()), 1e-300)
     return {
+        "singular_samples": [float(traj.t[k]) for k in singular],
+        "min_actuation_condition": float(result.actuation_condition.min()),
+        "max_equilibrium_residual": float(result.equilibrium_residual.max()),
+        "relative_equilibrium_residual": float(result.equilibrium_residual.max() / scale),
         "csv": str(out / f"{stem}.csv"), "figure": str(out / f"{stem}.png"), "samples": traj.size,
         "ranges": {f"{n} [{u}]": [float(result.tau[:, i].min()), float(result.tau[:, i].max())]
                    for i, (n, u) in enumerate(zip(result.actuators, result.units))},
     }
 
 
+EQUILIBRIUM_TOLERANCE = 1e-8
+"""Relative equilibrium residual (to the largest force) above which the forces are said
+not to balance the motion exactly (e.g. the 4-leg coaxial SPM, which cannot move)."""
+
+
 def run(args: argparse.Namespace) -> int:
+    import sys
+
+    from pardesign.analysis.dynamics import SINGULAR_ACTUATION
+
     summary = run_dynamics(args)
     print(f"wrote {summary['csv']} and {summary['figure']} ({summary['samples']} samples)")
+    if summary["singular_samples"]:
+        times = summary["singular_samples"]
+        print(f"warning: {len(times)} of {summary['samples']} samples at or near a type-II singularity (actuation inverse "
+              f"condition below {SINGULAR_ACTUATION:g}, least {summary['min_actuation_condition']:.2g}; first at t = {times[0]:.6g} s): "
+              "the forces there are not reliable ('singular' column of the CSV)", file=sys.stderr)
+    if summary["relative_equilibrium_residual"] > EQUILIBRIUM_TOLERANCE:
+        print(f"warning: the actuator forces leave an equilibrium residual up to {summary['max_equilibrium_residual']:.3g} "
+              f"({summary['relative_equilibrium_residual']:.2g} of the largest force): the actuators cannot balance this "
+              "motion exactly ('equilibrium residual' column)", file=sys.stderr)
     for k, (lo, hi) in summary["ranges"].items():
         print(f"  {k}: {lo:.6g} to {hi:.6g}")
     return 0
