@@ -103,7 +103,10 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
         index = np.unravel_index(i, grid.shape)
         back = next((i - int(strides[a]) for a in reversed(range(len(index))) if index[a] > 0), None)
         try:
-            res = closure.inverse_kinematics(mech, x, q_start=solved.get(back), check_limits=False) if back in solved else None
+            # continuation from the neighbour (steps of 0.05): a direct Newton jump of a
+            # whole cell could land on another working mode
+            res = closure.inverse_kinematics(mech, x, q_start=solved[back], x_start=grid.points[:, back], check_limits=False) \
+                if back in solved else None
         except ClosureError:
             res = None
         try:

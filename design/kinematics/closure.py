@@ -201,33 +201,39 @@ def inverse_kinematics(
     step: float = 0.05,
     tol: float = TOL,
     check_limits: bool = True,
+    x_start: Sequence[float] | np.ndarray | None = None,
 ) -> ClosureResult:
     """Closed configuration whose platform is at ``pose`` (native task coordinates).
 
-    From ``q_start`` (a closed configuration) the pose is solved directly; without it,
-    by continuation from the home pose along a straight task-space path. With
+    From ``q_start`` (a closed configuration) the pose is solved directly, or, with
+    ``x_start`` (the pose of ``q_start``), by continuation from there in steps of at most
+    ``step`` (a large direct step can land on another working mode); without it, by
+    continuation from the home pose along a straight task-space path. With
     ``check_limits`` a solution outside the declared joint bounds raises ``ClosureError``
     (reason ``"joint limit"``).
     """
     x = mech.check_pose(pose)
     label = f"pose {_fmt(x)} of {mech.name}"
-    if q_start is not None:
+    if q_start is not None and x_start is None:
         res = solve(mech, q_start, x_target=x, tol=tol, what=label)
         res.pose = x
         if check_limits:
             _check_limits(mech, res, label)
         return res
-    home = assemble(mech)
-    x0 = mech.home_pose()
+    if q_start is not None:  # continuation from a closed neighbour: the same branch
+        q, iters, x0 = np.asarray(q_start, dtype=float), 0, mech.check_pose(x_start)
+    else:
+        home = assemble(mech)
+        q, iters, x0 = home.q, home.iterations, mech.home_pose()
     n = _steps(x - x0, step, label)
-    q, iters = home.q, home.iterations
     for k in range(1, n + 1):
         xk = x0 + (x - x0) * k / n
         try:
             res = solve(mech, q, x_target=xk, tol=tol, what=f"the path from home to {label}")
         except ClosureError as e:
             raise ClosureError(
-                f"{label} is not reachable from home on its assembly branch ({e.reason} at {_fmt(xk)}, residual {e.residual:.3g})",
+                f"{label} is not reachable from {'home' if q_start is None else 'its neighbour'} on its assembly branch "
+                f"({e.reason} at {_fmt(xk)}, residual {e.residual:.3g})",
                 e.residual, iters + e.iterations, e.reason,
             ) from None
         q, iters = res.q, iters + res.iterations

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from pardesign.app.common import add_mechanism_arguments, mechanism_at, pose_of
+from pardesign.app.common import add_mechanism_arguments, mechanism_at, output_file, pose_of
 from pardesign.errors import UsageError
 from pardesign.kinematics import closure
 
@@ -24,6 +24,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.suffix != ".png":
         raise UsageError(f"--out {args.out!r} must end in .png")
+    output_file(args.out)
     mech = mechanism_at(args)
     x = pose_of(mech, args.pose, args.rotvec)
     res = closure.inverse_kinematics(mech, x)
