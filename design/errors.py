@@ -38,7 +38,8 @@ class ClosureError(MechanismError):
     """Loop closure failed: the pose is unreachable or Newton did not converge.
 
     Attributes: ``residual`` [m or rad, max-norm], ``iterations``, ``reason``
-    (``"unreachable"`` or ``"not converged"``).
+    (``"unreachable"``, ``"not converged"``, ``"joint limit"`` or ``"branch change"``: a
+    continuation step that left its working mode).
     """
 
     def __init__(self, message: str, residual: float, iterations: int, reason: str):

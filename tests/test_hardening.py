@@ -227,3 +227,58 @@ def test_a_regular_trajectory_has_no_flag(tmp_path):
     rows = list(csv.DictReader((tmp_path / "ups3s_staicu_z.csv").read_text().splitlines()))
     assert all(r["singular"] == "0" for r in rows)
     assert max(float(r["equilibrium residual [N or N m]"]) for r in rows) < 1e-9
+
+
+def test_warm_starts_continue_on_the_working_mode_of_their_neighbour(rng):
+    """Poses up to 0.6 rad apart on the coaxial SPM, each warm-started from the last: a
+    direct Newton jump lands on another working mode of a leg now and then (the issue's
+    0.348 -> 2.195 rad); the continuation from the neighbour changes working mode only
+    where its path passes a type-I singularity (sampled inverse condition below 0.01),
+    the one place a continuous motion can change it. The closed form, on the home
+    branch, is the reference; starts already off it are skipped."""
+    import pardesign
+    from pardesign.errors import ClosureError, MechanismError
+    from pardesign.kinematics import closure
+    from pardesign.kinematics.velocity import velocity_analysis
+    from pardesign.testing import random_design
+
+    decl = pardesign.load("spm_coaxial")
+    flips = {"direct": 0, "continued": 0}
+    for _ in range(6):
+        try:
+            mech = pardesign.Mechanism(decl, random_design(decl, rng))
+            prev = closure.inverse_kinematics(mech, mech.home_pose(), check_limits=False)
+        except MechanismError:
+            continue
+
+        def off_branch(x, q) -> float:
+            qa = np.asarray(decl.explicit_actuated_ik(list(x), mech.design), dtype=float).ravel()
+            return float(np.abs((q[mech.model.actuated_q] - qa + np.pi) % (2 * np.pi) - np.pi).max())
+
+        def least_type1_along(x0, q0, x1) -> float:
+            n = int(np.ceil(np.abs(x1 - x0).max() / 0.05))
+            q, least = q0, np.inf
+            for k in range(1, n + 1):
+                q = closure.inverse_kinematics(mech, x0 + (x1 - x0) * k / n, q_start=q, check_limits=False).q
+                least = min(least, velocity_analysis(mech, q).type1.inverse_condition)
+            return least
+
+        for _ in range(40):
+            x = mech.home_pose() + rng.uniform(-0.6, 0.6, 3)
+            if off_branch(prev.pose, prev.q) > 1e-6:  # a start already off the closed form's branch: no reference
+                prev = closure.inverse_kinematics(mech, mech.home_pose(), check_limits=False)
+                continue
+            for how, x_start in (("direct", None), ("continued", prev.pose)):
+                try:
+                    res = closure.inverse_kinematics(mech, x, q_start=prev.q, x_start=x_start, check_limits=False)
+                except ClosureError:
+                    continue
+                if off_branch(x, res.q) > 1e-6:
+                    flips[how] += 1
+                    if how == "continued":
+                        assert least_type1_along(prev.pose, prev.q, x) < 0.01
+            try:
+                prev = closure.inverse_kinematics(mech, x, check_limits=False)
+            except ClosureError:
+                pass
+    assert flips["direct"] > flips["continued"]  # the jumps the continuation removes do occur

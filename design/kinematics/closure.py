@@ -178,6 +178,11 @@ def pose_of(mech: Mechanism, q: np.ndarray) -> np.ndarray:
     return mech.pose_from_placement(M.rotation, M.translation)
 
 
+BRANCH_JUMP = 1.0
+"""A joint that moves more than this [rad or m] in one continuation step (at most 0.05 of
+the task) has left its working mode or assembly branch: the step is refused (reason
+``"branch change"``), never taken silently."""
+
 MAX_CONTINUATION_STEPS = 2000
 """A continuation longer than this many steps (100 rad or m at the default step) is
 refused as unreachable before it starts: no closed chain reaches that far, and the
@@ -236,6 +241,11 @@ def inverse_kinematics(
                 f"({e.reason} at {_fmt(xk)}, residual {e.residual:.3g})",
                 e.residual, iters + e.iterations, e.reason,
             ) from None
+        jump = float(np.abs(pin.difference(mech.model.model, q, res.q)).max())
+        if jump > BRANCH_JUMP:
+            raise ClosureError(f"{label}: the closure jumped by {jump:.3g} [rad or m] in one continuation step at {_fmt(xk)} "
+                               "(another working mode or assembly branch); not reached on this branch", res.residual,
+                               iters + res.iterations, "branch change")
         q, iters = res.q, iters + res.iterations
     out = ClosureResult(q, res.residual, iters, x)
     if check_limits:
@@ -244,14 +254,15 @@ def inverse_kinematics(
 
 
 def inverse_kinematics_path(mech: Mechanism, poses: np.ndarray, q_start: np.ndarray | None = None, tol: float = TOL) -> list[ClosureResult]:
-    """Inverse kinematics along a path, each pose warm-started from the previous one
-    (the first by continuation from home unless ``q_start`` is given)."""
+    """Inverse kinematics along a path, each pose continued from the previous one in
+    steps of at most 0.05 (a sparse path cannot jump to another working mode; the first
+    by continuation from home unless ``q_start`` is given)."""
     out: list[ClosureResult] = []
-    q = q_start
+    q, x_prev = q_start, None
     for pose in np.atleast_2d(poses):
-        res = inverse_kinematics(mech, pose, q_start=q, tol=tol)
+        res = inverse_kinematics(mech, pose, q_start=q, tol=tol, x_start=x_prev)
         out.append(res)
-        q = res.q
+        q, x_prev = res.q, res.pose
     return out
 
 
