@@ -98,7 +98,7 @@ def run_checks(declaration: MechanismDeclaration, design: dict | None = None, se
     checks.append(Check("CasADi twin equals Pinocchio", diff <= 1e-10, diff, 1e-10,
                         "closure residual, constraint and platform Jacobians at 5 random and the closed configurations"))
     if "closed-form" in available_paths(declaration):
-        off = closed_form_disagreement(declaration, mech.design, poses[1:])
+        off = closed_form_disagreement(declaration, mech.design, np.array(poses[1:]).reshape(-1, mech.task.dim))
         checks.append(Check("closed form agrees with the closure", off is None, None, AGREEMENT_TOL,
                             off or f"actuated coordinates at home and {len(poses) - 1} sample poses [m or rad]"))
     else:

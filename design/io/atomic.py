@@ -37,7 +37,7 @@ def _alive(pid: int) -> bool:
 def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
     """Remove the temporaries of ``path`` left by writers that no longer run; the removed."""
     target = Path(path)
-    removed = []
+    removed: list[Path] = []
     if not target.parent.is_dir():
         return removed
     for tag in ("tmp", "old"):

@@ -226,7 +226,7 @@ def inverse_kinematics(
             _check_limits(mech, res, label)
         return res
     if q_start is not None:  # continuation from a closed neighbour: the same branch
-        q, iters, x0 = np.asarray(q_start, dtype=float), 0, mech.check_pose(x_start)
+        q, iters, x0 = np.asarray(q_start, dtype=float), 0, mech.check_pose(np.asarray(x_start, dtype=float))
     else:
         home = assemble(mech)
         q, iters, x0 = home.q, home.iterations, mech.home_pose()
