@@ -7,8 +7,12 @@ of each joint to those of its children (great-circle arcs when both joints share
 origin, as the curved links of spherical mechanisms) and to the frames of its body
 (closure frames, platform). Joints are marked by type (revolute circle, prismatic
 square, universal diamond, spherical star); actuated joints are red and their prismatic
-guides drawn; the platform frame is drawn as x, y, z arrows (red, green, blue) and the
-platform as the polygon of the closure frames when they span an area.
+guides drawn; the cut joints of the loop closures are marked where they join the two
+chains (a purple star for a cut spherical joint, a purple cross for a weld); joints that
+share a display point (coaxial actuators) are spread along their axis and actuated ones
+named; the platform frame is drawn as x, y, z arrows (red, green, blue) and the platform
+as the polygon of the closure frames when they span an area. A planar mechanism (every
+joint axis along z, or a planar task) is drawn in a top view.
 """
 
 from __future__ import annotations
@@ -27,7 +31,24 @@ from pardesign.model.mechanism import Mechanism  # noqa: E402
 from pardesign.viz.plots import save_figure  # noqa: E402
 
 MARKERS = {"revolute": "o", "prismatic": "s", "universal": "D", "spherical": "*"}
+CUT_MARKERS = {"point": ("*", "cut spherical joint (closure)"), "weld": ("P", "cut joint, weld (closure)")}
 _SAME = 1e-9
+
+
+def _is_planar(mech: Mechanism, rot: dict, record) -> bool:
+    """A planar task, or every 1-DoF joint axis along world z (universal or spherical
+    joints make a mechanism spatial)."""
+    if mech.task.kind == "planar":
+        return True
+    for j in record.joints:
+        if j.kind not in ("revolute", "prismatic"):
+            return False
+        axis = rot[j.name] @ np.asarray(j.axes[0], dtype=float)
+        if j.kind == "revolute" and abs(abs(axis[2]) - np.linalg.norm(axis)) > 1e-9:
+            return False
+        if j.kind == "prismatic" and abs(axis[2]) > 1e-9:
+            return False
+    return True
 
 
 def _arc(a: np.ndarray, b: np.ndarray, centre: np.ndarray, n: int = 24) -> np.ndarray:
@@ -64,8 +85,23 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
         else:
             display[j.name] = origin[j.name]
 
+    # joints drawn at one point (coaxial actuators of a coaxial SPM): spread along their axes
+    groups: dict[tuple, list] = {}
+    for j in record.joints:
+        groups.setdefault(tuple(np.round(display[j.name] / max(scale, 1e-9), 6)), []).append(j)
+    for members in groups.values():
+        for k, j in enumerate(members[1:], start=1):
+            axis = rot[j.name] @ np.asarray(j.axes[0], dtype=float) if j.axes else np.array([0.0, 0.0, 1.0])
+            display[j.name] = display[j.name] + 0.12 * scale * k * axis / max(np.linalg.norm(axis), 1e-12)
+
+    planar = _is_planar(mech, rot, record)
     fig = plt.figure(figsize=(6.4, 6.0))
-    ax = fig.add_subplot(projection="3d")
+    ax = fig.add_subplot() if planar else fig.add_subplot(projection="3d")
+
+    def P(points: np.ndarray) -> np.ndarray:  # the drawing's coordinates: x, y (top view) or x, y, z
+        points = np.atleast_2d(points)
+        return points[:, :2] if planar else points
+
     for j in record.joints:
         start = display.get(j.parent)
         if start is None:  # attached to the base: draw the base anchor
@@ -76,46 +112,77 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
                 qj = q[pm.joints[j.name].idx_q]
                 anchor = base.translation - qj * axis
                 guide = np.vstack([anchor, base.translation + 0.15 * extent * axis])
-                ax.plot(*guide.T, color="0.55", lw=3, alpha=0.7)
-            ax.scatter(*anchor, color="k", marker="^", s=30)
+                ax.plot(*P(guide).T, color="0.55", lw=3, alpha=0.7)
+            ax.scatter(*P(anchor).T, color="k", marker="^", s=30)
             continue
         seg = _arc(start, display[j.name], origin[j.name]) if np.linalg.norm(origin[j.parent] - origin[j.name]) < _SAME else np.vstack([start, display[j.name]])
-        ax.plot(*seg.T, color="tab:blue", lw=2.2)
+        ax.plot(*P(seg).T, color="tab:blue", lw=2.2)
     closure_frames = {c.frame1 for c in record.closures} | {c.frame2 for c in record.closures}
     frame_points, all_frames = [], []
     for f in record.frames:
         fp = pm.data.oMf[pm.frame_ids[f.name]].translation.copy()
         all_frames.append(fp)
-        ax.plot(*np.vstack([display[f.joint], fp]).T, color="tab:blue", lw=2.2)
+        ax.plot(*P(np.vstack([display[f.joint], fp])).T, color="tab:blue", lw=2.2)
         if f.name in closure_frames and f.name != record.platform_frame:
             frame_points.append(fp)
+    shade = {} if planar else {"depthshade": False}
     for j in sorted(record.joints, key=lambda j: j.actuated):  # actuated drawn last, on top
         p = display[j.name]
         face = "tab:red" if j.actuated else "white"
         size = 140 if j.kind == "spherical" else (90 if j.actuated else 55)
-        ax.scatter(*p, marker=MARKERS[j.kind], s=size, facecolors=face, edgecolors="k", depthshade=False, zorder=5)
+        ax.scatter(*P(p).T, marker=MARKERS[j.kind], s=size, facecolors=face, edgecolors="k", zorder=5, **shade)
+        if j.actuated:
+            ax.text(*P(p + 0.04 * scale)[0], j.name, fontsize=7, color="tab:red")
+    cut_kinds = set()
+    for c in record.closures:  # the cut joints: where each closure joins its two chains
+        marker, _ = CUT_MARKERS.get(c.kind, ("X", "closure"))
+        at = pm.data.oMf[pm.frame_ids[c.frame1]].translation
+        ax.scatter(*P(at).T, marker=marker, s=170, facecolors="tab:purple", edgecolors="k", zorder=6, **shade)
+        cut_kinds.add(c.kind)
     plat = pm.data.oMf[pm.platform_frame_id]
     L = 0.6 * scale
     for k, c in enumerate(("r", "g", "b")):
         tip = plat.translation + L * plat.rotation[:, k]
-        ax.plot(*np.vstack([plat.translation, tip]).T, color=c, lw=2.5)
+        if planar and k == 2:
+            continue  # z points at the viewer
+        ax.plot(*P(np.vstack([plat.translation, tip])).T, color=c, lw=2.5)
     if len(frame_points) >= 2:
         poly = np.vstack(frame_points + [plat.translation]) if len(frame_points) == 2 else np.vstack(frame_points)
         centred = poly - poly.mean(axis=0)
         if np.linalg.matrix_rank(centred, tol=1e-6 * max(extent, 1e-3)) >= 2:
-            ax.add_collection3d(Poly3DCollection([poly], alpha=0.25, facecolor="tab:orange", edgecolor="tab:orange"))
+            if planar:
+                from matplotlib.patches import Polygon
+
+                ax.add_patch(Polygon(P(poly), closed=True, alpha=0.25, facecolor="tab:orange", edgecolor="tab:orange"))
+            else:
+                ax.add_collection3d(Poly3DCollection([poly], alpha=0.25, facecolor="tab:orange", edgecolor="tab:orange"))
     everything = np.vstack(list(display.values()) + all_frames + [plat.translation])
     centre = (everything.max(axis=0) + everything.min(axis=0)) / 2
     half = max(float(np.ptp(everything, axis=0).max()) / 2, scale) * 1.1
+    from matplotlib.ticker import MaxNLocator
+
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
-    ax.set_zlim(centre[2] - half, centre[2] + half)
-    ax.set_box_aspect((1, 1, 1))
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m]")
-    handles = [plt.Line2D([], [], marker=m, ls="", color="k", markerfacecolor="white", label=k) for k, m in MARKERS.items()]
+    axes_ = [ax.xaxis, ax.yaxis]
+    if planar:
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    else:
+        ax.set_zlim(centre[2] - half, centre[2] + half)
+        ax.set_box_aspect((1, 1, 1))
+        ax.set_xlabel("x [m]", labelpad=10)
+        ax.set_ylabel("y [m]", labelpad=10)
+        ax.set_zlabel("z [m]", labelpad=10)
+        axes_.append(ax.zaxis)
+    for axis in axes_:  # few ticks: their labels never run into the axis labels
+        axis.set_major_locator(MaxNLocator(4))
+    used = {j.kind for j in record.joints}
+    handles = [plt.Line2D([], [], marker=m, ls="", color="k", markerfacecolor="white", label=k) for k, m in MARKERS.items() if k in used]
     handles.append(plt.Line2D([], [], marker="o", ls="", color="k", markerfacecolor="tab:red", label="actuated"))
+    handles += [plt.Line2D([], [], marker=CUT_MARKERS[k][0], ls="", color="k", markerfacecolor="tab:purple", markersize=10,
+                           label=CUT_MARKERS[k][1]) for k in sorted(cut_kinds) if k in CUT_MARKERS]
     ax.legend(handles=handles, loc="upper left", fontsize=8)
-    ax.set_title(title or mech.name, fontsize=10)
+    ax.set_title((title or mech.name) + (" (top view)" if planar else ""), fontsize=10)
     return save_figure(fig, path)

@@ -1,4 +1,8 @@
-"""Figure of a closed-chain inverse dynamics run: actuator forces and powers over time."""
+"""Figure of a closed-chain inverse dynamics run: actuator forces and powers over time.
+
+Curves that coincide (Staicu's vertical motion: three equal piston forces) are drawn
+dashed on top of each other and named together in the legend ("P_A = P_B = P_C"), so no
+curve hides another unsaid; samples at a type-II singularity are shaded."""
 
 from __future__ import annotations
 
@@ -9,10 +13,31 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from pardesign.analysis.dynamics import InverseDynamics  # noqa: E402
 from pardesign.analysis.trajectories import Trajectory  # noqa: E402
 from pardesign.viz.plots import save_figure  # noqa: E402
+
+
+def _groups(values: np.ndarray, names: list[str], rel_tol: float = 1e-9) -> list[list[int]]:
+    """Indices of curves (columns of ``values``) grouped by equality within ``rel_tol``."""
+    scale = max(float(np.abs(values).max()), 1e-300)
+    groups: list[list[int]] = []
+    for i in range(values.shape[1]):
+        for g in groups:
+            if np.abs(values[:, i] - values[:, g[0]]).max() <= rel_tol * scale:
+                g.append(i)
+                break
+        else:
+            groups.append([i])
+    return groups
+
+
+def _curves(ax, t: np.ndarray, values: np.ndarray, names: list[str]) -> None:
+    for g in _groups(values, names):
+        label = " = ".join(names[i] for i in g) + (" (identical)" if len(g) > 1 else "")
+        ax.plot(t, values[:, g[0]], label=label, ls="--" if len(g) > 1 else "-")
 
 
 def plot_dynamics(result: InverseDynamics, traj: Trajectory, title: str, path: str | os.PathLike) -> Path:
@@ -21,16 +46,19 @@ def plot_dynamics(result: InverseDynamics, traj: Trajectory, title: str, path: s
     units = list(dict.fromkeys(result.units))  # one force panel per unit (N, N m)
     fig, axes = plt.subplots(len(units) + 1, 1, figsize=(7, 3 + 2 * len(units)), sharex=True, layout="constrained")
     for ax, unit in zip(axes, units):
-        for i, (n, u) in enumerate(zip(result.actuators, result.units)):
-            if u == unit:
-                ax.plot(traj.t, result.tau[:, i], label=n)
+        cols = [i for i, u in enumerate(result.units) if u == unit]
+        _curves(ax, traj.t, result.tau[:, cols], [result.actuators[i] for i in cols])
         ax.set_ylabel(f"{'force' if unit == 'N' else 'torque'} [{unit}]")
-    for i, n in enumerate(result.actuators):
-        axes[-1].plot(traj.t, result.power[:, i], label=n)
+    _curves(axes[-1], traj.t, result.power, list(result.actuators))
     axes[-1].set_ylabel("power [W]")
     axes[-1].set_xlabel("t [s]")
+    singular = result.singular_samples() if result.actuation_condition is not None else np.zeros(0, dtype=int)
     for ax in axes:
+        for k in singular:
+            ax.axvspan(traj.t[max(k - 1, 0)], traj.t[min(k + 1, traj.size - 1)], color="0.85", zorder=0)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+    if singular.size:
+        axes[0].set_title("shaded: samples at a type-II singularity (forces not reliable)", fontsize=8)
     fig.suptitle(title, fontsize=10)
     return save_figure(fig, path)

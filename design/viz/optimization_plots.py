@@ -20,8 +20,10 @@ def plot_optimum(problem: Problem, result: Result, ds: xr.Dataset, path: str | o
     """The objective map ``ds`` (``optimization.optimum_map``) with the best grid point
     marked and the optimum's coordinates in the title."""
     where = ", ".join(f"{n}={result.design[n]:.4g}" for n, _, _ in problem.vary)
+    held = ", ".join(f"{n}={result.design[n]:.4g}" for n, _, _ in problem.vary[2:])
     return plot_map(ds, path, f"{problem.declaration.name}: mean {problem.objective} (blank: part of the workspace lost); "
-                    f"{result.method} optimum ({result.status}, X) at {where}", mark=result.design)
+                    f"{result.method} optimum ({result.status}, X) at {where}"
+                    + (f"\nslice through the optimum: {held} held there" if held else ""), mark=result.design)
 
 
 def plot_pareto(problem: Problem, second: str, rows: list[dict], path: str | os.PathLike) -> Path:

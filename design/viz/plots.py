@@ -1,9 +1,12 @@
 """PNG figures of performance maps (matplotlib, no screen needed).
 
 Design maps: one panel per index, a colour map over two design parameters (or a curve
-over one), axes labelled with units, a colour bar, and the best design marked. Workspace
-maps: one panel per index over two task coordinates (the middle slice of a third one,
-named in the title), infeasible poses grey, singular poses black, the best pose marked.
+over one), the first horizontal, axes labelled with units, a colour bar (logarithmic when
+the values span decades), designs that miss part of the workspace hatched, and the best
+design marked. Workspace maps: one panel per index over two task coordinates (the middle
+slice of a third one, named in the title), infeasible poses grey and singular poses black
+(both in the legend), the best pose marked (not on singularity measures). Panels wrap
+into rows of three.
 Figures are written to a temporary file and renamed.
 """
 
@@ -66,17 +69,45 @@ def _hatch_partial(ax, x: np.ndarray, y: np.ndarray, partial: np.ndarray) -> boo
     return bool(partial.any())
 
 
+PANELS_PER_ROW = 3
+"""Panels of a multi-index map wrap into rows of this many."""
+DECADES_FOR_LOG = 3.0
+"""A colour scale is logarithmic when the positive values span this many decades."""
+NO_BEST = ("type1_inverse_condition", "type2_inverse_condition", "type2_measure", "inertia_condition")
+"""Singularity and inertia measures: no "best" pose is marked on a workspace map of them."""
+
+
+def _norm(da: xr.DataArray):
+    """A log colour norm where asked or where the positive values span decades (outliers
+    would swamp a linear scale), else None (linear)."""
+    values = np.asarray(da.values, dtype=float)
+    positive = values[np.isfinite(values) & (values > 0)]
+    if positive.size == 0 or (np.isfinite(values) & (values <= 0)).any():
+        return None
+    if da.attrs.get("plot_scale") == "log" or np.log10(positive.max() / positive.min()) >= DECADES_FOR_LOG:
+        return matplotlib.colors.LogNorm(vmin=max(positive.min(), 1e-12), vmax=positive.max())
+    return None
+
+
 def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, mark: dict | None = None,
              min_coverage: float = 1.0) -> Path:
     """Figure of a design or workspace map (see the module docstring); ``mark`` (a
-    coordinate -> value dict) draws an extra point, e.g. an optimizer's optimum. In a
-    design map, designs that miss part of the workspace (coverage below 1) are hatched
-    (2-D) or drawn as open circles (1-D), and the best design is chosen among those
-    reaching ``min_coverage``."""
+    coordinate -> value dict) draws an extra point, e.g. an optimizer's optimum. The first
+    coordinate is horizontal; panels wrap into rows of ``PANELS_PER_ROW``; a slice of more
+    dimensions says where the others are held. In a workspace map, infeasible poses are
+    grey and singular ones black, both in the legend. In a design map, designs that miss
+    part of the workspace (coverage below 1) are hatched (2-D) or drawn as open circles
+    (1-D), and the best design is chosen among those reaching ``min_coverage``."""
+    from matplotlib.patches import Patch
+
     names = _index_vars(ds)
     workspace = ds.attrs.get("kind") == "workspace map"
-    fig, axes = plt.subplots(1, len(names), figsize=(5.6 * len(names), 4.4), squeeze=False, layout="constrained")
-    for ax, name in zip(axes[0], names):
+    ncols = min(PANELS_PER_ROW, max(1, len(names)))
+    nrows = -(-len(names) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(5.4 * ncols, 4.4 * nrows), squeeze=False, layout="constrained")
+    for ax in axes.flat[len(names):]:
+        ax.set_visible(False)
+    for ax, name in zip(axes.flat, names):
         da = ds[name]
         dims = [str(d) for d in da.dims]
         mid = {d: da.sizes[d] // 2 for d in dims[2:]}  # middle slice of extra dimensions
@@ -84,51 +115,60 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
         da = da.isel(mid)
         dims = dims[:2]
         reason = ds["reason"].isel(mid) if workspace else None
-        coverage = ds["coverage"].isel(mid).transpose(*dims) if (not workspace and "coverage" in ds) else None
-        partial = coverage.values < 1.0 if coverage is not None else None
-        hatched = False
+        coverage = ds["coverage"].isel(mid) if (not workspace and "coverage" in ds) else None
+        hatched, masks = False, []
+        partial_1d = None
         if da.ndim == 1:
             x = _axis_values(ds, dims[0])
             ax.plot(x, da.values, "-o", ms=3)
-            if partial is not None and partial.any():
-                ax.plot(x[partial], da.values[partial], "o", ms=7, mfc="white", mec="C3", label="part of the workspace unreachable")
+            if coverage is not None:
+                partial_1d = coverage.values < 1.0
+                if partial_1d.any():
+                    ax.plot(x[partial_1d], da.values[partial_1d], "o", ms=7, mfc="white", mec="C3", label="part of the workspace unreachable")
             ax.set_xlabel(_label(ds, dims[0]))
             ax.set_ylabel(name)
         else:
-            y, x = _axis_values(ds, dims[0]), _axis_values(ds, dims[1])
+            xs, ys = dims[0], dims[1]  # the first coordinate horizontal
+            x, y = _axis_values(ds, xs), _axis_values(ds, ys)
+            Z = da.transpose(ys, xs).values
             if workspace:
                 assert reason is not None
-                r = reason.values
-                ax.pcolormesh(x, y, np.where(r == Reason.SINGULAR, 1.0, np.where(r != Reason.FEASIBLE, 0.5, np.nan)), cmap="gray_r", vmin=0, vmax=1, shading="nearest")
-            norm = None
-            if da.attrs.get("plot_scale") == "log" and np.nanmax(da.values) > 0:
-                positive = da.values[da.values > 0]
-                norm = matplotlib.colors.LogNorm(vmin=max(positive.min(), 1e-6), vmax=positive.max())
-            mesh = ax.pcolormesh(x, y, da.values, shading="nearest", cmap="viridis", norm=norm)
+                r = reason.transpose(ys, xs).values
+                ax.pcolormesh(x, y, np.where(r == Reason.SINGULAR, 1.0, np.where(r != Reason.FEASIBLE, 0.5, np.nan)),
+                              cmap="gray_r", vmin=0, vmax=1, shading="nearest")
+                if ((r != Reason.FEASIBLE) & (r != Reason.SINGULAR)).any():
+                    masks.append(Patch(facecolor="0.5", label="not feasible (unreachable, joint limit, not converged)"))
+                if (r == Reason.SINGULAR).any():
+                    masks.append(Patch(facecolor="black", label="singular (inverse condition below the tolerance)"))
+                if (r == Reason.SINGULAR).all():
+                    ax.text(0.5, 0.5, "every pose of this slice is singular:\nthe index is not defined here", transform=ax.transAxes,
+                            ha="center", va="center", color="white", fontsize=9)
+            mesh = ax.pcolormesh(x, y, Z, shading="nearest", cmap="viridis", norm=_norm(da))
             fig.colorbar(mesh, ax=ax, label=f"{name} [{da.attrs.get('units', '-')}]")
-            if partial is not None:
-                hatched = _hatch_partial(ax, x, y, partial)
-            ax.set_xlabel(_label(ds, dims[1]))
-            ax.set_ylabel(_label(ds, dims[0]))
+            if coverage is not None:
+                hatched = _hatch_partial(ax, x, y, coverage.transpose(ys, xs).values < 1.0)
+                if hatched:
+                    masks.append(Patch(facecolor="none", edgecolor="0.5", hatch="///", label="part of the workspace unreachable"))
+            ax.set_xlabel(_label(ds, xs))
+            ax.set_ylabel(_label(ds, ys))
         one = da.to_dataset(name=name)
         if coverage is not None:
             one["coverage"] = coverage
-        best = best_point(one, name, min_coverage)
+        best = None if (workspace and name in NO_BEST) else best_point(one, name, min_coverage)
+        handles = []
         if best is not None:
             if da.ndim == 1:
-                ax.plot([_conv(ds, dims[0], best[dims[0]])], [best[name]], "r*", ms=14, label="best")
+                handles += ax.plot([_conv(ds, dims[0], best[dims[0]])], [best[name]], "r*", ms=14, label="best")
             else:
-                ax.plot([_conv(ds, dims[1], best[dims[1]])], [_conv(ds, dims[0], best[dims[0]])], "r*", ms=14, label=f"best {best[name]:.4g}")
+                handles += ax.plot([_conv(ds, dims[0], best[dims[0]])], [_conv(ds, dims[1], best[dims[1]])], "r*", ms=14,
+                                   label=f"best {best[name]:.4g}")
         if mark is not None and da.ndim == 2:
-            ax.plot([_conv(ds, dims[1], mark[dims[1]])], [_conv(ds, dims[0], mark[dims[0]])], "wX", ms=12,
-                    markeredgecolor="k", label="optimum")
-        if hatched:
-            from matplotlib.patches import Patch
-
-            ax.add_artist(ax.legend(handles=[Patch(facecolor="none", edgecolor="0.5", hatch="///",
-                                                   label="part of the workspace unreachable")], loc="lower left", fontsize=8))
-        if best is not None or mark is not None or (partial is not None and da.ndim == 1 and partial.any()):
-            ax.legend(loc="best", fontsize=8)
+            handles += ax.plot([_conv(ds, dims[0], mark[dims[0]])], [_conv(ds, dims[1], mark[dims[1]])], "wX", ms=12,
+                               markeredgecolor="k", label="optimum")
+        if masks:  # what the grey, black and hatched areas are
+            ax.add_artist(ax.legend(handles=masks, loc="lower left", fontsize=7, framealpha=0.85))
+        if handles or (partial_1d is not None and partial_1d.any()):
+            ax.legend(loc="upper right", fontsize=8, framealpha=0.85)
         ax.set_title(f"{name}{extra}", fontsize=10)
     kind = ds.attrs.get("kind", "map")
     fig.suptitle(title or f"{ds.attrs.get('mechanism', '')}: {kind}", fontsize=11)
