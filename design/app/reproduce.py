@@ -101,7 +101,7 @@ def puu3(out: Path, reduced: bool = False) -> dict[str, Any]:
     for label, phi in (("low_slope_30deg", 30 * DEG), ("high_slope_72deg", 72 * DEG)):
         ws = workspace_map(decl, ["stiffness_isotropy", "stiffness_min"], {"phi": phi}, big, counts, settings)
         write_store(ws, out / f"puu3_workspace_{label}.nc")
-        plot_map(ws.transpose("z", "x", "y"), out / f"puu3_workspace_{label}.png",
+        plot_map(ws.transpose("x", "z", "y"), out / f"puu3_workspace_{label}.png",
                  f"3-PUU, slope {phi / DEG:.0f} deg (R = 0.5 m, r = 0.12 m, L = 0.85 m): section y = 0")
         ok = ws["reason"].values == Reason.FEASIBLE
         layer_ok = ok.any(axis=(0, 1))
@@ -132,7 +132,8 @@ def spm(out: Path, reduced: bool = False) -> dict[str, Any]:
         ds = workspace_map(decl, ["inv_kappa"], {"legs": legs}, box, [c, c, 1], IndexSettings(singular_tolerance=1e-3))
         write_store(ds, out / f"spm_coaxial_{legs}legs_workspace.nc")
         plot_map(ds, out / f"spm_coaxial_{legs}legs_workspace.png",
-                 f"coaxial SPM, {legs} legs: inv_kappa over roll, pitch (yaw = 0); grey unreachable, black singular")
+                 f"coaxial SPM, {legs} legs: inv_kappa over roll, pitch (yaw = 0); grey: not feasible (here passive "
+                 "revolutes beyond their declared +-180 deg), black: singular")
         r = ds["reason"].values
         summary[f"{legs}_legs"] = {"feasible_share": float(np.mean(r == Reason.FEASIBLE)), "unreachable_share": float(np.mean(r == Reason.UNREACHABLE)),
                                    "singular_share": float(np.mean(r == Reason.SINGULAR)),
@@ -158,10 +159,11 @@ def singularities(out: Path, reduced: bool = False) -> dict[str, Any]:
         decl = mechanisms.get(name)
         ds = workspace_map(decl, ["inv_kappa"], None, box, counts, numeric=True)
         if name == "puu3":
-            ds = ds.transpose("z", "x", "y")
+            ds = ds.transpose("x", "z", "y")
         write_store(ds, out / f"singularities_{name}.nc")
         fig = ds.assign_attrs(indices="type1_inverse_condition, type2_inverse_condition")
-        plot_map(fig, out / f"singularities_{name}.png", f"{name}: singularity measures (log scale) on a workspace section; grey: not closed")
+        plot_map(fig, out / f"singularities_{name}.png", f"{name}: singularity measures (numeric path, log scale) on a workspace section",
+                 reason_variable="reason_numeric")
         r = ds["reason_numeric"].values
         summary[name] = {
             "closed_share": float(np.mean(r != Reason.UNREACHABLE)), "singular_share": float(np.mean(r == Reason.SINGULAR)),

@@ -85,6 +85,12 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
         else:
             display[j.name] = origin[j.name]
 
+    # a slider drawn where its moving end meets the next joint or a cut would hide it: mid-stroke instead
+    ends = [origin[j.name] for j in record.joints] + [pm.data.oMf[pm.frame_ids[f]].translation for c in record.closures for f in (c.frame1,)]
+    for j in record.joints:
+        if j.kind == "prismatic" and j.parent in display:
+            if sum(np.linalg.norm(e - origin[j.name]) < _SAME for e in ends) > 1:
+                display[j.name] = (display[j.parent] + origin[j.name]) / 2
     # joints drawn at one point (coaxial actuators of a coaxial SPM): spread along their axes
     groups: dict[tuple, list] = {}
     for j in record.joints:
@@ -92,7 +98,7 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
     for members in groups.values():
         for k, j in enumerate(members[1:], start=1):
             axis = rot[j.name] @ np.asarray(j.axes[0], dtype=float) if j.axes else np.array([0.0, 0.0, 1.0])
-            display[j.name] = display[j.name] + 0.12 * scale * k * axis / max(np.linalg.norm(axis), 1e-12)
+            display[j.name] = display[j.name] + 0.2 * scale * k * axis / max(np.linalg.norm(axis), 1e-12)
 
     planar = _is_planar(mech, rot, record)
     fig = plt.figure(figsize=(6.4, 6.0))
@@ -132,12 +138,12 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
         size = 140 if j.kind == "spherical" else (90 if j.actuated else 55)
         ax.scatter(*P(p).T, marker=MARKERS[j.kind], s=size, facecolors=face, edgecolors="k", zorder=5, **shade)
         if j.actuated:
-            ax.text(*P(p + 0.04 * scale)[0], j.name, fontsize=7, color="tab:red")
+            ax.text(*P(p + np.array([0.06, 0.0, 0.0]) * scale)[0], j.name, fontsize=7, color="tab:red")
     cut_kinds = set()
-    for c in record.closures:  # the cut joints: where each closure joins its two chains
+    for c in record.closures:  # the cut joints, hollow: the joints beneath stay visible
         marker, _ = CUT_MARKERS.get(c.kind, ("X", "closure"))
         at = pm.data.oMf[pm.frame_ids[c.frame1]].translation
-        ax.scatter(*P(at).T, marker=marker, s=170, facecolors="tab:purple", edgecolors="k", zorder=6, **shade)
+        ax.scatter(*P(at).T, marker=marker, s=260, facecolors="none", edgecolors="tab:purple", linewidths=2, zorder=6, **shade)
         cut_kinds.add(c.kind)
     plat = pm.data.oMf[pm.platform_frame_id]
     L = 0.6 * scale
@@ -181,8 +187,10 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
     used = {j.kind for j in record.joints}
     handles = [plt.Line2D([], [], marker=m, ls="", color="k", markerfacecolor="white", label=k) for k, m in MARKERS.items() if k in used]
     handles.append(plt.Line2D([], [], marker="o", ls="", color="k", markerfacecolor="tab:red", label="actuated"))
-    handles += [plt.Line2D([], [], marker=CUT_MARKERS[k][0], ls="", color="k", markerfacecolor="tab:purple", markersize=10,
-                           label=CUT_MARKERS[k][1]) for k in sorted(cut_kinds) if k in CUT_MARKERS]
+    handles += [plt.Line2D([], [], marker=CUT_MARKERS[k][0], ls="", color="tab:purple", markerfacecolor="none", markersize=11,
+                           markeredgewidth=2, label=("cut joint (closure)" if planar else CUT_MARKERS[k][1]))
+                for k in sorted(cut_kinds) if k in CUT_MARKERS]
+    handles.append(plt.Line2D([], [], color="r", lw=2.5, label="platform frame x, y" + ("" if planar else ", z (r, g, b)")))
     ax.legend(handles=handles, loc="upper left", fontsize=8)
     ax.set_title((title or mech.name) + (" (top view)" if planar else ""), fontsize=10)
     return save_figure(fig, path)

@@ -34,10 +34,24 @@ def _groups(values: np.ndarray, names: list[str], rel_tol: float = 1e-9) -> list
     return groups
 
 
-def _curves(ax, t: np.ndarray, values: np.ndarray, names: list[str]) -> None:
-    for g in _groups(values, names):
+NEAR = 0.01
+"""Curves closer than this share of the panel's range look like one: the later is dashed
+and its legend entry says how close it is to the earlier."""
+
+
+def _curves(ax, t: np.ndarray, values: np.ndarray, names: list[str], unit: str) -> None:
+    groups = _groups(values, names)
+    span = max(float(np.ptp(values)), 1e-300)
+    drawn: list[int] = []
+    for g in groups:
         label = " = ".join(names[i] for i in g) + (" (identical)" if len(g) > 1 else "")
-        ax.plot(t, values[:, g[0]], label=label, ls="--" if len(g) > 1 else "-")
+        column = values[:, g[0]]
+        close = [d for d in drawn if np.abs(column - values[:, d]).max() <= NEAR * span]
+        if close:
+            gap = np.abs(column - values[:, close[0]]).max()
+            label += f" (within {gap:.2g} {unit} of {names[close[0]]})"
+        ax.plot(t, column, label=label, ls="--" if (len(g) > 1 or close) else "-")
+        drawn.append(g[0])
 
 
 def plot_dynamics(result: InverseDynamics, traj: Trajectory, title: str, path: str | os.PathLike) -> Path:
@@ -47,9 +61,9 @@ def plot_dynamics(result: InverseDynamics, traj: Trajectory, title: str, path: s
     fig, axes = plt.subplots(len(units) + 1, 1, figsize=(7, 3 + 2 * len(units)), sharex=True, layout="constrained")
     for ax, unit in zip(axes, units):
         cols = [i for i, u in enumerate(result.units) if u == unit]
-        _curves(ax, traj.t, result.tau[:, cols], [result.actuators[i] for i in cols])
+        _curves(ax, traj.t, result.tau[:, cols], [result.actuators[i] for i in cols], unit)
         ax.set_ylabel(f"{'force' if unit == 'N' else 'torque'} [{unit}]")
-    _curves(axes[-1], traj.t, result.power, list(result.actuators))
+    _curves(axes[-1], traj.t, result.power, list(result.actuators), "W")
     axes[-1].set_ylabel("power [W]")
     axes[-1].set_xlabel("t [s]")
     singular = result.singular_samples() if result.actuation_condition is not None else np.zeros(0, dtype=int)
@@ -60,5 +74,5 @@ def plot_dynamics(result: InverseDynamics, traj: Trajectory, title: str, path: s
         ax.legend(fontsize=8)
     if singular.size:
         axes[0].set_title("shaded: samples at a type-II singularity (forces not reliable)", fontsize=8)
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(f"{title}: actuator efforts by closed-chain inverse dynamics", fontsize=10)
     return save_figure(fig, path)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import os
 from pathlib import Path
 
@@ -19,11 +21,26 @@ from pardesign.viz.plots import plot_map, save_figure  # noqa: E402
 def plot_optimum(problem: Problem, result: Result, ds: xr.Dataset, path: str | os.PathLike) -> Path:
     """The objective map ``ds`` (``optimization.optimum_map``) with the best grid point
     marked and the optimum's coordinates in the title."""
-    where = ", ".join(f"{n}={result.design[n]:.4g}" for n, _, _ in problem.vary)
-    held = ", ".join(f"{n}={result.design[n]:.4g}" for n, _, _ in problem.vary[2:])
+    def value(n: str) -> str:
+        prm = problem.declaration.parameter(n)
+        v = result.design[n]
+        return f"{n}={math.degrees(v):.4g} deg" if prm.unit == "rad" else f"{n}={v:.4g} {prm.unit}"
+
+    where = ", ".join(value(n) for n, _, _ in problem.vary)
+    held = ", ".join(value(n) for n, _, _ in problem.vary[2:])
+    notes = []
+    if held:
+        notes.append(f"slice through the optimum: {held} held there")
+    ok = [s for s in result.start_reports if not s["failed"] and s["feasible"] and s["objective"] is not None]
+    if ok:
+        best = max(s["objective"] for s in ok) if problem.sense > 0 else min(s["objective"] for s in ok)
+        at_best = [s for s in ok if abs(s["objective"] - best) <= 1e-6 * max(abs(best), 1e-12)]
+        spread = max((max(abs(a["design"][n] - b["design"][n]) / (hi - lo) for n, lo, hi in problem.vary)
+                      for a in at_best for b in at_best), default=0.0)
+        if spread > 0.02:
+            notes.append(f"not unique: {len(at_best)} starts reach {best:.6g} at designs up to {spread:.0%} of the box apart (a ridge)")
     return plot_map(ds, path, f"{problem.declaration.name}: mean {problem.objective} (blank: part of the workspace lost); "
-                    f"{result.method} optimum ({result.status}, X) at {where}"
-                    + (f"\nslice through the optimum: {held} held there" if held else ""), mark=result.design)
+                    f"{result.method} optimum ({result.status}, X) at {where}" + "".join("\n" + n for n in notes), mark=result.design)
 
 
 def plot_pareto(problem: Problem, second: str, rows: list[dict], path: str | os.PathLike) -> Path:

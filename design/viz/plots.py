@@ -90,14 +90,17 @@ def _norm(da: xr.DataArray):
 
 
 def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, mark: dict | None = None,
-             min_coverage: float = 1.0) -> Path:
+             min_coverage: float = 1.0, reason_variable: str = "reason") -> Path:
     """Figure of a design or workspace map (see the module docstring); ``mark`` (a
     coordinate -> value dict) draws an extra point, e.g. an optimizer's optimum. The first
     coordinate is horizontal; panels wrap into rows of ``PANELS_PER_ROW``; a slice of more
     dimensions says where the others are held. In a workspace map, infeasible poses are
     grey and singular ones black, both in the legend. In a design map, designs that miss
     part of the workspace (coverage below 1) are hatched (2-D) or drawn as open circles
-    (1-D), and the best design is chosen among those reaching ``min_coverage``."""
+    (1-D), and the best design is chosen among those reaching ``min_coverage``. The mask
+    of a workspace map comes from ``reason_variable`` (``reason_numeric``: the Pinocchio
+    path's, joint limits of passive joints included). A colour scale whose top is a few
+    outliers is clipped at the 99th percentile (the colour bar says so)."""
     from matplotlib.patches import Patch
 
     names = _index_vars(ds)
@@ -114,7 +117,7 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
         extra = "".join(f", {d} = {_fmt_coord(ds, d, i)}" for d, i in mid.items())
         da = da.isel(mid)
         dims = dims[:2]
-        reason = ds["reason"].isel(mid) if workspace else None
+        reason = ds[reason_variable].isel(mid) if workspace else None
         coverage = ds["coverage"].isel(mid) if (not workspace and "coverage" in ds) else None
         hatched, masks = False, []
         partial_1d = None
@@ -136,15 +139,27 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
                 r = reason.transpose(ys, xs).values
                 ax.pcolormesh(x, y, np.where(r == Reason.SINGULAR, 1.0, np.where(r != Reason.FEASIBLE, 0.5, np.nan)),
                               cmap="gray_r", vmin=0, vmax=1, shading="nearest")
-                if ((r != Reason.FEASIBLE) & (r != Reason.SINGULAR)).any():
+                shown = ~np.isfinite(Z)  # where the grey and black layer is not covered by values
+                if ((r != Reason.FEASIBLE) & (r != Reason.SINGULAR) & shown).any():
                     masks.append(Patch(facecolor="0.5", label="not feasible (unreachable, joint limit, not converged)"))
-                if (r == Reason.SINGULAR).any():
+                if ((r == Reason.SINGULAR) & shown).any():
                     masks.append(Patch(facecolor="black", label="singular (inverse condition below the tolerance)"))
                 if (r == Reason.SINGULAR).all():
                     ax.text(0.5, 0.5, "every pose of this slice is singular:\nthe index is not defined here", transform=ax.transAxes,
                             ha="center", va="center", color="white", fontsize=9)
-            mesh = ax.pcolormesh(x, y, Z, shading="nearest", cmap="viridis", norm=_norm(da))
-            fig.colorbar(mesh, ax=ax, label=f"{name} [{da.attrs.get('units', '-')}]")
+            norm = _norm(da)
+            finite = Z[np.isfinite(Z)]
+            top = float(np.percentile(finite, 99)) if finite.size else np.nan
+            clipped = norm is None and finite.size > 20 and finite.max() - finite.min() > 3 * (top - finite.min()) > 0
+            if finite.size:  # a slice with no value at all gets no colour bar that would mean nothing
+                mesh = ax.pcolormesh(x, y, Z, shading="nearest", cmap="viridis", norm=norm, vmax=top if clipped else None)
+                fig.colorbar(mesh, ax=ax, extend="max" if clipped else "neither",
+                             label=f"{name} [{da.attrs.get('units', '-')}]" + (f" (clipped at the 99th percentile; max {finite.max():.3g})" if clipped else ""))
+            if workspace:  # a measure shown where the pose is not feasible (a joint limit): hatched over it
+                covered = (r != Reason.FEASIBLE) & np.isfinite(Z)
+                if covered.any() and _hatch_partial(ax, x, y, covered):
+                    masks.append(Patch(facecolor="none", edgecolor="0.5", hatch="///",
+                                       label="not feasible, measure shown (e.g. a joint limit)"))
             if coverage is not None:
                 hatched = _hatch_partial(ax, x, y, coverage.transpose(ys, xs).values < 1.0)
                 if hatched:

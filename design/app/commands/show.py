@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     mech = mechanism_at(args)
     x = pose_of(mech, args.pose, args.rotvec)
     res = closure.inverse_kinematics(mech, x)
-    label = ", ".join(f"{n}={v:.3g}" for n, v in zip(mech.task.names, x))
+    label = ", ".join(f"{n}={v:.3g} {u}" for n, v, u in zip(mech.task.names, x, mech.task.units))
     draw(mech, res.q, out, title=f"{mech.name} at {label}")
     print(f"wrote {out}")
     return 0
