@@ -282,3 +282,18 @@ def test_warm_starts_continue_on_the_working_mode_of_their_neighbour(rng):
             except ClosureError:
                 pass
     assert flips["direct"] > flips["continued"]  # the jumps the continuation removes do occur
+
+
+def test_actuator_stiffness_is_settable_and_printed():
+    """With rigid links the Cartesian stiffness is linear in the actuator springs: doubling
+    them doubles every principal stiffness; a count that fits no actuator set is refused."""
+    import json
+
+    one = json.loads(run_cli("stiffness", "puu3", "--rigid-links", "--actuator-stiffness", "1e6", "--json").stdout)
+    two = json.loads(run_cli("stiffness", "puu3", "--rigid-links", "--actuator-stiffness", "2e6,2e6,2e6", "--json").stdout)
+    assert [a["stiffness"] for a in two["model"]["actuator_stiffness"]] == [2e6] * 3
+    k1 = np.array(one["principal_stiffness"]["translational_N_per_m"])
+    k2 = np.array(two["principal_stiffness"]["translational_N_per_m"])
+    np.testing.assert_allclose(k2, 2 * k1, rtol=1e-9)
+    _refused(run_cli("stiffness", "puu3", "--actuator-stiffness", "1e6,2e6"), "one positive value per actuator (3)")
+    _refused(run_cli("stiffness", "puu3", "--actuator-stiffness", "0"), "must be positive finite numbers")

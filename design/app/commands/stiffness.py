@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 import numpy as np
@@ -10,6 +11,7 @@ import numpy as np
 from pardesign.app.common import add_mechanism_arguments, emit, finite, matrix, mechanism_at, parse_numbers, pose_of
 from pardesign.errors import UsageError
 from pardesign.kinematics import closure
+from pardesign.model.mechanism import Mechanism
 
 MAX_WRENCH = 1e9
 """Largest wrench component accepted [N or N m]: far beyond any load a linear model serves."""
@@ -23,6 +25,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--wrench", metavar="FX,FY,FZ,MX,MY,MZ", help="platform wrench [N, N m] (world axes, at the platform origin)")
     p.add_argument("--method", choices=["vjm", "msa"], default="vjm", help="virtual joint method or matrix structural analysis")
     p.add_argument("--rigid-links", action="store_true", help="actuator springs only (rigid links)")
+    p.add_argument("--actuator-stiffness", metavar="K[,K...]",
+                   help="actuator springs [N/m or N m/rad]: one for all actuators or one per actuator (default: the declaration's)")
     p.add_argument("--json", action="store_true", help="one JSON object")
 
 
@@ -30,6 +34,14 @@ def run_stiffness(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.analysis import stiffness
 
     mech = mechanism_at(args)
+    if args.actuator_stiffness is not None:
+        springs_given = tuple(parse_numbers(args.actuator_stiffness, "--actuator-stiffness"))
+        if not springs_given or not all(math.isfinite(k) and k > 0 for k in springs_given):
+            raise UsageError(f"--actuator-stiffness {args.actuator_stiffness!r} must be positive finite numbers [N/m or N m/rad]")
+        cls = type(mech.declaration)
+        # the declaration with other springs: a subclass, so every cache keyed by the class keeps them apart
+        variant = type(f"{cls.__name__}Springs", (cls,), {"actuator_stiffness": springs_given, "__module__": cls.__module__})
+        mech = Mechanism(variant(), mech.design)
     x = pose_of(mech, args.pose, args.rotvec)
     res = closure.inverse_kinematics(mech, x)
     method = stiffness.vjm_compliance if args.method == "vjm" else stiffness.msa_compliance
