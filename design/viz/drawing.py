@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -94,15 +95,15 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
     # joints drawn at one point (coaxial actuators of a coaxial SPM): spread along their axes
     groups: dict[tuple, list] = {}
     for j in record.joints:
-        groups.setdefault(tuple(np.round(display[j.name] / max(scale, 1e-9), 6)), []).append(j)
+        groups.setdefault(tuple(np.round(display[j.name] / float(max(scale, 1e-9)), 6)), []).append(j)
     for members in groups.values():
         for k, j in enumerate(members[1:], start=1):
             axis = rot[j.name] @ np.asarray(j.axes[0], dtype=float) if j.axes else np.array([0.0, 0.0, 1.0])
-            display[j.name] = display[j.name] + 0.2 * scale * k * axis / max(np.linalg.norm(axis), 1e-12)
+            display[j.name] = display[j.name] + 0.2 * scale * k * axis / max(float(np.linalg.norm(axis)), 1e-12)
 
     planar = _is_planar(mech, rot, record)
     fig = plt.figure(figsize=(6.4, 6.0))
-    ax = fig.add_subplot() if planar else fig.add_subplot(projection="3d")
+    ax: Any = fig.add_subplot() if planar else fig.add_subplot(projection="3d")  # 2-D or 3-D axes: one drawing code
 
     def P(points: np.ndarray) -> np.ndarray:  # the drawing's coordinates: x, y (top view) or x, y, z
         points = np.atleast_2d(points)
@@ -131,7 +132,7 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
         ax.plot(*P(np.vstack([display[f.joint], fp])).T, color="tab:blue", lw=2.2)
         if f.name in closure_frames and f.name != record.platform_frame:
             frame_points.append(fp)
-    shade = {} if planar else {"depthshade": False}
+    shade: dict[str, Any] = {} if planar else {"depthshade": False}
     for j in sorted(record.joints, key=lambda j: j.actuated):  # actuated drawn last, on top
         p = display[j.name]
         face = "tab:red" if j.actuated else "white"
@@ -147,11 +148,11 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
         cut_kinds.add(c.kind)
     plat = pm.data.oMf[pm.platform_frame_id]
     L = 0.6 * scale
-    for k, c in enumerate(("r", "g", "b")):
+    for k, colour in enumerate(("r", "g", "b")):
         tip = plat.translation + L * plat.rotation[:, k]
         if planar and k == 2:
             continue  # z points at the viewer
-        ax.plot(*P(np.vstack([plat.translation, tip])).T, color=c, lw=2.5)
+        ax.plot(*P(np.vstack([plat.translation, tip])).T, color=colour, lw=2.5)
     if len(frame_points) >= 2:
         poly = np.vstack(frame_points + [plat.translation]) if len(frame_points) == 2 else np.vstack(frame_points)
         centred = poly - poly.mean(axis=0)
