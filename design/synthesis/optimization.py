@@ -284,7 +284,9 @@ class _GridFunctions(_ScaledProblem):
 
     def evaluate(self, zv: np.ndarray) -> _Evaluation:
         """Means, margins and their derivatives in the scaled variables at ``zv``."""
-        zv = np.clip(np.asarray(zv, dtype=float), 0.0, 1.0)  # IPOPT may step a hair outside the bounds
+        zv = np.asarray(zv, dtype=float)
+        if np.all((zv > -1e-6) & (zv < 1 + 1e-6)):  # IPOPT may step a hair outside the bounds
+            zv = np.clip(zv, 0.0, 1.0)  # (a design far outside, such as a paper's, is evaluated where it is)
         key = zv.tobytes()
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
