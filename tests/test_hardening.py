@@ -40,6 +40,8 @@ def _refused(res, *fragments: str) -> None:
     (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--vary", "r=0.04:0.08:3", *GCI, "--out", "s.zarr"], ["--vary r is given twice"]),
     (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "s.zarr", "--scheduler", "not an address"], ["is not a scheduler address"]),
     (["analyze", "ankle_uprs", "--pose=1e300,0"], ["1e+300 [rad or m] from home", "not reachable"]),
+    (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:10000000", *GCI, "--threads", "--out", "s.zarr"], ["10,000,000 designs"]),
+    (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--set", "r=0.05", *GCI, "--out", "s.zarr"], ["r is both varied"]),
 ])
 def test_bad_input_is_refused_before_any_work(args, fragments, tmp_path):
     res = run_cli(*args, cwd=tmp_path, timeout=120)
@@ -297,3 +299,24 @@ def test_actuator_stiffness_is_settable_and_printed():
     np.testing.assert_allclose(k2, 2 * k1, rtol=1e-9)
     _refused(run_cli("stiffness", "puu3", "--actuator-stiffness", "1e6,2e6"), "one positive value per actuator (3)")
     _refused(run_cli("stiffness", "puu3", "--actuator-stiffness", "0"), "must be positive finite numbers")
+
+
+def test_an_unreachable_scheduler_is_refused_before_the_store_is_laid_out(tmp_path):
+    """Port 1 of this machine refuses connections: the client gives up after its 10 s
+    timeout, with one line, and no store is left."""
+    res = run_cli("sweep", "ankle_uprs", "--vary", "r=0.04:0.08:2", *GCI, "--out", "s.zarr", "--scheduler", "tcp://127.0.0.1:1",
+                  cwd=tmp_path, timeout=120)
+    _refused(res, "no Dask scheduler answers there")
+    assert [p.name for p in tmp_path.iterdir()] == []
+
+
+def test_a_numeric_workspace_of_absurd_size_ends_quickly(tmp_path):
+    """A box of +-1e300 rad: every pose but the middle one is refused before any
+    continuation starts (no hang), and the map is written with those poses not feasible."""
+    import xarray as xr
+
+    res = run_cli("map", "ankle_uprs", "--index", "gci", "--numeric", "--workspace", "theta_x=-1e300:1e300", "--counts", "3",
+                  "--out", "w.zarr", cwd=tmp_path, timeout=120)
+    assert res.returncode == 0, res.stderr
+    reasons = xr.open_zarr(tmp_path / "w.zarr", consolidated=False)["reason_numeric"].values
+    assert (reasons[[0, 2], :] != 0).all()  # theta_x = -+6.7e299: not reached
