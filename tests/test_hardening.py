@@ -32,8 +32,8 @@ def _refused(res, *fragments: str) -> None:
     (["map", "puu3", "--index", "gci", "--workspace", "x=-0.1:0.1", "--workspace", "x=-0.2:0.2", "--out", "m.zarr"], ["--workspace x is given twice"]),
     (["map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "/nonexistent-dir/m.zarr"], ["directory '/nonexistent-dir' does not exist"]),
     (["map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "m.nc", "--png", "/nonexistent-dir/m.png"], ["--png", "does not exist"]),
-    (["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--seed", "-1", "--out", "o"], ["--seed -1 must be a non-negative integer"]),
-    (["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--starts", "1000000000", "--out", "o"], ["--starts in 1..1000"]),
+    (["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--seed", "-1", "--out", "o"], ["--seed: '-1' must be a non-negative integer"]),
+    (["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--starts", "1000000000", "--out", "o"], ["--starts 1000000000 must be in 1..1000"]),
     (["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--set", "r=0.05", "--out", "o"], ["r is both varied"]),
     (["optimize", "ups3s", "--objective", "gci", "--vary", "l=0.5:1", "--vary", "l1=0.15:0.4", "--vary", "l3=0.3:2",
       "--method", "grid", "--grid-points", "1000", "--out", "o"], ["1,000,000,000 designs"]),
@@ -41,6 +41,18 @@ def _refused(res, *fragments: str) -> None:
     (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "s.zarr", "--scheduler", "not an address"], ["is not a scheduler address"]),
     (["analyze", "ankle_uprs", "--pose=1e300,0"], ["1e+300 [rad or m] from home", "not reachable"]),
     (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:10000000", *GCI, "--threads", "--out", "s.zarr"], ["10,000,000 designs"]),
+    (["stiffness", "puu3", "--actuator-stiffness", "1,,2,3"], ["'1,,2,3' has an empty item"]),
+    (["stiffness", "puu3", "--pose", "0,0,-0.9,"], ["has an empty item"]),
+    (["optimize", "puu3", "--objective", "gci", "--vary", "R=0.4:0.6", "--counts", "3", "--pareto", "gci:0", "--out", "o"],
+     ["--pareto 'gci:0': N = 0 must be in 2..50"]),
+    (["optimize", "puu3", "--objective", "gci", "--vary", "R=0.4:0.6", "--pareto", "nope:3", "--out", "o"], ["unknown index 'nope'"]),
+    (["optimize", "puu3", "--objective", "gci", "--vary", "R=0.4:0.6", "--starts", "0", "--out", "o"], ["--starts 0 must be in 1..1000"]),
+    (["optimize", "puu3", "--objective", "gci", "--vary", "R=0.4:0.6", "--seed", "1.5", "--out", "o"], ["'1.5' must be a non-negative integer"]),
+    (["map", "puu3", "--index", "gci", "--min-coverage", "0.5", "--out", "w.zarr"], ["--min-coverage applies to design maps"]),
+    (["map", "puu3", "--vary", "R=0.4:0.6:2", "--index", "gci", "--min-coverage", "abc", "--out", "w.zarr"], ["give a share of the workspace in 0..1"]),
+    (["map", "puu3", "--vary", "R=0.4:0.6:2", "--index", "gci", "--png", "", "--out", "w.nc"], ["--png '' is empty"]),
+    (["map", "puu3", "--vary", "R=0.6:0.4:2", "--index", "gci", "--out", "w.zarr"], ["LO must not exceed HI"]),
+    (["check", "puu3", "--set", "R=0.3", "--set", "R=0.4"], ["--set R is given twice (0.3 and 0.4)"]),
     (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--set", "r=0.05", *GCI, "--out", "s.zarr"], ["r is both varied"]),
 ])
 def test_bad_input_is_refused_before_any_work(args, fragments, tmp_path):
@@ -320,3 +332,20 @@ def test_a_numeric_workspace_of_absurd_size_ends_quickly(tmp_path):
     assert res.returncode == 0, res.stderr
     reasons = xr.open_zarr(tmp_path / "w.zarr", consolidated=False)["reason_numeric"].values
     assert (reasons[[0, 2], :] != 0).all()  # theta_x = -+6.7e299: not reached
+
+
+def test_an_existing_directory_that_is_not_a_store_is_never_replaced(tmp_path):
+    """A folder named like a store but holding the user's files: refused, files kept."""
+    folder = tmp_path / "results.zarr"
+    (folder / "sub").mkdir(parents=True)
+    (folder / "notes.txt").write_text("precious")
+    _refused(run_cli("map", "puu3", "--vary", "R=0.4:0.6:2", *GCI, "--out", str(folder)), "is a directory that is not a Zarr store")
+    assert (folder / "notes.txt").read_text() == "precious" and (folder / "sub").is_dir()
+
+
+def test_a_trajectory_csv_with_a_byte_order_mark_is_read(tmp_path):
+    """Spreadsheets write UTF-8 CSV with a byte-order mark: it is no part of the header."""
+    rows = "\n".join(f"{0.1 * k!r},{0.01 * k!r},0,0" for k in range(6))
+    (tmp_path / "bom.csv").write_bytes(("\ufefft,alpha1,alpha2,alpha3\n" + rows + "\n").encode("utf-8"))
+    res = run_cli("dynamics", "ups3s", "--trajectory", str(tmp_path / "bom.csv"), "--out", str(tmp_path / "out"))
+    assert res.returncode == 0, res.stderr

@@ -195,7 +195,7 @@ def test_best_point_skips_a_better_design_that_covers_little():
 
 def test_map_refuses_a_coverage_threshold_outside_0_1(tmp_path):
     res = run("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--index", "gci", "--min-coverage", "1.5", "--out", str(tmp_path / "m.zarr"))
-    assert res.returncode == 2 and "--min-coverage 1.5 must be a share of the workspace in 0..1" in res.stderr
+    assert res.returncode == 2 and "--min-coverage: '1.5' must be a share of the workspace in 0..1" in res.stderr
     assert "Traceback" not in res.stderr and not (tmp_path / "m.zarr").exists()
 
 

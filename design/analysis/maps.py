@@ -83,6 +83,8 @@ def parse_vary(text: str, declaration: MechanismDeclaration) -> tuple[str, np.nd
         raise DesignParameterError(f"--vary {text!r} must be NAME=LO:HI:N with numbers LO, HI and an integer N") from None
     if n < 1 or not (np.isfinite(lo) and np.isfinite(hi)):
         raise DesignParameterError(f"--vary {text!r}: N must be >= 1 and LO, HI finite")
+    if hi < lo:
+        raise DesignParameterError(f"--vary {text!r}: LO must not exceed HI (a grid runs upwards)")
     if n == 1 and lo != hi:
         raise DesignParameterError(f"--vary {text!r}: one value (N = 1) needs LO = HI; give N >= 2 to span {lo:g}..{hi:g}, or --set {name}=VALUE")
     prm.check(lo)

@@ -24,6 +24,28 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}")
 
 
+def share(text: str) -> float:
+    """An argparse type: a number in 0..1 (a share of the workspace)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number; give a share of the workspace in 0..1") from None
+    if not 0.0 <= v <= 1.0:  # NaN fails too
+        raise argparse.ArgumentTypeError(f"{text!r} must be a share of the workspace in 0..1")
+    return v
+
+
+def non_negative_int(text: str) -> int:
+    """An argparse type: an integer >= 0 (a random seed)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a non-negative integer") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a non-negative integer")
+    return v
+
+
 def mechanism_help() -> str:
     return f"one of: {', '.join(mechanisms.names())}"
 
@@ -65,13 +87,19 @@ def parse_sets(items: Sequence[str] | None) -> dict[str, str]:
         if "=" not in item:
             raise UsageError(f"--set {item!r} must be NAME=VALUE")
         k, v = item.split("=", 1)
+        if k.strip() in out:
+            raise UsageError(f"--set {k.strip()} is given twice ({out[k.strip()]} and {v.strip()}); give each parameter once")
         out[k.strip()] = v.strip()
     return out
 
 
 def parse_numbers(text: str, what: str) -> list[float]:
+    """Comma-separated numbers; an empty item (``1,,2``, a trailing comma) is refused, not skipped."""
+    items = text.split(",")
+    if any(t.strip() == "" for t in items):
+        raise PoseError(f"{what} {text!r} has an empty item; give comma-separated numbers")
     try:
-        return [float(t) for t in text.split(",") if t.strip() != ""]
+        return [float(t) for t in items]
     except ValueError:
         raise PoseError(f"{what} {text!r} must be comma-separated numbers") from None
 
@@ -192,6 +220,9 @@ def output_file(text: str, flag: str = "--out", directory_store: bool = False) -
             raise UsageError(f"{flag} {text!r} is a file; a {out.suffix or 'store'} store is a directory")
         if not directory_store and out.is_dir():
             raise UsageError(f"{flag} {text!r} is a directory; expected a file")
+        if directory_store and any(out.iterdir()) and not (out / "zarr.json").is_file() and not (out / ".zgroup").is_file():
+            # replacing it would delete whatever the user keeps there
+            raise UsageError(f"{flag} {text!r} is a directory that is not a Zarr store; remove it or choose another name")
     _writable_directory(out.parent if str(out.parent) else Path("."), flag, text)
     return out
 

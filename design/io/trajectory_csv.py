@@ -31,7 +31,7 @@ def from_csv(path: str | Path, declaration: MechanismDeclaration) -> Trajectory:
     path = Path(path)
     names = list(declaration.task.names)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark (spreadsheet exports) is no part of the header
     except (OSError, UnicodeDecodeError) as exc:
         raise TrajectoryError(f"cannot read trajectory file {str(path)!r}: {exc}") from None
     rows = list(csv.reader(text.splitlines()))

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from pardesign.app.common import trajectory_help, add_mechanism_arguments, declaration, output_directory, parse_sets
+from pardesign.app.common import add_mechanism_arguments, declaration, output_directory, parse_sets, trajectory_help
 from pardesign.model.mechanism import Mechanism
 
 NAME = "dynamics"
@@ -18,7 +18,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_mechanism_arguments(p, pose=False)
     p.add_argument("--trajectory", required=True, metavar="NAME|FILE.csv", help=trajectory_help())
     p.add_argument("--samples", type=int, default=301, help="samples of a built-in trajectory (default 301)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing, in an existing directory)")
 
 
 def run_dynamics(args: argparse.Namespace) -> dict[str, Any]:

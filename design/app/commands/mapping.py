@@ -7,8 +7,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pardesign.app.common import (index_help, check_vary_against_set, check_work, declaration, mechanism_help, output_file, parse_counts,
-                                  parse_sets, task_bounds)
+from pardesign.app.common import (check_vary_against_set, check_work, declaration, index_help, mechanism_help, output_file, parse_counts,
+                                  parse_sets, share, task_bounds)
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
@@ -27,7 +27,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--path", choices=["closed-form", "generic"], default=None,
                    help="index path (default: the closed form where it exists and agrees with the closure, else generic)")
     p.add_argument("--numeric", action="store_true", help="workspace map: add the Pinocchio path's reasons and type-I/II measures")
-    p.add_argument("--min-coverage", type=float, default=1.0, metavar="C",
+    p.add_argument("--min-coverage", type=share, default=None, metavar="C",
                    help="design map: the best design among those reaching this share of the workspace (0..1, default 1: all of it)")
     p.add_argument("--out", required=True, metavar="FILE.zarr|FILE.nc", help="xarray store to write")
     p.add_argument("--png", default=None, metavar="FILE.png", help="figure (default: next to --out)")
@@ -43,6 +43,8 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     out = Path(args.out)
     if out.suffix not in (".zarr", ".nc"):
         raise UsageError(f"--out {args.out!r} must end in .zarr or .nc")
+    if args.png is not None and not args.png.strip():
+        raise UsageError("--png '' is empty; give FILE.png or leave --png out (a figure next to --out)")
     png = Path(args.png) if args.png else out.with_suffix(".png")
     if png.suffix != ".png":
         raise UsageError(f"--png {args.png!r} must end in .png")
@@ -52,8 +54,9 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     settings = IndexSettings(characteristic_length=args.characteristic_length)
     bounds = task_bounds(decl, args.workspace)
     sets = parse_sets(args.set)
-    if not 0.0 <= args.min_coverage <= 1.0:  # NaN fails too
-        raise UsageError(f"--min-coverage {args.min_coverage!r} must be a share of the workspace in 0..1")
+    if args.min_coverage is not None and not args.vary:
+        raise UsageError("--min-coverage applies to design maps (with --vary): a workspace map has no coverage per design")
+    min_coverage = 1.0 if args.min_coverage is None else args.min_coverage
     if args.vary and args.numeric:
         raise UsageError("--numeric applies to workspace maps (without --vary)")
     if args.vary:
@@ -72,14 +75,14 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
 
     staged = temporary_sibling(png)
     try:
-        plot_map(ds, staged, min_coverage=args.min_coverage)
+        plot_map(ds, staged, min_coverage=min_coverage)
         write_store(ds, out)
         staged.replace(png)
     finally:
         staged.unlink(missing_ok=True)
     names = [n.strip() for n in ds.attrs["indices"].split(",")]
-    return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": args.min_coverage,
-            "best": {n: best_point(ds, n, args.min_coverage) for n in names}}
+    return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": min_coverage,
+            "best": {n: best_point(ds, n, min_coverage) for n in names}}
 
 
 def run(args: argparse.Namespace) -> int:

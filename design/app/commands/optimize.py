@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any, Sequence
 
-from pardesign.app.common import index_help, check_vary_against_set, check_work, declaration, mechanism_help, output_directory, parse_sets
+from pardesign.app.common import (check_vary_against_set, check_work, declaration, index_help, mechanism_help, non_negative_int,
+                                  output_directory, parse_sets)
 from pardesign.errors import UsageError
 
 MAX_STARTS = 1000
@@ -27,12 +28,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
     p.add_argument("--stroke-margin", type=float, default=0.0, metavar="D", help="keep actuators D [m or rad] inside their strokes")
     p.add_argument("--starts", type=int, default=4, help="multistart: number of starts, the first at the box centre (default 4)")
-    p.add_argument("--seed", type=int, default=0, help="multistart: random seed (default 0)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="multistart: random seed, a non-negative integer (default 0)")
     p.add_argument("--grid-points", type=int, default=11, help="grid: points per variable (default 11)")
     p.add_argument("--pareto", metavar="INDEX:N", help="also an epsilon-constraint Pareto front against INDEX with N levels")
     p.add_argument("--path", choices=["closed-form", "generic"], default=None,
                    help="index path (default: the closed form where it exists, agrees with the closure and suffices)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing, in an existing directory)")
 
 
 def parse_bounds(items: Sequence[str]) -> list[tuple[str, float, float]]:
@@ -58,10 +59,19 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
 
     decl = declaration(args.mechanism)
     out = output_directory(args.out)
-    if not 2 <= args.counts <= 200 or not 1 <= args.starts <= MAX_STARTS or not 2 <= args.grid_points <= 1000:
-        raise UsageError(f"--counts must be in 2..200, --starts in 1..{MAX_STARTS}, --grid-points in 2..1000")
-    if args.seed < 0:
-        raise UsageError(f"--seed {args.seed} must be a non-negative integer")
+    for flag, value, lo, hi in (("--counts", args.counts, 2, 200), ("--starts", args.starts, 1, MAX_STARTS), ("--grid-points", args.grid_points, 2, 1000)):
+        if not lo <= value <= hi:
+            raise UsageError(f"{flag} {value} must be in {lo}..{hi}")
+    pareto = None
+    if args.pareto:  # checked before the work
+        second, _, n = args.pareto.partition(":")
+        try:
+            levels_n = int(n)
+        except ValueError:
+            raise UsageError(f"--pareto {args.pareto!r} must be INDEX:N with N an integer in 2..50") from None
+        if not 2 <= levels_n <= 50:
+            raise UsageError(f"--pareto {args.pareto!r}: N = {levels_n} must be in 2..50")
+        pareto = (opt.resolve_index(second), levels_n)
     vary = parse_bounds(args.vary)
     sets = parse_sets(args.set)
     check_vary_against_set([n for n, _, _ in vary], sets)
@@ -78,16 +88,10 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
         "workspace_counts": problem.counts, "index_path": problem.path, "result": result.as_dict(),
         "provenance": provenance(base_design=problem.base_design, workspace={n: list(b) for n, b in zip(decl.task.names, decl.prescribed_workspace)},
                                  workspace_counts=problem.counts)}
-    if args.pareto:
-        name, _, n = args.pareto.partition(":")
-        try:
-            levels_n = int(n)
-        except ValueError:
-            raise UsageError(f"--pareto {args.pareto!r} must be INDEX:N") from None
-        if not 2 <= levels_n <= 50:
-            raise UsageError("--pareto N must be in 2..50")
+    if pareto is not None:
+        name, levels_n = pareto
         rows = opt.pareto_study(problem, name, levels_n)
-        plot_pareto(problem, opt.resolve_index(name), rows, out / "pareto.png")
+        plot_pareto(problem, name, rows, out / "pareto.png")
         doc["pareto"] = rows
     write_json(doc, out / "optimum.json")
     plot_optimum(problem, result, opt.optimum_map(problem, result), out / "optimum.png")

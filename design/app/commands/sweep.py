@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from pardesign.app.common import index_help, check_vary_against_set, check_work, declaration, mechanism_help, output_file, parse_sets
+from pardesign.app.common import check_vary_against_set, check_work, declaration, index_help, mechanism_help, output_file, parse_sets
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
