@@ -13,12 +13,12 @@ from pathlib import Path
 from types import ModuleType
 from typing import Sequence
 
-from pardesign.app.commands import analyze, bench, check, dynamics, listing, mapping, optimize, reproduce, show, stiffness, sweep
+from pardesign.app.commands import analyze, bench, check, dynamics, export, listing, mapping, optimize, reproduce, show, stiffness, sweep
 from pardesign.app.common import Parser
 from pardesign import __version__
 from pardesign.errors import MechanismError
 
-COMMANDS: dict[str, ModuleType] = {m.NAME: m for m in (listing, analyze, check, mapping, show, dynamics, stiffness, optimize, sweep, reproduce, bench)}
+COMMANDS: dict[str, ModuleType] = {m.NAME: m for m in (listing, analyze, check, mapping, show, dynamics, stiffness, export, optimize, sweep, reproduce, bench)}
 """Command name -> module with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> exit status``."""
 
 
