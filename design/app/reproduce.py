@@ -400,7 +400,7 @@ def show(out: Path, reduced: bool = False) -> dict[str, Any]:
         mech = Mechanism(mechanisms.get(name))
         x = mech.home_pose() + pose_offset(mech, (0.2, -0.15, 0.1), (0.04, -0.03, -0.05))
         res = closure.inverse_kinematics(mech, x)
-        label = ", ".join(f"{n}={v:.3g}" for n, v in zip(mech.task.names, x))
+        label = ", ".join(f"{n}={v:.3g} {u}" for n, v, u in zip(mech.task.names, x, mech.task.units))
         written[name] = str(draw(mech, res.q, out / f"show_{name}.png", f"{name} at {label}"))
     return written
 

@@ -50,7 +50,7 @@ def plot_pareto(problem: Problem, second: str, rows: list[dict], path: str | os.
     if pts:
         ax.plot(*zip(*pts), "o-")
     ax.set_xlabel(f"mean {second} [{index_unit(second, problem.declaration.task.kind)}]")
-    ax.set_ylabel(f"mean {problem.objective}")
+    ax.set_ylabel(f"mean {problem.objective} [{index_unit(problem.objective, problem.declaration.task.kind)}]")
     ax.set_title(f"{problem.declaration.name}: Pareto front (epsilon-constraint)", fontsize=10)
     ax.grid(alpha=0.3)
     return save_figure(fig, path)
