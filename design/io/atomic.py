@@ -10,6 +10,7 @@ left (its process is gone).
 
 from __future__ import annotations
 
+import glob
 import os
 import shutil
 import uuid
@@ -24,7 +25,8 @@ def temporary_sibling(path: Path, tag: str = "tmp") -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}-{uuid.uuid4().hex[:8]}.{tag}")
 
 
-def _alive(pid: int) -> bool:
+def process_alive(pid: int) -> bool:
+    """Whether a process of this id runs (another user's counts as running)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -41,19 +43,14 @@ def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
     if not target.parent.is_dir():
         return removed
     for tag in ("tmp", "old"):
-        for tmp in target.parent.glob(f".{glob_escape(target.name)}.*-*.{tag}"):
+        for tmp in target.parent.glob(f".{glob.escape(target.name)}.*-*.{tag}"):
             pid_text = tmp.name[len(target.name) + 2:].split("-", 1)[0]
-            if pid_text.isdigit() and not _alive(int(pid_text)):
+            if pid_text.isdigit() and not process_alive(int(pid_text)):
                 _remove(tmp)
                 removed.append(tmp)
     return removed
 
 
-def glob_escape(name: str) -> str:
-    """``name`` with glob metacharacters escaped."""
-    import glob
-
-    return glob.escape(name)
 
 
 def _remove(path: Path) -> None:

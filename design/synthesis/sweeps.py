@@ -187,7 +187,7 @@ class _store_lock:
         self.path = store.with_name(f".{store.name}.lock")
 
     def __enter__(self) -> "_store_lock":
-        from pardesign.io.atomic import _alive
+        from pardesign.io.atomic import process_alive
 
         for _ in range(2):
             try:
@@ -197,7 +197,7 @@ class _store_lock:
                     owner = int(self.path.read_text().strip() or "0")
                 except (OSError, ValueError):
                     owner = 0
-                if owner and _alive(owner):
+                if owner and process_alive(owner):
                     raise SweepError(f"another sweep (process {owner}) is writing {self.path.name[1:-5]}; "
                                      "wait for it, or remove the lock file if it is gone") from None
                 self.path.unlink(missing_ok=True)  # a killed sweep's lock
