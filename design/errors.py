@@ -26,6 +26,11 @@ class DeclarationError(MechanismError):
     """A mechanism declaration that is inconsistent (duplicate names, unknown parents...)."""
 
 
+class MechanismFileError(MechanismError, ValueError):
+    """A mechanism file (MJCF) that cannot be read, or that holds what a mechanism here
+    cannot be (a floating base, an unsupported joint, an unknown actuated joint...)."""
+
+
 class InfeasibleDesignError(MechanismError, ValueError):
     """A design inside the parameter bounds whose geometry cannot be assembled."""
 

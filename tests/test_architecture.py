@@ -21,7 +21,9 @@ ALLOWED = {  # layer -> the pardesign modules (prefixes) it may import
     "kinematics": BASE | {"pardesign.model", "pardesign.kinematics"},
     "analysis": BASE | {"pardesign.model", "pardesign.kinematics", "pardesign.analysis"},
     "synthesis": BASE | {"pardesign.model", "pardesign.kinematics", "pardesign.analysis", "pardesign.synthesis", "pardesign.io.atomic"},
-    "io": BASE | {"pardesign.model", "pardesign.analysis", "pardesign.io"},
+    # io reads files into declarations: the MJCF import closes the file's home (kinematics) and
+    # resolves the registered mechanism whose task coordinates a file borrows (mechanisms)
+    "io": BASE | {"pardesign.model", "pardesign.kinematics", "pardesign.analysis", "pardesign.io", "pardesign.mechanisms"},
     "viz": BASE | {"pardesign.model", "pardesign.kinematics", "pardesign.analysis", "pardesign.synthesis", "pardesign.io", "pardesign.viz"},
     "mechanisms": {"pardesign.errors", "pardesign.model", "pardesign.mechanisms"},
 }

@@ -222,6 +222,8 @@ class IndexModel:
                 """``argmin |G Z - B|`` by the corrected semi-normal equations: the normal
                 equations and one refinement step on the residual, as accurate as QR near
                 constraint singularities (where the normal equations alone lose cond(G))."""
+                if B.size2() == 0:  # no design parameters (a fixed imported design)
+                    return ca.SX(G.size2(), 0)
                 Z = cholesky_solve(factor, ca.mtimes(G.T, B))
                 return Z + cholesky_solve(factor, ca.mtimes(G.T, B - ca.mtimes(G, Z)))
 

@@ -47,7 +47,42 @@ def non_negative_int(text: str) -> int:
 
 
 def mechanism_help() -> str:
-    return f"one of: {', '.join(mechanisms.names())}"
+    return f"one of: {', '.join(mechanisms.names())}; or an MJCF file FILE.xml (see the import options)"
+
+
+def add_import_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of an MJCF mechanism file (``pardesign.io.mjcf_import``); a file
+    written by ``export`` needs none of them."""
+    g = p.add_argument_group("MJCF import (when the mechanism is FILE.xml)")
+    g.add_argument("--actuated", metavar="J1,J2,...", help="actuated joints (default: the file's actuators)")
+    g.add_argument("--platform", metavar="SITE", help="the site the task coordinates describe (default: platform)")
+    g.add_argument("--task", metavar="KIND", help="orientation (roll, pitch, yaw from home), translation or point "
+                   "(x, y, z), planar (x, y, phi)")
+    g.add_argument("--like", metavar="MECH", help="use a registered mechanism's task coordinates, workspace and "
+                   "actuator stiffnesses")
+    g.add_argument("--length", action="append", metavar="NAME=TARGET[+TARGET...]:LO:HI",
+                   help="design parameter [m]: the length of joint or site placements; repeatable")
+    g.add_argument("--offset", action="append", metavar="NAME=TARGET[+TARGET...]:X,Y,Z:LO:HI",
+                   help="design parameter [m]: a displacement of placements along a direction (parent frame); repeatable")
+
+
+def _placement_parameters(args: argparse.Namespace) -> list[Any]:
+    from pardesign.io.mjcf_import import PlacementParameter
+
+    out = []
+    for flag, kind in (("--length", "length"), ("--offset", "offset")):
+        for item in getattr(args, flag[2:], None) or []:
+            form = "NAME=TARGET[+TARGET...]:LO:HI" if kind == "length" else "NAME=TARGET[+TARGET...]:X,Y,Z:LO:HI"
+            name, sep, rest = item.partition("=")
+            parts = rest.rsplit(":", 2 if kind == "length" else 3)  # targets first: they may hold a colon
+            if not sep or not name.strip() or len(parts) != (3 if kind == "length" else 4) or not parts[0].strip():
+                raise UsageError(f"{flag} {item!r} must be {form}")
+            lo, hi = parse_numbers(f"{parts[-2]},{parts[-1]}", f"{flag} {name.strip()} bounds")
+            axis = tuple(parse_numbers(parts[1], f"{flag} {name.strip()} direction")) if kind == "offset" else None
+            if axis is not None and len(axis) != 3:
+                raise UsageError(f"{flag} {item!r}: the direction must be three numbers X,Y,Z")
+            out.append(PlacementParameter(name.strip(), tuple(t.strip() for t in parts[0].split("+")), kind, lo, hi, axis))
+    return out
 
 
 def index_help(what: str) -> str:
@@ -70,14 +105,27 @@ def add_mechanism_arguments(p: argparse.ArgumentParser, pose: bool = True) -> No
     """The arguments of a command that works on one mechanism at one design (and pose)."""
     p.add_argument("mechanism", help=mechanism_help())
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
+    add_import_arguments(p)
     if pose:
         p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
         p.add_argument("--rotvec", metavar="X,Y,Z", help="platform rotation vector [rad], instead of --pose (orientation mechanisms)")
 
 
-def declaration(name: str) -> MechanismDeclaration:
-    """The registered declaration ``name`` (an ``UnknownMechanismError`` naming the allowed)."""
-    return mechanisms.get(name)
+def declaration(args: argparse.Namespace) -> MechanismDeclaration:
+    """The declaration ``args.mechanism`` names: a registered one (an ``UnknownMechanismError``
+    naming the allowed), or an MJCF file read with the import options."""
+    from pardesign.io.mjcf_import import from_mjcf, is_mjcf_path
+
+    name = args.mechanism
+    if not is_mjcf_path(name):
+        used = [f"--{k}" for k in ("actuated", "platform", "task", "like", "length", "offset") if getattr(args, k, None)]
+        if used:
+            raise UsageError(f"{', '.join(used)} apply to an MJCF file (FILE.xml), not to the registered {name}")
+        return mechanisms.get(name)
+    actuated = getattr(args, "actuated", None)
+    return from_mjcf(name, actuated=[a.strip() for a in actuated.split(",") if a.strip()] if actuated else None,
+                     platform=getattr(args, "platform", None), task=getattr(args, "task", None),
+                     like=getattr(args, "like", None), parameters=_placement_parameters(args))
 
 
 def parse_sets(items: Sequence[str] | None) -> dict[str, str]:
@@ -106,7 +154,7 @@ def parse_numbers(text: str, what: str) -> list[float]:
 
 def mechanism_at(args: argparse.Namespace) -> Mechanism:
     """The mechanism named by ``args.mechanism`` at the design of ``args.set``."""
-    return Mechanism(declaration(args.mechanism), parse_sets(args.set))
+    return Mechanism(declaration(args), parse_sets(args.set))
 
 
 def pose_of(mech: Mechanism, pose: str | None, rotvec: str | None = None) -> np.ndarray:

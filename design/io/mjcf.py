@@ -15,6 +15,7 @@ relative pose at ``q``); actuated joints get a ``motor``. All chains hang from o
 
 from __future__ import annotations
 
+import json
 import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -24,6 +25,10 @@ import pinocchio as pin
 
 from pardesign.io.atomic import write_text
 from pardesign.model.mechanism import Mechanism
+
+METADATA = "pardesign."
+"""Prefix of the ``<custom><text>`` entries naming the exported mechanism, its design,
+platform site, task kind and actuated joints (read back by ``pardesign.io.mjcf_import``)."""
 
 BASE = "base"
 """The fixed body every chain hangs from."""
@@ -46,6 +51,11 @@ def mjcf_document(mech: Mechanism, q: np.ndarray) -> str:
     root = ET.Element("mujoco", model=mech.name)
     ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true")
     ET.SubElement(root, "option", gravity="0 0 -9.81")
+    custom = ET.SubElement(root, "custom")  # what ``from_mjcf`` needs to read the file back as this mechanism
+    for key, value in (("like", mech.name), ("design", json.dumps(mech.design, sort_keys=True)),
+                       ("platform", pm.record.platform_frame), ("task", mech.task.kind),
+                       ("actuated", ",".join(j.name for j in pm.record.joints if j.actuated))):
+        ET.SubElement(custom, "text", name=f"{METADATA}{key}", data=value)
     world = ET.SubElement(root, "worldbody")
     base = ET.SubElement(world, "body", name=BASE, pos="0 0 0")
     ET.SubElement(base, "inertial", pos="0 0 0", mass="0", diaginertia="0 0 0")
@@ -73,8 +83,11 @@ def mjcf_document(mech: Mechanism, q: np.ndarray) -> str:
             ET.SubElement(body, "joint", name=j.name, type="ball")
         inertia = inertias.get(j.name, pin.Inertia.Zero())  # a massless link is written with zero inertia, not left out
         I = inertia.inertia
-        ET.SubElement(body, "inertial", pos=_vec(inertia.lever), mass=f"{inertia.mass:.17g}",
-                      fullinertia=_vec([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
+        if np.any(I != 0.0):
+            ET.SubElement(body, "inertial", pos=_vec(inertia.lever), mass=f"{inertia.mass:.17g}",
+                          fullinertia=_vec([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
+        else:  # MuJoCo refuses a zero ``fullinertia`` (not positive definite) but reads a zero ``diaginertia``
+            ET.SubElement(body, "inertial", pos=_vec(inertia.lever), mass=f"{inertia.mass:.17g}", diaginertia="0 0 0")
         elements[j.name] = body
     for f in record.frames:
         M = f.placement

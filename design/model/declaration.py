@@ -323,6 +323,19 @@ class MechanismDeclaration(abc.ABC):
         model ``J^-T diag(actuator_stiffness) J^-1``."""
         return None
 
+    def home_configuration(self, design: Mapping[str, float]) -> np.ndarray | None:
+        """Optional: the whole closed home configuration ``q`` (Pinocchio's layout) at a
+        numeric design, for declarations whose home cannot be written as joint ``home``
+        values (imported models, whose balls may be turned at home). ``None`` (the
+        default): 1-DoF joints at their declared ``home``, the others neutral."""
+        return None
+
+    def trajectory_owner(self) -> str:
+        """The registered mechanism whose built-in trajectories (task coordinates over
+        time) this declaration can follow: itself, or the one an import borrows its task
+        coordinates from."""
+        return self.name
+
     def elastic_links(self, p: Mapping[str, float]) -> list:
         """Optional: the flexible links (``pardesign.model.elastic.ElasticLink``) of the
         stiffness models, at numeric design values; none by default (rigid links)."""

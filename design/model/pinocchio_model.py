@@ -164,7 +164,14 @@ class PinocchioModel:
 
     @cached_property
     def q_home(self) -> np.ndarray:
-        """The declared home configuration (1-DoF joints at ``home``, others neutral)."""
+        """The declared home configuration (1-DoF joints at ``home``, others neutral, or
+        the declaration's ``home_configuration``)."""
+        given = self.declaration.home_configuration(self.design)
+        if given is not None:
+            q_given = np.asarray(given, dtype=float).reshape(-1)
+            if q_given.size != self.nq:
+                raise DeclarationError(f"{self.declaration.name}: home configuration has {q_given.size} values; the model has nq = {self.nq}")
+            return q_given.copy()
         q = pin.neutral(self.model)
         for j in self.record.joints:
             if JOINT_KINDS[j.kind] == 1:

@@ -10,6 +10,7 @@ from pardesign.errors import UsageError
 from pardesign.kinematics import closure
 from pardesign.kinematics import velocity as kinematics
 from pardesign.model import symbolic as sm
+from pardesign.model.declaration import MechanismDeclaration
 from pardesign.model.mechanism import Mechanism
 
 NAME = "analyze"
@@ -21,9 +22,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="one JSON object")
 
 
-def analyze(name: str, sets: dict[str, str], pose: list[float] | None, rotvec: list[float] | None) -> dict[str, Any]:
+def analyze(decl: MechanismDeclaration, sets: dict[str, str], pose: list[float] | None, rotvec: list[float] | None) -> dict[str, Any]:
     """Close the mechanism at a pose and report its kinematic analysis as a dict."""
-    mech = Mechanism(declaration(name), sets)
+    mech = Mechanism(decl, sets)
     if pose is not None and rotvec is not None:
         raise UsageError("give either --pose or --rotvec, not both")
     if rotvec is not None:
@@ -41,7 +42,7 @@ def analyze(name: str, sets: dict[str, str], pose: list[float] | None, rotvec: l
         ji = pm.joints[jn]
         passive[jn] = [float(v) for v in res.q[ji.idx_q : ji.idx_q + ji.nq]]
     return {
-        "mechanism": name,
+        "mechanism": decl.name,
         "design": mech.design,
         "pose": {n: float(v) for n, v in zip(mech.task.names, x)},
         "pose_units": dict(zip(mech.task.names, mech.task.units)),
@@ -108,4 +109,4 @@ def print_analysis(a: dict[str, Any]) -> None:
 def run(args: argparse.Namespace) -> int:
     pose = parse_numbers(args.pose, "--pose") if args.pose is not None else None
     rotvec = parse_numbers(args.rotvec, "--rotvec") if args.rotvec is not None else None
-    return emit(analyze(args.mechanism, parse_sets(args.set), pose, rotvec), args.json, print_analysis)
+    return emit(analyze(declaration(args), parse_sets(args.set), pose, rotvec), args.json, print_analysis)

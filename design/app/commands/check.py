@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pardesign.app.common import declaration, emit, mechanism_help, parse_sets
+from pardesign.app.common import add_import_arguments, declaration, emit, mechanism_help, parse_sets
 
 NAME = "check"
 HELP = "consistency checks of a declaration: home closed, mobility, twin = Pinocchio, closed form, Jacobians"
@@ -12,6 +12,7 @@ HELP = "consistency checks of a declaration: home closed, mobility, twin = Pinoc
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mechanism", help=mechanism_help())
+    add_import_arguments(p)
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
     p.add_argument("--json", action="store_true", help="one JSON object")
 
@@ -28,7 +29,7 @@ def print_report(doc: dict) -> None:
 def run(args: argparse.Namespace) -> int:
     from pardesign.analysis.consistency import run_checks
 
-    decl = declaration(args.mechanism)
+    decl = declaration(args)
     checks = run_checks(decl, parse_sets(args.set))
     ran = [c for c in checks if c.passed is not None]
     doc = {"mechanism": decl.name, "checks": [c.as_dict() for c in checks], "ran": len(ran), "passed": sum(bool(c.passed) for c in ran)}

@@ -27,12 +27,12 @@ def run_dynamics(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.io.trajectory_csv import from_csv
     from pardesign.viz.dynamics_plot import plot_dynamics
 
-    decl = declaration(args.mechanism)
+    decl = declaration(args)
     mech = Mechanism(decl, parse_sets(args.set))
     if args.trajectory.endswith(".csv"):
         traj = from_csv(args.trajectory, decl)
     else:
-        traj = trajectories.builtin(args.trajectory, decl.name, args.samples)
+        traj = trajectories.builtin(args.trajectory, decl.trajectory_owner(), args.samples)
     out = output_directory(args.out)
     result = dynamics.inverse_dynamics(mech, traj)
     out.mkdir(parents=True, exist_ok=True)

@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pardesign.app.common import (check_vary_against_set, check_work, declaration, index_help, mechanism_help, output_file, parse_counts,
+from pardesign.app.common import (add_import_arguments, check_vary_against_set, check_work, declaration, index_help, mechanism_help, output_file, parse_counts,
                                   parse_sets, share, task_bounds)
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
@@ -18,6 +18,7 @@ HELP = "design map (global indices over design parameters) or workspace map (loc
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mechanism", help=mechanism_help())
+    add_import_arguments(p)
     p.add_argument("--vary", action="append", metavar="NAME=LO:HI:N", help="design parameter grid; none: a workspace map")
     p.add_argument("--index", nargs="+", required=True, metavar="NAME", help=index_help("local indices (design maps show their workspace means)"))
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
@@ -39,7 +40,7 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.io.stores import write_store
     from pardesign.viz.plots import plot_map
 
-    decl = declaration(args.mechanism)
+    decl = declaration(args)
     out = Path(args.out)
     if out.suffix not in (".zarr", ".nc"):
         raise UsageError(f"--out {args.out!r} must end in .zarr or .nc")

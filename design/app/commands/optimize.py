@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any, Sequence
 
-from pardesign.app.common import (check_vary_against_set, check_work, declaration, index_help, mechanism_help, non_negative_int,
+from pardesign.app.common import (add_import_arguments, check_vary_against_set, check_work, declaration, index_help, mechanism_help, non_negative_int,
                                   output_directory, parse_sets)
 from pardesign.errors import UsageError
 
@@ -18,6 +18,7 @@ HELP = "optimal design: IPOPT with exact gradients, multistart, or a grid search
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mechanism", help=mechanism_help())
+    add_import_arguments(p)
     p.add_argument("--objective", required=True, metavar="INDEX", help=index_help("local index whose workspace mean is optimised"))
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI", help="design variable and bounds; repeatable")
     p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE|passive_limits",
@@ -57,7 +58,7 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.synthesis import optimization as opt
     from pardesign.viz.optimization_plots import plot_optimum, plot_pareto
 
-    decl = declaration(args.mechanism)
+    decl = declaration(args)
     out = output_directory(args.out)
     for flag, value, lo, hi in (("--counts", args.counts, 2, 200), ("--starts", args.starts, 1, MAX_STARTS), ("--grid-points", args.grid_points, 2, 1000)):
         if not lo <= value <= hi:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from pardesign.app.common import check_vary_against_set, check_work, declaration, index_help, mechanism_help, output_file, parse_sets
+from pardesign.app.common import add_import_arguments, check_vary_against_set, check_work, declaration, index_help, mechanism_help, output_file, parse_sets
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
@@ -15,6 +15,7 @@ HELP = "N-D design sweep on Dask into a chunked Zarr store (resumable)"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mechanism", help=mechanism_help())
+    add_import_arguments(p)
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI:N", help="design grid axis; repeatable")
     p.add_argument("--index", nargs="+", required=True, metavar="NAME", help=index_help("local indices (their workspace means)"))
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
@@ -32,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from pardesign.analysis.maps import parse_vary
     from pardesign.synthesis.sweeps import run_sweep
 
-    decl = declaration(args.mechanism)
+    decl = declaration(args)
     vary = [parse_vary(v, decl) for v in args.vary]
     if not 2 <= args.counts <= 500:
         raise UsageError("--counts must be in 2..500")
