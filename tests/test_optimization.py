@@ -18,6 +18,7 @@ from pardesign.synthesis.optimization import (
     Problem,
     pareto_front,
     solve_grid,
+    solve,
     solve_ipopt,
     solve_multistart,
 )
@@ -212,3 +213,14 @@ def test_a_failed_start_is_reported_and_never_chosen(monkeypatch):
     assert reports[1]["status"] == "Invalid_Number_Detected" and not reports[2]["feasible"]
     assert best.objective == max(reports[i]["objective"] for i in (0, 3)) < 1
     assert best.starts == 4 and best.method == "multistart"
+
+
+def test_an_active_stroke_ends_inside_its_range_and_passes_the_numeric_check():
+    """IPOPT relaxes g >= 0 by 1e-8 by default: the five-bar's optimum then ended with its
+    A1 stroke 1e-8 outside the range and the numeric check (exact joint limits) called it
+    infeasible. Without the relaxation the active stroke's margin is >= 0."""
+    problem = Problem(mechanisms.get("fivebar"), "gci", [("l1", 0.2, 0.35), ("l2", 0.25, 0.4)], counts=5)
+    result = solve(problem, method="multistart", starts=2)
+    assert "stroke A1" in result.active
+    assert result.min_margins["stroke A1"] >= 0.0
+    assert result.status == "optimal" and result.feasible, result.violated

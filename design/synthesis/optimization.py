@@ -445,6 +445,9 @@ def _screened_solve(fn: _GridFunctions, z0: np.ndarray, max_iter: int,
     selected = fn.screen(z0)
     zv, status = np.asarray(z0, dtype=float), "not solved"
     opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
+                            # no relaxation of g >= 0: an active stroke must not end a hair (1e-8) outside its
+                            # range, where the numeric check (exact joint limits) would call the design infeasible
+                            "ipopt.bound_relax_factor": 0.0,
                             "ipopt.max_iter": max_iter, "ipopt.hessian_approximation": "limited-memory"}
     for _ in range(SCREEN_ROUNDS):
         nlp_f = _ScreenedNLP(fn, selected)
