@@ -468,9 +468,17 @@ def generic(out: Path, reduced: bool = False) -> dict[str, Any]:
     return summary
 
 
+def mujoco(out: Path, reduced: bool = False) -> dict[str, Any]:
+    """MuJoCo as an independent judge of the inverse dynamics (``pardesign.app.mujoco_judge``)."""
+    from pardesign.app.mujoco_judge import write_figure
+
+    return write_figure(out, reduced)
+
+
 TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle, "puu3": puu3, "spm": spm, "singularities": singularities,
                                          "dynamics": dynamics_results, "stiffness": stiffness_results,
-                                         "optimization": optimization_results, "show": show, "generic": generic}
+                                         "optimization": optimization_results, "show": show, "generic": generic,
+                                         "mujoco": mujoco}
 
 
 def run(out: Path, only: list[str] | None = None, reduced: bool = False) -> dict[str, Any]:

@@ -1,0 +1,493 @@
+"""MuJoCo as an independent judge of the project's closed-chain inverse dynamics.
+
+The project computes actuator forces along a task trajectory with Pinocchio
+(``pardesign.analysis.dynamics``: tree RNEA plus loop-closure multipliers). MuJoCo has
+its own rigid-body dynamics (a different algorithm, code base and constraint model),
+so it can check those forces in two ways:
+
+1. **Open-loop simulation.** The mechanism (default design) is exported with
+   ``pardesign.io.mjcf.write_mjcf`` at the trajectory's first closed configuration, read
+   back with ``mujoco.MjSpec.from_file``, started in the project's state (q, v) at
+   t = 0 and driven by the project's actuator forces only (no feedback). The platform
+   site's orientation (or position) is compared with the prescribed one at every sample.
+   The same run with every force scaled by ``PERTURBATION`` (1.1, a 10 % error) must
+   track much worse: the ratio of the two maximum errors is the *factor*.
+2. **Inverse dynamics at sampled states.** At every ``ID_STRIDE``-th sample, MuJoCo's
+   ``M(q) qacc + bias`` (``mj_inverse`` with constraints disabled), its actuator moment
+   arms ``S`` and its equality-constraint Jacobian ``J`` (``efc_J``) give the actuator
+   forces from ``S tau + J^T lambda = M qacc + bias``: projected on ``N = null(J)``
+   (MuJoCo's, not the project's), ``N^T S tau = N^T (M qacc + bias)``. Those are
+   compared with the project's forces, relative to each actuator's peak [-].
+
+State mapping (``JointMap``). Hinge and slide ``qpos`` equal the project's ``q`` (the
+export writes ``ref`` = the value at export); a universal joint is two hinges in one
+body with the same two coordinates; a ball's ``qpos`` is the quaternion *relative to
+the exported configuration* (``quat0^-1 quat``, MuJoCo order w x y z). Velocities: a
+MuJoCo ball's ``qvel`` is the angular velocity in the child body's frame, and so is
+Pinocchio's spherical ``v`` (both integrate ``q exp(v)``, right-multiplied); the
+relative quaternion differs from the absolute one by a constant left factor, which
+leaves that local velocity unchanged. So ``qvel`` and ``qacc`` are the project's ``v``
+and ``a`` re-indexed, with no conversion.
+
+Masses. The export writes massless links (e.g. the ankle's fork revolute and lower
+universal joint) with mass 0 and ``diaginertia="0 0 0"``; MuJoCo refuses moving bodies
+without mass, so the *loaded* spec (not the file, which Pinocchio's parser also reads
+and must stay exact) gets ``compiler.boundmass = BOUND_MASS`` (1e-12 kg) and
+``boundinertia = BOUND_INERTIA`` (1e-14 kg m^2). Negligible: their weight, 1e-11 N,
+dominates what they add (their accelerations here are below 10 m/s^2 and 30 rad/s^2),
+about 1e-11 of the ankle slider's 1.26 N and, through the 3.5 cm lever, of the ankle
+motor's 0.016 N m peak; the inverse-dynamics comparison measures 1.4e-11 (2e-13 with
+the bounded masses zeroed again after compiling). The inertia bound is not smaller
+because a pivot at MuJoCo's ``mjMINVAL`` (1e-15) is reported as a singular mass matrix.
+
+MuJoCo scales each constraint's regulariser by the inverse inertia of its two bodies at
+``qpos0`` (``body_invweight0``), which for a bounded body is about 1/1e-14: a weld on a
+massless link is then almost infinitely soft (the ankle's pull-rod weld opens by
+0.6 m or rad and the foot misses its motion by 0.3 rad). The bounded bodies' inverse
+weights are therefore set to zero after compiling, so such a weld is as stiff as the
+real body it holds (the exact diagonal, ``diagexact``, does not help: it is also about
+1/1e-14 there).
+
+Time step, integrator and constraint softness (chosen, not defaults):
+
+- *Softness.* A MuJoCo equality is a spring-damper on the closure error ``r``: with
+  impedance ``d`` (``solimp``) and time constant ``tc`` (``solref``, damping ratio 1),
+  a constant load leaves ``r = (1 - d)/d * a_u / k``, ``k = 1/(d tc)^2``, ``a_u`` the
+  unconstrained acceleration in the constraint (of the order of g). MuJoCo's defaults
+  (d = 0.9 to 0.95, tc = 0.02 s) let the closures open by 4 to 8 mm and the platform
+  miss the motion by 1.1 rad (ankle) and 2.5 rad (staicu_general). ``IMPEDANCE`` =
+  0.9999 (MuJoCo's maximum) with ``tc = 2 dt`` (the smallest that MuJoCo's ``refsafe``
+  allows) gives r ~ 1e-9 m (measured 1.0e-9 to 1.4e-8 m).
+- *Time step.* So the softness falls as ``dt^2`` (measured: r x1/4 per halving of dt)
+  while the cost grows as 1/dt. ``MAX_TIMESTEP`` = 0.5 ms (the step is the largest at
+  most that dividing the sample spacing: 0.5 ms for Staicu's motions, 0.494 ms for the
+  gait) keeps a simulation near 0.2 s. The tracking error follows the softness (x1/2 to
+  x1/7 per halving of dt and tc between 2 and 0.25 ms); halving or quartering ``dt``
+  alone (``tc`` fixed) changes it by 1 to 2 %, so it is the closures' compliance, not
+  the integration.
+- *Integrator.* RK4: it resolves the stiff closure spring (time constant 2 dt) over its
+  four stages; the first-order Euler and implicitfast at the same step miss the motion
+  by 1.5 to 2.5 rad. The actuator forces are the cubic spline through the project's
+  samples, evaluated at each RK4 stage's time in a control callback (``mjcb_control``;
+  MuJoCo would otherwise hold ``ctrl`` over a whole step, a first-order error).
+
+The open-loop error also grows with the mechanism: force-driven, both are unstable. Two
+runs whose initial velocities differ by 1e-8 rad/s are 4e-9 rad apart after 0.3 s and
+1.5e-4 to 3.6e-3 rad apart after Staicu's 3 s (growth rate about 4 /s, that of an
+inverted pendulum: the platform and legs stand above the centre joint), 3e-5 rad after
+the 1.19 s gait (about 9 /s). So the compliance's early 1e-10 to 1e-8 rad grows to
+1e-5; Staicu's rotation about the vertical excites no tilt, by symmetry, and stays at
+2.5e-9 rad. The numbers are in ``results/mujoco_judge.json``.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import pinocchio as pin  # noqa: E402
+from scipy.interpolate import CubicSpline  # noqa: E402
+
+from pardesign import mechanisms  # noqa: E402
+from pardesign.analysis import dynamics, trajectories  # noqa: E402
+from pardesign.io.documents import write_json  # noqa: E402
+from pardesign.io.mjcf import write_mjcf  # noqa: E402
+from pardesign.model.mechanism import Mechanism  # noqa: E402
+from pardesign.viz.plots import save_figure  # noqa: E402
+
+CASES: tuple[tuple[str, str], ...] = (("ups3s", "staicu_z"), ("ups3s", "staicu_x"), ("ups3s", "staicu_general"),
+                                      ("ankle_uprs", "ankle_gait"))
+"""(mechanism, built-in trajectory) pairs judged by ``write_figure``."""
+FIGURE_CASES: tuple[tuple[str, str], ...] = (("ups3s", "staicu_general"), ("ankle_uprs", "ankle_gait"))
+"""The cases drawn in ``mujoco_judge.png``."""
+
+SAMPLES = 301
+"""Trajectory samples of the project's inverse dynamics (as ``pardesign dynamics``)."""
+BOUND_MASS = 1e-12  # [kg]: MuJoCo's lower bound on a moving body's mass (module docstring)
+BOUND_INERTIA = 1e-14  # [kg m^2]: and on its principal inertias
+MAX_TIMESTEP = 5e-4  # [s]: the simulation step is the largest at most this dividing the sample spacing
+IMPEDANCE = 0.9999  # [-]: solimp of the loop closures, MuJoCo's maximum (mjMAXIMP)
+DAMPING_RATIO = 1.0  # [-]: solref[1], critical damping of the closure spring
+PERTURBATION = 1.1  # [-]: the force scale of the perturbed run
+ID_STRIDE = 10  # every 10th sample is an inverse-dynamics check state
+
+
+class JointMap:
+    """The project's configuration / velocity to MuJoCo's ``qpos`` / ``qvel`` (module docstring)."""
+
+    def __init__(self, mech: Mechanism, model: mujoco.MjModel, q_export: np.ndarray):
+        pm = mech.model
+        self.q_export = np.asarray(q_export, dtype=float).copy()
+        self.nq, self.nv = int(model.nq), int(model.nv)
+        self._joints: list[tuple[str, int, int, int]] = []  # kind, our idx_q, nq, MuJoCo qposadr
+        self.v_index = np.zeros(pm.nv, dtype=int)  # MuJoCo dof of each of our velocity coordinates
+        for j in pm.record.joints:
+            ji = pm.joints[j.name]
+            names = [f"{j.name}_1", f"{j.name}_2"] if j.kind == "universal" else [j.name]
+            ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+            if min(ids) < 0:
+                raise KeyError(f"joint {j.name} is not in the MuJoCo model")
+            qadr, vadr = int(model.jnt_qposadr[ids[0]]), int(model.jnt_dofadr[ids[0]])
+            # a universal joint's two hinges are consecutive in one body (the export writes them so)
+            assert all(int(model.jnt_qposadr[i]) == qadr + k and int(model.jnt_dofadr[i]) == vadr + k for k, i in enumerate(ids))
+            self._joints.append((j.kind, ji.idx_q, ji.nq, qadr))
+            self.v_index[ji.idx_v : ji.idx_v + ji.nv] = np.arange(vadr, vadr + ji.nv)
+
+    def qpos(self, q: np.ndarray) -> np.ndarray:
+        """MuJoCo's ``qpos`` of our configuration ``q``."""
+        out = np.zeros(self.nq)
+        for kind, iq, nq, qadr in self._joints:
+            if kind == "spherical":  # Pinocchio: x y z w; relative to the exported orientation
+                q0, q1 = self.q_export[iq : iq + 4], q[iq : iq + 4]
+                rel = pin.Quaternion(q0[3], q0[0], q0[1], q0[2]).inverse() * pin.Quaternion(q1[3], q1[0], q1[1], q1[2])
+                out[qadr : qadr + 4] = [rel.w, rel.x, rel.y, rel.z]
+            else:
+                out[qadr : qadr + nq] = q[iq : iq + nq]
+        return out
+
+    def qvel(self, v: np.ndarray) -> np.ndarray:
+        """MuJoCo's ``qvel`` (or ``qacc``) of our velocity (or acceleration) ``v``: a re-indexing."""
+        out = np.zeros(self.nv)
+        out[self.v_index] = v
+        return out
+
+
+def time_step(spacing: float, max_step: float = MAX_TIMESTEP) -> tuple[float, int]:
+    """The simulation step [s] (the largest at most ``max_step`` that divides the sample
+    spacing, so the platform is read at the sample times) and the steps per sample."""
+    substeps = max(1, math.ceil(spacing / max_step - 1e-9))
+    return spacing / substeps, substeps
+
+
+def load_model(mech: Mechanism, q: np.ndarray, path: str | Path, timestep: float, impedance: float = IMPEDANCE) -> mujoco.MjModel:
+    """Export ``mech`` at the closed configuration ``q`` to ``path`` (MJCF) and compile
+    it in MuJoCo with the judge's settings: bounded masses, RK4 at ``timestep`` [s],
+    loop closures of impedance ``impedance`` and time constant 2 ``timestep``."""
+    write_mjcf(mech, q, path)
+    spec = mujoco.MjSpec.from_file(str(path))
+    spec.compiler.boundmass = BOUND_MASS  # in the loaded spec only: the file stays exact
+    spec.compiler.boundinertia = BOUND_INERTIA
+    spec.option.timestep = timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    # a diverging (perturbed) run is shown as it is, not silently reset to qpos0
+    spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+    for eq in spec.equalities:  # the closures: stiffest that refsafe allows (tc = 2 dt), d constant
+        eq.solref = [2 * timestep, DAMPING_RATIO]
+        eq.solimp = [impedance, impedance, 1e-3, 0.5, 2.0]
+    massless = {b.name for b in spec.bodies if b.name and b.mass == 0.0}
+    model = spec.compile()
+    for name in massless:  # their 1/mass would make every closure on them soft (module docstring)
+        model.body_invweight0[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)] = 0.0
+    return model
+
+
+def _pose_error(mech: Mechanism, x_ref: np.ndarray, R: np.ndarray, p: np.ndarray) -> float:
+    """Tracking error of a platform placement: the rotation angle from the prescribed
+    orientation [rad] (orientation tasks), the distance [m] (translation, point), or the
+    largest task-coordinate error (others)."""
+    kind = mech.task.kind
+    if kind == "orientation":
+        return float(np.linalg.norm(pin.log3(mech.target_rotation(x_ref).T @ R)))
+    if kind in ("translation", "point"):
+        return float(np.linalg.norm(p - mech.target_position(x_ref)))
+    return float(np.abs(mech.pose_from_placement(R, p) - x_ref).max())
+
+
+def simulate(mech: Mechanism, model: mujoco.MjModel, jmap: JointMap, traj: trajectories.Trajectory,
+             motion: dynamics.Motion, tau: np.ndarray, substeps: int, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, float]:
+    """Open-loop run from the project's state at ``traj.t[0]`` with the actuator forces
+    ``scale * tau`` (N x n_a [N, N m], a cubic spline in time): the simulated task
+    coordinates (N x n), the tracking error at every sample (``_pose_error``) and the
+    largest closure violation (MuJoCo's ``efc_pos`` of the equalities [m or rad])."""
+    data = mujoco.MjData(model)
+    data.time = float(traj.t[0])
+    data.qpos[:] = jmap.qpos(motion.q[0])
+    data.qvel[:] = jmap.qvel(motion.v[0])
+    force = CubicSpline(traj.t, scale * tau, axis=0)
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mech.model.record.platform_frame)
+
+    def control(m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        d.ctrl[:] = force(d.time)  # called at every RK4 stage, at the stage's time
+
+    x_sim, error = np.zeros_like(traj.x), np.zeros(traj.size)
+    violation = 0.0
+    previous = mujoco.get_mjcb_control()
+    mujoco.set_mjcb_control(control)
+    try:
+        for k in range(traj.size):
+            if k:
+                for _ in range(substeps):
+                    mujoco.mj_step(model, data)
+            mujoco.mj_fwdPosition(model, data)  # the site and closures at the state reached, not at the last stage
+            R, p = data.site_xmat[site].reshape(3, 3).copy(), data.site_xpos[site].copy()
+            x_sim[k] = mech.pose_from_placement(R, p)
+            error[k] = _pose_error(mech, traj.x[k], R, p)
+            eq = data.efc_type[: data.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+            if eq.any():
+                violation = max(violation, float(np.abs(data.efc_pos[: data.nefc][eq]).max()))
+    finally:
+        mujoco.set_mjcb_control(previous)
+    return x_sim, error, violation
+
+
+def _site_rows(model: mujoco.MjModel, data: mujoco.MjData, site: int, angular: bool) -> np.ndarray:
+    """MuJoCo's world-frame angular (or linear) velocity Jacobian of a site (3 x nv)."""
+    jac_p, jac_r = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+    mujoco.mj_jacSite(model, data, jac_p, jac_r, site)
+    return jac_r if angular else jac_p
+
+
+def mujoco_actuator_forces(model: mujoco.MjModel, jmap: JointMap, q: np.ndarray, v: np.ndarray,
+                           a: np.ndarray) -> tuple[np.ndarray, float]:
+    """Actuator forces [N, N m] from MuJoCo's own dynamics at the state (q, v, a): the
+    solution of ``N^T S tau = N^T (M qacc + bias)`` with MuJoCo's moment arms ``S``,
+    equality Jacobian ``J`` and ``N = null(J)``; and MuJoCo's closure residual at ``q``
+    (max |efc_pos| of the equalities [m or rad]: how well the exported loops close away
+    from the export configuration)."""
+    data = mujoco.MjData(model)
+    data.qpos[:], data.qvel[:] = jmap.qpos(q), jmap.qvel(v)
+    mujoco.mj_forward(model, data)  # constraint Jacobian and moment arms at q
+    eq = data.efc_type[: data.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+    J = data.efc_J[: data.nefc * model.nv].reshape(data.nefc, model.nv)[eq]  # dense (nv < 60)
+    residual = float(np.abs(data.efc_pos[: data.nefc][eq]).max()) if eq.any() else 0.0
+    moments = np.zeros((model.nu, model.nv))
+    mujoco.mju_sparse2dense(moments, data.actuator_moment, data.moment_rownnz, data.moment_rowadr, data.moment_colind)
+    data.qacc[:] = jmap.qvel(a)
+    flags = model.opt.disableflags
+    model.opt.disableflags = flags | int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)  # M qacc + bias, no closure forces
+    try:
+        mujoco.mj_inverse(model, data)
+        generalized = data.qfrc_inverse.copy()  # no springs or dampers: no passive force to add back
+    finally:
+        model.opt.disableflags = flags
+    _, s, vt = np.linalg.svd(J)
+    rank = int((s > 1e-9 * s[0]).sum()) if s.size else 0
+    N = vt[rank:].T  # admissible motions of MuJoCo's closures (redundant rows included)
+    tau = np.linalg.lstsq(N.T @ moments.T, N.T @ generalized, rcond=None)[0]
+    return tau, residual
+
+
+def platform_velocity_residual(mech: Mechanism, model: mujoco.MjModel, jmap: JointMap, q: np.ndarray, v: np.ndarray,
+                               x: np.ndarray, xd: np.ndarray) -> float:
+    """|MuJoCo's platform velocity from ``jmap.qvel(v)`` - E(x) x_dot| [rad/s or m/s]:
+    checks the velocity mapping (a ball's local angular velocity) on the platform."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = jmap.qpos(q)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)  # what mj_jacSite needs
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mech.model.record.platform_frame)
+    rows = _site_rows(model, data, site, mech.task.kind == "orientation")
+    return float(np.abs(rows @ jmap.qvel(v) - mech.task_rate_map(x) @ xd).max())
+
+
+def initial_perturbed_acceleration(mech: Mechanism, model: mujoco.MjModel, jmap: JointMap, q: np.ndarray, v: np.ndarray,
+                                   tau: np.ndarray, scale: float) -> float:
+    """|platform acceleration with ``scale * tau`` - with ``tau``| at the state (q, v) by
+    MuJoCo's forward dynamics [rad/s^2 or m/s^2]: the perturbed run's error starts as
+    half of it times t^2."""
+    data = mujoco.MjData(model)
+    acc = []
+    for s in (1.0, scale):
+        data.qpos[:], data.qvel[:], data.ctrl[:] = jmap.qpos(q), jmap.qvel(v), s * tau
+        mujoco.mj_forward(model, data)
+        acc.append(data.qacc.copy())
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mech.model.record.platform_frame)
+    rows = _site_rows(model, data, site, mech.task.kind == "orientation")
+    return float(np.linalg.norm(rows @ (acc[1] - acc[0])))  # same (q, v): the velocity-product terms cancel
+
+
+@dataclass
+class JudgeResult:
+    """MuJoCo's verdict on the project's inverse dynamics along one trajectory."""
+    mechanism: str
+    trajectory: str
+    task_names: list[str]
+    task_units: list[str]
+    error_unit: str  # of the tracking errors: "rad" (orientation tasks), "m" (translation, point) or "task_units"
+    t: np.ndarray  # N [s]
+    x_prescribed: np.ndarray  # N x n [task units]
+    x_nominal: np.ndarray  # N x n: MuJoCo with the project's forces
+    x_perturbed: np.ndarray  # N x n: MuJoCo with the forces times ``perturbation``
+    error_nominal: np.ndarray  # N [error_unit]
+    error_perturbed: np.ndarray  # N [error_unit]
+    timestep: float  # [s]
+    time_constant: float  # [s]: solref[0] of the closures
+    impedance: float  # [-]: solimp of the closures
+    closure_violation: float  # largest |efc_pos| of the closures in the nominal run [m or rad]
+    actuators: list[str]
+    id_samples: np.ndarray  # sample indices of the inverse-dynamics check
+    tau_project: np.ndarray  # S x n_a [N, N m]: the project's forces there
+    tau_mujoco: np.ndarray  # S x n_a: MuJoCo's
+    id_relative_error: np.ndarray  # n_a: max |tau_mujoco - tau_project| / peak |tau_project| [-]
+    id_closure_residual: float  # MuJoCo's closure residual at the project's states [m or rad]
+    id_velocity_residual: float  # |MuJoCo's platform velocity - E(x) x_dot| there [rad/s or m/s]
+    perturbed_acceleration: float  # platform acceleration of the force perturbation at t0 [rad/s^2 or m/s^2]
+    perturbation: float = PERTURBATION
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def max_error_nominal(self) -> float:
+        return float(np.max(self.error_nominal))
+
+    @property
+    def max_error_perturbed(self) -> float:
+        return float(np.nanmax(self.error_perturbed)) if np.isfinite(self.error_perturbed).any() else math.inf
+
+    @property
+    def factor(self) -> float:
+        """Largest perturbed error over largest nominal error [-]."""
+        return self.max_error_perturbed / self.max_error_nominal
+
+    def summary(self) -> dict[str, Any]:
+        """The numbers of the verdict, for JSON."""
+        u = self.error_unit
+        return {
+            "mechanism": self.mechanism, "trajectory": self.trajectory, "samples": int(self.t.size),
+            "duration_s": float(self.t[-1] - self.t[0]),
+            f"max_tracking_error_nominal_{u}": self.max_error_nominal,
+            f"max_tracking_error_perturbed_{u}": self.max_error_perturbed,
+            f"tracking_error_nominal_at_one_third_{u}": float(self.error_nominal[self.t.size // 3]),
+            "perturbation_scale": self.perturbation, "perturbed_over_nominal_factor": self.factor,
+            f"perturbed_initial_platform_acceleration_{u}_per_s2": self.perturbed_acceleration,
+            "simulation": {"integrator": "RK4", "timestep_s": self.timestep, "closure_solref": [self.time_constant, DAMPING_RATIO],
+                           "closure_impedance": self.impedance, "boundmass_kg": BOUND_MASS, "boundinertia_kg_m2": BOUND_INERTIA,
+                           "max_closure_violation_m_or_rad": self.closure_violation},
+            "inverse_dynamics_check": {"states": int(self.id_samples.size),
+                                       "relative_error": dict(zip(self.actuators, map(float, self.id_relative_error))),
+                                       "mujoco_closure_residual_at_project_states_m_or_rad": self.id_closure_residual,
+                                       f"platform_velocity_residual_{u}_per_s": self.id_velocity_residual},
+        }
+
+
+def judge(mechanism: str, trajectory: str, samples: int = SAMPLES, max_timestep: float = MAX_TIMESTEP,
+          perturbation: float = PERTURBATION, impedance: float = IMPEDANCE, work_dir: str | Path | None = None) -> JudgeResult:
+    """Judge the project's inverse dynamics of ``mechanism`` (default design) along the
+    built-in ``trajectory`` with MuJoCo (module docstring). The exported MJCF file is
+    written to ``work_dir`` (a temporary directory by default)."""
+    mech = Mechanism(mechanisms.get(mechanism))
+    traj = trajectories.builtin(trajectory, mechanism, samples)
+    res = dynamics.inverse_dynamics(mech, traj)
+    spacing = float(traj.t[1] - traj.t[0])
+    dt, substeps = time_step(spacing, max_timestep)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(work_dir or tmp) / f"{mechanism}_{trajectory}.xml"
+        model = load_model(mech, res.motion.q[0], path, dt, impedance)
+    jmap = JointMap(mech, model, res.motion.q[0])
+    x_nom, e_nom, violation = simulate(mech, model, jmap, traj, res.motion, res.tau, substeps)
+    x_per, e_per, _ = simulate(mech, model, jmap, traj, res.motion, res.tau, substeps, perturbation)
+    check = np.arange(0, traj.size, ID_STRIDE)
+    forces, residuals, velocity = [], [], 0.0
+    for k in check:
+        tau_k, r_k = mujoco_actuator_forces(model, jmap, res.motion.q[k], res.motion.v[k], res.motion.a[k])
+        forces.append(tau_k)
+        residuals.append(r_k)
+        velocity = max(velocity, platform_velocity_residual(mech, model, jmap, res.motion.q[k], res.motion.v[k], traj.x[k], traj.xd[k]))
+    kick = initial_perturbed_acceleration(mech, model, jmap, res.motion.q[0], res.motion.v[0], res.tau[0], perturbation)
+    tau_mj = np.array(forces)
+    peak = np.abs(res.tau).max(axis=0)
+    rel = np.abs(tau_mj - res.tau[check]).max(axis=0) / np.where(peak > 0, peak, 1.0)
+    error_unit = {"orientation": "rad", "translation": "m", "point": "m"}.get(mech.task.kind, "task_units")  # of _pose_error
+    return JudgeResult(
+        mechanism, trajectory, list(mech.task.names), list(mech.task.units), error_unit,
+        traj.t.copy(), traj.x.copy(), x_nom, x_per, e_nom, e_per, dt, 2 * dt, impedance, violation,
+        list(res.actuators), check, res.tau[check].copy(), tau_mj, rel, float(max(residuals)), velocity, kick, perturbation)
+
+
+def plot_judge(results: list[JudgeResult], path: str | Path) -> Path:
+    """A figure for a design review: per case (a column), the prescribed and simulated
+    task coordinates (top; degrees for angles) and the tracking errors on a log scale
+    (bottom), with the computed forces and with them scaled by the perturbation."""
+    from matplotlib.lines import Line2D
+
+    fig, axes = plt.subplots(2, len(results), figsize=(6.0 * len(results), 7.6), layout="constrained", squeeze=False)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    styles: dict[str, dict[str, Any]] = {"prescribed": {"lw": 4.5, "alpha": 0.3}, "computed": {"lw": 1.3, "ls": "--"},
+                                         "perturbed": {"lw": 1.0, "ls": ":"}}
+    for col, r in enumerate(results):
+        top, bottom = axes[0, col], axes[1, col]
+        scale = np.array([180 / math.pi if u == "rad" else 1.0 for u in r.task_units])
+        unit = "deg" if all(u == "rad" for u in r.task_units) else "/".join(dict.fromkeys(r.task_units))
+        ref, nom, per = r.x_prescribed * scale, r.x_nominal * scale, r.x_perturbed * scale
+        for i in range(len(r.task_names)):
+            c = colors[i % len(colors)]
+            top.plot(r.t, ref[:, i], color=c, **styles["prescribed"])
+            top.plot(r.t, nom[:, i], color=c, **styles["computed"])
+            top.plot(r.t, per[:, i], color=c, **styles["perturbed"])
+        lo, hi = float(ref.min()), float(ref.max())
+        margin = 0.6 * max(hi - lo, 1e-9)
+        top.set_ylim(lo - margin, hi + margin)  # the prescribed range: the perturbed runs leave it
+        outside = np.flatnonzero(((per < lo - margin) | (per > hi + margin)).any(axis=1))
+        if outside.size:
+            top.text(0.99, 0.03, f"forces x {r.perturbation:g}: off this scale from t = {r.t[outside[0]]:.2f} s",
+                     transform=top.transAxes, ha="right", va="bottom", fontsize=8, color="0.3")
+        top.legend([Line2D([], [], color=colors[i % len(colors)], lw=2) for i in range(len(r.task_names))],
+                   [f"{n} [{unit}]" for n in r.task_names], fontsize=8, loc="upper left", title="task coordinate",
+                   title_fontsize=8)
+        top.set_ylabel(f"task coordinates [{unit}]")
+        top.set_xlabel("t [s]")
+        top.set_title(f"{r.mechanism} along {r.trajectory}: platform motion", fontsize=10)
+        top.grid(alpha=0.3)
+        u = r.error_unit
+        bottom.semilogy(r.t[1:], r.error_nominal[1:], color="C0", label=f"computed forces: max {r.max_error_nominal:.2g} {u}")
+        bottom.semilogy(r.t[1:], r.error_perturbed[1:], color="C3",
+                        label=f"forces x {r.perturbation:g}: max {r.max_error_perturbed:.2g} {u} ({r.factor:.1e} times)")
+        early = r.t[1:][0.5 * r.perturbed_acceleration * (r.t[1:] - r.t[0]) ** 2 <= r.max_error_perturbed]
+        bottom.semilogy(early, 0.5 * r.perturbed_acceleration * (early - r.t[0]) ** 2, color="0.25", lw=1.0, ls="--",
+                        label=f"a t\u00b2/2, a = {r.perturbed_acceleration:.2g} {u}/s\u00b2: extra platform acceleration at t = 0")
+        bottom.set_ylabel("platform rotation error [rad]" if u == "rad" else f"platform position error [{u}]")
+        bottom.set_xlabel("t [s]")
+        bottom.grid(alpha=0.3, which="major")
+        bottom.legend(fontsize=8, loc="center left", bbox_to_anchor=(0.1, 0.45))  # between the two curves
+        id_text = ", ".join(f"{a} {e:.0e}" for a, e in zip(r.actuators, r.id_relative_error))
+        bottom.set_title(f"tracking error (open loop). MuJoCo: RK4, dt = {r.timestep * 1e3:.3g} ms, closures "
+                         f"solref ({r.time_constant * 1e3:.3g} ms, 1), solimp {r.impedance:g}\n"
+                         f"MuJoCo's inverse dynamics vs ours (relative to peak): {id_text}", fontsize=8)
+    handles = [Line2D([], [], color="0.2", **styles[k]) for k in styles]
+    labels = ["prescribed", "MuJoCo driven by the computed forces", f"MuJoCo driven by the forces x {results[0].perturbation:g}"]
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=9, frameon=False)
+    worst = max(r.max_error_nominal for r in results)
+    exponent = math.floor(math.log10(worst))
+    fig.suptitle("MuJoCo judges the computed actuator forces (open loop, no feedback)\n"
+                 f"driven by them, the platform follows the prescribed motion to within {worst / 10**exponent:.1f}e{exponent} rad; "
+                 f"with {100 * (results[0].perturbation - 1):.0f} % more force it falls away", fontsize=11)
+    return save_figure(fig, path)
+
+
+def write_figure(out: str | Path, reduced: bool = False, results: dict[tuple[str, str], JudgeResult] | None = None) -> dict[str, Any]:
+    """Judge ``CASES`` (``FIGURE_CASES`` only when ``reduced``; or take the given
+    ``results``, which must hold the figure cases) and write ``mujoco_judge.png`` (the
+    figure cases) and ``mujoco_judge.json`` (all numbers) into the directory ``out``,
+    atomically; returns the JSON summary."""
+    out = Path(out)
+    if results is None:
+        results = {case: judge(*case) for case in (FIGURE_CASES if reduced else CASES)}
+    plot_judge([results[c] for c in FIGURE_CASES], out / "mujoco_judge.png")
+    summary: dict[str, Any] = {f"{m}/{t}": r.summary() for (m, t), r in results.items()}
+    write_json(summary, out / "mujoco_judge.json")
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m pardesign.app.mujoco_judge [OUT_DIR]``: write the figure and JSON (default ``results``)."""
+    import sys
+
+    args = sys.argv[1:] if argv is None else argv
+    summary = write_figure(Path(args[0] if args else "results"))
+    for case, s in summary.items():
+        errors = ", ".join(f"{k} {v:.3g}" for k, v in s.items() if k.startswith("max_tracking_error"))
+        print(f"{case}: {errors}, factor {s['perturbed_over_nominal_factor']:.3g}, "
+              f"inverse dynamics (relative) {s['inverse_dynamics_check']['relative_error']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
