@@ -71,7 +71,7 @@ from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import IndexSetupError
 from pardesign.model.mechanism import homogenised, task_rate_map_expr
 from pardesign.model.spectra import eigenvalues
-from pardesign.model.kernel import REASONS, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky, cholesky_solve
+from pardesign.model.kernel import REASONS, NormalEquations, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky
 
 
 
@@ -210,35 +210,16 @@ class IndexModel:
             self.q = ca.SX.sym("q", 0)
             self.Jinv = ca.jacobian(self.qa, self.x)  # task-coordinate inverse Jacobian
         else:
-            from pardesign.kinematics.symbolic_closure import task_residual
+            from pardesign.kinematics.symbolic_closure import closure_and_task_jacobian, task_residual
 
             twin = self.twin
             self.q = twin.q
             g = ca.vertcat(twin.residual_expr, task_residual(twin, twin.q, self.x))
-            G = ca.mtimes(ca.jacobian(g, twin.q), twin.tangent_map)  # dg/dv at the closed q
-            factor = cholesky(ca.mtimes(G.T, G))
-
-            def least_squares(B: ca.SX) -> ca.SX:
-                """``argmin |G Z - B|`` by the corrected semi-normal equations: the normal
-                equations and one refinement step on the residual, as accurate as QR near
-                constraint singularities (where the normal equations alone lose cond(G))."""
-                if B.size2() == 0:  # no design parameters (a fixed imported design)
-                    return ca.SX(G.size2(), 0)
-                Z = cholesky_solve(factor, ca.mtimes(G.T, B))
-                return Z + cholesky_solve(factor, ca.mtimes(G.T, B - ca.mtimes(G, Z)))
-
-            def adjoint(C: ca.SX) -> ca.SX:
-                """``G (G^T G)^-1 C``, the adjoint of ``least_squares``: ``C^T least_squares(B)
-                = adjoint(C)^T B``, one solve per column of ``C`` instead of one per column of
-                ``B`` (refined the same way)."""
-                Z = cholesky_solve(factor, C)
-                Z = Z + cholesky_solve(factor, C - ca.mtimes(G.T, ca.mtimes(G, Z)))
-                return ca.mtimes(G, Z)
-
-            self._adjoint = adjoint
+            normal = NormalEquations(closure_and_task_jacobian(twin, self.x))  # dg/dv at the closed q
+            self._adjoint = normal.adjoint
             self._g = g
-            self._dv_dx = -least_squares(ca.jacobian(g, self.x))
-            self._dv_dp = -least_squares(ca.jacobian(g, self.p))
+            self._dv_dx = -normal.solve(ca.jacobian(g, self.x))
+            self._dv_dp = -normal.solve(ca.jacobian(g, self.p))
             act_q = [twin.idx_q[j.name] for j in self.actuated]
             act_v = [twin.idx_v[j.name] for j in self.actuated]
             self.qa = ca.vertcat(*[twin.q[i] for i in act_q])
@@ -272,7 +253,10 @@ class IndexModel:
         both = ca.jacobian(expr, ca.vertcat(self.q, self.p))
         d_dv = ca.mtimes(both[:, :nq], self.twin.tangent_map)  # rows x nv
         assert d_dv.shape[1] == nv
-        return both[:, nq:] - ca.mtimes(self._adjoint(d_dv.T).T, ca.jacobian(self._g, self.p))
+        # lam^T dg/dp by one reverse sweep of lam^T g, not one forward sweep per parameter
+        lam = ca.SX.sym("lam", self._g.shape[0], expr.numel())
+        lam_dg_dp = ca.jacobian(ca.mtimes(lam.T, self._g), self.p)
+        return both[:, nq:] - ca.substitute(lam_dg_dp, lam, self._adjoint(d_dv.T))
 
     @cached_property
     def K_task(self) -> ca.SX:

@@ -21,7 +21,7 @@ import numpy as np
 
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.pinocchio_model import PinocchioModel
-from pardesign.model.kernel import cholesky, cholesky_solve, spd_solve, vee
+from pardesign.model.kernel import NormalEquations, cholesky, cholesky_solve, spd_solve, vee
 
 
 def task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
@@ -125,6 +125,15 @@ def gauss_newton_step_function(twin: CasadiTwin) -> ca.Function:
                        {"cse": True})
 
 
+def closure_and_task_jacobian(twin: CasadiTwin, x: ca.SX) -> ca.SX:
+    """``d/dv`` of the closure and task residual at ``twin.q``: the closure rows from the
+    joint screws (Pinocchio's constraint Jacobian: the residual's derivative on the
+    closed set, and the Jacobian Pinocchio's own closure iterates with), the task rows by
+    differentiation along the tangent space."""
+    task = task_residual(twin, twin.q, x)
+    return ca.vertcat(twin.constraint_jacobian_expr, ca.mtimes(ca.jacobian(task, twin.q), twin.tangent_map))
+
+
 def chord_closure_function(twin: CasadiTwin, chord_steps: int = 3) -> ca.Function:
     """``(q, x, p) -> (q_next, residual)``: one Gauss-Newton step on the closure and task
     residual, then ``chord_steps`` chord steps that reuse its Jacobian and Cholesky factor
@@ -136,11 +145,8 @@ def chord_closure_function(twin: CasadiTwin, chord_steps: int = 3) -> ca.Functio
     def residual(q: ca.SX) -> ca.SX:
         return ca.vertcat(twin.residual(q, twin.p), task_residual(twin, q, x))
 
-    dv = ca.SX.sym("dv", twin.nv)
-    g = residual(twin.integrate_expr(twin.q, dv))
-    G = ca.substitute(ca.jacobian(g, dv), dv, ca.SX.zeros(twin.nv))
-    factor = cholesky(ca.mtimes(G.T, G))
+    normal = NormalEquations(closure_and_task_jacobian(twin, x))
     q = twin.q
     for _ in range(1 + chord_steps):
-        q = twin.integrate_expr(q, -cholesky_solve(factor, ca.mtimes(G.T, residual(q))))
+        q = twin.integrate_expr(q, -normal.solve(residual(q), refine=False))
     return ca.Function("chord_closure", [twin.q, x, twin.p], [q, ca.mmax(ca.fabs(residual(q)))], {"cse": True})

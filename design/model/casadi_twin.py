@@ -22,7 +22,7 @@ import numpy as np
 from pardesign.model import symbolic as sm
 from pardesign.model.declaration import JOINT_KINDS, Builder, MechanismDeclaration
 from pardesign.caching import ValueCache
-from pardesign.model.kernel import angular_jacobian, symbolic_design, vee
+from pardesign.model.kernel import symbolic_design, vee
 
 
 def _quat_mul(a: ca.SX, b: ca.SX) -> ca.SX:
@@ -88,12 +88,26 @@ class CasadiTwin:
 
     def _forward_kinematics(self) -> None:
         self.oMi: dict[str, tuple[ca.SX, ca.SX]] = {"universe": (ca.SX.eye(3), ca.SX.zeros(3))}
+        # per joint, the world screw of each velocity coordinate: (angular, linear at the
+        # joint origin, origin); a point p then moves at linear + angular x (p - origin)
+        self.screws: dict[str, list[tuple[ca.SX, ca.SX, ca.SX]]] = {}
         for j in self.record.joints:
             Rp, tp = self.oMi[j.parent]
             Rj, tj = self._R(j.placement.rotation), self._R(j.placement.translation)
             Rm, tm = self._joint_motion(j)
             R0, t0 = ca.mtimes(Rp, Rj), tp + ca.mtimes(Rp, tj)
             self.oMi[j.name] = (ca.mtimes(R0, Rm), t0 + ca.mtimes(R0, tm))
+            zero = ca.SX.zeros(3)
+            if j.kind == "revolute":
+                self.screws[j.name] = [(ca.mtimes(R0, self._R(sm.as_vector(j.axes[0]))), zero, t0)]
+            elif j.kind == "prismatic":
+                self.screws[j.name] = [(zero, ca.mtimes(R0, self._R(sm.as_vector(j.axes[0]))), t0)]
+            elif j.kind == "universal":  # the first axis turns with the parent, the second with the child
+                R1 = ca.mtimes(R0, self._R(sm.rot_axis(j.axes[0], self.q[self.idx_q[j.name]])))
+                self.screws[j.name] = [(ca.mtimes(R0, self._R(j.axes[0])), zero, t0), (ca.mtimes(R1, self._R(j.axes[1])), zero, t0)]
+            else:  # spherical: v is the angular velocity in the joint frame (the retraction q (x) dv)
+                R = self.oMi[j.name][0]
+                self.screws[j.name] = [(R[:, k], zero, t0) for k in range(3)]
         self.oMf: dict[str, tuple[ca.SX, ca.SX]] = {}
         for f in self.record.frames:
             R, t = self.oMi[f.joint]
@@ -103,7 +117,7 @@ class CasadiTwin:
     @cached_property
     def tangent_map(self) -> ca.SX:
         """``dq/dv`` (nq x nv) at the symbolic q."""
-        T = ca.SX.zeros(self.nq, self.nv)
+        T = ca.SX(self.nq, self.nv)  # structurally sparse (block diagonal), so Jacobians through it stay sparse
         for j in self.record.joints:
             iq, iv = self.idx_q[j.name], self.idx_v[j.name]
             if j.kind == "spherical":
@@ -131,10 +145,22 @@ class CasadiTwin:
         return ca.vertcat(*parts)
 
     def frame_jacobian_expr(self, frame: str) -> ca.SX:
-        """``LOCAL_WORLD_ALIGNED`` Jacobian (6 x nv) of a frame at the symbolic q."""
-        R, t = self.oMf[frame]
-        Jt = ca.mtimes(ca.jacobian(t, self.q), self.tangent_map)
-        return ca.vertcat(Jt, angular_jacobian(R, self.q, self.tangent_map))
+        """``LOCAL_WORLD_ALIGNED`` Jacobian (6 x nv) of a frame at the symbolic q, from
+        the joint screws of its chain (a few operations per column; differentiating the
+        placement would cost a pass over the whole forward kinematics per coordinate)."""
+        t = self.oMf[frame][1]
+        J = ca.SX(6, self.nv)
+        parents = {j.name: j.parent for j in self.record.joints}
+        joint = self.frame_specs[frame].joint
+        while joint != "universe":
+            for k, (w, v, o) in enumerate(self.screws[joint]):
+                J[:, self.idx_v[joint] + k] = ca.vertcat(v + ca.cross(w, t - o), w)
+            joint = parents[joint]
+        return J
+
+    @cached_property
+    def frame_specs(self) -> dict:
+        return {f.name: f for f in self.record.frames}
 
     # ---- closures --------------------------------------------------------------
     @cached_property

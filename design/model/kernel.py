@@ -156,6 +156,41 @@ def cholesky_solve(L: list[list[Any]], B: ca.SX) -> ca.SX:
     return ca.horzcat(*cols)
 
 
+class NormalEquations:
+    """Least squares ``argmin |G Z - B|`` with a fixed SX matrix ``G`` of full column rank
+    (the closure-and-task Jacobian; over-constrained closures have more rows than
+    columns), by the Cholesky factor of ``G^T G`` with the columns in a fill-reducing
+    order (approximate minimum degree): legs before the platform that couples them, so
+    the factor keeps the normal matrix's sparsity (structural zeros cost nothing in SX).
+    Shared by the grid closure's steps and the indices' implicit derivatives."""
+
+    def __init__(self, G: ca.SX):
+        self.order = [int(k) for k in ca.mtimes(G.T, G).sparsity().amd()]
+        self.back = [int(k) for k in np.argsort(self.order)]
+        self.G = G[:, self.order]  # the columns in the fill-reducing order
+        self.factor = cholesky(ca.mtimes(self.G.T, self.G))
+
+    def solve(self, B: ca.SX, refine: bool = True) -> ca.SX:
+        """``argmin |G Z - B|``; ``refine``: the corrected semi-normal equations (one
+        refinement step on the residual), as accurate as QR near constraint singularities,
+        where the normal equations alone lose cond(G)."""
+        if B.size2() == 0:
+            return ca.SX(self.G.size2(), 0)
+        Z = cholesky_solve(self.factor, ca.mtimes(self.G.T, B))
+        if refine:
+            Z = Z + cholesky_solve(self.factor, ca.mtimes(self.G.T, B - ca.mtimes(self.G, Z)))
+        return Z[self.back, :]
+
+    def adjoint(self, C: ca.SX) -> ca.SX:
+        """``G (G^T G)^-1 C``, the adjoint of ``solve``: ``C^T solve(B) = adjoint(C)^T B``,
+        one solve per column of ``C`` instead of one per column of ``B`` (refined the
+        same way)."""
+        Cp = C[self.order, :]
+        Z = cholesky_solve(self.factor, Cp)
+        Z = Z + cholesky_solve(self.factor, Cp - ca.mtimes(self.G.T, ca.mtimes(self.G, Z)))
+        return ca.mtimes(self.G, Z)
+
+
 def spd_solve(M: ca.SX, B: ca.SX) -> ca.SX:
     """``M^-1 B`` for a symmetric positive definite SX matrix by an explicit Cholesky
     factorisation and two triangular substitutions (far fewer operations than CasADi's
