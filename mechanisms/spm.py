@@ -112,7 +112,7 @@ class SpmFamily(MechanismDeclaration):
         out = []
         for i in range(1, self.n_legs(full) + 1):
             for joint, tip in ((f"R{i}_base", f"R{i}_mid"), (f"R{i}_mid", f"R{i}_top")):
-                out.append(ElasticLink(joint, f"joint:{tip}", "arc", self.link_section, self.link_material, float(full["link_radius"])))
+                out.append(ElasticLink(joint, f"joint:{tip}", "arc", self.link_section, self.link_material, full["link_radius"]))
         return out
 
     def base_rotation(self, p: Mapping[str, Any]) -> Any:

@@ -101,8 +101,20 @@ LOCAL_INDICES: dict[str, IndexInfo] = {
     "kappa_inertial": IndexInfo("-", "lower", "k_{J+H}: condition number of J^T M [J, H]"),
     "type2_measure": IndexInfo("-", "higher", "constraint (type-II) conditioning: geometric over arithmetic mean of the "
                                                "eigenvalues of Jc_u^T Jc_u (0 at a type-II singularity; generic path only)"),
+    "link_stiffness_min_translation": IndexInfo("N/m", "higher", "smallest principal translational stiffness with link "
+                                                               "compliance (VJM; generic path only)"),
+    "link_stiffness_min_rotation": IndexInfo("N m/rad", "higher", "smallest principal rotational stiffness with link "
+                                                                  "compliance (VJM; generic path only)"),
+    "link_stiffness_isotropy": IndexInfo("-", "lower", "sqrt(k_max / k_min) of the task's principal stiffnesses with link "
+                                                       "compliance (VJM; generic path only)"),
+    "inv_link_stiffness_isotropy": IndexInfo("-", "higher", "1 / link_stiffness_isotropy"),
+    "link_min_force": IndexInfo("N", "higher", "smallest force giving the threshold deflection with link compliance "
+                                               "(threshold x link_stiffness_min_translation; generic path only)"),
 }
-GENERIC_ONLY = ("type2_measure",)
+LINK_STIFFNESS = ("link_stiffness_min_translation", "link_stiffness_min_rotation", "link_stiffness_isotropy",
+                  "inv_link_stiffness_isotropy", "link_min_force")
+"""The link-compliant stiffness indices (``pardesign.analysis.link_stiffness``: the VJM on the twin)."""
+GENERIC_ONLY = ("type2_measure",) + LINK_STIFFNESS
 """Indices that need the passive joints, hence the generic path."""
 ALIASES = {"gci": "inv_kappa", "conditioning": "inv_kappa", "velocity": "inv_kappa",
            "acceleration": "inv_kappa_acceleration", "inertial_force": "inv_kappa_inertial", "Cn": "stiffness_isotropy"}
@@ -328,7 +340,7 @@ class IndexModel:
         if name in GENERIC_ONLY:
             if self.path != "generic":
                 raise IndexSetupError(f"index {name} needs the passive joints: the generic path (--path generic)")
-            return self.type2_measure
+            return self.type2_measure if name == "type2_measure" else self._link_index(name)
         if name in ("inv_kappa", "kappa", "manipulability", "sigma_min"):
             nu = self.velocity_eigenvalues
         if name == "inv_kappa":
@@ -362,6 +374,41 @@ class IndexModel:
         G = ca.mtimes([self.M, self.acceleration_gram, self.M, self.J, self.J.T])
         r = self._ratio(eigenvalues(G))
         return r if name.startswith("inv") else 1 / r
+
+    @cached_property
+    def link_compliance(self) -> ca.SX:
+        """The platform's 6x6 compliance with link compliance (VJM on the twin), an
+        expression of ``(q, p)``; its independent closure rows are chosen at the home
+        configuration of the declaration's default design."""
+        from pardesign.analysis.link_stiffness import LinkCompliance
+        from pardesign.kinematics.grid_closure import home_assembly
+
+        design = self.declaration.resolve_design(self.structural_of())
+        return LinkCompliance(self.twin, home_assembly(self.declaration, design), design).compliance_expr()
+
+    def _link_index(self, name: str) -> ca.SX:
+        """A link-compliant stiffness index: principal stiffnesses are the inverse
+        eigenvalues of the compliance blocks the task kind reports (as ``stiffness``)."""
+        from pardesign.analysis.stiffness import reported_rows
+
+        lin, ang, _ = reported_rows(self.declaration.task.kind, self.n)
+        C = self.link_compliance
+        blocks = {"translation": [r for r in lin], "rotation": [3 + r for r in ang]}
+        if name in ("link_stiffness_isotropy", "inv_link_stiffness_isotropy"):
+            rows = blocks["rotation" if self.declaration.task.kind == "orientation" else "translation"]
+        else:
+            rows = blocks["rotation" if name == "link_stiffness_min_rotation" else "translation"]
+        if not rows:
+            raise IndexSetupError(f"index {name}: a {self.declaration.task.kind} task reports no such stiffness")
+        mu = eigenvalues(C[rows, rows])  # principal compliances, ascending
+        if name in ("link_stiffness_isotropy", "inv_link_stiffness_isotropy"):
+            # over the task's free directions: a 2-DoF orientation task's third rotation is
+            # held rigidly by the legs (zero compliance), not a principal stiffness of the task
+            free = mu[-min(self.n, len(rows)):]
+            ratio = ca.sqrt(free[0] / free[-1])
+            return ratio if name.startswith("inv") else 1 / ratio
+        k_min = 1 / mu[-1]
+        return self.settings.threshold_deflection * k_min if name == "link_min_force" else k_min
 
     @cached_property
     def type2_measure(self) -> ca.SX:

@@ -127,6 +127,57 @@ def generic_index_case(name: str, min_poses: int = 10_000, baseline_poses: int =
     return out
 
 
+LINK_STIFFNESS_CASES = {"puu3": "link_stiffness_min_translation", "spm_coaxial": "link_stiffness_min_rotation"}
+"""The link-compliant stiffness benchmark: the 3-PUU's struts (straight beams) and the coaxial SPM's curved links."""
+
+
+def link_stiffness_case(name: str, min_poses: int = 1000, baseline_poses: int = 64, repeats: int = 7) -> dict[str, Any]:
+    """The workspace mean of a link-compliant stiffness index (the VJM on the twin) with
+    its exact design gradient over >= ``min_poses`` poses, compiled, warm-started from a
+    design 1 % away, against the numpy VJM pose loop (Pinocchio closure from the
+    neighbouring pose, ``vjm_compliance``, principal stiffnesses; no gradient) on a
+    coarser grid of the same box, scaled by its time per pose."""
+    from pardesign.analysis import stiffness
+    from pardesign.kinematics import closure
+
+    decl = mechanisms.get(name)
+    index = LINK_STIFFNESS_CASES[name]
+    design = decl.resolve_design()
+    n = decl.task.dim
+    grid = box_grid(decl, counts=math.ceil(min_poses ** (1 / n)))
+    t0 = time.perf_counter()
+    gi = GlobalIndex(index_model(decl, design, path="generic"), grid, [index], gradient=True)
+    first = next(prm.name for prm in decl.continuous_parameters() if prm.unit in ("m", "rad"))
+    nearby = decl.resolve_design(dict(design, **{first: design[first] * 1.01}))
+    result = gi.evaluate(design)
+    build = time.perf_counter() - t0
+
+    def alternate() -> None:
+        gi.evaluate(nearby)
+        gi.evaluate(design)
+
+    fast = median_time(alternate, repeats) / 2
+    coarse = box_grid(decl, counts=max(2, math.ceil(baseline_poses ** (1 / n))))
+    mech = Mechanism(decl, design)
+
+    def loop() -> None:
+        q, last = None, None
+        for x in coarse.points.T:  # each pose continued from the previous one
+            q = closure.inverse_kinematics(mech, x, q_start=q, x_start=last).q
+            last = x
+            report = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q), decl.task.kind, n)
+            float(report.rotational.min() if index.endswith("rotation") else report.translational.min())
+
+    slow = median_time(loop, max(1, repeats // 3))
+    per_pose = slow / coarse.size
+    return {
+        "name": f"link_stiffness_with_gradient/{name}", "index": index,
+        "poses": grid.size, "native": gi.native, "build_seconds": build, "seconds": fast,
+        "baseline": "pose-by-pose Pinocchio closure + numpy VJM, index only", "baseline_poses": coarse.size,
+        "baseline_seconds_per_pose": per_pose, "ratio": per_pose * grid.size / fast, "value": float(result.values[0]),
+    }
+
+
 def dynamics_case(name: str, trajectory: str, samples: int = 1000, repeats: int = 10) -> dict[str, Any]:
     """Full closed-chain inverse dynamics of a trajectory (closure, motion, forces): one
     compiled call (twin, Kane's equations, closure by Newton from the configurations of a
@@ -295,6 +346,7 @@ def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False
     thunks: list[Any] = [lambda n=n: global_index_case(n, **kwargs) for n in names if "closed-form" in available_paths(mechanisms.get(n))]
     if generic:
         thunks += [lambda n=n: generic_index_case(n, **kwargs) for n in names]
+        thunks += [lambda n=n: link_stiffness_case(n, repeats=3 if quick else 7) for n in names if n in LINK_STIFFNESS_CASES]
     for n in names:
         trajectory = DYNAMICS_TRAJECTORY.get(n)
         if trajectory:

@@ -1,0 +1,113 @@
+"""The virtual joint method with link compliance on the CasADi twin
+(``pardesign.analysis.link_stiffness``) against the numpy VJM and MSA models at random
+closed configurations and designs, its indices against the numpy principal stiffnesses,
+and its design gradients against central differences of the numpy path."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import pardesign
+from pardesign import mechanisms
+from pardesign.analysis import stiffness
+from pardesign.analysis.global_indices import GlobalIndex
+from pardesign.analysis.indices import LINK_STIFFNESS, index_model
+from pardesign.analysis.link_stiffness import LinkCompliance
+from pardesign.analysis.workspace import box_grid
+from pardesign.errors import IndexSetupError
+from pardesign.kinematics import closure
+from pardesign.kinematics.grid_closure import home_assembly
+from pardesign.model.casadi_twin import twin_of
+from pardesign.testing import random_closed, random_design, reduced
+
+WITH_LINKS = ["ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye"]
+
+
+def _compliance_function(decl) -> ca.Function:
+    twin = twin_of(decl)
+    design = decl.resolve_design()
+    C = LinkCompliance(twin, home_assembly(decl, design), design).compliance_expr()
+    return ca.Function("C", [twin.q, twin.p], [C])
+
+
+@pytest.mark.parametrize("name", WITH_LINKS)
+def test_symbolic_vjm_equals_the_numpy_vjm_and_msa(name, rng):
+    decl = mechanisms.get(name)
+    f = _compliance_function(decl)
+    twin = twin_of(decl)
+    for k in range(2 if reduced() else 4):
+        mech = pardesign.Mechanism(decl, None if k == 0 else random_design(decl, rng, 0.2))
+        q = random_closed(mech, rng).q
+        C = np.asarray(f(q, twin.parameter_vector(mech.design)))
+        vjm = stiffness.vjm_compliance(mech, q)
+        scale = np.abs(vjm).max()
+        assert np.abs(C - vjm).max() <= 1e-9 * scale, (name, k)
+        msa = stiffness.msa_compliance(mech, q)
+        assert np.abs(C - msa).max() <= 1e-7 * scale, (name, k)  # MSA against VJM is held to 1e-7 (test_stiffness)
+
+
+@pytest.mark.parametrize("name", ["ankle_uprs", "puu3", "spm_coaxial"])
+def test_link_indices_are_the_numpy_principal_stiffnesses(name, rng):
+    decl = mechanisms.get(name)
+    design = decl.resolve_design()
+    model = index_model(decl, design, path="generic")
+    fn = model.local_function(list(LINK_STIFFNESS))
+    mech = pardesign.Mechanism(decl, design)
+    for _ in range(3):
+        res = random_closed(mech, rng)
+        values = np.asarray(fn(res.pose, model.parameter_vector(design), res.q)[0]).ravel()
+        report = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, res.q), decl.task.kind, decl.task.dim)
+        task = report.rotational if decl.task.kind == "orientation" else report.translational
+        task = task[np.isfinite(task)]  # the task's free directions (the ankle's third rotation is held rigidly)
+        expected = [report.translational.min(), report.rotational.min(), np.sqrt(task.max() / task.min()),
+                    np.sqrt(task.min() / task.max()), model.settings.threshold_deflection * report.translational.min()]
+        np.testing.assert_allclose(values[: len(expected)], expected, rtol=1e-7)
+
+
+def _numeric_mean(decl, design, grid, name: str) -> float:
+    """The workspace mean of a link index by the numpy VJM, pose by pose (Pinocchio closure)."""
+    mech = pardesign.Mechanism(decl, design)
+    total = 0.0
+    for x, w in zip(grid.points.T, grid.weights):
+        q = closure.inverse_kinematics(mech, x).q
+        report = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q), decl.task.kind, decl.task.dim)
+        total += w * (report.translational.min() if name == "link_stiffness_min_translation" else report.rotational.min())
+    return total / grid.weights.sum()
+
+
+@pytest.mark.parametrize("name, index", [("ankle_uprs", "link_stiffness_min_rotation"),
+                                         ("puu3", "link_stiffness_min_translation"),
+                                         ("spm_coaxial", "link_stiffness_min_rotation")])
+def test_design_gradient_matches_central_differences_of_the_numpy_vjm(name, index):
+    decl = mechanisms.get(name)
+    design = decl.resolve_design()
+    grid = box_grid(decl, counts=2, design=design)
+    gi = GlobalIndex(index_model(decl, design, path="generic"), grid, [index], native=False)
+    result = gi.evaluate(design)
+    assert result.values[0] == pytest.approx(_numeric_mean(decl, design, grid, index), rel=1e-7)
+    params = [prm for prm in gi.model.parameters]
+    checked = 0
+    for k, prm in enumerate(params):
+        h = 1e-5 * max(1.0, abs(design[prm.name]))
+        if not prm.lower <= design[prm.name] - h or not design[prm.name] + h <= prm.upper:
+            continue  # at a bound (the SPM's gamma = 0): no central difference inside the box
+        if reduced() and checked == 2:
+            break
+        checked += 1
+        up = _numeric_mean(decl, dict(design, **{prm.name: design[prm.name] + h}), grid, index)
+        down = _numeric_mean(decl, dict(design, **{prm.name: design[prm.name] - h}), grid, index)
+        fd = (up - down) / (2 * h)
+        # the difference's own error: the numpy VJM's rounding (about 1e-11 of the value,
+        # through its null space and eigenvalues) over 2h, and h^2 truncation
+        noise = 1e-11 * abs(result.values[0]) / h
+        assert result.gradients[0, k] == pytest.approx(fd, rel=1e-5, abs=10 * noise), prm.name
+    assert checked >= 2
+
+
+def test_a_mechanism_without_elastic_links_is_refused_by_name():
+    decl = mechanisms.get("rpr3")
+    model = index_model(decl, decl.resolve_design(), path="generic")
+    with pytest.raises(IndexSetupError, match="declares no elastic links"):
+        model.local("link_stiffness_min_translation")
