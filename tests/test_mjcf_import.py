@@ -183,3 +183,90 @@ def test_bad_import_options_are_refused(tmp_path):
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
     out = run_cli("analyze", "fivebar", "--task", "point")
     assert out.returncode == 2 and "apply to an MJCF file" in out.stderr
+
+
+def test_a_sweep_runs_on_an_imported_file(tmp_path):
+    """A sweep sends the declaration to its workers: an import is pickled as the import to repeat."""
+    import pickle
+
+    _, path = _exported("fivebar", tmp_path)
+    decl = from_mjcf(path, parameters=FIVEBAR_PARAMETERS)
+    again = pickle.loads(pickle.dumps(decl))
+    assert again.digest == decl.digest and [p.name for p in again.parameters] == ["l1", "l2"]
+    out = run_cli("sweep", str(path), "--length", "l1=C1+C2:0.1:0.5", "--vary", "l1=0.2:0.3:3", "--index", "gci",
+                  "--counts", "4", "--out", str(tmp_path / "s.zarr"))
+    assert out.returncode == 0, out.stderr
+    import xarray as xr
+
+    ds = xr.open_zarr(tmp_path / "s.zarr", consolidated=False)
+    assert ds["inv_kappa"].shape == (3,) and bool(np.all(np.isfinite(ds["inv_kappa"].values)))
+
+
+def test_a_file_exported_from_an_import_reads_back(tmp_path):
+    """Its closure anchors come back as sites; the import names its own anchors apart."""
+    _, path = _exported("fivebar", tmp_path)
+    first = pardesign.Mechanism(from_mjcf(path))
+    again_path = write_mjcf(first, closure.assemble(first).q, tmp_path / "again.xml")
+    again = pardesign.Mechanism(from_mjcf(again_path))
+    assert again.declaration.prescribed_workspace == first.declaration.prescribed_workspace
+    x = first.home_pose() + np.array([0.02, 0.01])
+    assert _close(velocity.task_jacobian(again, closure.inverse_kinematics(again, x).q),
+                  velocity.task_jacobian(first, closure.inverse_kinematics(first, x).q))
+
+
+def test_a_foreign_point_task_takes_the_mobility_and_a_workspace_box(tmp_path):
+    """A five-bar without metadata: --task point gives (x, y) for its 2 DoF; --box sets
+    the workspace that optimize needs."""
+    text = _exported("fivebar", tmp_path)[1].read_text()
+    bare = tmp_path / "bare.xml"
+    bare.write_text(text[: text.index("<custom>")] + text[text.index("</custom>") + len("</custom>"):])
+    decl = from_mjcf(bare, task="point", actuated=["A1", "A2"], workspace=[(-0.05, 0.05), (0.3, 0.4)])
+    assert decl.task.names == ("x", "y") and decl.prescribed_workspace == ((-0.05, 0.05), (0.3, 0.4))
+    out = run_cli("optimize", str(bare), "--task", "point", "--actuated", "A1,A2", "--box", "x=-0.05:0.05",
+                  "--box", "y=0.3:0.4", "--length", "l1=C1+C2:0.1:0.5", "--objective", "gci", "--vary", "l1=0.2:0.3",
+                  "--counts", "4", "--starts", "2", "--out", str(tmp_path / "o"))
+    assert out.returncode == 0, out.stderr
+    out = run_cli("analyze", str(bare), "--task", "point", "--actuated", "A1")
+    assert out.returncode == 2 and "mobility 2 but 1 actuated joint" in out.stderr
+    out = run_cli("analyze", str(bare), "--task", "orientation", "--actuated", "A1,A2")
+    assert out.returncode == 2 and "task 'orientation' with 3 coordinates" in out.stderr
+
+
+FIVEBAR_BODY = ("<body name='base'><inertial pos='0 0 0' mass='0' diaginertia='0 0 0'/>"
+                "<body name='a' pos='-0.1 0 0'><joint name='A1' type='hinge' axis='0 0 1' range='-3 3'/>"
+                "<inertial pos='0 0 0' mass='1' diaginertia='1 1 1'/><site name='platform' pos='0.2 0 0'/></body>"
+                "<body name='b' pos='0.1 0 0'><joint name='A2' type='hinge' axis='0 0 1' range='-3 3'/>"
+                "<inertial pos='0 0 0' mass='1' diaginertia='1 1 1'/></body></body>")
+
+
+@pytest.mark.parametrize("content, message", [
+    ("<mujoco><worldbody>" + FIVEBAR_BODY + "<body name='c'/></worldbody></mujoco>", "2 body trees"),
+    ("<mujoco><include file='other.xml'/><worldbody>" + FIVEBAR_BODY + "</worldbody></mujoco>", "<include> is not supported"),
+    ("<mujoco><worldbody>" + FIVEBAR_BODY + "</worldbody><actuator><motor joint='A1'/></actuator></mujoco>",
+     "no loop closure"),
+    ("<mujoco><worldbody>" + FIVEBAR_BODY.replace("pos='-0.1 0 0'", "pos='nan 0 0'") + "</worldbody></mujoco>", "must be finite numbers"),
+])
+def test_files_pinocchio_would_misread_are_refused(tmp_path, content, message):
+    path = tmp_path / "bad.xml"
+    path.write_text(content)
+    with pytest.raises(MechanismFileError, match=message):
+        from_mjcf(path, task="point", actuated=["A1"])
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"actuated": "A1,A2"}, "must be a list of joint names"),
+    ({"actuated": ["A1", "A1"]}, "named twice"),
+    ({"parameters": 5}, "must be a list of PlacementParameter"),
+    ({"parameters": [PlacementParameter("l", ("C1",), "length", float("nan"), 0.5)]}, "must be a finite number"),
+    ({"parameters": [PlacementParameter("l1", ("C1", "C2"), "length", 0.0, 0.5)]}, "must be > 0"),
+    ({"parameters": [PlacementParameter("1x", ("C1",), "length", 0.1, 0.5)]}, "must be an identifier"),
+    ({"characteristic_length": -1.0}, "positive number"),
+    ({"actuator_stiffness": [-1.0]}, "positive numbers"),
+    ({"workspace": [(0.1, -0.1), (0.3, 0.4)]}, "low < high"),
+])
+def test_bad_import_arguments_raise_the_file_error(tmp_path, kwargs, message):
+    _, path = _exported("fivebar", tmp_path)
+    with pytest.raises(MechanismFileError, match=message):
+        from_mjcf(path, **kwargs)
+    with pytest.raises(MechanismFileError, match="must be a path"):
+        from_mjcf(3)  # type: ignore[arg-type]

@@ -64,6 +64,8 @@ def add_import_arguments(p: argparse.ArgumentParser) -> None:
                    help="design parameter [m]: the length of joint or site placements; repeatable")
     g.add_argument("--offset", action="append", metavar="NAME=TARGET[+TARGET...]:X,Y,Z:LO:HI",
                    help="design parameter [m]: a displacement of placements along a direction (parent frame); repeatable")
+    g.add_argument("--box", action="append", metavar="COORD=LO:HI",
+                   help="the prescribed workspace, one range per task coordinate (maps, sweeps, optimization)")
 
 
 def _placement_parameters(args: argparse.Namespace) -> list[Any]:
@@ -81,7 +83,10 @@ def _placement_parameters(args: argparse.Namespace) -> list[Any]:
             axis = tuple(parse_numbers(parts[1], f"{flag} {name.strip()} direction")) if kind == "offset" else None
             if axis is not None and len(axis) != 3:
                 raise UsageError(f"{flag} {item!r}: the direction must be three numbers X,Y,Z")
-            out.append(PlacementParameter(name.strip(), tuple(t.strip() for t in parts[0].split("+")), kind, lo, hi, axis))
+            targets = tuple(t.strip() for t in parts[0].split("+"))
+            if any(":" in t or not t for t in targets):
+                raise UsageError(f"{flag} {item!r} must be {form}")
+            out.append(PlacementParameter(name.strip(), targets, kind, lo, hi, axis))
     return out
 
 
@@ -118,14 +123,32 @@ def declaration(args: argparse.Namespace) -> MechanismDeclaration:
 
     name = args.mechanism
     if not is_mjcf_path(name):
-        used = [f"--{k}" for k in ("actuated", "platform", "task", "like", "length", "offset") if getattr(args, k, None)]
+        used = [f"--{k}" for k in ("actuated", "platform", "task", "like", "length", "offset", "box") if getattr(args, k, None)]
         if used:
             raise UsageError(f"{', '.join(used)} apply to an MJCF file (FILE.xml), not to the registered {name}")
         return mechanisms.get(name)
     actuated = getattr(args, "actuated", None)
-    return from_mjcf(name, actuated=[a.strip() for a in actuated.split(",") if a.strip()] if actuated else None,
-                     platform=getattr(args, "platform", None), task=getattr(args, "task", None),
-                     like=getattr(args, "like", None), parameters=_placement_parameters(args))
+    options: dict[str, Any] = dict(actuated=[a.strip() for a in actuated.split(",") if a.strip()] if actuated else None,
+                   platform=getattr(args, "platform", None), task=getattr(args, "task", None),
+                   like=getattr(args, "like", None), parameters=_placement_parameters(args))
+    decl = from_mjcf(name, **options)
+    boxes = getattr(args, "box", None)
+    if not boxes:
+        return decl
+    ranges: dict[str, tuple[float, float]] = {}
+    for item in boxes:
+        coord, sep, rest = item.partition("=")
+        if not sep or coord.strip() not in decl.task.names or coord.strip() in ranges:
+            raise UsageError(f"--box {item!r} must be COORD=LO:HI, once per task coordinate ({', '.join(decl.task.names)})")
+        lo_hi = rest.split(":")
+        if len(lo_hi) != 2:
+            raise UsageError(f"--box {item!r} must be COORD=LO:HI")
+        lo, hi = parse_numbers(",".join(lo_hi), f"--box {coord.strip()}")
+        ranges[coord.strip()] = (lo, hi)
+    missing = [c for c in decl.task.names if c not in ranges]
+    if missing:
+        raise UsageError(f"--box gives no range for {', '.join(missing)}: give one per task coordinate")
+    return from_mjcf(name, workspace=[ranges[c] for c in decl.task.names], **options)
 
 
 def parse_sets(items: Sequence[str] | None) -> dict[str, str]:

@@ -52,9 +52,17 @@ def mjcf_document(mech: Mechanism, q: np.ndarray) -> str:
     ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true")
     ET.SubElement(root, "option", gravity="0 0 -9.81")
     custom = ET.SubElement(root, "custom")  # what ``from_mjcf`` needs to read the file back as this mechanism
-    for key, value in (("like", mech.name), ("design", json.dumps(mech.design, sort_keys=True)),
-                       ("platform", pm.record.platform_frame), ("task", mech.task.kind),
-                       ("actuated", ",".join(j.name for j in pm.record.joints if j.actuated))):
+    decl = mech.declaration
+    # an imported mechanism names the registered one whose task coordinates it borrows, if any
+    like = getattr(decl, "like", decl)
+    design = getattr(decl, "like_design", mech.design) if like is not decl else mech.design
+    entries = [("platform", pm.record.platform_frame), ("task", mech.task.kind),
+               ("actuated", ",".join(j.name for j in pm.record.joints if j.actuated))]
+    if like is not None:
+        entries += [("like", like.name), ("design", json.dumps(dict(design), sort_keys=True))]
+    if decl.prescribed_workspace:
+        entries.append(("workspace", json.dumps([list(b) for b in decl.prescribed_workspace])))
+    for key, value in entries:
         ET.SubElement(custom, "text", name=f"{METADATA}{key}", data=value)
     world = ET.SubElement(root, "worldbody")
     base = ET.SubElement(world, "body", name=BASE, pos="0 0 0")

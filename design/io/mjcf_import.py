@@ -63,6 +63,10 @@ DESIGN_STEP = 0.05
 
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
+NUMERIC_ATTRIBUTES = {"pos", "quat", "axis", "euler", "axisangle", "xyaxes", "zaxis", "range", "ref", "mass",
+                      "diaginertia", "fullinertia", "anchor", "relpose", "size", "fromto"}
+"""MJCF attributes that hold numbers: checked finite before Pinocchio's parser reads them."""
+
 
 @dataclass(frozen=True)
 class PlacementParameter:
@@ -135,8 +139,15 @@ class ImportedMechanism(MechanismDeclaration):
     like: ClassVar[MechanismDeclaration | None] = None
     like_design: ClassVar[dict[str, float]] = {}
 
+    import_arguments: ClassVar[dict[str, Any]] = {}  # what ``from_mjcf`` was called with: a copy is imported again
+
     def __init__(self) -> None:
         self._homes: ValueCache[np.ndarray] = ValueCache(64)
+
+    def __reduce__(self) -> tuple:
+        """Pickled (for a sweep's worker processes) as the import to repeat: the class is
+        made by ``from_mjcf`` and has no importable name."""
+        return (_import_again, (self.import_arguments, self.digest))
 
     def cache_key(self, structural: Mapping[str, float]) -> tuple:
         return (ImportedMechanism.__module__, self.digest, tuple(sorted(structural.items())))
@@ -320,8 +331,8 @@ def _parse(path: Path) -> tuple[Any, Any, Any]:
     try:
         return pin.buildModelAndConstraintsFromMJCF(str(path))
     except (RuntimeError, ValueError, OSError, IndexError) as e:
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise MechanismFileError(f"{path}: Pinocchio cannot read this MJCF file: {first}") from None
+        lines = [ln.strip() for ln in str(e).strip().splitlines() if ln.strip() and not ln.strip().startswith("From file")]
+        raise MechanismFileError(f"{path}: Pinocchio cannot read this MJCF file: {lines[-1] if lines else type(e).__name__}") from None
 
 
 def _tree(model: Any, actuated: Sequence[str]) -> tuple[list[_Joint], list[_Body], dict[int, str], np.ndarray]:
@@ -344,6 +355,8 @@ def _tree(model: Any, actuated: Sequence[str]) -> tuple[list[_Joint], list[_Body
         name = _joint_name(model, jid, kind)
         M = model.jointPlacements[jid]
         R, t = np.array(M.rotation), np.array(M.translation)
+        if not (np.all(np.isfinite(R)) and np.all(np.isfinite(t))):
+            raise MechanismFileError(f"joint {raw!r}: its body's placement is not finite (pos, quat or axis in the file)")
         qj = qpos0[jm.idx_q : jm.idx_q + jm.nq]
         if kind == "composite":
             c = jm.extract()
@@ -395,29 +408,35 @@ def _equality_names(root: ET.Element, tag: str) -> list[str]:
     return [str(e.get("name", "")) for eq in root.iter("equality") for e in eq if e.tag == tag]
 
 
-def _closures(points: Any, welds: Any, names: dict[int, str], root: ET.Element) -> tuple[list[_Frame], list[tuple[str, str, str, str]]]:
+def _closures(points: Any, welds: Any, names: dict[int, str], root: ET.Element, sites: set[str]) -> tuple[
+        list[_Frame], list[tuple[str, str, str, str]]]:
     frames: list[_Frame] = []
     closures = []
+    taken = set(sites)
     for kind, tag, models in (("point", "connect", points), ("weld", "weld", welds)):
         given = _equality_names(root, tag)
+        named = len(given) == len(models) and all(given)  # by position only when every one is named
         for k, cm in enumerate(models):
-            name = str(cm.name) or (given[k] if k < len(given) and given[k] else f"{tag}{k}")
+            name = str(cm.name) or (given[k] if named else f"{tag}{k}")
             pair = []
             for side, (jid, M) in enumerate(((cm.joint1_id, cm.joint1_placement), (cm.joint2_id, cm.joint2_placement)), 1):
                 fname = f"{name}_anchor{side}"  # the connect/weld anchor in body 1 or 2
+                while fname in taken:  # a site of that name (a file exported from an import holds them)
+                    fname += "_"
+                taken.add(fname)
                 frames.append(_Frame(fname, names[int(jid)], np.array(M.rotation), np.array(M.translation)))
                 pair.append(fname)
             closures.append((name, kind, pair[0], pair[1]))
     return frames, closures
 
 
-def _task_space(kind: str, platform: str) -> TaskSpace:
+def _task_space(kind: str, platform: str, dim: int = 3) -> TaskSpace:
     if kind == "orientation":
         return TaskSpace(("roll", "pitch", "yaw"), ("rad", "rad", "rad"), "orientation",
                          f"Rz(yaw) Ry(pitch) Rx(roll) times the home rotation of site {platform} (world axes)")
     if kind == "planar":
         return TaskSpace(("x", "y", "phi"), ("m", "m", "rad"), "planar", f"site {platform} at (x, y), turned by phi about z")
-    return TaskSpace(("x", "y", "z"), ("m", "m", "m"), kind, f"origin of site {platform} (world) [m]")
+    return TaskSpace(("x", "y", "z")[:dim], ("m", "m", "m")[:dim], kind, f"origin of site {platform} (world) [m]")
 
 
 def _placement_parameters(items: Sequence[PlacementParameter], joints: list[_Joint], frames: list[_Frame]) -> tuple[
@@ -463,6 +482,8 @@ def _placement_parameters(items: Sequence[PlacementParameter], joints: list[_Joi
         else:
             raise MechanismFileError(f"design parameter {prm.name}: kind {prm.kind!r} unknown; allowed: length, offset")
         lower, upper = float(prm.lower), float(prm.upper)
+        if prm.kind == "length" and not lower > 0:
+            raise MechanismFileError(f"design parameter {prm.name}: a length's lower bound {prm.lower!r} must be > 0 [m]")
         if not (math.isfinite(lower) and math.isfinite(upper) and lower <= default <= upper and lower < upper):
             raise MechanismFileError(f"design parameter {prm.name}: bounds [{prm.lower!r}, {prm.upper!r}] must be finite and "
                                      f"hold the file's value {default:g} [m]")
@@ -477,6 +498,102 @@ def _vec_text(v: Any) -> str:
     return "(" + ", ".join(f"{float(x):g}" for x in v) + ")"
 
 
+def _import_again(arguments: dict[str, Any], digest: str) -> ImportedMechanism:
+    """Unpickling an imported declaration: the same import, checked to read the same file."""
+    decl = from_mjcf(**arguments)
+    if decl.digest != digest:
+        raise MechanismFileError(f"{arguments['path']} changed since it was imported; import it again")
+    return decl
+
+
+def _checked_options(actuated: Any, parameters: Any, characteristic_length: Any, actuator_stiffness: Any,
+                     workspace: Any) -> tuple[list[str] | None, list[PlacementParameter], float | None, tuple[float, ...],
+                                          tuple[tuple[float, float], ...]]:
+    """The import options as the types they must be, or a ``MechanismFileError`` naming the bad one."""
+    if actuated is not None:
+        if isinstance(actuated, str) or not all(isinstance(a, str) for a in actuated):
+            raise MechanismFileError(f"actuated joints {actuated!r} must be a list of joint names")
+        actuated = list(actuated)
+    if isinstance(parameters, (str, bytes)) or not hasattr(parameters, "__iter__"):
+        raise MechanismFileError(f"design parameters {parameters!r} must be a list of PlacementParameter")
+    parameters = list(parameters)
+    for prm in parameters:
+        if not isinstance(prm, PlacementParameter):
+            raise MechanismFileError(f"design parameter {prm!r} must be a PlacementParameter")
+        if not isinstance(prm.name, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", prm.name):
+            raise MechanismFileError(f"design parameter name {prm.name!r} must be an identifier (letters, digits, _)")
+        if isinstance(prm.targets, str) or not hasattr(prm.targets, "__iter__") or \
+                not all(isinstance(t, str) for t in prm.targets):
+            raise MechanismFileError(f"design parameter {prm.name}: targets {prm.targets!r} must be a list of joint or site names")
+        for bound in (prm.lower, prm.upper):
+            if isinstance(bound, bool) or not isinstance(bound, (int, float)) or not math.isfinite(bound):
+                raise MechanismFileError(f"design parameter {prm.name}: bound {bound!r} must be a finite number [m]")
+        if prm.kind == "length" and prm.axis is not None:
+            raise MechanismFileError(f"design parameter {prm.name}: a length parameter takes no axis")
+    if characteristic_length is not None:
+        if isinstance(characteristic_length, bool) or not isinstance(characteristic_length, (int, float)) or \
+                not (math.isfinite(characteristic_length) and characteristic_length > 0):
+            raise MechanismFileError(f"characteristic length {characteristic_length!r} must be a positive number [m]")
+    if isinstance(actuator_stiffness, (str, bytes)) or not all(
+            isinstance(k, (int, float)) and not isinstance(k, bool) and k > 0 for k in actuator_stiffness):
+        raise MechanismFileError(f"actuator stiffness {actuator_stiffness!r} must be positive numbers [N/m or N m/rad]")
+    boxes = []
+    for item in workspace:
+        try:
+            lo, hi = (float(v) for v in item)
+        except (TypeError, ValueError):
+            raise MechanismFileError(f"workspace range {item!r} must be (low, high)") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise MechanismFileError(f"workspace range {item!r} must be finite with low < high")
+        boxes.append((lo, hi))
+    return actuated, parameters, characteristic_length, tuple(float(k) for k in actuator_stiffness), tuple(boxes)
+
+
+def _check_structure(root: ET.Element, path: Path) -> None:
+    """What Pinocchio 4.1's parser would drop without a word: every body tree but the
+    first under ``<worldbody>``, and included files (parsed relative to an unknown place)."""
+    if root.find(".//include") is not None:
+        raise MechanismFileError(f"{path}: <include> is not supported; write the included file's elements into this one")
+    for element in root.iter():
+        for attr in NUMERIC_ATTRIBUTES & set(element.attrib):
+            try:
+                values = [float(v) for v in element.attrib[attr].split()]
+            except ValueError:
+                values = [math.nan]
+            if not values or not all(math.isfinite(v) for v in values):
+                # Pinocchio 4.1 reads such a token as uninitialised memory (e.g. pos="nan 0 0" -> 2e243)
+                name = element.get("name")
+                raise MechanismFileError(f"{path}: <{element.tag}{f' name={name!r}' if name else ''}> {attr}="
+                                         f"{element.attrib[attr]!r} must be finite numbers")
+    world = root.find("worldbody")
+    trees = [b.get("name", "?") for b in (world.findall("body") if world is not None else [])]
+    if len(trees) > 1:
+        raise MechanismFileError(f"{path}: <worldbody> holds {len(trees)} body trees ({', '.join(trees)}); hang every body from "
+                                 "one top-level body (Pinocchio 4.1's parser reads only the first tree)")
+
+
+def _check_equalities(root: ET.Element, path: Path, points: Any, welds: Any) -> None:
+    """Every ``connect`` and ``weld`` of the file became a constraint, and there is one."""
+    for tag, models in (("connect", points), ("weld", welds)):
+        written = len(_equality_names(root, tag))
+        if written != len(models):
+            raise MechanismFileError(f"{path}: the file has {written} <{tag}> equalities but Pinocchio's parser kept "
+                                     f"{len(models)}; give every equality its own name")
+    if not len(points) + len(welds):
+        raise MechanismFileError(f"{path}: the file has no loop closure (<connect> or <weld> equality): not a closed chain")
+
+
+def _stored_workspace(meta: dict[str, str], path: Path) -> tuple[tuple[float, float], ...]:
+    """The prescribed workspace written by ``export`` (JSON list of (low, high)), if any."""
+    if not meta.get("workspace"):
+        return ()
+    try:
+        box = json.loads(meta["workspace"])
+        return tuple((float(lo), float(hi)) for lo, hi in box)
+    except (json.JSONDecodeError, TypeError, ValueError):
+        raise MechanismFileError(f"{path}: metadata pardesign.workspace is not a list of (low, high) pairs") from None
+
+
 def from_mjcf(
     path: str | os.PathLike,
     actuated: Sequence[str] | None = None,
@@ -487,16 +604,26 @@ def from_mjcf(
     characteristic_length: float | None = None,
     actuator_stiffness: Sequence[float] = (),
     name: str | None = None,
+    workspace: Sequence[tuple[float, float]] = (),
 ) -> ImportedMechanism:
     """The mechanism of the MJCF file ``path`` as a declaration (see the module docstring).
 
     Options not given come from the file's ``pardesign.*`` metadata (written by
     ``export``), then from the file's actuators and a site named ``platform``.
+    ``workspace``: the prescribed task box, ``(low, high)`` per task coordinate (for maps,
+    sweeps and optimization; default the borrowed mechanism's or the file's metadata).
     ``MechanismFileError`` names what is wrong."""
     from pardesign import mechanisms
     from pardesign.kinematics.closure import solve
     from pardesign.model.mechanism import Mechanism
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise MechanismFileError(f"mechanism file {path!r} must be a path (str or os.PathLike)")
+    arguments = {"path": str(path), "actuated": actuated, "platform": platform, "task": task, "like": like,
+                 "parameters": parameters, "characteristic_length": characteristic_length,
+                 "actuator_stiffness": actuator_stiffness, "name": name, "workspace": workspace}
+    actuated, parameters, characteristic_length, actuator_stiffness, workspace = _checked_options(
+        actuated, parameters, characteristic_length, actuator_stiffness, workspace)
     path = Path(path)
     try:
         data = path.read_bytes()
@@ -508,6 +635,7 @@ def from_mjcf(
         raise MechanismFileError(f"{path}: not well-formed XML ({e})") from None
     if root.tag != "mujoco":
         raise MechanismFileError(f"{path}: the root element is <{root.tag}>, not <mujoco>: not an MJCF file")
+    _check_structure(root, path)
     meta = _metadata(root)
     if like is None and task is None:  # a task named by the user replaces the file's borrowed one
         like = meta.get("like") or None
@@ -548,17 +676,22 @@ def from_mjcf(
             raise MechanismFileError(f"actuated joint {a!r} is not a hinge or a slide")
     if not actuated:
         raise MechanismFileError(f"{path}: name the actuated joints (the file has no actuators); joints: {', '.join(joint_names)}")
+    if len(set(actuated)) != len(actuated):
+        raise MechanismFileError(f"actuated joints {', '.join(actuated)}: a joint is named twice")
     frames = _frames(model, names)
-    closure_frames, closures = _closures(points, welds, names, root)
+    closure_frames, closures = _closures(points, welds, names, root, {f.name for f in frames})
     if platform not in {f.name for f in frames}:
         raise MechanismFileError(f"platform site {platform!r} is not in {path.name}; sites: "
                                  f"{', '.join(f.name for f in frames) or 'none'}")
+    _check_equalities(root, path, points, welds)
     placements, params = _placement_parameters(parameters, joints, frames + closure_frames)
     options = {"actuated": list(actuated), "platform": platform, "task": kind, "like": like,
                "parameters": [vars(p) for p in placements], "characteristic_length": characteristic_length,
                "actuator_stiffness": list(actuator_stiffness)}
     digest = hashlib.sha256(data + json.dumps(options, sort_keys=True, default=str).encode()).hexdigest()
-    stem = name or re.sub(r"[^A-Za-z0-9_.-]", "_", path.stem)
+    # FILE.xml -> FILE_xml: never a registered mechanism's name, and valid in CasADi function names
+    stem = re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9]", "_", name or path.name)).strip("_")
+    stem = stem if stem[:1].isalpha() else f"m_{stem}"
     attrs: dict[str, Any] = {
         "name": stem,
         "summary": (f"imported from MJCF ({path.name})" + (f", task coordinates of {like}" if like else "")),
@@ -579,7 +712,9 @@ def from_mjcf(
         "characteristic_length": characteristic_length if characteristic_length is not None else (
             like_decl.characteristic_length if like_decl is not None else 1.0),
         "actuator_stiffness": tuple(actuator_stiffness) or (like_decl.actuator_stiffness if like_decl is not None else ()),
-        "prescribed_workspace": like_decl.prescribed_workspace if like_decl is not None else (),
+        "prescribed_workspace": tuple(workspace) if workspace else (
+            like_decl.prescribed_workspace if like_decl is not None else _stored_workspace(meta, path)),
+        "import_arguments": arguments,
     }
     cls: type[ImportedMechanism] = type(f"Imported_{re.sub(r'[^A-Za-z0-9_]', '_', stem)}", (ImportedMechanism,), attrs)
     decl: ImportedMechanism = cls()
@@ -597,7 +732,20 @@ def from_mjcf(
     pm.update(closed)
     cls.home_rotation = np.array(pm.data.oMf[pm.platform_frame_id].rotation)
     Jc = pm.constraint_jacobian()
-    cls.expected_mobility = pm.nv - (rank(Jc) if Jc.size else 0)
+    mobility = pm.nv - (rank(Jc) if Jc.size else 0)
+    cls.expected_mobility = mobility
+    if like_decl is None and kind == "point" and mobility in (2, 3):  # the point's first `mobility` coordinates
+        cls.task = _task_space("point", platform, mobility)
+    if len(actuated) < mobility:
+        raise MechanismFileError(f"{path.name} has mobility {mobility} but {len(actuated)} actuated joint(s) "
+                                 f"({', '.join(actuated)}); name at least {mobility}")
+    if cls.task.dim != mobility:
+        raise MechanismFileError(f"{path.name} has mobility {mobility}: task {cls.task.kind!r} with {cls.task.dim} coordinates "
+                                 f"({', '.join(cls.task.names)}) cannot describe it" +
+                                 ("; for 2 or 3 DoF of a point use --task point" if mobility in (2, 3) else ""))
+    if cls.prescribed_workspace and len(cls.prescribed_workspace) != cls.task.dim:
+        raise MechanismFileError(f"workspace box has {len(cls.prescribed_workspace)} ranges; the task has {cls.task.dim} "
+                                 f"coordinates ({', '.join(cls.task.names)})")
     return decl
 
 

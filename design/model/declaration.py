@@ -359,6 +359,9 @@ class MechanismDeclaration(abc.ABC):
         for prm in cls.parameters:
             if prm.name == name:
                 return prm
+        if not cls.parameters:
+            raise DesignParameterError(f"unknown parameter {name!r}: {cls.name} has no design parameters (an MJCF file "
+                                       "declares them with --length or --offset)")
         raise DesignParameterError(
             f"unknown parameter {name!r} for {cls.name}; allowed: {', '.join(q.name for q in cls.parameters)}"
         )

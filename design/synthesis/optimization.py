@@ -89,6 +89,7 @@ class Problem:
     settings: IndexSettings = field(default_factory=IndexSettings)
     stroke_margin: float = 0.0  # every actuated coordinate this far inside its range [m or rad]
     path: str | None = None  # index path: None = the closed form where it exists, agrees and suffices
+    trajectories: list[Any] = field(default_factory=list)  # TrajectoryConstraint: forces along motions
 
     def __post_init__(self) -> None:
         self.objective = resolve_index(self.objective)
@@ -211,9 +212,15 @@ class _ScaledProblem:
         for label, row in zip(self.labels, g):
             mins[label] = min(mins.get(label, math.inf), float(row.min()))
         violated = [k for k, v in mins.items() if v < -tol * max(1.0, abs(v))]
-        scale = {label: max(1e-12, float(np.abs(row).max())) for label, row in zip(self.labels, g)}
+        scale = {label: max(1e-12, float(_finite_abs_max(row[None, :])[0, 0])) for label, row in zip(self.labels, g)}
         active = [k for k, v in mins.items() if abs(v) <= 1e-6 * scale[k]]
         return mins, active, violated
+
+
+def _finite_abs_max(M: np.ndarray) -> np.ndarray:
+    """Largest finite |margin| per family (rows; ``keepdims``): a family's absent columns are +inf."""
+    A = np.where(np.isfinite(M), np.abs(M), 0.0)
+    return A.max(axis=1, keepdims=True) if A.size else np.zeros((M.shape[0], 1))
 
 
 SCREEN_MARGIN = 0.1
@@ -276,6 +283,68 @@ class _GridFunctions(_ScaledProblem):
         self.closure = GridClosure(model.twin, grid.size, native=native) if self.generic else None
         self.nz = len(problem.vary)
         self._cache: tuple[bytes, _Evaluation] | None = None
+        self._trajectory_families(problem)
+
+    def _trajectory_families(self, problem: Problem) -> None:
+        """The trajectory constraints' families (labels) and functions (one per motion)."""
+        from pardesign.synthesis.trajectory_constraints import TrajectoryFunctions
+
+        self.trajectory_rows: list[tuple[Any, str, int, float]] = []  # (function, kind, actuator index, sign)
+        self.trajectory_functions: dict[str, Any] = {}
+        if not problem.trajectories:
+            return
+        model = self.model if self.generic else index_model(problem.declaration, problem.base_design, problem.settings, "generic")
+        actuators = [j.name for j in model.actuated]
+        for c in problem.trajectories:
+            spec, traj = c.spec, c.trajectory
+            if spec.actuator is not None and spec.actuator not in actuators:
+                raise OptimizationError(f"constraint {spec}: {spec.actuator!r} is not an actuated joint; allowed: {', '.join(actuators)}")
+            key = f"{traj.name}/{traj.size}/{hash(traj.x.tobytes())}"
+            if key not in self.trajectory_functions:
+                # compiled from 50 samples: an optimizer calls it at every iterate
+                self.trajectory_functions[key] = TrajectoryFunctions(model, traj, native=traj.size >= 50)
+            fn = self.trajectory_functions[key]
+            for k, name in enumerate(actuators):
+                if spec.actuator not in (None, name):
+                    continue
+                label = f"{spec} {name}"
+                if spec.kind == "rms_force":
+                    self.trajectory_rows.append((fn, "rms", k, spec.limit))
+                    self.labels.append(label)
+                else:
+                    row = k if spec.kind == "peak_force" else fn.na + k
+                    for sign in (1.0, -1.0):
+                        self.trajectory_rows.append((fn, "peak", row, sign * spec.limit))
+                        self.labels.append(label)
+
+    def _trajectory_margins(self, zv: np.ndarray, p: np.ndarray, dz: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Per family, the margins (>= 0 when met) over its samples and their derivatives
+        in the scaled variables: ``limit -/+ value`` per sample for a peak, ``limit - rms``
+        once for an RMS. A sample that does not close violates the family (-1)."""
+        values: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        design = self.design_of(zv)
+        rows, d_rows = [], []
+        for fn, kind, row, limit in self.trajectory_rows:
+            if id(fn) not in values:
+                outs, jac, closed = fn.evaluate(self.problem.declaration, design, p)
+                values[id(fn)] = (outs, jac[:, :, self.var_index] * dz, closed)
+            outs, jac, closed = values[id(fn)]
+            v, dv = outs[row], jac[row]
+            if kind == "rms":
+                rms = math.sqrt(float(np.mean(v * v)))
+                margin = np.array([limit - rms])
+                d = -(v[:, None] * dv).mean(axis=0)[None, :] / max(rms, 1e-300)
+                if not closed.all():
+                    margin, d = np.array([-1.0]), np.zeros((1, self.nz))
+            else:  # limit - sign * value: limit >= value (sign +) and value >= -limit (sign -)
+                sign = 1.0 if limit > 0 else -1.0
+                margin = abs(limit) - sign * v
+                d = -sign * dv
+                margin = np.where(closed, margin, -1.0)
+                d = np.where(closed[:, None], d, 0.0)
+            rows.append(margin)
+            d_rows.append(d)
+        return rows, d_rows
 
     def p_of(self, zv: np.ndarray) -> np.ndarray:
         p = self.p0.copy()
@@ -318,6 +387,14 @@ class _GridFunctions(_ScaledProblem):
         broken = ~closed | ~np.all(np.isfinite(margins), axis=0)  # a pose that does not close violates every family
         margins[:, broken] = -1.0
         d_margins[:, broken, :] = 0.0
+        if self.trajectory_rows:  # families over the trajectory samples: columns beyond a family's own are +inf (absent)
+            t_rows, t_d = self._trajectory_margins(zv, p, dz)
+            width = max([grid.size] + [r.size for r in t_rows])
+            pad = lambda m, d: (np.concatenate([m, np.full(width - m.size, np.inf)]),  # noqa: E731
+                                np.concatenate([d, np.zeros((width - m.size, self.nz))], axis=0))
+            padded = [pad(m, d) for m, d in zip(list(margins) + t_rows, list(d_margins) + t_d)]
+            margins = np.vstack([m for m, _ in padded])
+            d_margins = np.stack([d for _, d in padded])
         r, dr = self.design_roots(p)
         result = _Evaluation(means, d_means, margins, d_margins, np.asarray(r).ravel(),
                              np.asarray(dr).reshape(self.n_roots, n_p)[:, self.var_index] * dz)
@@ -330,7 +407,7 @@ class _GridFunctions(_ScaledProblem):
     def margins(self, zv: np.ndarray) -> np.ndarray:
         """Every family at every pose (families x poses, in the order of ``labels``)."""
         e = self.evaluate(zv)
-        home = np.repeat(e.roots[:, None], self.grid.size, axis=1)
+        home = np.repeat(e.roots[:, None], e.margins.shape[1], axis=1)
         return np.vstack([e.margins[: self.n_reach], home, e.margins[self.n_reach:]])
 
     def mean_and_margins(self, zv: np.ndarray) -> tuple[float, np.ndarray]:
@@ -340,13 +417,13 @@ class _GridFunctions(_ScaledProblem):
         """Which margins (families x poses, boolean) are near violation at ``zv``: within
         ``SCREEN_MARGIN`` of their family's range, or among its ``SCREEN_PER_FAMILY`` smallest."""
         M = self.evaluate(zv).margins
-        scale = np.maximum(np.abs(M).max(axis=1, keepdims=True), 1e-12)
+        scale = np.maximum(_finite_abs_max(M), 1e-12)
         near = M <= SCREEN_MARGIN * scale
         k = min(SCREEN_PER_FAMILY, M.shape[1])
         if M.size:
             smallest = np.argpartition(M, k - 1, axis=1)[:, :k]
             near[np.arange(M.shape[0])[:, None], smallest] = True
-        return near
+        return near & np.isfinite(M)  # +inf: a column that a family does not have
 
 
 class _ScreenedNLP(ca.Callback):
@@ -468,7 +545,7 @@ def _screened_solve(fn: _GridFunctions, z0: np.ndarray, max_iter: int,
         if not np.all(np.isfinite(zv)):
             return np.clip(np.nan_to_num(zv, nan=0.5), 0, 1), status, counts
         M = fn.evaluate(zv).margins
-        scale = np.maximum(np.abs(M).max(axis=1, keepdims=True), 1.0)
+        scale = np.maximum(_finite_abs_max(M), 1.0)
         missing = (M < -1e-7 * scale) & ~selected
         if not missing.any():
             break  # every margin of the grid that IPOPT did not see is met
@@ -574,6 +651,8 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
     if bad:
         result.feasible, result.status = False, "infeasible"
         result.violated.append("numeric check: " + ", ".join(f"{v} of {grid.size} poses {k}" for k, v in bad.items()))
+    if problem.trajectories:
+        result.numeric_check["trajectories"] = _numeric_trajectory_check(problem, mech, result)
     from pardesign.analysis.paths import closed_form_disagreement, sample_poses
 
     if problem.path != "closed-form":
@@ -585,6 +664,38 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
         result.feasible, result.status = False, "infeasible"
         result.violated.append(f"numeric check: {off_branch}")
     return result
+
+
+TRAJECTORY_CHECK_TOL = 1e-6
+"""Relative excess over a trajectory bound that the numeric check tolerates (IPOPT's
+constraint tolerance and the twin's closure tolerance are far below it)."""
+
+
+def _numeric_trajectory_check(problem: Problem, mech: Any, result: Result) -> dict[str, float]:
+    """Each trajectory constraint's value at the result by the Pinocchio dynamics (RNEA
+    and closure multipliers along the motion); an excess makes the result infeasible."""
+    from pardesign.analysis.dynamics import inverse_dynamics
+    from pardesign.errors import MechanismError
+
+    out: dict[str, float] = {}
+    for c in problem.trajectories:
+        spec = c.spec
+        try:
+            r = inverse_dynamics(mech, c.trajectory)
+        except MechanismError as exc:
+            result.feasible, result.status = False, "infeasible"
+            result.violated.append(f"numeric check: {spec}: {exc}")
+            continue
+        for k, name in enumerate(r.actuators):
+            if spec.actuator not in (None, name):
+                continue
+            series = r.power[:, k] if spec.kind == "peak_power" else r.tau[:, k]
+            value = float(np.sqrt(np.mean(series ** 2))) if spec.kind == "rms_force" else float(np.abs(series).max())
+            out[f"{spec} {name}"] = value
+            if value > spec.limit * (1 + TRAJECTORY_CHECK_TOL):
+                result.feasible, result.status = False, "infeasible"
+                result.violated.append(f"numeric check: {spec} {name} = {value:.6g} (Pinocchio dynamics)")
+    return out
 
 
 def solve(problem: Problem, method: str = "ipopt", check: bool = True, **kwargs) -> Result:

@@ -21,8 +21,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_import_arguments(p)
     p.add_argument("--objective", required=True, metavar="INDEX", help=index_help("local index whose workspace mean is optimised"))
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI", help="design variable and bounds; repeatable")
-    p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE|passive_limits",
-                   help="at every pose of the workspace (type2_measure and passive_limits: generic path); repeatable")
+    p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE|passive_limits|KIND[TRAJ(,ACTUATOR)]<=VALUE",
+                   help="at every pose of the workspace (type2_measure and passive_limits: generic path), or along a "
+                   "motion: peak_force, peak_power or rms_force [N, N m or W] over a built-in trajectory or a CSV file, "
+                   "for every actuator or the one named (e.g. peak_force[ankle_gait,P_slider]<=1.3); repeatable")
+    p.add_argument("--trajectory-samples", type=int, default=301, metavar="N",
+                   help="samples of a built-in trajectory in a trajectory constraint (default 301)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
     p.add_argument("--method", choices=["multistart", "ipopt", "grid"], default="multistart",
                    help="multistart (default: IPOPT from the box centre and seeded random starts), ipopt (one start), grid")
@@ -52,6 +56,28 @@ def parse_bounds(items: Sequence[str]) -> list[tuple[str, float, float]]:
     return out
 
 
+def _constraints(decl: Any, texts: list[str], samples: int) -> tuple[list[Any], list[Any]]:
+    """Per-pose index constraints and trajectory constraints (their motions loaded: a
+    built-in name of the mechanism, or a CSV file of task coordinates over time)."""
+    from pardesign.analysis import trajectories
+    from pardesign.io.trajectory_csv import from_csv
+    from pardesign.synthesis import optimization as opt
+    from pardesign.synthesis.trajectory_constraints import TrajectoryConstraint, TrajectorySpec
+
+    if not 4 <= samples <= 100_000:
+        raise UsageError(f"--trajectory-samples {samples} must be in 4..100000")
+    poses, motions = [], []
+    for text in texts:
+        spec = TrajectorySpec.parse(text)
+        if spec is None:
+            poses.append(opt.Constraint.parse(text))
+            continue
+        traj = from_csv(spec.trajectory, decl) if spec.trajectory.endswith(".csv") else \
+            trajectories.builtin(spec.trajectory, decl.trajectory_owner(), samples)
+        motions.append(TrajectoryConstraint(spec, traj))
+    return poses, motions
+
+
 def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.io.documents import write_json
     from pardesign.provenance import provenance
@@ -77,15 +103,17 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     sets = parse_sets(args.set)
     check_vary_against_set([n for n, _, _ in vary], sets)
     check_work(decl, args.counts, args.grid_points ** len(vary) if args.method == "grid" else args.starts)
-    problem = opt.Problem(decl, args.objective, vary, [opt.Constraint.parse(c) for c in args.constraint or []],
-                          sets, args.counts, stroke_margin=args.stroke_margin, path=args.path)
+    pose_constraints, motion_constraints = _constraints(decl, args.constraint or [], args.trajectory_samples)
+    problem = opt.Problem(decl, args.objective, vary, pose_constraints, sets, args.counts, stroke_margin=args.stroke_margin,
+                          path=args.path, trajectories=motion_constraints)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
     result = opt.solve(problem, args.method, **kwargs)
     out.mkdir(parents=True, exist_ok=True)
     doc: dict[str, Any] = {
         "mechanism": decl.name, "objective": f"mean {problem.objective} ({'maximised' if problem.sense > 0 else 'minimised'})",
         "vary": [{"name": n, "lower": lo, "upper": hi} for n, lo, hi in problem.vary],
-        "constraints": [str(c) for c in problem.constraints] + ["every pose reachable", f"actuator strokes (margin {problem.stroke_margin:g})"],
+        "constraints": [str(c) for c in problem.constraints] + [str(c.spec) for c in problem.trajectories]
+        + ["every pose reachable", f"actuator strokes (margin {problem.stroke_margin:g})"],
         "workspace_counts": problem.counts, "index_path": problem.path, "result": result.as_dict(),
         "provenance": provenance(base_design=problem.base_design, workspace={n: list(b) for n, b in zip(decl.task.names, decl.prescribed_workspace)},
                                  workspace_counts=problem.counts)}

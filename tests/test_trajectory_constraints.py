@@ -1,0 +1,104 @@
+"""Trajectory constraints of ``optimize`` (peak and RMS actuator forces, peak power along
+a motion): their margins equal the Pinocchio dynamics, their design derivatives equal
+central differences of it, and a constrained optimum meets its bound by the Pinocchio
+dynamics with the bound active."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pardesign
+from pardesign import mechanisms
+from pardesign.analysis import trajectories
+from pardesign.analysis.dynamics import inverse_dynamics
+from pardesign.errors import OptimizationError
+from pardesign.synthesis import optimization as opt
+from pardesign.synthesis.trajectory_constraints import TrajectoryConstraint, TrajectorySpec
+from pardesign.testing import run_cli
+
+SAMPLES = 41  # below the compile threshold (50): the CasADi VM, no compile time in the tests
+VARY = [("r", 0.04, 0.08), ("L", 0.08, 0.12)]
+
+
+def _problem(texts: list[str], counts: int = 4) -> opt.Problem:
+    decl = mechanisms.get("ankle_uprs")
+    gait = trajectories.builtin("ankle_gait", "ankle_uprs", SAMPLES)
+    cons = [TrajectoryConstraint(TrajectorySpec.parse(t), gait) for t in texts]
+    return opt.Problem(decl, "gci", VARY, counts=counts, trajectories=cons)
+
+
+def _pinocchio(design: dict) -> tuple[np.ndarray, np.ndarray]:
+    r = inverse_dynamics(pardesign.Mechanism(mechanisms.get("ankle_uprs"), design),
+                         trajectories.builtin("ankle_gait", "ankle_uprs", SAMPLES))
+    return r.tau, r.power
+
+
+def _rows(fn, label: str) -> list[int]:
+    """The rows of a family in an evaluation's margins (which hold every family but the
+    design-level home-assembly conditions, listed after "reachable" in ``labels``)."""
+    return [i - fn.n_roots for i, lab in enumerate(fn.labels) if lab == label]
+
+
+def test_trajectory_margins_are_the_pinocchio_forces_and_powers():
+    texts = ["peak_force[ankle_gait]<=2", "peak_power[ankle_gait,R_motor]<=0.5", "rms_force[ankle_gait,P_slider]<=1.5"]
+    fn = opt._functions(_problem(texts))
+    zv = np.array([0.3, 0.6])
+    e = fn.evaluate(zv)
+    tau, power = _pinocchio(fn.design_of(zv))
+    margins = {lab: e.margins[_rows(fn, lab)] for lab in set(fn.labels) if "[" in lab}
+    for k, name in enumerate(["R_motor", "P_slider"]):
+        m = margins[f"peak_force[ankle_gait]<=2 {name}"][:, :SAMPLES]
+        np.testing.assert_allclose(m[0], 2 - tau[:, k], atol=1e-9 * np.abs(tau[:, k]).max())
+        np.testing.assert_allclose(m[1], 2 + tau[:, k], atol=1e-9 * np.abs(tau[:, k]).max())
+    m = margins["peak_power[ankle_gait,R_motor]<=0.5 R_motor"][:, :SAMPLES]
+    np.testing.assert_allclose(m[0], 0.5 - power[:, 0], atol=1e-9 * np.abs(power[:, 0]).max())
+    rms = margins["rms_force[ankle_gait,P_slider]<=1.5 P_slider"]
+    assert rms[0, 0] == pytest.approx(1.5 - np.sqrt(np.mean(tau[:, 1] ** 2)), abs=1e-9)
+    assert np.all(np.isinf(rms[0, 1:]))  # one design-level margin: the other columns are absent
+
+
+def test_trajectory_margin_derivatives_match_central_differences_of_the_pinocchio_dynamics():
+    fn = opt._functions(_problem(["peak_force[ankle_gait]<=2"]))
+    zv = np.array([0.4, 0.5])
+    e = fn.evaluate(zv)
+    d_motor = e.d_margins[_rows(fn, "peak_force[ankle_gait]<=2 R_motor")[0], :SAMPLES]  # d(2 - tau_motor) / dz
+    for k in range(2):
+        h = 1e-4  # in the scaled variable (4e-6 m of r, of L): the Pinocchio forces' rounding stays far below h
+        up, down = zv.copy(), zv.copy()
+        up[k] += h
+        down[k] -= h
+        fd = -(_pinocchio(fn.design_of(up))[0][:, 0] - _pinocchio(fn.design_of(down))[0][:, 0]) / (2 * h)
+        np.testing.assert_allclose(d_motor[:, k], fd, rtol=1e-5, atol=1e-6 * np.abs(fd).max())
+
+
+def test_a_peak_force_bound_is_met_by_the_pinocchio_dynamics_and_active():
+    free = opt.solve(_problem([]), "multistart", starts=2)
+    tau_free = _pinocchio(free.design)[0]
+    limit = 0.95 * float(np.abs(tau_free[:, 1]).max())  # 5 % below the unconstrained optimum's slider peak
+    bound = opt.solve(_problem([f"peak_force[ankle_gait,P_slider]<={limit}"]), "multistart", starts=2)
+    assert bound.feasible and bound.status == "optimal", bound.violated
+    assert any(a.startswith("peak_force") for a in bound.active)
+    peak = float(np.abs(_pinocchio(bound.design)[0][:, 1]).max())
+    assert peak <= limit * (1 + 1e-6) and peak >= limit * (1 - 1e-4)  # met, and binding
+    assert bound.objective < free.objective
+    checked = bound.numeric_check["trajectories"]
+    assert list(checked.values())[0] == pytest.approx(peak, rel=1e-9)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("peak_force[ankle_gait]<=-1", "positive finite"),
+    ("peak_torque[ankle_gait]<=1", "trajectory constraint 'peak_torque' unknown"),
+    ("peak_force[ankle_gait]>=1", "must be KIND[TRAJECTORY]<=VALUE"),
+])
+def test_malformed_trajectory_constraints_are_refused(text, message):
+    with pytest.raises(OptimizationError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        TrajectorySpec.parse(text)
+
+
+def test_cli_names_the_bad_actuator_and_trajectory(tmp_path):
+    base = ["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--counts", "3", "--out", str(tmp_path)]
+    out = run_cli(*base, "--constraint", "peak_force[ankle_gait,R_foot]<=1")
+    assert out.returncode == 2 and "'R_foot' is not an actuated joint; allowed: R_motor, P_slider" in out.stderr
+    out = run_cli(*base, "--constraint", "peak_force[staicu_z]<=1")
+    assert out.returncode == 2 and "is for ups3s, not ankle_uprs" in out.stderr
