@@ -14,8 +14,9 @@ formulation, whose vertex goes to infinity or into the base plane).
 
 Home: the sliders at q = q_home; the platform then hangs at depth
 q_home sin(phi) + sqrt(L^2 - g^2) with g = R - r - q_home cos(phi). The paper gives no
-masses: slider, strut (solid rod of radius 0.015 m) and platform (disc of radius r) masses
-are parameters with stated defaults. Loops are cut by welding the ends of legs 2 and 3 to
+masses: slider and platform (disc of radius r) masses are parameters with stated
+defaults; the struts are solid round steel rods whose mass follows their radius
+``strut_radius`` (default 0.015 m) and length (4.7 kg at the defaults). Loops are cut by welding the ends of legs 2 and 3 to
 the platform carried by leg 1.
 """
 
@@ -50,7 +51,7 @@ class Puu3(MechanismDeclaration):
         Parameter("phi", math.pi / 3, 0.0, math.pi / 2, "rad", "slope of the guides from the horizontal"),
         Parameter("q_home", 0.13, 0.0, 1.0, "m", "slider travel from A1 at the home pose"),
         Parameter("m_slider", 1.0, 0.01, 20.0, "kg", "mass of a slider (assumed)"),
-        Parameter("m_strut", 1.5, 0.01, 20.0, "kg", "mass of a strut (assumed)"),
+        Parameter("strut_radius", 0.015, 0.005, 0.05, "m", "radius of the solid round steel struts (stiffness and mass)"),
         Parameter("m_platform", 2.0, 0.01, 50.0, "kg", "mass of the platform (assumed)"),
     )
     task = TaskSpace(
@@ -62,7 +63,7 @@ class Puu3(MechanismDeclaration):
     expected_mobility = 3
     actuator_stiffness = (2.5e7, 2.5e7, 2.5e7)  # the paper's k_q ~ 25 N/um [N/m]
     strut_modulus = 2.1e11  # steel [Pa] (the paper gives EA/L but no section)
-    strut_radius = 0.015  # solid round strut [m], as in the inertia
+    strut_density = 7850.0  # steel [kg/m^3]: the struts' mass follows their section and length
     # A 0.3 m x 0.3 m x 0.25 m box below the default home (depth 0.902 m) [m]: above it
     # the sliders would have to pass their upper stops (q < 0).
     prescribed_workspace = ((-0.15, 0.15), (-0.15, 0.15), (-1.1, -0.85))
@@ -100,7 +101,8 @@ class Puu3(MechanismDeclaration):
             )
             b.body(f"P{i}", p["m_slider"], sm.vec3(0.0, 0.0, 0.0), inertia.box(p["m_slider"], 0.05, 0.05, 0.05), f"slider{i}")
             b.joint(f"U{i}_top", f"P{i}", "universal", placement(sm.matmul(sm.transpose(R_P), R_U)), [(1, 0, 0), (0, 1, 0)], lower=-1.4, upper=1.4)
-            b.body(f"U{i}_top", p["m_strut"], sm.vec3(0.0, 0.0, p["L"] / 2), inertia.rod_z(p["m_strut"], p["L"], 0.015), f"strut{i}")
+            m_strut = self.strut_mass(p)
+            b.body(f"U{i}_top", m_strut, sm.vec3(0.0, 0.0, p["L"] / 2), inertia.rod_z(m_strut, p["L"], p["strut_radius"]), f"strut{i}")
             b.joint(f"U{i}_bottom", f"U{i}_top", "universal", placement(translation=sm.vec3(0.0, 0.0, p["L"])), [(0, 1, 0), (1, 0, 0)], lower=-1.4, upper=1.4)
             to_platform = placement(sm.transpose(R_U), sm.matmul(sm.transpose(R_U), -p["r"] * e))
             if i == 1:
@@ -116,6 +118,11 @@ class Puu3(MechanismDeclaration):
 
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         return np.array([0.0, 0.0, -float(self.home_geometry(p)["depth"])])
+
+    @classmethod
+    def strut_mass(cls, p: Mapping[str, Any]) -> Any:
+        """Mass of one solid round steel strut of radius ``strut_radius`` and length ``L`` [kg]."""
+        return cls.strut_density * math.pi * p["strut_radius"] ** 2 * p["L"]
 
     def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> list[Any]:
         """Slider travels q_i [m]: the root of |P + r e_i - A1_i - q d_i| = L on the home
@@ -142,7 +149,7 @@ class Puu3(MechanismDeclaration):
         from pardesign.model.beams import Material, Section
         from pardesign.model.elastic import ElasticLink
 
-        rod = Section.circle(2 * self.strut_radius)
+        rod = Section.circle_expr(2 * p["strut_radius"])
         return [ElasticLink(f"U{i}_top", f"joint:U{i}_bottom", "straight", rod, Material(self.strut_modulus, 0.3)) for i in (1, 2, 3)]
 
     def cartesian_stiffness(self, x: Sequence[Any], p: Mapping[str, Any], qa: Sequence[Any]) -> Any:
@@ -152,7 +159,7 @@ class Puu3(MechanismDeclaration):
         so K = sum_i n_i n_i^T / ((n_i . d_i)^2 / k_q + L / (EA)) [N/m]. (The printed
         eq. (16) mixes EA/L with compliances; this is its dimensionally consistent form.)"""
         P = sm.vec3(x[0], x[1], x[2])
-        area = math.pi * self.strut_radius**2
+        area = math.pi * p["strut_radius"] ** 2
         K = 0
         for (eta, k_q), q in zip(zip(AZIMUTHS, self.actuator_stiffness), qa):
             e, _, d = self.guide(p, eta)

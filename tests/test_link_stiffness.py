@@ -111,3 +111,23 @@ def test_a_mechanism_without_elastic_links_is_refused_by_name():
     model = index_model(decl, decl.resolve_design(), path="generic")
     with pytest.raises(IndexSetupError, match="declares no elastic links"):
         model.local("link_stiffness_min_translation")
+
+
+def test_strut_radius_trades_moving_mass_against_link_stiffness():
+    """The 3-PUU's strut radius is a design parameter: the moving mass (index) is
+    Pinocchio's total mass of the model, and a thicker strut is heavier and stiffer
+    (by the numpy MSA, a model independent of the twin)."""
+    import pinocchio as pin
+
+    decl = mechanisms.get("puu3")
+    model = index_model(decl, decl.resolve_design(), path="generic")
+    mass = ca.Function("m", [model.p], [model.local("moving_mass")])
+    stiffness_at = {}
+    for radius in (0.01, 0.02):
+        mech = pardesign.Mechanism(decl, {"strut_radius": radius})
+        total = pin.computeTotalMass(mech.model.model)
+        assert float(mass(model.parameter_vector(mech.design))) == pytest.approx(total, rel=1e-12)
+        q = closure.assemble(mech).q
+        stiffness_at[radius] = (total, stiffness.principal_stiffnesses(stiffness.msa_compliance(mech, q), "translation").translational.min())
+    (m1, k1), (m2, k2) = stiffness_at[0.01], stiffness_at[0.02]
+    assert m2 > m1 and k2 > 4 * k1  # strut bending: EI grows as r^4

@@ -111,6 +111,8 @@ LOCAL_INDICES: dict[str, IndexInfo] = {
     "link_min_force": IndexInfo("N", "higher", "smallest force giving the threshold deflection with link compliance "
                                                "(threshold x link_stiffness_min_translation; generic path only)"),
 }
+LOCAL_INDICES["moving_mass"] = IndexInfo("kg", "lower", "mass of every moving body: a design quantity, the same at every "
+                                                         "pose (the inertia side of a stiffness-mass trade-off)")
 LINK_STIFFNESS = ("link_stiffness_min_translation", "link_stiffness_min_rotation", "link_stiffness_isotropy",
                   "inv_link_stiffness_isotropy", "link_min_force")
 """The link-compliant stiffness indices (``pardesign.analysis.link_stiffness``: the VJM on the twin)."""
@@ -341,6 +343,8 @@ class IndexModel:
             if self.path != "generic":
                 raise IndexSetupError(f"index {name} needs the passive joints: the generic path (--path generic)")
             return self.type2_measure if name == "type2_measure" else self._link_index(name)
+        if name == "moving_mass":
+            return sum((b.mass for b in self.twin.record.bodies if b.joint != "universe"), ca.SX(0)) + 0 * self.x[0]
         if name in ("inv_kappa", "kappa", "manipulability", "sigma_min"):
             nu = self.velocity_eigenvalues
         if name == "inv_kappa":

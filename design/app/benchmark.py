@@ -219,6 +219,57 @@ def dynamics_case(name: str, trajectory: str, samples: int = 1000, repeats: int 
     }
 
 
+def trajectory_constraint_case(name: str = "ankle_uprs", trajectory: str = "ankle_gait", samples: int = 1000,
+                               repeats: int = 7) -> dict[str, Any]:
+    """A trajectory constraint of ``optimize`` with its exact design gradient (the actuator
+    forces and powers at every sample, closed along the path from the last design's
+    solution, derivatives through the closure), each call at a design 1 % from the last,
+    against the compiled closed-chain inverse dynamics value alone (``dynamics_case``'s
+    function, closure from the nearby design's configurations) in the same run. The
+    ratio here is constraint time / inverse-dynamics time (the issue's bound: 3)."""
+    import casadi as ca
+
+    from pardesign.analysis.dynamics import inverse_dynamics
+    from pardesign.analysis.dynamics_twin import DynamicsTwin
+    from pardesign.analysis.trajectories import builtin
+    from pardesign.codegen import compiled
+    from pardesign.model.casadi_twin import twin_of
+    from pardesign.synthesis.trajectory_constraints import TrajectoryFunctions
+
+    decl = mechanisms.get(name)
+    design = decl.resolve_design()
+    traj = builtin(trajectory, name, samples)
+    first_length = next(p.name for p in decl.parameters if p.unit == "m")
+    nearby = decl.resolve_design(dict(design, **{first_length: design[first_length] * 1.01}))
+    model = index_model(decl, design, path="generic")
+    t0 = time.perf_counter()
+    tf = TrajectoryFunctions(model, traj, native=True, power=False)  # a peak-force constraint
+    p, p_near = model.parameter_vector(design), model.parameter_vector(nearby)
+    tf.evaluate(decl, design, p)
+    build = time.perf_counter() - t0
+
+    def constraint() -> None:
+        tf.evaluate(decl, nearby, p_near)
+        tf.evaluate(decl, design, p)
+
+    with_gradient = median_time(constraint, repeats) / 2
+    dyn = DynamicsTwin(twin_of(decl))
+    fn, _ = compiled(dyn.inverse_dynamics_function.map(traj.size))
+    guess = inverse_dynamics(Mechanism(decl, nearby), traj).motion.q
+    args = [ca.DM(traj.x.T), ca.DM(traj.xd.T), ca.DM(traj.xdd.T), ca.DM(guess.T), ca.DM(p)]
+    fn(*args)
+    value_only = median_time(lambda: fn(*args), repeats)
+    outs, _, closed = tf.evaluate(decl, design, p)
+    reference = inverse_dynamics(Mechanism(decl, design), traj).tau
+    return {
+        "name": f"trajectory_constraint_with_gradient/{name}/{trajectory}", "samples": traj.size, "build_seconds": build,
+        "seconds": with_gradient, "baseline": "compiled closed-chain inverse dynamics, values only",
+        "baseline_seconds": value_only, "ratio": value_only / with_gradient, "time_over_inverse_dynamics": with_gradient / value_only,
+        "value": float(np.abs(outs[: tf.na]).max()), "closed_samples": int(closed.sum()),
+        "max_relative_difference": float(np.abs(outs[: tf.na].T - reference).max() / np.abs(reference).max()),
+    }
+
+
 def closure_case(name: str = "ankle_uprs", poses: int = 200, repeats: int = 5) -> dict[str, Any]:
     """Inverse kinematics of a pose path: the compiled CasADi rootfinder (fast_newton,
     warm start from the previous design's solutions) against Pinocchio Gauss-Newton."""
@@ -347,6 +398,8 @@ def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False
     if generic:
         thunks += [lambda n=n: generic_index_case(n, **kwargs) for n in names]
         thunks += [lambda n=n: link_stiffness_case(n, repeats=3 if quick else 7) for n in names if n in LINK_STIFFNESS_CASES]
+        if "ankle_uprs" in names:
+            thunks.append(lambda: trajectory_constraint_case(repeats=3 if quick else 7))
     for n in names:
         trajectory = DYNAMICS_TRAJECTORY.get(n)
         if trajectory:

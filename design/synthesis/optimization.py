@@ -301,8 +301,9 @@ class _GridFunctions(_ScaledProblem):
                 raise OptimizationError(f"constraint {spec}: {spec.actuator!r} is not an actuated joint; allowed: {', '.join(actuators)}")
             key = f"{traj.name}/{traj.size}/{hash(traj.x.tobytes())}"
             if key not in self.trajectory_functions:
+                power = any(o.spec.kind == "peak_power" and o.trajectory is traj for o in problem.trajectories)
                 # compiled from 50 samples: an optimizer calls it at every iterate
-                self.trajectory_functions[key] = TrajectoryFunctions(model, traj, native=traj.size >= 50)
+                self.trajectory_functions[key] = TrajectoryFunctions(model, traj, native=traj.size >= 50, power=power)
             fn = self.trajectory_functions[key]
             for k, name in enumerate(actuators):
                 if spec.actuator not in (None, name):

@@ -82,7 +82,7 @@ class TrajectoryFunctions:
     """The forces and powers of every actuator at every sample of one trajectory, with
     their design derivatives, as one compiled call (after the closure along the path)."""
 
-    def __init__(self, model: Any, trajectory: Trajectory, native: bool):
+    def __init__(self, model: Any, trajectory: Trajectory, native: bool, power: bool = True):
         from pardesign.analysis.dynamics_twin import DynamicsTwin
         from pardesign.codegen import BufferedCall, compiled
         from pardesign.kinematics.grid_closure import GridClosure
@@ -93,8 +93,8 @@ class TrajectoryFunctions:
         dyn = DynamicsTwin(twin)
         v, _, tau = dyn.sample_function(twin.q, model.x, xd, xdd, twin.p)
         act_v = [twin.idx_v[j.name] for j in model.actuated]
-        power = ca.vertcat(*[tau[i] * v[k] for i, k in enumerate(act_v)])
-        outs = ca.vertcat(tau, power)
+        # powers only when a constraint needs them: every output row costs a reverse sweep of the gradient
+        outs = ca.vertcat(tau, *[tau[i] * v[k] for i, k in enumerate(act_v)]) if power else tau
         per_sample = ca.Function("trajectory_sample", [model.x, xd, xdd, twin.p, twin.q], [outs, model.d_dp(outs)], {"cse": True})
         size = trajectory.size
         mapped = per_sample.map(f"trajectory_{twin.declaration.name}_{size}", "serial", size, [3], [])
@@ -105,8 +105,9 @@ class TrajectoryFunctions:
         self.na = len(self.actuators)
 
     def evaluate(self, declaration: Any, design: Mapping[str, float], p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(values, derivatives, closed)``: forces then powers (2 na x N), their design
-        derivatives (2 na x N x parameters), and which samples closed."""
+        """``(values, derivatives, closed)``: forces then (if built with them) powers
+        (na or 2 na x N), their design derivatives (rows x N x parameters), and which
+        samples closed."""
         traj = self.trajectory
         points = traj.x.T
         q, reason = self.closure.solve_design(points, (traj.size,), declaration, design)

@@ -12,7 +12,7 @@ from pardesign.io.documents import dumps
 
 NAME = "reproduce"
 HELP = "regenerate the maps, tables and pictures of results/"
-TASKS = ["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show", "generic", "mujoco"]
+TASKS = ["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show", "generic", "mujoco", "forces"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
