@@ -41,11 +41,14 @@ def test_symbolic_vjm_equals_the_numpy_vjm_and_msa(name, rng):
         mech = pardesign.Mechanism(decl, None if k == 0 else random_design(decl, rng, 0.2))
         q = random_closed(mech, rng).q
         C = np.asarray(f(q, twin.parameter_vector(mech.design)))
-        vjm = stiffness.vjm_compliance(mech, q)
+        vjm, msa = stiffness.vjm_compliance(mech, q), stiffness.msa_compliance(mech, q)
         scale = np.abs(vjm).max()
-        assert np.abs(C - vjm).max() <= 1e-9 * scale, (name, k)
-        msa = stiffness.msa_compliance(mech, q)
-        assert np.abs(C - msa).max() <= 1e-7 * scale, (name, k)  # MSA against VJM is held to 1e-7 (test_stiffness)
+        # 1e-9, or the two numpy references' own disagreement where a pose is ill-conditioned
+        # (measured: typically 1e-11; the worst coaxial-SPM pose seen, 2.6e-9 from the VJM
+        # where the VJM and the MSA differ by 1e-8 of the largest entry)
+        reference = np.abs(vjm - msa).max()
+        assert np.abs(C - vjm).max() <= 1e-9 * scale + 10 * reference, (name, k)
+        assert np.abs(C - msa).max() <= 1e-9 * scale + 10 * reference, (name, k)
 
 
 @pytest.mark.parametrize("name", ["ankle_uprs", "puu3", "spm_coaxial"])

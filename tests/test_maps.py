@@ -254,3 +254,31 @@ def test_a_quick_run_is_compared_with_a_full_one_on_the_cases_of_both():
     assert benchmark.compare(dict(full, quick=True), quick) == ["b: missing from the new run"]
     other = {"schema": benchmark.SCHEMA, "quick": True, "cases": [{"name": "c", "ratio": 9.0}]}
     assert benchmark.compare(full, other) == ["a quick and a full run share no case to compare"]
+
+
+def test_bench_names_an_unknown_mechanism_before_any_work():
+    out = run("bench", "--mechanism", "ankle_uprs", "nosuch", "--quick")
+    assert out.returncode == 2 and "unknown mechanism 'nosuch'; allowed: ankle_uprs" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_bench_prints_every_kind_of_case(capsys):
+    """Each case function's document prints as one line (a missing key would end a long run)."""
+    from pardesign.app.commands.bench import print_case
+
+    cases = [
+        {"name": "g", "poses": 10, "native": True, "seconds": 1.0, "baseline": "b", "baseline_seconds_per_pose": 0.1,
+         "baseline_seconds_full_grid": 1.0, "ratio": 1.0},
+        {"name": "generic", "poses": 10, "native": True, "seconds": 1.0, "closed_form_seconds": 0.1, "generic_over_closed_form": 10.0,
+         "baseline": "b", "baseline_seconds_per_pose": 0.1, "baseline_seconds_full_grid": 1.0, "ratio": 1.0},
+        {"name": "link", "index": "i", "poses": 10, "native": True, "seconds": 1.0, "baseline": "b",
+         "baseline_seconds_per_pose": 0.1, "ratio": 1.0, "value": 1.0},
+        {"name": "trajectory", "samples": 10, "seconds": 1.0, "baseline": "b", "baseline_seconds": 0.5, "ratio": 0.5,
+         "time_over_inverse_dynamics": 2.0},
+        {"name": "dynamics", "samples": 10, "native": True, "seconds": 1.0, "baseline": "b", "baseline_seconds": 2.0, "ratio": 2.0,
+         "max_relative_difference": 1e-12},
+        {"name": "other", "seconds": 1.0, "baseline": "b", "ratio": 3.0},
+    ]
+    for case in cases:
+        print_case(case)
+    assert len(capsys.readouterr().out.strip().splitlines()) == len(cases)

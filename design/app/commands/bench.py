@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from pardesign.app.common import declaration, output_file
+from pardesign.app.common import output_file
 from pardesign.errors import UsageError
 
 NAME = "bench"
@@ -24,14 +24,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def print_case(case: dict) -> None:
-    how = "compiled" if case["native"] else "CasADi VM"
+    how = "compiled" if case.get("native", True) else "CasADi VM"
     if "generic_over_closed_form" in case:
         print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.1f} ms ({how}); closed form "
               f"{case['closed_form_seconds'] * 1e3:.1f} ms (x{case['generic_over_closed_form']:.1f}); Pinocchio loop "
               f"{case['baseline_seconds_full_grid']:.2f} s for the grid; ratio {case['ratio']:.0f}")
     elif "baseline_seconds_per_pose" in case:
-        print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms ({how}); Pinocchio loop "
-              f"{case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose = {case['baseline_seconds_full_grid']:.2f} s for the grid; ratio {case['ratio']:.0f}")
+        full = case["baseline_seconds_per_pose"] * case["poses"]
+        print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms ({how}); {case['baseline']} "
+              f"{case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose = {full:.2f} s for the grid; ratio {case['ratio']:.0f}")
+    elif "time_over_inverse_dynamics" in case:
+        print(f"{case['name']}: {case['samples']} samples, {case['seconds'] * 1e3:.3f} ms with the gradient; "
+              f"{case['time_over_inverse_dynamics']:.2f} x the compiled inverse dynamics value alone "
+              f"({case['baseline_seconds'] * 1e3:.3f} ms)")
     elif "samples" in case:
         print(f"{case['name']}: {case['samples']} samples, {case['seconds'] * 1e3:.3f} ms ({how}); Pinocchio loop "
               f"{case['baseline_seconds']:.3f} s; ratio {case['ratio']:.0f}; max relative difference {case['max_relative_difference']:.1e}")
@@ -43,8 +48,10 @@ def run(args: argparse.Namespace) -> int:
     from pardesign.app import benchmark
     from pardesign.io.documents import write_json
 
+    from pardesign import mechanisms
+
     for name in args.mechanism or []:
-        declaration(name)
+        mechanisms.get(name)  # an unknown name: one line naming the allowed ones, before any work
     old = None
     if args.compare:
         try:
