@@ -99,9 +99,9 @@ class SpmFamily(MechanismDeclaration):
     # roll, pitch, yaw about the home Rot(x, 45 deg) [rad]
     prescribed_workspace = ((15 * _DEG, 75 * _DEG), (-30 * _DEG, 30 * _DEG), (-30 * _DEG, 30 * _DEG))
 
-    # The stiffness paper's links: square section L_thk = 10 mm, "aluminium" as printed
+    # The stiffness paper's links: square section L_thk = 10 mm (the defaults of link_width
+    # and link_thickness), "aluminium" as printed
     link_material = beams.Material(2.2e9, 0.37)
-    link_section = beams.Section.rectangle(0.01, 0.01)
 
     def elastic_links(self, p: Mapping[str, float]) -> list:
         """Proximal (u -> w) and distal (w -> v) curved links of every leg: arcs of
@@ -112,7 +112,8 @@ class SpmFamily(MechanismDeclaration):
         out = []
         for i in range(1, self.n_legs(full) + 1):
             for joint, tip in ((f"R{i}_base", f"R{i}_mid"), (f"R{i}_mid", f"R{i}_top")):
-                out.append(ElasticLink(joint, f"joint:{tip}", "arc", self.link_section, self.link_material, full["link_radius"]))
+                section = beams.Section.rectangle_expr(full["link_width"], full["link_thickness"], larger="width")
+                out.append(ElasticLink(joint, f"joint:{tip}", "arc", section, self.link_material, full["link_radius"]))
         return out
 
     def base_rotation(self, p: Mapping[str, Any]) -> Any:
@@ -193,6 +194,9 @@ _COMMON = (
     Parameter("link_radius", 0.1, 0.02, 0.5, "m", "radius of the curved links"),
     Parameter("m_link", 0.1, 0.001, 5.0, "kg", "mass of one curved link (assumed)"),
     Parameter("m_platform", 0.3, 0.001, 10.0, "kg", "mass of the platform (assumed)"),
+    Parameter("link_width", 0.01, 0.01, 0.05, "m", "section of the curved links: radial side (towards the centre)"),
+    Parameter("link_thickness", 0.01, 0.002, 0.01, "m", "section of the curved links: side along the arc's axis "
+              "(at most the width: the torsion constant's form)"),
 )
 
 

@@ -134,3 +134,26 @@ def test_strut_radius_trades_moving_mass_against_link_stiffness():
         stiffness_at[radius] = (total, stiffness.principal_stiffnesses(stiffness.msa_compliance(mech, q), "translation").translational.min())
     (m1, k1), (m2, k2) = stiffness_at[0.01], stiffness_at[0.02]
     assert m2 > m1 and k2 > 4 * k1  # strut bending: EI grows as r^4
+
+
+def test_spm_link_section_deflection_and_its_slope_against_the_msa():
+    """The coaxial SPM at home under the paper's wrench, against its links' thickness:
+    the twin's deflection equals the numpy MSA's, and its exact thickness derivative
+    equals central differences of the MSA (an independent structural model)."""
+    from pardesign.app.reproduce import PAPER_WRENCH, spm_link_section
+
+    rows = spm_link_section(reduced=True)
+    decl = mechanisms.get("spm_coaxial")
+    for row in rows:
+        assert row["translation_m"] == pytest.approx(row["msa_translation_m"], rel=1e-9)
+        assert row["rotation_rad"] == pytest.approx(row["msa_rotation_rad"], rel=1e-9)
+        t, h = row["link_thickness_m"], 1e-6
+        if t + h > decl.parameter("link_thickness").upper:
+            continue  # at the upper bound: no central difference inside the box
+        moved = []
+        for tt in (t - h, t + h):
+            mech = pardesign.Mechanism(decl, {"link_thickness": tt})
+            moved.append(np.linalg.norm((stiffness.msa_compliance(mech, closure.assemble(mech).q) @ PAPER_WRENCH)[:3]))
+        fd = (moved[1] - moved[0]) / (2 * h)
+        assert row["d_translation_d_thickness"] == pytest.approx(fd, rel=1e-5)
+    assert rows[0]["translation_m"] > rows[-1]["translation_m"]  # thinner links deflect more

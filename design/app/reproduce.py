@@ -505,8 +505,46 @@ def forces(out: Path, reduced: bool = False) -> dict[str, Any]:
             write_csv(r, gait, list(decl.task.names), out / f"{stem}.csv",
                       {"mechanism": decl.name, "design": mech.design, "trajectory": "ankle_gait", "samples": samples})
             plot_dynamics(r, gait, "ankle_uprs, force-limited GCI optimum: ankle_gait", out / f"{stem}.png")
+    summary["spm_link_section"] = spm_link_section(reduced)
     write_json(summary, out / "forces.json")
     return summary
+
+
+PAPER_WRENCH = np.array([30.0, 30.0, 30.0, 0.0, 0.0, 0.0])
+"""The coaxial SPM stiffness paper's load at the platform origin [N, N m]."""
+
+
+def spm_link_section(reduced: bool = False) -> list[dict[str, float]]:
+    """The coaxial SPM at home under the paper's wrench, against the thickness of its
+    curved links (width 10 mm): the platform's deflection by the VJM on the twin (with its
+    exact derivative in the thickness) and by the numpy MSA."""
+    import casadi as ca
+
+    from pardesign.analysis import stiffness
+    from pardesign.analysis.link_stiffness import LinkCompliance
+    from pardesign.kinematics.closure import assemble
+    from pardesign.kinematics.grid_closure import home_assembly
+    from pardesign.model.casadi_twin import twin_of
+    from pardesign.model.mechanism import Mechanism
+
+    decl = mechanisms.get("spm_coaxial")
+    twin = twin_of(decl, decl.structural_design(decl.resolve_design()))
+    base = decl.resolve_design()
+    C = LinkCompliance(twin, home_assembly(decl, base), base).compliance_expr()
+    d = ca.mtimes(C, ca.DM(PAPER_WRENCH))
+    magnitudes = ca.vertcat(ca.norm_2(d[:3]), ca.norm_2(d[3:]))
+    k = [prm.name for prm in twin.parameters].index("link_thickness")
+    f = ca.Function("deflection", [twin.q, twin.p], [magnitudes, ca.jacobian(magnitudes, twin.p)[:, k]])
+    rows = []
+    for t in ((0.004, 0.01) if reduced else (0.004, 0.005, 0.006, 0.008, 0.01)):
+        mech = Mechanism(decl, {"link_thickness": t})
+        q = assemble(mech).q  # the section does not move the home configuration
+        value, slope = (np.asarray(v).ravel() for v in f(q, twin.parameter_vector(mech.design)))
+        msa = stiffness.msa_compliance(mech, q) @ PAPER_WRENCH
+        rows.append({"link_thickness_m": t, "translation_m": float(value[0]), "rotation_rad": float(value[1]),
+                     "d_translation_d_thickness": float(slope[0]), "msa_translation_m": float(np.linalg.norm(msa[:3])),
+                     "msa_rotation_rad": float(np.linalg.norm(msa[3:]))})
+    return rows
 
 
 def mujoco(out: Path, reduced: bool = False) -> dict[str, Any]:
