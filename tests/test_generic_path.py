@@ -76,6 +76,8 @@ def test_generic_gradient_matches_central_differences_of_the_pinocchio_path(name
         if prm.unit not in ("m", "rad"):
             continue
         h = 1e-6 * max(1.0, abs(design[prm.name]))
+        if not prm.lower <= design[prm.name] - h or not design[prm.name] + h <= prm.upper:
+            continue  # a default at its bound (the SPMs' link section): no central difference inside the box
         fd = (numeric_mean(dict(design, **{prm.name: design[prm.name] + h})) - numeric_mean(dict(design, **{prm.name: design[prm.name] - h}))) / (2 * h)
         assert res.gradients[0, k] == pytest.approx(fd, rel=1e-5, abs=1e-7), prm.name
 

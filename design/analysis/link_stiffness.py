@@ -41,6 +41,7 @@ import scipy.linalg
 from pardesign.errors import IndexSetupError
 from pardesign.model import beams
 from pardesign.model.casadi_twin import CasadiTwin
+from pardesign.model.elastic import tip_carries
 from pardesign.model.kernel import actuator_stiffnesses, cholesky, cholesky_solve
 
 
@@ -149,16 +150,8 @@ class LinkCompliance:
         return _Beam(tip, ca.mtimes(local, _mat(F)), _mat(C))
 
     def _downstream(self, link, frame: str) -> bool:
-        """Does the link's tip carry ``frame`` in the kinematic tree?"""
-        kind, _, name = link.tip.partition(":")
-        if kind == "frame":
-            return frame == name
-        j = self.frames[frame].joint
-        while j != "universe":
-            if j == name:
-                return True
-            j = self.joints[j].parent
-        return False
+        """Does the link's tip carry ``frame`` in the kinematic tree? (as the numpy VJM)"""
+        return tip_carries(link, frame, self.frames, self.joints)
 
     def _frame_columns(self, frame: str) -> ca.SX:
         """World-aligned twist (6 x (nv + 6 links)) of a frame per joint velocity and tip twist."""

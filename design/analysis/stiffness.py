@@ -36,7 +36,7 @@ import pinocchio as pin
 
 from pardesign.model import beams
 from pardesign.model import symbolic as sm
-from pardesign.model.elastic import ElasticLink, transport
+from pardesign.model.elastic import ElasticLink, tip_carries, transport
 from pardesign.errors import DeclarationError, SingularPoseError
 from pardesign.model.mechanism import Mechanism
 from pardesign.model.kernel import actuator_stiffnesses, motion_rows, null_space
@@ -107,15 +107,7 @@ class _Geometry:
 
     def downstream(self, link: ElasticLink, frame: str) -> bool:
         """Does the link's tip carry ``frame`` (a frame name) in the kinematic tree?"""
-        kind, _, name = link.tip.partition(":")
-        if kind == "frame":
-            return frame == name
-        j = self.frames[frame].joint
-        while j != "universe":
-            if j == name:
-                return True
-            j = self.joints[j].parent
-        return False
+        return tip_carries(link, frame, self.frames, self.joints)
 
 
 def _actuator_compliance(mech: Mechanism) -> np.ndarray:

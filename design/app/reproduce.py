@@ -506,8 +506,43 @@ def forces(out: Path, reduced: bool = False) -> dict[str, Any]:
                       {"mechanism": decl.name, "design": mech.design, "trajectory": "ankle_gait", "samples": samples})
             plot_dynamics(r, gait, "ankle_uprs, force-limited GCI optimum: ankle_gait", out / f"{stem}.png")
     summary["spm_link_section"] = spm_link_section(reduced)
+    summary["puu3_mass_stiffness"] = puu3_mass_stiffness(out, reduced)
     write_json(summary, out / "forces.json")
     return summary
+
+
+PUU3_MASS_STIFFNESS = [("R", 0.5, 0.8), ("phi", 0.9, 1.4), ("L", 0.7, 1.0), ("strut_radius", 0.01, 0.03)]
+"""The 3-PUU's variables of the moving-mass / link-stiffness trade-off [m, rad, m, m]."""
+
+
+def puu3_mass_stiffness(out: Path, reduced: bool = False) -> list[dict[str, Any]]:
+    """The 3-PUU's Pareto front of its moving mass against the workspace mean of its
+    smallest principal translational stiffness with the struts as beams (the VJM on the
+    twin), over R, phi, L and the strut radius; each point's mean recomputed pose by pose
+    with the numpy MSA and the Pinocchio closure."""
+    from pardesign.analysis import stiffness
+    from pardesign.analysis.workspace import box_grid
+    from pardesign.kinematics.closure import inverse_kinematics
+    from pardesign.model.mechanism import Mechanism
+    from pardesign.synthesis import optimization as opt
+    from pardesign.viz.optimization_plots import plot_pareto
+
+    decl = mechanisms.get("puu3")
+    problem = opt.Problem(decl, "link_stiffness_min_translation", PUU3_MASS_STIFFNESS, counts=3 if reduced else 4)
+    rows = opt.pareto_study(problem, "moving_mass", 2 if reduced else 6)
+    for row in rows:
+        if not row.get("feasible"):
+            continue
+        design = decl.resolve_design(dict(problem.base_design, **row["design"]))
+        mech = Mechanism(decl, design)
+        grid = box_grid(decl, counts=problem.counts, design=design)
+        total = 0.0
+        for x, w in zip(grid.points.T, grid.weights):
+            C = stiffness.msa_compliance(mech, inverse_kinematics(mech, x).q)
+            total += w * stiffness.principal_stiffnesses(C, "translation").translational.min()
+        row["msa_mean_link_stiffness_min_translation"] = total / float(grid.weights.sum())
+    plot_pareto(problem, "moving_mass", rows, out / "pareto_puu3_mass_stiffness.png")
+    return rows
 
 
 PAPER_WRENCH = np.array([30.0, 30.0, 30.0, 0.0, 0.0, 0.0])

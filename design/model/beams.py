@@ -69,16 +69,12 @@ class Section:
     @staticmethod
     def rectangle(width: float, height: float, shear_factor: float | None = None) -> "Section":
         """width along y, height along z; torsion constant of a rectangle (Roark)."""
-        a, b = max(width, height), min(width, height)
-        J = a * b**3 * (1 / 3 - 0.21 * b / a * (1 - b**4 / (12 * a**4)))
-        return Section(width * height, width * height**3 / 12, height * width**3 / 12, J, shear_factor)
+        return Section.rectangle_expr(width, height, shear_factor, "width" if width >= height else "height")
 
     @staticmethod
     def circle(diameter: float, shear_factor: float | None = None) -> "Section":
         """A solid round section of ``diameter`` [m]."""
-        r = diameter / 2
-        I = math.pi * r**4 / 4
-        return Section(math.pi * r * r, I, I, 2 * I, shear_factor)
+        return Section.circle_expr(diameter, shear_factor)
 
     @staticmethod
     def rectangle_expr(width: Scalar, height: Scalar, shear_factor: float | None = None,

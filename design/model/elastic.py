@@ -37,3 +37,17 @@ def transport(arm: np.ndarray) -> np.ndarray:
     G = np.eye(6)
     G[:3, 3:] = -np.asarray(sm.skew(np.asarray(arm, dtype=float)))
     return G
+
+
+def tip_carries(link: ElasticLink, frame: str, frames: dict, joints: dict) -> bool:
+    """Does the link's tip carry ``frame`` in the kinematic tree? ``frames`` and ``joints``
+    map names to the declaration's specs (``FrameSpec.joint``, ``JointSpec.parent``)."""
+    kind, _, name = link.tip.partition(":")
+    if kind == "frame":
+        return frame == name
+    j = frames[frame].joint
+    while j != "universe":
+        if j == name:
+            return True
+        j = joints[j].parent
+    return False
