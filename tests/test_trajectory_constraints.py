@@ -102,3 +102,18 @@ def test_cli_names_the_bad_actuator_and_trajectory(tmp_path):
     assert out.returncode == 2 and "'R_foot' is not an actuated joint; allowed: R_motor, P_slider" in out.stderr
     out = run_cli(*base, "--constraint", "peak_force[staicu_z]<=1")
     assert out.returncode == 2 and "is for ups3s, not ankle_uprs" in out.stderr
+
+
+def test_constraints_on_equal_motions_share_one_function_with_the_powers_either_needs():
+    """The CLI loads each constraint's trajectory on its own: equal motions given as two
+    objects share one function, built with powers because one constraint needs them."""
+    decl = mechanisms.get("ankle_uprs")
+    cons = [TrajectoryConstraint(TrajectorySpec.parse(t), trajectories.builtin("ankle_gait", "ankle_uprs", SAMPLES))
+            for t in ("peak_force[ankle_gait,P_slider]<=2", "peak_power[ankle_gait,P_slider]<=0.5")]
+    fn = opt._functions(opt.Problem(decl, "gci", VARY, counts=4, trajectories=cons))
+    assert len(fn.trajectory_functions) == 1
+    zv = np.array([0.3, 0.6])
+    e = fn.evaluate(zv)
+    power = _pinocchio(fn.design_of(zv))[1][:, 1]
+    m = e.margins[_rows(fn, "peak_power[ankle_gait,P_slider]<=0.5 P_slider")][:, :SAMPLES]
+    np.testing.assert_allclose(m[0], 0.5 - power, atol=1e-9 * np.abs(power).max())

@@ -37,6 +37,7 @@ from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import DesignParameterError, MechanismError, OptimizationError
 from pardesign.analysis.indices import GENERIC_ONLY, LOCAL_INDICES, IndexSettings, available_paths, index_model, resolve_index
 from pardesign.analysis.workspace import box_grid
+from pardesign.synthesis.trajectory_constraints import trajectory_key
 
 
 PASSIVE_LIMITS = "passive_limits"
@@ -289,19 +290,20 @@ class _GridFunctions(_ScaledProblem):
         """The trajectory constraints' families (labels) and functions (one per motion)."""
         from pardesign.synthesis.trajectory_constraints import TrajectoryFunctions
 
-        self.trajectory_rows: list[tuple[Any, str, int, float]] = []  # (function, kind, actuator index, sign)
+        # (function, kind, output row, limit, sign): a peak gives two families, limit - value and limit + value
+        self.trajectory_rows: list[tuple[Any, str, int, float, float]] = []
         self.trajectory_functions: dict[str, Any] = {}
         if not problem.trajectories:
             return
         model = self.model if self.generic else index_model(problem.declaration, problem.base_design, problem.settings, "generic")
         actuators = [j.name for j in model.actuated]
-        for c in problem.trajectories:
+        keys = [trajectory_key(c.trajectory) for c in problem.trajectories]
+        for c, key in zip(problem.trajectories, keys):
             spec, traj = c.spec, c.trajectory
             if spec.actuator is not None and spec.actuator not in actuators:
                 raise OptimizationError(f"constraint {spec}: {spec.actuator!r} is not an actuated joint; allowed: {', '.join(actuators)}")
-            key = f"{traj.name}/{traj.size}/{hash(traj.x.tobytes())}"
-            if key not in self.trajectory_functions:
-                power = any(o.spec.kind == "peak_power" and o.trajectory is traj for o in problem.trajectories)
+            if key not in self.trajectory_functions:  # one function per motion, with powers if any constraint on it needs them
+                power = any(o.spec.kind == "peak_power" for o, k in zip(problem.trajectories, keys) if k == key)
                 # compiled from 50 samples: an optimizer calls it at every iterate
                 self.trajectory_functions[key] = TrajectoryFunctions(model, traj, native=traj.size >= 50, power=power)
             fn = self.trajectory_functions[key]
@@ -310,12 +312,12 @@ class _GridFunctions(_ScaledProblem):
                     continue
                 label = f"{spec} {name}"
                 if spec.kind == "rms_force":
-                    self.trajectory_rows.append((fn, "rms", k, spec.limit))
+                    self.trajectory_rows.append((fn, "rms", k, spec.limit, 1.0))
                     self.labels.append(label)
                 else:
                     row = k if spec.kind == "peak_force" else fn.na + k
                     for sign in (1.0, -1.0):
-                        self.trajectory_rows.append((fn, "peak", row, sign * spec.limit))
+                        self.trajectory_rows.append((fn, "peak", row, spec.limit, sign))
                         self.labels.append(label)
 
     def _trajectory_margins(self, zv: np.ndarray, p: np.ndarray, dz: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
@@ -325,7 +327,7 @@ class _GridFunctions(_ScaledProblem):
         values: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         design = self.design_of(zv)
         rows, d_rows = [], []
-        for fn, kind, row, limit in self.trajectory_rows:
+        for fn, kind, row, limit, sign in self.trajectory_rows:
             if id(fn) not in values:
                 outs, jac, closed = fn.evaluate(self.problem.declaration, design, p)
                 values[id(fn)] = (outs, jac[:, :, self.var_index] * dz, closed)
@@ -338,8 +340,7 @@ class _GridFunctions(_ScaledProblem):
                 if not closed.all():
                     margin, d = np.array([-1.0]), np.zeros((1, self.nz))
             else:  # limit - sign * value: limit >= value (sign +) and value >= -limit (sign -)
-                sign = 1.0 if limit > 0 else -1.0
-                margin = abs(limit) - sign * v
+                margin = limit - sign * v
                 d = -sign * dv
                 margin = np.where(closed, margin, -1.0)
                 d = np.where(closed[:, None], d, 0.0)
@@ -679,10 +680,13 @@ def _numeric_trajectory_check(problem: Problem, mech: Any, result: Result) -> di
     from pardesign.errors import MechanismError
 
     out: dict[str, float] = {}
+    runs: dict[str, Any] = {}  # one Pinocchio run per motion, however many constraints use it
     for c in problem.trajectories:
-        spec = c.spec
+        spec, key = c.spec, trajectory_key(c.trajectory)
         try:
-            r = inverse_dynamics(mech, c.trajectory)
+            if key not in runs:
+                runs[key] = inverse_dynamics(mech, c.trajectory)
+            r = runs[key]
         except MechanismError as exc:
             result.feasible, result.status = False, "infeasible"
             result.violated.append(f"numeric check: {spec}: {exc}")

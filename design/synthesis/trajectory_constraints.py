@@ -19,6 +19,7 @@ Pinocchio dynamics (``pardesign.analysis.dynamics.inverse_dynamics``).
 
 from __future__ import annotations
 
+import hashlib
 import math
 import re
 from dataclasses import dataclass
@@ -69,6 +70,12 @@ class TrajectorySpec:
     def __str__(self) -> str:
         inner = self.trajectory + (f",{self.actuator}" if self.actuator else "")
         return f"{self.kind}[{inner}]<={self.limit:g}"
+
+
+def trajectory_key(traj: Trajectory) -> str:
+    """What identifies a motion by value (two constraints on one named trajectory share it)."""
+    digest = hashlib.sha256(np.ascontiguousarray(np.column_stack([traj.t, traj.x])).tobytes()).hexdigest()[:16]
+    return f"{traj.name}/{traj.size}/{digest}"
 
 
 @dataclass(frozen=True)
