@@ -344,7 +344,7 @@ class IndexModel:
                 raise IndexSetupError(f"index {name} needs the passive joints: the generic path (--path generic)")
             return self.type2_measure if name == "type2_measure" else self._link_index(name)
         if name == "moving_mass":
-            return sum((b.mass for b in self.twin.record.bodies if b.joint != "universe"), ca.SX(0)) + 0 * self.x[0]
+            return sum((b.mass for b in self.twin.record.bodies if b.joint != "universe"), ca.SX(0))
         if name in ("inv_kappa", "kappa", "manipulability", "sigma_min"):
             nu = self.velocity_eigenvalues
         if name == "inv_kappa":

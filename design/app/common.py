@@ -106,11 +106,17 @@ def trajectory_help() -> str:
             + ") or a CSV file 't,<task names>'")
 
 
+def add_mechanism_argument(p: argparse.ArgumentParser) -> None:
+    """The mechanism a command works on: a registered name or an MJCF file, with the
+    file's import options."""
+    p.add_argument("mechanism", help=mechanism_help())
+    add_import_arguments(p)
+
+
 def add_mechanism_arguments(p: argparse.ArgumentParser, pose: bool = True) -> None:
     """The arguments of a command that works on one mechanism at one design (and pose)."""
-    p.add_argument("mechanism", help=mechanism_help())
+    add_mechanism_argument(p)
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
-    add_import_arguments(p)
     if pose:
         p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
         p.add_argument("--rotvec", metavar="X,Y,Z", help="platform rotation vector [rad], instead of --pose (orientation mechanisms)")
@@ -125,7 +131,7 @@ def declaration(args: argparse.Namespace) -> MechanismDeclaration:
     if not is_mjcf_path(name):
         used = [f"--{k}" for k in ("actuated", "platform", "task", "like", "length", "offset", "box") if getattr(args, k, None)]
         if used:
-            raise UsageError(f"{', '.join(used)} apply to an MJCF file (FILE.xml), not to the registered {name}")
+            raise UsageError(f"{', '.join(used)}: import options apply to an MJCF file (FILE.xml), not to the registered {name}")
         return mechanisms.get(name)
     actuated = getattr(args, "actuated", None)
     options: dict[str, Any] = dict(actuated=[a.strip() for a in actuated.split(",") if a.strip()] if actuated else None,

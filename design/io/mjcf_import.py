@@ -209,9 +209,14 @@ class ImportedMechanism(MechanismDeclaration):
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         from pardesign.model.mechanism import Mechanism
 
-        mech = Mechanism(self, p)
-        M = mech.model.platform_placement(mech.model.q_home)
-        return np.asarray(self.task_from_placement(M.rotation, M.translation, mech.design), dtype=float)
+        def pose() -> np.ndarray:
+            mech = Mechanism(self, p)
+            M = mech.model.platform_placement(mech.model.q_home)
+            return np.asarray(self.task_from_placement(M.rotation, M.translation, mech.design), dtype=float)
+
+        # asked at every design an optimizer visits: built once per design, not a model each time
+        key = ("pose",) + tuple(float(p[k]) for k in self.defaults())
+        return self._homes.get(key, pose).copy()
 
     def trajectory_owner(self) -> str:
         return self.like.name if self.like is not None else self.name

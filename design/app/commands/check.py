@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-from pardesign.app.common import add_import_arguments, declaration, emit, mechanism_help, parse_sets
+from pardesign.app.common import add_mechanism_argument, declaration, emit, parse_sets
 
 NAME = "check"
 HELP = "consistency checks of a declaration: home closed, mobility, twin = Pinocchio, closed form, Jacobians"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mechanism", help=mechanism_help())
-    add_import_arguments(p)
+    add_mechanism_argument(p)
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
     p.add_argument("--json", action="store_true", help="one JSON object")
 

@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pardesign.app.common import (add_import_arguments, check_vary_against_set, check_work, declaration, index_help, mechanism_help, output_file, parse_counts,
+from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, declaration, index_help, output_file, parse_counts,
                                   parse_sets, share, task_bounds)
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
@@ -17,8 +17,7 @@ HELP = "design map (global indices over design parameters) or workspace map (loc
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mechanism", help=mechanism_help())
-    add_import_arguments(p)
+    add_mechanism_argument(p)
     p.add_argument("--vary", action="append", metavar="NAME=LO:HI:N", help="design parameter grid; none: a workspace map")
     p.add_argument("--index", nargs="+", required=True, metavar="NAME", help=index_help("local indices (design maps show their workspace means)"))
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any, Sequence
 
-from pardesign.app.common import (add_import_arguments, check_vary_against_set, check_work, declaration, index_help, mechanism_help, non_negative_int,
+from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, declaration, index_help, non_negative_int,
                                   output_directory, parse_sets)
 from pardesign.errors import UsageError
 
@@ -17,8 +17,7 @@ HELP = "optimal design: IPOPT with exact gradients, multistart, or a grid search
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mechanism", help=mechanism_help())
-    add_import_arguments(p)
+    add_mechanism_argument(p)
     p.add_argument("--objective", required=True, metavar="INDEX", help=index_help("local index whose workspace mean is optimised"))
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI", help="design variable and bounds; repeatable")
     p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE|passive_limits|KIND[TRAJ(,ACTUATOR)]<=VALUE",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from pardesign.app.common import add_import_arguments, check_vary_against_set, check_work, declaration, index_help, mechanism_help, output_file, parse_sets
+from pardesign.app.common import add_mechanism_argument, check_vary_against_set, check_work, declaration, index_help, output_file, parse_sets
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
@@ -14,8 +14,7 @@ HELP = "N-D design sweep on Dask into a chunked Zarr store (resumable)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mechanism", help=mechanism_help())
-    add_import_arguments(p)
+    add_mechanism_argument(p)
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI:N", help="design grid axis; repeatable")
     p.add_argument("--index", nargs="+", required=True, metavar="NAME", help=index_help("local indices (their workspace means)"))
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
