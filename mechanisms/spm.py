@@ -10,8 +10,9 @@ intermediate axis w_i makes the angle alpha1 with u_i and alpha2 with v_i; of th
 solutions the one on the side of u_i x v_i is taken (the working mode). The coaxial case 1
 of the paper is g = 0 (all u_i along -z), b = 90 deg (v_i in the platform plane,
 120 deg apart), alpha1 = alpha2 = 90 deg. The proximal and distal links are circular arcs
-of radius ``link_radius``; for inertia they are point masses at the arc centroids (an
-approximation stated here; the stiffness model uses the curved-beam compliance).
+of radius ``link_radius`` and section ``link_width`` x ``link_thickness``; their mass,
+centre of mass and inertia are those of that aluminium bar bent through alpha1 or alpha2
+(``inertia.curved_bar``), so stiffness and inertia trade off through the section.
 
 Loops are cut by welding copies of the platform at the ends of legs 2..n. Redundancy:
 6 (n - 1) closure equations of rank 3 n - 3, so 3 n - 3 redundant constraints.
@@ -74,11 +75,14 @@ def leg_axes(
     return out
 
 
-def _arc_centroid(a: Any, b: Any, radius: Any) -> Any:
-    """Centroid [m] of a circular arc of ``radius`` from direction ``a`` to ``b``."""
-    angle = sm.arccos(sm.dot(a, b))
-    mid = sm.normalize(a + b)
-    return radius * sm.sin(angle / 2) / (angle / 2) * mid
+def _curved_link(a: Any, b: Any, angle: Any, p: Mapping[str, Any], density: float) -> tuple[Any, Any, Any]:
+    """Mass [kg], centre of mass [m] and inertia about it [kg m^2], in world axes, of the
+    curved link of section ``link_width`` x ``link_thickness`` from axis ``a`` to axis
+    ``b`` (unit vectors ``angle`` apart) at radius ``link_radius`` about the centre O."""
+    e2 = sm.normalize(b - sm.dot(a, b) * a)
+    arc_axes = sm.columns(a, e2, sm.cross(a, e2))
+    mass, com, inertia_local = inertia.curved_bar(density, p["link_radius"], angle, p["link_width"], p["link_thickness"])
+    return mass, sm.matmul(arc_axes, com), inertia.rotate(inertia_local, arc_axes)
 
 
 class SpmFamily(MechanismDeclaration):
@@ -102,6 +106,7 @@ class SpmFamily(MechanismDeclaration):
     # The stiffness paper's links: square section L_thk = 10 mm (the defaults of link_width
     # and link_thickness), "aluminium" as printed
     link_material = beams.Material(2.2e9, 0.37)
+    link_density = 2700.0  # aluminium [kg/m^3]: the links' masses follow their section and arc
 
     def elastic_links(self, p: Mapping[str, float]) -> list:
         """Proximal (u -> w) and distal (w -> v) curved links of every leg: arcs of
@@ -135,17 +140,18 @@ class SpmFamily(MechanismDeclaration):
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
         p = self.family_parameters(p)
         n = self.n_legs(p)
-        rho, m_link = p["link_radius"], p["m_link"]
-        small = inertia.sphere(m_link, 0.0)  # point masses (see the module docstring)
+        rho = p["link_radius"]
         Rh = self.home_rotation()
         for i, (u, w, v) in enumerate(leg_axes(p, n, self.base_rotation(p), Rh), start=1):
             R1 = sm.frame_from_z(u, w)
             R2 = sm.frame_from_z(w, v)
             R3 = sm.frame_from_z(v, w)
             b.joint(f"R{i}_base", "universe", "revolute", placement(R1), [(0, 0, 1)], actuated=True, lower=-math.pi, upper=math.pi)
-            b.body(f"R{i}_base", m_link, sm.matmul(sm.transpose(R1), _arc_centroid(u, w, rho)), small, f"proximal{i}")
+            m1, c1, I1 = _curved_link(u, w, p["alpha1"], p, self.link_density)
+            b.body(f"R{i}_base", m1, sm.matmul(sm.transpose(R1), c1), inertia.rotate(I1, sm.transpose(R1)), f"proximal{i}")
             b.joint(f"R{i}_mid", f"R{i}_base", "revolute", placement(sm.matmul(sm.transpose(R1), R2)), [(0, 0, 1)], lower=-math.pi, upper=math.pi)
-            b.body(f"R{i}_mid", m_link, sm.matmul(sm.transpose(R2), _arc_centroid(w, v, rho)), small, f"distal{i}")
+            m2, c2, I2 = _curved_link(w, v, p["alpha2"], p, self.link_density)
+            b.body(f"R{i}_mid", m2, sm.matmul(sm.transpose(R2), c2), inertia.rotate(I2, sm.transpose(R2)), f"distal{i}")
             b.joint(f"R{i}_top", f"R{i}_mid", "revolute", placement(sm.matmul(sm.transpose(R2), R3)), [(0, 0, 1)], lower=-math.pi, upper=math.pi)
             to_platform = placement(sm.transpose(R3) if Rh is None else sm.matmul(sm.transpose(R3), Rh))
             if i == 1:
@@ -192,7 +198,6 @@ class SpmFamily(MechanismDeclaration):
 
 _COMMON = (
     Parameter("link_radius", 0.1, 0.02, 0.5, "m", "radius of the curved links"),
-    Parameter("m_link", 0.1, 0.001, 5.0, "kg", "mass of one curved link (assumed)"),
     Parameter("m_platform", 0.3, 0.001, 10.0, "kg", "mass of the platform (assumed)"),
     Parameter("link_width", 0.01, 0.01, 0.05, "m", "section of the curved links: radial side (towards the centre)"),
     Parameter("link_thickness", 0.01, 0.002, 0.01, "m", "section of the curved links: side along the arc's axis "

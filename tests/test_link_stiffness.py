@@ -136,6 +136,63 @@ def test_strut_radius_trades_moving_mass_against_link_stiffness():
     assert m2 > m1 and k2 > 4 * k1  # strut bending: EI grows as r^4
 
 
+def _swept_bar_second_moment(start, towards, radius, angle, width, thickness, density):
+    """Mass and int p p^T dm about the arc's centre of a rectangular bar swept along a
+    circular arc, by Gauss-Legendre quadrature over the solid (an independent reference)."""
+    e1 = start / np.linalg.norm(start)
+    e2 = towards - (towards @ e1) * e1
+    e2 /= np.linalg.norm(e2)
+    n = np.cross(e1, e2)
+    g, gw = np.polynomial.legendre.leggauss(24)
+    mass, second = 0.0, np.zeros((3, 3))
+    for th, wth in zip((g + 1) / 2 * angle, gw * angle / 2):
+        radial = np.cos(th) * e1 + np.sin(th) * e2
+        for a, wa in zip(g * width / 2, gw * width / 2):
+            for b, wb in zip(g * thickness / 2, gw * thickness / 2):
+                point = (radius + a) * radial + b * n
+                dm = density * (radius + a) * wth * wa * wb  # the swept volume element
+                mass += dm
+                second += dm * np.outer(point, point)
+    return mass, second
+
+
+@pytest.mark.parametrize("name", ["spm_coaxial", "agile_eye"])
+def test_spm_link_masses_and_inertias_follow_their_section(name, rng):
+    """The SPMs' curved links are aluminium bars of section link_width x link_thickness:
+    every link's mass and inertia about the centre O in Pinocchio's model equal a
+    quadrature over the swept solid between the joint axes Pinocchio places, and the
+    moving-mass index equals Pinocchio's total mass."""
+    import pinocchio as pin
+
+    decl = mechanisms.get(name)
+    design = dict(random_design(decl, rng), link_width=0.03, link_thickness=0.006)
+    mech = pardesign.Mechanism(decl, design)
+    model, data = mech.model.model, mech.model.model.createData()
+    pin.forwardKinematics(model, data, mech.model.q_home)
+    full = decl.family_parameters(mech.design)
+    axis = {model.names[j]: data.oMi[j].rotation[:, 2] for j in range(1, model.njoints)}
+    for j in range(1, model.njoints):
+        joint = model.names[j]
+        if not joint.endswith(("_base", "_mid")):
+            continue
+        leg = joint.split("_")[0]
+        start, towards, angle = (
+            (axis[joint], axis[f"{leg}_mid"], full["alpha1"]) if joint.endswith("_base") else (axis[joint], axis[f"{leg}_top"], full["alpha2"])
+        )
+        ref_mass, ref_second = _swept_bar_second_moment(
+            start, towards, full["link_radius"], angle, 0.03, 0.006, decl.link_density
+        )
+        world = data.oMi[j].act(model.inertias[j])
+        c = world.lever
+        about_centre = world.inertia + world.mass * (c @ c * np.eye(3) - np.outer(c, c))
+        ref_about_centre = np.trace(ref_second) * np.eye(3) - ref_second
+        assert world.mass == pytest.approx(ref_mass, rel=1e-12), joint
+        np.testing.assert_allclose(about_centre, ref_about_centre, rtol=0, atol=1e-12 * np.abs(ref_about_centre).max())
+    im = index_model(decl, mech.design, path="generic")
+    moving = ca.Function("m", [im.p], [im.local("moving_mass")])
+    assert float(moving(im.parameter_vector(mech.design))) == pytest.approx(pin.computeTotalMass(model), rel=1e-12)
+
+
 def test_spm_link_section_deflection_and_its_slope_against_the_msa():
     """The coaxial SPM at home under the paper's wrench, against its links' thickness:
     the twin's deflection equals the numpy MSA's, and its exact thickness derivative

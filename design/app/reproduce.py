@@ -552,8 +552,10 @@ PAPER_WRENCH = np.array([30.0, 30.0, 30.0, 0.0, 0.0, 0.0])
 def spm_link_section(reduced: bool = False) -> list[dict[str, float]]:
     """The coaxial SPM at home under the paper's wrench, against the thickness of its
     curved links (width 10 mm): the platform's deflection by the VJM on the twin (with its
-    exact derivative in the thickness) and by the numpy MSA."""
+    exact derivative in the thickness) and by the numpy MSA, and the moving mass, which
+    follows the section (Pinocchio's total mass)."""
     import casadi as ca
+    import pinocchio as pin
 
     from pardesign.analysis import stiffness
     from pardesign.analysis.link_stiffness import LinkCompliance
@@ -578,7 +580,8 @@ def spm_link_section(reduced: bool = False) -> list[dict[str, float]]:
         msa = stiffness.msa_compliance(mech, q) @ PAPER_WRENCH
         rows.append({"link_thickness_m": t, "translation_m": float(value[0]), "rotation_rad": float(value[1]),
                      "d_translation_d_thickness": float(slope[0]), "msa_translation_m": float(np.linalg.norm(msa[:3])),
-                     "msa_rotation_rad": float(np.linalg.norm(msa[3:]))})
+                     "msa_rotation_rad": float(np.linalg.norm(msa[3:])),
+                     "moving_mass_kg": float(pin.computeTotalMass(mech.model.model))})
     return rows
 
 
