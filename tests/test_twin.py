@@ -64,6 +64,29 @@ def test_residual_derivative_is_the_constraint_jacobian_on_the_closed_set(name, 
         assert np.abs(fd - ad).max() < 1e-7
 
 
+def test_task_jacobian_from_screws_is_the_task_residuals_derivative(name, rng):
+    """The task rows of the closure-and-task Jacobian come from the platform's screw
+    Jacobian and a closed-form rotation-error derivative; they equal central differences
+    of the task residual on the configuration group at random (not closed)
+    configurations, designs and task coordinates."""
+    decl = mechanisms.get(name)
+    twin = CasadiTwin(decl)
+    x = ca.SX.sym("x", decl.task.dim)
+    residual = ca.Function("task", [twin.q, x, twin.p], [cc.task_residual(twin, twin.q, x)])
+    jacobian = ca.Function("task_jacobian", [twin.q, x, twin.p], [cc.task_jacobian(twin, x)])
+    eps = 1e-6
+    for _ in range(5):
+        mech = random_mechanism(decl, rng)
+        p = twin.parameter_vector(mech.design)
+        q = mech.model.random_configuration(rng)
+        xv = rng.uniform(-0.5, 0.5, decl.task.dim)
+        fd = np.column_stack([
+            (np.asarray(residual(mech.model.integrate(q, eps * e), xv, p)) - np.asarray(residual(mech.model.integrate(q, -eps * e), xv, p))).ravel() / (2 * eps)
+            for e in np.eye(mech.model.nv)
+        ])
+        assert np.abs(np.asarray(jacobian(q, xv, p)) - fd).max() < 1e-7 * max(1.0, np.abs(fd).max())
+
+
 def test_twin_retraction_matches_pinocchio_integrate_to_first_order(name, rng):
     decl = mechanisms.get(name)
     twin, mech = CasadiTwin(decl), Mechanism(decl)

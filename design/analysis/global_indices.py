@@ -64,10 +64,10 @@ class GlobalIndex:
         self.gradient = gradient
         w = ca.SX.sym("w")
         feasible = model.reason == int(Reason.FEASIBLE)
-        num = ca.vertcat(*[ca.if_else(feasible, w * model.local(n), 0) for n in self.names])
+        num = ca.vertcat(*[ca.if_else(feasible, w * model.local_implicit(n), 0) for n in self.names])
         den = ca.if_else(feasible, w, 0)
         count = ca.if_else(feasible, 1, 0)  # summed exactly: coverage is exactly 1 when every pose is feasible
-        outs = [num, den] + ([model.d_dp(num)] if gradient else []) + [count]
+        outs = [model.explicit(num), den] + ([model.d_dp(num)] if gradient else []) + [count]
         generic = model.path == "generic"
         inputs = [model.x, w, model.p] + ([model.q] if generic else [])
         per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})

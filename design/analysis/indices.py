@@ -222,7 +222,7 @@ class IndexModel:
                 self.qa = ca.vertcat(*qa)
             self.roots = [r for r in roots if ca.depends_on(r, self.x)]
             self.q = ca.SX.sym("q", 0)
-            self.Jinv = ca.jacobian(self.qa, self.x)  # task-coordinate inverse Jacobian
+            self._Jinv = ca.jacobian(self.qa, self.x)  # task-coordinate inverse Jacobian
         else:
             from pardesign.kinematics.symbolic_closure import closure_and_task_jacobian, task_residual
 
@@ -230,15 +230,18 @@ class IndexModel:
             self.q = twin.q
             g = ca.vertcat(twin.residual_expr, task_residual(twin, twin.q, self.x))
             normal = NormalEquations(closure_and_task_jacobian(twin, self.x))  # dg/dv at the closed q
-            self._adjoint = normal.adjoint
-            self._g = g
-            self._dv_dx = -normal.solve(ca.jacobian(g, self.x))
+            self._normal, self._g, self._g_x = normal, g, ca.jacobian(g, self.x)
+            # dv/dx enters the index expressions as this symbol, so that d_dp can take its
+            # design derivative by the adjoint of the solve (``_through_solve``) instead of
+            # differentiating the factorisation; ``explicit`` puts the solve in its place
+            self._dv_dx = ca.SX.sym("dv_dx", twin.nv, n)
+            self._dv_dx_solved = -normal.solve(self._g_x)
             self._dv_dp = -normal.solve(ca.jacobian(g, self.p))
             act_q = [twin.idx_q[j.name] for j in self.actuated]
             act_v = [twin.idx_v[j.name] for j in self.actuated]
             self.qa = ca.vertcat(*[twin.q[i] for i in act_q])
             self.roots = []  # reachability is the closure's (reason from the grid closure)
-            self.Jinv = ca.vertcat(*[self._dv_dx[i, :] for i in act_v])
+            self._Jinv = ca.vertcat(*[self._dv_dx[i, :] for i in act_v])
         Lc = self.settings.characteristic_length
         assert Lc is not None  # with_length resolved it
         self.D = ca.diag(ca.DM(np.array(actuator_rate_scale([j.kind for j in self.actuated], Lc))))
@@ -247,58 +250,127 @@ class IndexModel:
         self.Minv = _inv(self.M)
 
     # ---- total derivatives (through the closure on the generic path) -------------
+    def explicit(self, expr: ca.SX) -> ca.SX:
+        """``expr`` with the symbol standing for ``dv/dx`` replaced by its solve: an
+        expression of ``pose_inputs`` alone (what compiled functions take)."""
+        if self.path == "closed-form" or not ca.depends_on(expr, ca.vec(self._dv_dx)):
+            return expr
+        return ca.substitute(expr, self._dv_dx, self._dv_dx_solved)
+
     def d_dx(self, expr: ca.SX) -> ca.SX:
         """Derivative of an expression of ``(x, p[, q])`` in the pose ``x`` (rows: the
         entries of ``expr``), ``q`` following the closure on the generic path."""
         if self.path == "closed-form":
             return ca.jacobian(expr, self.x)
-        return ca.jacobian(expr, self.x) + ca.mtimes([ca.jacobian(expr, self.q), self.twin.tangent_map, self._dv_dx])
+        out = ca.jacobian(expr, self.x) + ca.mtimes([ca.jacobian(expr, self.q), self.twin.tangent_map, self._dv_dx])
+        if ca.depends_on(expr, ca.vec(self._dv_dx)):
+            out += ca.mtimes(ca.jacobian(expr, ca.vec(self._dv_dx)), self._d2v_dx2)
+        return out
+
+    @cached_property
+    def _d2v_dx2(self) -> ca.SX:
+        """``d vec(dv/dx) / dx`` through the closure (forward, as ``d_dx``)."""
+        Z = self._dv_dx_solved
+        return ca.jacobian(ca.vec(Z), self.x) + ca.mtimes([ca.jacobian(ca.vec(Z), self.q), self.twin.tangent_map, Z])
+
+    @cached_property
+    def _d2v_dxdp(self) -> ca.SX:
+        """``d vec(dv/dx) / dp`` through the closure (forward)."""
+        Z = ca.vec(self._dv_dx_solved)
+        return ca.jacobian(Z, self.p) + ca.mtimes([ca.jacobian(Z, self.q), self.twin.tangent_map, self._dv_dp])
 
     def d_dp(self, expr: ca.SX) -> ca.SX:
         """Derivative of an expression in the continuous design parameters ``p``, ``q``
-        following the closure on the generic path: the design gradient."""
+        following the closure on the generic path: the design gradient (explicit, see
+        ``explicit``; ``expr`` may hold the ``dv/dx`` symbol, as ``local_implicit`` gives)."""
         if self.path == "closed-form":
             return ca.jacobian(expr, self.p)
         nq, nv = self.q.numel(), self.twin.tangent_map.shape[1]
+        Zv = ca.vec(self._dv_dx)
+        through_solve = ca.depends_on(expr, Zv)
         if expr.numel() >= self.p.numel():
-            return ca.jacobian(expr, self.p) + ca.mtimes([ca.jacobian(expr, self.q), self.twin.tangent_map, self._dv_dp])
+            out = ca.jacobian(expr, self.p) + ca.mtimes([ca.jacobian(expr, self.q), self.twin.tangent_map, self._dv_dp])
+            if through_solve:
+                out += ca.mtimes(ca.jacobian(expr, Zv), self._d2v_dxdp)
+            return self.explicit(out)
         # Few rows (a global index's sum): the adjoint form, one reverse sweep through
         # (q, p) and one closure solve per row instead of one per parameter.
         both = ca.jacobian(expr, ca.vertcat(self.q, self.p))
+        if through_solve:
+            both += self._through_solve(expr)
         d_dv = ca.mtimes(both[:, :nq], self.twin.tangent_map)  # rows x nv
         assert d_dv.shape[1] == nv
         # lam^T dg/dp by one reverse sweep of lam^T g, not one forward sweep per parameter
         lam = ca.SX.sym("lam", self._g.shape[0], expr.numel())
         lam_dg_dp = ca.jacobian(ca.mtimes(lam.T, self._g), self.p)
-        return both[:, nq:] - ca.substitute(lam_dg_dp, lam, self._adjoint(d_dv.T))
+        return self.explicit(both[:, nq:] - ca.substitute(lam_dg_dp, lam, self._normal.adjoint(d_dv.T)))
+
+    def _through_solve(self, expr: ca.SX) -> ca.SX:
+        """The part of ``d expr / d(q, p)`` that passes through ``Z = dv/dx``, the
+        least-squares solution of ``G Z = -g_x`` (a consistent system: the closure rows are
+        homogeneous): ``dZ = -G^+ (dG Z + d g_x)``, so with ``F = d expr / dZ`` the part is
+        ``-d/d(q, p) <Lam, G Z + g_x>`` at fixed ``Lam = G^+T F`` (one adjoint solve per
+        row) and fixed ``Z``: a reverse sweep through the Jacobian's expression, not
+        through the factorisation."""
+        n, nv, m = self.n, self.twin.nv, self._g.shape[0]
+        Zv = ca.vec(self._dv_dx)
+        F = ca.jacobian(expr, Zv)  # rows x (nv n), column-major vec
+        Zc = ca.SX.sym("Z", nv, n)  # dv/dx held fixed in the sweep
+        G = self._normal.matrix  # the closure-and-task Jacobian
+        residual = ca.mtimes(G, Zc) + self._g_x  # m x n, zero on the closed set
+        held = [ca.SX.sym(f"lam{r}", m, n) for r in range(expr.numel())]
+        sweep = ca.jacobian(ca.vertcat(*[-ca.sum1(ca.sum2(L * residual)) for L in held]), ca.vertcat(self.q, self.p))
+        lams = [self._normal.adjoint(ca.reshape(F[r, :].T, nv, n)) for r in range(expr.numel())]
+        return ca.substitute(sweep, ca.vertcat(ca.vec(Zc), *[ca.vec(L) for L in held]), ca.vertcat(Zv, *[ca.vec(L) for L in lams]))
+
+    @cached_property
+    def Jinv(self) -> ca.SX:
+        """The task-coordinate inverse Jacobian ``d qa / d x`` (n_a x n)."""
+        return self.explicit(self._Jinv)
 
     @cached_property
     def K_task(self) -> ca.SX:
         """Task-space stiffness (n x n): the declaration's model or actuator springs."""
+        return self.explicit(self._K_task)
+
+    @cached_property
+    def K(self) -> ca.SX:
+        """The homogenised inverse Jacobian ``D J^-1`` (n_a x n)."""
+        return self.explicit(self._K)
+
+    @cached_property
+    def J(self) -> ca.SX:
+        """The homogenised forward Jacobian ``(K^T K)^-1 K^T`` (n x n_a)."""
+        return self.explicit(self._J)
+
+    @cached_property
+    def H(self) -> list[ca.SX]:
+        """Second-order influence coefficients ``H_k`` (n x n_a each), k over actuators."""
+        return [self.explicit(Hk) for Hk in self._H]
+
+    # ---- building blocks (generic path: in terms of the dv/dx symbol) ------------
+    @cached_property
+    def _K_task(self) -> ca.SX:
         xs = [self.x[i] for i in range(self.n)]
         K = self.declaration.cartesian_stiffness(xs, self.values, [self.qa[i] for i in range(self.na)])
         return K if K is not None else self._spring_stiffness()
 
     def _spring_stiffness(self) -> ca.SX:
         k = actuator_stiffnesses(self.declaration, self.na)
-        return ca.mtimes([self.Jinv.T, ca.diag(ca.DM(k)), self.Jinv])
-
-    # ---- building blocks -------------------------------------------------------
-    @cached_property
-    def K(self) -> ca.SX:
-        """The homogenised inverse Jacobian ``D J^-1`` (n_a x n)."""
-        return ca.mtimes(self.D, self.Jinv)
+        return ca.mtimes([self._Jinv.T, ca.diag(ca.DM(k)), self._Jinv])
 
     @cached_property
-    def J(self) -> ca.SX:
-        """The homogenised forward Jacobian ``(K^T K)^-1 K^T`` (n x n_a)."""
-        K = self.K
+    def _K(self) -> ca.SX:
+        return ca.mtimes(self.D, self._Jinv)
+
+    @cached_property
+    def _J(self) -> ca.SX:
+        K = self._K
         return ca.mtimes(_inv(ca.mtimes(K.T, K)), K.T)
 
     @cached_property
-    def H(self) -> list[ca.SX]:
-        """Second-order influence coefficients ``H_k`` (n x n_a each), k over actuators."""
-        J = self.J
+    def _H(self) -> list[ca.SX]:
+        J = self._J
         dJ = self.d_dx(ca.vec(J))  # (n n_a) x n
         out = []
         for k in range(self.na):
@@ -311,7 +383,7 @@ class IndexModel:
     @cached_property
     def velocity_gram(self) -> ca.SX:
         """``M^-1 K^T K``: its eigenvalues are 1 / sigma_i^2 of ``E J``."""
-        return ca.mtimes(self.Minv, ca.mtimes(self.K.T, self.K))
+        return ca.mtimes(self.Minv, ca.mtimes(self._K.T, self._K))
 
     @cached_property
     def velocity_eigenvalues(self) -> list[ca.SX]:
@@ -321,15 +393,15 @@ class IndexModel:
     @cached_property
     def acceleration_gram(self) -> ca.SX:
         """``A A^T`` of the acceleration map ``A = [J, H_1, ..., H_na]``."""
-        AAt = ca.mtimes(self.J, self.J.T)
-        for Hk in self.H:
+        AAt = ca.mtimes(self._J, self._J.T)
+        for Hk in self._H:
             AAt += ca.mtimes(Hk, Hk.T)
         return AAt
 
     @cached_property
     def stiffness_eigenvalues(self) -> list[ca.SX]:
         """Ascending principal stiffnesses: eigenvalues of ``M^-1 K_x``."""
-        return eigenvalues(ca.mtimes(self.Minv, self.K_task))
+        return eigenvalues(ca.mtimes(self.Minv, self._K_task))
 
     def _ratio(self, mu: list[ca.SX]) -> ca.SX:
         """sqrt(mu_min / mu_max): the inverse condition number of eigenvalues of a Gram."""
@@ -337,7 +409,12 @@ class IndexModel:
 
     # ---- local indices ---------------------------------------------------------
     def local(self, name: str) -> ca.SX:
-        """The local index ``name`` (or an alias) as an expression of ``(x, p)``."""
+        """The local index ``name`` (or an alias) as an expression of ``pose_inputs``."""
+        return self.explicit(self.local_implicit(name))
+
+    def local_implicit(self, name: str) -> ca.SX:
+        """The local index ``name`` with ``dv/dx`` as a symbol on the generic path: for
+        ``d_dp``, whose result is explicit; pass the value itself through ``explicit``."""
         name = resolve_index(name)
         if name in GENERIC_ONLY:
             if self.path != "generic":
@@ -375,7 +452,7 @@ class IndexModel:
             r = self._ratio(eigenvalues(ca.mtimes(self.M, self.acceleration_gram)))
             return r if name.startswith("inv") else 1 / r
         # kappa_inertial / inv_kappa_inertial
-        G = ca.mtimes([self.M, self.acceleration_gram, self.M, self.J, self.J.T])
+        G = ca.mtimes([self.M, self.acceleration_gram, self.M, self._J, self._J.T])
         r = self._ratio(eigenvalues(G))
         return r if name.startswith("inv") else 1 / r
 

@@ -118,7 +118,8 @@ class GridClosure:
 
     def solve(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, home: Callable[[], np.ndarray],
               x_home: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(q, reason)`` at every grid point (``q``: nq x size) for design vector ``p``.
+        """``(q, reason)`` at every grid point (``q``: nq x size, ``filled`` where the
+        pose did not close) for design vector ``p``.
 
         After a previous solve every pose starts from its last solution; where no pose
         closes from there (or the first time), from home by continuation (``home()``: the
@@ -127,14 +128,16 @@ class GridClosure:
         q = np.full((self.twin.nq, size), np.nan)
         res = np.full(size, np.inf)
         if self.last_q is not None:
-            q, res = self._solve_all(points, p, np.nan_to_num(self.last_q))
+            q, res = self._solve_all(points, p, self.last_q)
+            finite = np.isfinite(q).all(axis=0)
             for _ in range(ROUNDS - 1):  # more steps where the first ones were not enough
-                open_ = (res >= TOL) & (res < UNREACHABLE) & np.all(np.isfinite(q), axis=0)
+                open_ = (res >= TOL) & (res < UNREACHABLE) & finite
                 if not open_.any():
                     break
                 q2, res2 = self._solve_all(points, p, np.nan_to_num(q))
                 q[:, open_], res[open_] = q2[:, open_], res2[open_]
-            res = np.where(np.isfinite(res) & np.all(np.isfinite(q), axis=0), res, np.inf)
+                finite = np.isfinite(q).all(axis=0)
+            res[~(np.isfinite(res) & finite)] = np.inf
         closed = res < TOL
         if not closed.any():
             start = int(np.argmin(np.abs(points - x_home[:, None]).max(axis=0)))
@@ -142,12 +145,15 @@ class GridClosure:
             closed = res < TOL
         if not closed.all():
             self._spread(points, shape, p, q, res, list(np.flatnonzero(res < TOL)))
-        res = np.where(np.isfinite(res), res, np.inf)  # a diverged solve: unreachable
-        reason = np.where(res < TOL, int(Reason.FEASIBLE),
-                          np.where(res > UNREACHABLE, int(Reason.UNREACHABLE), int(Reason.NOT_CONVERGED))).astype(np.int8)
-        q = np.where(res < TOL, q, np.nan)
-        self.last_q = q.copy()
-        return q, reason
+            res[~np.isfinite(res)] = np.inf  # a diverged solve: unreachable
+            closed = res < TOL
+        reason = np.full(size, int(Reason.FEASIBLE), dtype=np.int8)
+        if not closed.all():
+            reason[~closed] = np.where(res[~closed] > UNREACHABLE, int(Reason.UNREACHABLE), int(Reason.NOT_CONVERGED))
+        # the next design's start: this one's solutions (zeros where none: those poses
+        # close from there or from a closed neighbour)
+        self.last_q = q if closed.all() else np.where(closed, np.nan_to_num(q), 0.0)
+        return filled(q, closed), reason
 
     def solve_design(self, points: np.ndarray, shape: Sequence[int], declaration, design: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
         """``solve`` at a design given as values (its home assembly from the numeric model
@@ -155,13 +161,14 @@ class GridClosure:
         that did not close ``filled``."""
         design = declaration.resolve_design(design)
         x_home = np.asarray(declaration.home_pose(design), dtype=float)
-        q, reason = self.solve(points, shape, self.twin.parameter_vector(design), lambda: home_assembly(declaration, design), x_home)
-        return filled(q, reason == int(Reason.FEASIBLE)), reason
+        return self.solve(points, shape, self.twin.parameter_vector(design), lambda: home_assembly(declaration, design), x_home)
 
 
 def filled(q: np.ndarray, closed: np.ndarray) -> np.ndarray:
     """``q`` with the columns of poses that did not close replaced by a closed pose's (or
     zeros): finite inputs for compiled per-pose functions, which give those poses no weight."""
+    if closed.all():
+        return q.copy()
     filler = np.nan_to_num(q[:, closed][:, :1]) if closed.any() else np.zeros((q.shape[0], 1))
     return np.where(closed, np.nan_to_num(q), filler)
 

@@ -128,10 +128,29 @@ def gauss_newton_step_function(twin: CasadiTwin) -> ca.Function:
 def closure_and_task_jacobian(twin: CasadiTwin, x: ca.SX) -> ca.SX:
     """``d/dv`` of the closure and task residual at ``twin.q``: the closure rows from the
     joint screws (Pinocchio's constraint Jacobian: the residual's derivative on the
-    closed set, and the Jacobian Pinocchio's own closure iterates with), the task rows by
-    differentiation along the tangent space."""
-    task = task_residual(twin, twin.q, x)
-    return ca.vertcat(twin.constraint_jacobian_expr, ca.mtimes(ca.jacobian(task, twin.q), twin.tangent_map))
+    closed set, and the Jacobian Pinocchio's own closure iterates with), the task rows
+    from the platform frame's screw Jacobian (``task_jacobian``)."""
+    return ca.vertcat(twin.constraint_jacobian_expr, task_jacobian(twin, x))
+
+
+def task_jacobian(twin: CasadiTwin, x: ca.SX) -> ca.SX:
+    """``d/dv`` of ``task_residual`` at ``twin.q``, exact at every ``q``: from the
+    platform's ``LOCAL_WORLD_ALIGNED`` Jacobian ``[v; w]``, the position rows are ``v``
+    and the rotation error ``vee(Rs^T R)`` moves by ``(tr(A) I - A^T) R^T w / 2`` with
+    ``A = Rs^T R`` (from ``dR = [w] R``; a third of the operations of differentiating
+    the placement)."""
+    decl = twin.declaration
+    kind = decl.task.kind
+    J = twin.frame_jacobian_expr(twin.record.platform_frame)
+    if kind in ("orientation", "planar"):
+        R, _ = twin.oMf[twin.record.platform_frame]
+        Rs = decl.task_rotation([x[i] for i in range(x.shape[0])], twin.design_values)
+        A = ca.mtimes((Rs if isinstance(Rs, ca.SX) else ca.SX(Rs)).T, R)
+        rotation = ca.mtimes([(ca.trace(A) * ca.SX.eye(3) - A.T) / 2, R.T, J[3:, :]])
+        if kind == "orientation":
+            return rotation
+        return ca.vertcat(J[:2, :], rotation[2, :])
+    return J[: decl.task.dim, :] if kind == "point" else J[:3, :]
 
 
 def chord_closure_function(twin: CasadiTwin, chord_steps: int = 3) -> ca.Function:

@@ -165,6 +165,7 @@ class NormalEquations:
     Shared by the grid closure's steps and the indices' implicit derivatives."""
 
     def __init__(self, G: ca.SX):
+        self.matrix = G  # in the original column order
         self.order = [int(k) for k in ca.mtimes(G.T, G).sparsity().amd()]
         self.back = [int(k) for k in np.argsort(self.order)]
         self.G = G[:, self.order]  # the columns in the fill-reducing order
@@ -184,7 +185,8 @@ class NormalEquations:
     def adjoint(self, C: ca.SX) -> ca.SX:
         """``G (G^T G)^-1 C``, the adjoint of ``solve``: ``C^T solve(B) = adjoint(C)^T B``,
         one solve per column of ``C`` instead of one per column of ``B`` (refined the
-        same way)."""
+        same way: unrefined, the 3-PUU's design gradients moved by 5e-9 of their size at
+        ordinary poses of its workspace, where cond(G) reaches 4e3)."""
         Cp = C[self.order, :]
         Z = cholesky_solve(self.factor, Cp)
         Z = Z + cholesky_solve(self.factor, Cp - ca.mtimes(self.G.T, ca.mtimes(self.G, Z)))

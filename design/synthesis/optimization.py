@@ -273,9 +273,10 @@ class _GridFunctions(_ScaledProblem):
         self.labels = ["reachable"] * self.n_reach + ["home assembly"] * self.n_roots + labels
         self.extra = tuple(resolve_index(e) for e in extra)
         self.n_means = 1 + len(self.extra)
-        outs = ca.vertcat(model.local(problem.objective), *[model.local(e) for e in self.extra], *reach, *margins)
+        outs = ca.vertcat(model.local_implicit(problem.objective), *[model.local_implicit(e) for e in self.extra], *reach, *margins)
         self.gradient = gradient  # without: values only (a grid search), derivatives zero
         derivatives = model.d_dp(outs) if gradient else ca.SX(outs.shape[0], model.p.numel())
+        outs = model.explicit(outs)
         per_pose = ca.Function("nlp_pose", model.pose_inputs, [outs, derivatives], {"cse": True})
         tag = f"{decl.name}_{model.path.replace('-', '_')}_{grid.size}_{outs.shape[0]}{'' if gradient else '_values'}"
         mapped = per_pose.map(f"nlp_{tag}", "serial", grid.size, [1], [])
