@@ -100,3 +100,32 @@ def test_rotation_vector_poses(rng):
         ankle.pose_from_rotvec([0.0, 0.0, 0.3])  # a yaw the 2-DOF ankle cannot take
     with pytest.raises(PoseError, match="translation mechanism"):
         Mechanism(mechanisms.get("puu3")).pose_from_rotvec([0.0, 0.0, 0.1])
+
+
+def test_an_angle_turned_past_pi_is_the_same_configuration_not_a_limit():
+    """The SPM's revolute joints have the declarations' default range -pi..pi, a whole
+    turn: a closed configuration with a passive angle turned by 2 pi (as continuation over
+    a grid can leave it) is the same configuration, with no limit violation on the numeric
+    path nor in the generic index model's pose reason; the Delta's actuated arms, limited
+    to +-pi/2, still report theirs."""
+    import casadi as ca
+
+    from pardesign.analysis.indices import index_model
+    from pardesign.model.kernel import Reason
+
+    for name, joint, shift, limited in (("spm_coaxial", "R2_mid", 2 * np.pi, False), ("delta", None, 2.0, True)):
+        decl = mechanisms.get(name)
+        mech = Mechanism(decl)
+        q = mech.model.q_home.copy()
+        model = index_model(decl, mech.design, path="generic")
+        if joint is None:
+            joint = next(j.name for j in mech.model.record.joints if j.actuated)
+        q[mech.model.joints[joint].idx_q] += shift
+        same_placement = np.abs(mech.model.closure_residual(q)).max() < 1e-9
+        violations = closure.limit_violations(mech, q)
+        x = np.asarray(decl.home_pose(mech.design), dtype=float)
+        reason = int(ca.Function("r", model.pose_inputs, [model.reason])(x, model.parameter_vector(mech.design), q))
+        if limited:
+            assert violations and violations[0].startswith(joint) and reason == int(Reason.JOINT_LIMIT)
+        else:
+            assert same_placement and violations == [] and reason == int(Reason.FEASIBLE)

@@ -71,7 +71,7 @@ from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import IndexSetupError
 from pardesign.model.mechanism import homogenised, task_rate_map_expr
 from pardesign.model.spectra import eigenvalues
-from pardesign.model.kernel import REASONS, NormalEquations, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky
+from pardesign.model.kernel import REASONS, NormalEquations, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky, full_turn
 
 
 
@@ -516,10 +516,11 @@ class IndexModel:
         stroke = ca.SX(1)
         if self.path == "closed-form":  # actuated strokes
             for i, j in enumerate(self.actuated):
-                stroke = ca.logic_and(stroke, ca.logic_and(self.qa[i] >= j.lower, self.qa[i] <= j.upper))
-        else:  # every joint but spherical ones, as the numeric path (closure.limit_violations)
+                if not full_turn(j):
+                    stroke = ca.logic_and(stroke, ca.logic_and(self.qa[i] >= j.lower, self.qa[i] <= j.upper))
+        else:  # every joint but spherical and full-turn ones, as the numeric path (closure.limit_violations)
             for j in self.twin.record.joints:
-                if j.kind == "spherical":
+                if j.kind == "spherical" or full_turn(j):
                     continue
                 i = self.twin.idx_q[j.name]
                 for k in range(2 if j.kind == "universal" else 1):

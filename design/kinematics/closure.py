@@ -26,6 +26,7 @@ import pinocchio as pin
 
 from pardesign.errors import ClosureError, DeclarationError, PoseError
 from pardesign.model.mechanism import Mechanism
+from pardesign.model.kernel import full_turn
 
 TOL = 1e-10
 """Default convergence tolerance on the max-norm of the residual [m or rad]."""
@@ -153,11 +154,12 @@ def assemble(mech: Mechanism, q0: np.ndarray | None = None) -> ClosureResult:
 
 
 def limit_violations(mech: Mechanism, q: np.ndarray) -> list[str]:
-    """Joints (other than spherical) outside their declared bounds at ``q``."""
+    """Joints (other than spherical and full-turn ones, ``kernel.full_turn``) outside
+    their declared bounds at ``q``."""
     pm = mech.model
     out = []
     for j in pm.record.joints:
-        if j.kind == "spherical":
+        if j.kind == "spherical" or full_turn(j):
             continue
         ji = pm.joints[j.name]
         vals = q[ji.idx_q : ji.idx_q + ji.nq]

@@ -21,6 +21,19 @@ from pardesign.errors import DeclarationError
 GRAVITY = (0.0, 0.0, -9.81)
 """Gravity [m/s^2] in world axes (Pinocchio's default ``model.gravity``)."""
 
+def full_turn(joint: Any) -> bool:
+    """Whether a joint record's coordinates are angles whose range spans a whole turn (the
+    declarations' default, -pi..pi): such an angle has no limit. Closures continue angles
+    without wrapping them, so an angle that has turned past pi is the same configuration
+    as its wrapped value, not a joint at its limit."""
+    if joint.kind not in ("revolute", "universal"):
+        return False
+    try:
+        return float(joint.upper) - float(joint.lower) >= 2 * math.pi - 1e-9
+    except (TypeError, RuntimeError):  # a symbolic range
+        return False
+
+
 RANK_TOL = 1e-9
 """Relative tolerance of every rank decision (mobility, null spaces): a singular value
 below ``RANK_TOL * sigma_max`` counts as zero."""

@@ -34,6 +34,7 @@ import casadi as ca
 import numpy as np
 
 from pardesign.model.declaration import MechanismDeclaration
+from pardesign.model.kernel import full_turn
 from pardesign.errors import DesignParameterError, MechanismError, OptimizationError
 from pardesign.analysis.indices import GENERIC_ONLY, LOCAL_INDICES, IndexSettings, available_paths, index_model, resolve_index
 from pardesign.analysis.workspace import box_grid
@@ -177,12 +178,14 @@ class _ScaledProblem:
         margins: list[ca.SX] = []
         labels: list[str] = []
         for i, j in enumerate(model.actuated):
+            if full_turn(j):  # an angle with no limit
+                continue
             margins += [model.qa[i] - j.lower - problem.stroke_margin, j.upper - model.qa[i] - problem.stroke_margin]
             labels += [f"stroke {j.name}", f"stroke {j.name}"]
         if any(c.index == PASSIVE_LIMITS for c in problem.constraints):
             twin = model.twin
             for j in twin.record.joints:
-                if j.actuated or j.kind == "spherical":
+                if j.actuated or j.kind == "spherical" or full_turn(j):
                     continue
                 for k in range(2 if j.kind == "universal" else 1):
                     v = model.q[twin.idx_q[j.name] + k]
