@@ -132,8 +132,7 @@ def spm(out: Path, reduced: bool = False) -> dict[str, Any]:
         ds = workspace_map(decl, ["inv_kappa"], {"legs": legs}, box, [c, c, 1], IndexSettings(singular_tolerance=1e-3))
         write_store(ds, out / f"spm_coaxial_{legs}legs_workspace.nc")
         plot_map(ds, out / f"spm_coaxial_{legs}legs_workspace.png",
-                 f"coaxial SPM, {legs} legs: inv_kappa over roll, pitch (yaw = 0); grey: not feasible (here passive "
-                 "revolutes beyond their declared +-180 deg), black: singular")
+                 f"coaxial SPM, {legs} legs: inv_kappa over roll, pitch (yaw = 0); black: singular")
         r = ds["reason"].values
         summary[f"{legs}_legs"] = {"feasible_share": float(np.mean(r == Reason.FEASIBLE)), "unreachable_share": float(np.mean(r == Reason.UNREACHABLE)),
                                    "singular_share": float(np.mean(r == Reason.SINGULAR)),
