@@ -1,9 +1,12 @@
-"""Trajectory constraints of ``optimize`` (peak and RMS actuator forces, peak power along
-a motion): their margins equal the Pinocchio dynamics, their design derivatives equal
-central differences of it, and a constrained optimum meets its bound by the Pinocchio
-dynamics with the bound active."""
+"""Trajectory constraints and objectives of ``optimize`` (peak and RMS actuator forces,
+peak power along a motion): their margins equal the Pinocchio dynamics, their design
+derivatives equal central differences of it, a constrained optimum meets its bound by the
+Pinocchio dynamics with the bound active, and a minimised trajectory objective beats a
+grid of designs."""
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 import pytest
@@ -14,7 +17,7 @@ from pardesign.analysis import trajectories
 from pardesign.analysis.dynamics import inverse_dynamics
 from pardesign.errors import OptimizationError
 from pardesign.synthesis import optimization as opt
-from pardesign.synthesis.trajectory_constraints import TrajectoryConstraint, TrajectorySpec
+from pardesign.synthesis.trajectory_constraints import TrajectoryConstraint, TrajectoryObjective, TrajectorySpec
 from pardesign.testing import run_cli
 
 SAMPLES = 41  # below the compile threshold (50): the CasADi VM, no compile time in the tests
@@ -117,3 +120,80 @@ def test_constraints_on_equal_motions_share_one_function_with_the_powers_either_
     power = _pinocchio(fn.design_of(zv))[1][:, 1]
     m = e.margins[_rows(fn, "peak_power[ankle_gait,P_slider]<=0.5 P_slider")][:, :SAMPLES]
     np.testing.assert_allclose(m[0], 0.5 - power, atol=1e-9 * np.abs(power).max())
+
+
+def _objective_problem(text: str, constraints: list[str] = (), counts: int = 4) -> opt.Problem:
+    decl = mechanisms.get("ankle_uprs")
+    goal = TrajectoryObjective.parse(text).with_motion(trajectories.builtin("ankle_gait", "ankle_uprs", SAMPLES))
+    return opt.Problem(decl, text, VARY, [opt.Constraint.parse(c) for c in constraints], counts=counts, trajectory_objective=goal)
+
+
+def test_a_trajectory_objective_is_the_largest_pinocchio_value_with_its_derivative():
+    """A trajectory objective's value is the largest |force| over the samples by the
+    Pinocchio dynamics, and its derivative (of the sample that is largest) equals central
+    differences of that Pinocchio peak where the largest sample does not change."""
+    fn = opt._functions(_objective_problem("peak_force[ankle_gait,R_motor]"))
+    zv = np.array([0.4, 0.55])
+    e = fn.evaluate(zv)
+    tau = _pinocchio(fn.design_of(zv))[0][:, 0]
+    assert e.means[0] == pytest.approx(np.abs(tau).max(), rel=1e-9)
+    h = 1e-4  # in the scaled variable, as above: the Pinocchio forces' rounding stays far below h
+    for k in range(2):
+        moved = []
+        for step in (-h, h):
+            z = zv.copy()
+            z[k] += step
+            moved.append(np.abs(_pinocchio(fn.design_of(z))[0][:, 0]).max())
+        assert e.d_means[0, k] == pytest.approx((moved[1] - moved[0]) / (2 * h), rel=1e-5)
+
+
+def test_minimising_a_trajectory_objective_beats_every_design_of_a_grid():
+    """The epigraph solve (minimise s with s >= |tau(t_k)| at every sample) under a
+    per-pose conditioning constraint reaches a design at least as good as every feasible
+    design of a 9 x 9 grid over the box, and clearly better than the box's centre; its
+    value is the Pinocchio dynamics' peak."""
+    problem = _objective_problem("peak_force[ankle_gait,R_motor]", ["inv_kappa>=0.2"])
+    result = opt.solve(problem, "multistart", starts=2)
+    assert result.feasible and result.status == "optimal", result.violated
+    by_pinocchio = result.numeric_check["trajectories"]["objective peak_force[ankle_gait,R_motor]"]
+    assert by_pinocchio == pytest.approx(result.objective, rel=1e-9)
+    grid = opt.solve_grid(problem, points=9)
+    # the peak torque is flat in L (it changes by 6e-7 of itself over the box, r at its
+    # bound), and IPOPT may stop at its acceptable level (a dual infeasibility of 1e-6 in
+    # the objective scaled to the start's value, over the unit box): that much is allowed
+    assert grid.feasible and result.objective <= grid.objective * (1 + 1e-6)
+    centre = opt._functions(problem).mean(np.full(2, 0.5))
+    assert result.objective < 0.95 * centre
+
+
+@pytest.mark.parametrize("text, message", [
+    ("peak_force[ankle_gait]", "the actuators are forces [N] and torques [N m]; name one"),
+    ("peak_force[ankle_gait,R_foot]", "'R_foot' is not an actuated joint; allowed: R_motor, P_slider"),
+])
+def test_trajectory_objectives_without_a_meaning_are_refused(text, message):
+    with pytest.raises(OptimizationError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        opt._functions(_objective_problem(text))
+
+
+@pytest.mark.parametrize("text, message", [
+    ("peak_force[ankle_gait]<=2", "an objective has no bound"),
+    ("peak_torque[ankle_gait]", "unknown trajectory quantity"),
+    ("rms_force[]", "must be KIND[TRAJECTORY]"),
+])
+def test_malformed_trajectory_objectives_are_refused(text, message):
+    with pytest.raises(OptimizationError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        TrajectoryObjective.parse(text)
+
+
+def test_cli_minimises_a_trajectory_objective_and_writes_its_map(tmp_path):
+    base = ["optimize", "ankle_uprs", "--vary", "r=0.04:0.08", "--vary", "L=0.08:0.12", "--counts", "3",
+            "--trajectory-samples", str(SAMPLES), "--starts", "1", "--out", str(tmp_path)]
+    out = run_cli(*base, "--objective", "rms_force[ankle_gait,P_slider]")
+    assert out.returncode == 0, out.stderr
+    doc = json.loads((tmp_path / "optimum.json").read_text())
+    assert doc["objective"] == "rms_force[ankle_gait,P_slider] (minimised)"
+    assert doc["result"]["numeric_check"]["trajectories"]["objective rms_force[ankle_gait,P_slider]"] == pytest.approx(
+        doc["result"]["objective"], rel=1e-9)
+    assert (tmp_path / "optimum.png").stat().st_size > 0
+    bad = run_cli(*base, "--objective", "peak_force[ankle_gait]")
+    assert bad.returncode == 2 and "name one: peak_force[ankle_gait,R_motor]" in bad.stderr and "Traceback" not in bad.stderr

@@ -21,6 +21,10 @@ violates a constraint at the end is reported as infeasible with the violated con
 never as an optimum. ``solve`` then checks the design with the Pinocchio path on a coarse
 workspace grid (passive joint limits and constraint singularities, which the closed-form
 path does not see) and reports a failure there as infeasible too.
+
+Trajectory constraints (``peak_force[TRAJ]<=F`` ...) add per-sample families along a
+motion; a trajectory objective (``peak_force[TRAJ,ACTUATOR]`` ...) replaces the mean by the
+largest value along the motion, minimised in epigraph form (``_screened_solve``).
 """
 
 from __future__ import annotations
@@ -81,7 +85,9 @@ class Constraint:
 
 @dataclass
 class Problem:
-    """A design optimization: objective index, variables with bounds, constraints, fixed design and workspace grid."""
+    """A design optimization: objective (an index's workspace mean, or with
+    ``trajectory_objective`` a trajectory quantity to minimise), variables with bounds,
+    constraints, fixed design and workspace grid."""
     declaration: MechanismDeclaration
     objective: str
     vary: list[tuple[str, float, float]]
@@ -92,9 +98,15 @@ class Problem:
     stroke_margin: float = 0.0  # every actuated coordinate this far inside its range [m or rad]
     path: str | None = None  # index path: None = the closed form where it exists, agrees and suffices
     trajectories: list[Any] = field(default_factory=list)  # TrajectoryConstraint: forces along motions
+    trajectory_objective: Any = None  # TrajectoryObjective (its motion loaded): minimised instead of an index's mean
 
     def __post_init__(self) -> None:
-        self.objective = resolve_index(self.objective)
+        if self.trajectory_objective is None:
+            self.objective = resolve_index(self.objective)
+        else:
+            if self.trajectory_objective.motion is None:
+                raise OptimizationError(f"objective {self.trajectory_objective}: its trajectory is not loaded")
+            self.objective = str(self.trajectory_objective)
         self.base_design = self.declaration.resolve_design(self.base)
         if not self.vary:
             raise OptimizationError("vary at least one design parameter (--vary NAME=LO:HI)")
@@ -112,7 +124,8 @@ class Problem:
                 raise DesignParameterError(f"--vary {name}={lo}:{hi}: the upper bound must exceed the lower")
         if not (math.isfinite(self.stroke_margin) and self.stroke_margin >= 0):
             raise OptimizationError(f"stroke margin {self.stroke_margin!r} must be a non-negative number [m or rad]")
-        generic_needed = any(c.needs_generic_path for c in self.constraints) or self.objective in GENERIC_ONLY
+        generic_needed = any(c.needs_generic_path for c in self.constraints) or (
+            self.trajectory_objective is None and self.objective in GENERIC_ONLY)
         if self.path == "closed-form" and generic_needed:
             raise OptimizationError("passive joint limits and type2_measure need the generic path, not --path closed-form")
         if self.path is None:
@@ -124,8 +137,15 @@ class Problem:
 
     @property
     def sense(self) -> float:
-        """+1 to maximise, -1 to minimise the objective."""
+        """+1 to maximise, -1 to minimise the objective (a trajectory objective is minimised)."""
+        if self.trajectory_objective is not None:
+            return -1.0
         return 1.0 if LOCAL_INDICES[self.objective].better == "higher" else -1.0
+
+    @property
+    def objective_label(self) -> str:
+        """How results name the objective: ``mean INDEX`` or the trajectory quantity."""
+        return self.objective if self.trajectory_objective is not None else f"mean {self.objective}"
 
 
 @dataclass
@@ -247,6 +267,8 @@ class _Evaluation:
     d_margins: np.ndarray  # families x poses x variables
     roots: np.ndarray  # the home assembly's conditions (design only)
     d_roots: np.ndarray  # roots x variables
+    epigraph: np.ndarray | None = None  # a trajectory objective's values (rows x samples, -inf where absent): the objective is their maximum
+    d_epigraph: np.ndarray | None = None  # rows x samples x variables
 
 
 class _GridFunctions(_ScaledProblem):
@@ -276,7 +298,10 @@ class _GridFunctions(_ScaledProblem):
         self.labels = ["reachable"] * self.n_reach + ["home assembly"] * self.n_roots + labels
         self.extra = tuple(resolve_index(e) for e in extra)
         self.n_means = 1 + len(self.extra)
-        outs = ca.vertcat(model.local_implicit(problem.objective), *[model.local_implicit(e) for e in self.extra], *reach, *margins)
+        self.epigraph = problem.trajectory_objective is not None  # the objective is a trajectory maximum
+        self.n_grid_means = self.n_means - (1 if self.epigraph else 0)  # means over the workspace grid
+        objective = [] if self.epigraph else [model.local_implicit(problem.objective)]
+        outs = ca.vertcat(*objective, *[model.local_implicit(e) for e in self.extra], *reach, *margins)
         self.gradient = gradient  # without: values only (a grid search), derivatives zero
         derivatives = model.d_dp(outs) if gradient else ca.SX(outs.shape[0], model.p.numel())
         outs = model.explicit(outs)
@@ -297,19 +322,43 @@ class _GridFunctions(_ScaledProblem):
         # (function, kind, output row, limit, sign): a peak gives two families, limit - value and limit + value
         self.trajectory_rows: list[tuple[Any, str, int, float, float]] = []
         self.trajectory_functions: dict[str, Any] = {}
-        if not problem.trajectories:
+        self.objective_rows: list[tuple[Any, str, int, float]] = []  # (function, kind, output row, sign)
+        self._trajectory_cache: tuple[bytes | None, dict] = (None, {})
+        goal = problem.trajectory_objective
+        if not problem.trajectories and goal is None:
             return
         model = self.model if self.generic else index_model(problem.declaration, problem.base_design, problem.settings, "generic")
         actuators = [j.name for j in model.actuated]
-        keys = [trajectory_key(c.trajectory) for c in problem.trajectories]
+        motions = [(c.spec.kind, c.trajectory) for c in problem.trajectories] + ([(goal.kind, goal.motion)] if goal else [])
+        keys = [trajectory_key(traj) for _, traj in motions]
+        for (kind, traj), key in zip(motions, keys):
+            if key not in self.trajectory_functions:  # one function per motion, with powers if anything on it needs them
+                power = any(k2 == "peak_power" for (k2, _), other in zip(motions, keys) if other == key)
+                # compiled from 50 samples: an optimizer calls it at every iterate
+                self.trajectory_functions[key] = TrajectoryFunctions(model, traj, native=traj.size >= 50, power=power)
+        if goal is not None:
+            if goal.actuator is not None and goal.actuator not in actuators:
+                raise OptimizationError(f"objective {goal}: {goal.actuator!r} is not an actuated joint; allowed: {', '.join(actuators)}")
+            kinds = {j.kind for j in model.actuated if goal.actuator in (None, j.name)}
+            if goal.kind != "peak_power" and len(kinds) > 1:  # a largest force over N and N m means nothing
+                raise OptimizationError(f"objective {goal}: the actuators are forces [N] and torques [N m]; name one: "
+                                        + ", ".join(f"{goal.kind}[{goal.trajectory},{a}]" for a in actuators))
+            self.objective_unit = "W" if goal.kind == "peak_power" else ("N" if kinds == {"prismatic"} else "N m")
+            fn = self.trajectory_functions[keys[-1]]
+            for k, name in enumerate(actuators):
+                if goal.actuator not in (None, name):
+                    continue
+                if goal.kind == "rms_force":
+                    self.objective_rows.append((fn, "rms", k, 1.0))
+                else:
+                    for sign in (1.0, -1.0):
+                        self.objective_rows.append((fn, "peak", k if goal.kind == "peak_force" else fn.na + k, sign))
+            self.trajectory_rows.append((fn, "closes", 0, 0.0, 0.0))  # every sample of the objective's motion must close
+            self.labels.append(f"{goal} samples close")
         for c, key in zip(problem.trajectories, keys):
             spec, traj = c.spec, c.trajectory
             if spec.actuator is not None and spec.actuator not in actuators:
                 raise OptimizationError(f"constraint {spec}: {spec.actuator!r} is not an actuated joint; allowed: {', '.join(actuators)}")
-            if key not in self.trajectory_functions:  # one function per motion, with powers if any constraint on it needs them
-                power = any(o.spec.kind == "peak_power" for o, k in zip(problem.trajectories, keys) if k == key)
-                # compiled from 50 samples: an optimizer calls it at every iterate
-                self.trajectory_functions[key] = TrajectoryFunctions(model, traj, native=traj.size >= 50, power=power)
             fn = self.trajectory_functions[key]
             for k, name in enumerate(actuators):
                 if spec.actuator not in (None, name):
@@ -328,16 +377,14 @@ class _GridFunctions(_ScaledProblem):
         """Per family, the margins (>= 0 when met) over its samples and their derivatives
         in the scaled variables: ``limit -/+ value`` per sample for a peak, ``limit - rms``
         once for an RMS. A sample that does not close violates the family (-1)."""
-        values: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        design = self.design_of(zv)
+        values = self._trajectory_values(zv, p, dz)
         rows, d_rows = [], []
         for fn, kind, row, limit, sign in self.trajectory_rows:
-            if id(fn) not in values:
-                outs, jac, closed = fn.evaluate(self.problem.declaration, design, p)
-                values[id(fn)] = (outs, jac[:, :, self.var_index] * dz, closed)
             outs, jac, closed = values[id(fn)]
             v, dv = outs[row], jac[row]
-            if kind == "rms":
+            if kind == "closes":
+                margin, d = np.where(closed, 1.0, -1.0), np.zeros((closed.size, self.nz))
+            elif kind == "rms":
                 rms = math.sqrt(float(np.mean(v * v)))
                 margin = np.array([limit - rms])
                 d = -(v[:, None] * dv).mean(axis=0)[None, :] / max(rms, 1e-300)
@@ -351,6 +398,39 @@ class _GridFunctions(_ScaledProblem):
             rows.append(margin)
             d_rows.append(d)
         return rows, d_rows
+
+    def _trajectory_values(self, zv: np.ndarray, p: np.ndarray, dz: np.ndarray) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Per trajectory function: forces (and powers), their derivatives in the scaled
+        variables, and which samples closed, at ``zv`` (one evaluation per design)."""
+        key = zv.tobytes()
+        if self._trajectory_cache[0] != key:
+            design = self.design_of(zv)
+            values = {}
+            for fn in self.trajectory_functions.values():
+                outs, jac, closed = fn.evaluate(self.problem.declaration, design, p)
+                values[id(fn)] = (outs, jac[:, :, self.var_index] * dz, closed)
+            self._trajectory_cache = (key, values)
+        return self._trajectory_cache[1]
+
+    def _objective_rows(self, zv: np.ndarray, p: np.ndarray, dz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A trajectory objective's values (rows x samples: each actuator's signed force or
+        power per sample for a peak, its RMS once) and their derivatives; samples that do
+        not close are -inf (their own family makes the design infeasible)."""
+        values = self._trajectory_values(zv, p, dz)
+        width = max(values[id(fn)][0].shape[1] for fn, *_ in self.objective_rows)
+        W = np.full((len(self.objective_rows), width), -np.inf)
+        dW = np.zeros((len(self.objective_rows), width, self.nz))
+        for r, (fn, kind, row, sign) in enumerate(self.objective_rows):
+            outs, jac, closed = values[id(fn)]
+            v, dv = outs[row], jac[row]
+            if kind == "rms":
+                if closed.all():
+                    rms = math.sqrt(float(np.mean(v * v)))
+                    W[r, 0], dW[r, 0] = rms, (v[:, None] * dv).mean(axis=0) / max(rms, 1e-300)
+            else:
+                W[r, : v.size] = np.where(closed, sign * v, -np.inf)
+                dW[r, : v.size] = np.where(closed[:, None], sign * dv, 0.0)
+        return W, dW
 
     def p_of(self, zv: np.ndarray) -> np.ndarray:
         p = self.p0.copy()
@@ -380,12 +460,23 @@ class _GridFunctions(_ScaledProblem):
             closed = np.ones(grid.size, dtype=bool)
             outs, jac = self.function(grid.points, p)
         jac = jac.reshape(outs.shape[0], grid.size, n_p)[:, :, self.var_index] * dz  # pose blocks side by side
-        m = self.n_means
+        m = self.n_grid_means
         w = grid.weights * closed
         W = max(float(w.sum()), 1e-300)
         values = np.where(closed & np.isfinite(outs[:m]), outs[:m], 0.0)
         means = values @ w / W
         d_means = np.einsum("i,mik->mk", w, np.nan_to_num(jac[:m])) / W
+        epigraph = d_epigraph = None
+        if self.epigraph:  # the objective: the largest value of the trajectory quantity
+            epigraph, d_epigraph = self._objective_rows(zv, p, dz)
+            finite = np.isfinite(epigraph)
+            if finite.any():
+                r, c = np.unravel_index(np.argmax(np.where(finite, epigraph, -np.inf)), epigraph.shape)
+                top, d_top = float(epigraph[r, c]), d_epigraph[r, c]
+            else:
+                top, d_top = math.nan, np.zeros(self.nz)
+            means = np.concatenate([[top], means])
+            d_means = np.vstack([d_top[None, :], d_means])
         margins, d_margins = outs[m:], jac[m:]
         if self.generic:  # reachable: the pose closes
             margins = np.vstack([np.where(closed, 1.0, -1.0)[None, :], margins])
@@ -403,7 +494,7 @@ class _GridFunctions(_ScaledProblem):
             d_margins = np.stack([d for _, d in padded])
         r, dr = self.design_roots(p)
         result = _Evaluation(means, d_means, margins, d_margins, np.asarray(r).ravel(),
-                             np.asarray(dr).reshape(self.n_roots, n_p)[:, self.var_index] * dz)
+                             np.asarray(dr).reshape(self.n_roots, n_p)[:, self.var_index] * dz, epigraph, d_epigraph)
         self._cache = (key, result)
         return result
 
@@ -422,31 +513,66 @@ class _GridFunctions(_ScaledProblem):
     def screen(self, zv: np.ndarray) -> np.ndarray:
         """Which margins (families x poses, boolean) are near violation at ``zv``: within
         ``SCREEN_MARGIN`` of their family's range, or among its ``SCREEN_PER_FAMILY`` smallest."""
-        M = self.evaluate(zv).margins
-        scale = np.maximum(_finite_abs_max(M), 1e-12)
-        near = M <= SCREEN_MARGIN * scale
-        k = min(SCREEN_PER_FAMILY, M.shape[1])
-        if M.size:
-            smallest = np.argpartition(M, k - 1, axis=1)[:, :k]
-            near[np.arange(M.shape[0])[:, None], smallest] = True
-        return near & np.isfinite(M)  # +inf: a column that a family does not have
+        return _near_violation(self.evaluate(zv).margins)
+
+    def screen_epigraph(self, zv: np.ndarray, bound: float) -> np.ndarray:
+        """Which values of a trajectory objective (rows x samples) are near the epigraph
+        ``bound``: its margins ``bound - value`` screened as ``screen`` does."""
+        e = self.evaluate(zv)
+        assert e.epigraph is not None
+        return _near_violation(bound - e.epigraph)
+
+
+def _near_violation(M: np.ndarray) -> np.ndarray:
+    """The screening rule (``_GridFunctions.screen``) on margins ``M`` (rows x columns)."""
+    scale = np.maximum(_finite_abs_max(M), 1e-12)
+    near = M <= SCREEN_MARGIN * scale
+    k = min(SCREEN_PER_FAMILY, M.shape[1])
+    if M.size:
+        smallest = np.argpartition(M, k - 1, axis=1)[:, :k]
+        near[np.arange(M.shape[0])[:, None], smallest] = True
+    return near & np.isfinite(M)  # +inf: a column that a family does not have
 
 
 class _ScreenedNLP(ca.Callback):
     """The NLP on a set of margins (``selected``: families x poses, boolean) as a CasADi
     function of the scaled variables with its exact Jacobian: ``z -> (means, g)`` with
     ``g`` the home assembly's conditions and the selected margins. IPOPT sees an ordinary
-    NLP while each evaluation is one compiled call over the whole grid (cached per design)."""
+    NLP while each evaluation is one compiled call over the whole grid (cached per design).
+    With a trajectory objective the input is ``(z, s)``, ``s`` the epigraph bound in units
+    of ``scale`` (the start's value: IPOPT's tolerances are absolute, and a peak torque of
+    0.016 N m would otherwise be minimised only to 1e-6 of itself), and ``g`` adds
+    ``s - value / scale`` at the ``selected_epigraph`` values (rows x samples)."""
 
-    def __init__(self, fn: _GridFunctions, selected: np.ndarray):
+    def __init__(self, fn: _GridFunctions, selected: np.ndarray, selected_epigraph: np.ndarray | None = None, scale: float = 1.0):
         ca.Callback.__init__(self)
-        self.fn, self.selected = fn, np.asarray(selected, dtype=bool)
-        self.ng = fn.n_roots + int(self.selected.sum())
+        self.fn, self.selected, self.scale = fn, np.asarray(selected, dtype=bool), scale
+        self.selected_epigraph = None if selected_epigraph is None else np.asarray(selected_epigraph, dtype=bool)
+        self.nx = fn.nz + (0 if self.selected_epigraph is None else 1)
+        self.ng = fn.n_roots + int(self.selected.sum()) + (0 if self.selected_epigraph is None else int(self.selected_epigraph.sum()))
         self._jacobian: ca.Callback | None = None
         self.construct("screened_design_nlp", {"enable_fd": False})
 
-    def g_of(self, e: _Evaluation) -> tuple[np.ndarray, np.ndarray]:
-        return np.concatenate([e.roots, e.margins[self.selected]]), np.vstack([e.d_roots, e.d_margins[self.selected]])
+    def g_of(self, e: _Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``g`` and its Jacobian in ``x`` (the scaled variables, then ``s`` if any)."""
+        g = [e.roots, e.margins[self.selected]]
+        dg = [e.d_roots, e.d_margins[self.selected]]
+        if self.selected_epigraph is not None:
+            assert e.epigraph is not None and e.d_epigraph is not None
+            g.append(x[-1] - e.epigraph[self.selected_epigraph] / self.scale)
+            dg.append(-e.d_epigraph[self.selected_epigraph] / self.scale)
+            dg = [np.hstack([d, np.zeros((d.shape[0], 1))]) for d in dg]
+            dg[-1][:, -1] = 1.0
+        return np.concatenate(g), np.vstack(dg)
+
+    def _evaluate(self, arg: ca.DM) -> tuple[_Evaluation, np.ndarray]:
+        x = np.asarray(arg).ravel()
+        return self.fn.evaluate(x[: self.fn.nz]), x
+
+    def d_means(self, e: _Evaluation) -> np.ndarray:
+        if self.selected_epigraph is None:
+            return e.d_means
+        return np.hstack([e.d_means, np.zeros((e.d_means.shape[0], 1))])
 
     def get_n_in(self) -> int:
         return 1
@@ -455,14 +581,14 @@ class _ScreenedNLP(ca.Callback):
         return 2
 
     def get_sparsity_in(self, i: int) -> ca.Sparsity:
-        return ca.Sparsity.dense(self.fn.nz, 1)
+        return ca.Sparsity.dense(self.nx, 1)
 
     def get_sparsity_out(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(self.fn.n_means, 1) if i == 0 else ca.Sparsity.dense(self.ng, 1)
 
     def eval(self, arg: Sequence[ca.DM]) -> list:
-        e = self.fn.evaluate(np.asarray(arg[0]).ravel())
-        return [ca.DM(e.means), ca.DM(self.g_of(e)[0])]
+        e, x = self._evaluate(arg[0])
+        return [ca.DM(e.means), ca.DM(self.g_of(e, x)[0])]
 
     def has_jacobian(self) -> bool:
         return True
@@ -482,14 +608,14 @@ class _ScreenedNLP(ca.Callback):
                 return 2
 
             def get_sparsity_in(self, i: int) -> ca.Sparsity:
-                return [ca.Sparsity.dense(outer.fn.nz, 1), ca.Sparsity.dense(outer.fn.n_means, 1), ca.Sparsity.dense(outer.ng, 1)][i]
+                return [ca.Sparsity.dense(outer.nx, 1), ca.Sparsity.dense(outer.fn.n_means, 1), ca.Sparsity.dense(outer.ng, 1)][i]
 
             def get_sparsity_out(self, i: int) -> ca.Sparsity:
-                return ca.Sparsity.dense(outer.fn.n_means, outer.fn.nz) if i == 0 else ca.Sparsity.dense(outer.ng, outer.fn.nz)
+                return ca.Sparsity.dense(outer.fn.n_means, outer.nx) if i == 0 else ca.Sparsity.dense(outer.ng, outer.nx)
 
             def eval(self, arg: Sequence[ca.DM]) -> list:
-                e = outer.fn.evaluate(np.asarray(arg[0]).ravel())
-                return [ca.DM(e.d_means), ca.DM(outer.g_of(e)[1])]
+                e, x = outer._evaluate(arg[0])
+                return [ca.DM(outer.d_means(e)), ca.DM(outer.g_of(e, x)[1])]
 
         self._jacobian = Jacobian()  # kept alive: CasADi holds only a reference
         return self._jacobian
@@ -511,7 +637,7 @@ def _result(fn: _GridFunctions, method: str, status: str, zv: np.ndarray, evals:
     feasible = not violated and math.isfinite(objective) and all(math.isfinite(v) for v in mins.values())
     return Result(
         method=method, status=status if feasible else "infeasible", feasible=feasible, design=fn.design_of(zv),
-        objective=objective, index_values={f"mean {fn.problem.objective}": objective}, min_margins=mins,
+        objective=objective, index_values={fn.problem.objective_label: objective}, min_margins=mins,
         active=active, violated=violated, evaluations=evals, gradient_evaluations=grads, iterations=iters, starts=starts,
     )
 
@@ -527,35 +653,58 @@ def _screened_solve(fn: _GridFunctions, z0: np.ndarray, max_iter: int,
     counts = {"evaluations": 0, "gradients": 0, "iterations": 0, "rounds": 0}
     selected = fn.screen(z0)
     zv, status = np.asarray(z0, dtype=float), "not solved"
+    # a trajectory objective: minimise s with s >= every value (the epigraph of their maximum), from s at the start's maximum
+    bound = float(fn.mean(zv)) if fn.epigraph else math.nan
+    selected_epigraph = fn.screen_epigraph(zv, bound) if fn.epigraph and math.isfinite(bound) else None
+    if fn.epigraph and selected_epigraph is None:  # the start's motion does not close: start the bound anywhere
+        bound = 0.0
+        selected_epigraph = np.zeros_like(fn.evaluate(zv).epigraph, dtype=bool)
+    unit = abs(bound) if fn.epigraph and abs(bound) > 0 else 1.0  # the epigraph bound in units of the start's value
     opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
                             # no relaxation of g >= 0: an active stroke must not end a hair (1e-8) outside its
                             # range, where the numeric check (exact joint limits) would call the design infeasible
                             "ipopt.bound_relax_factor": 0.0,
                             "ipopt.max_iter": max_iter, "ipopt.hessian_approximation": "limited-memory"}
     for _ in range(SCREEN_ROUNDS):
-        nlp_f = _ScreenedNLP(fn, selected)
-        z = ca.MX.sym("z", fn.nz)
-        means, g = nlp_f(z)
+        nlp_f = _ScreenedNLP(fn, selected, selected_epigraph, unit)
+        x = ca.MX.sym("x", nlp_f.nx)
+        means, g = nlp_f(x)
         lbg = [0.0] * nlp_f.ng + [lo for lo, _ in mean_bounds]
         ubg = [ca.inf] * nlp_f.ng + [hi for _, hi in mean_bounds]
         g_all = ca.vertcat(g, means[1:]) if fn.n_means > 1 else g
-        solver = ca.nlpsol("design", "ipopt", {"x": z, "f": -sense * means[0], "g": g_all}, opts)
-        sol = solver(x0=zv, lbx=0, ubx=1, lbg=ca.DM(lbg), ubg=ca.DM(ubg))
+        f = x[fn.nz] if fn.epigraph else -sense * means[0]
+        solver = ca.nlpsol("design", "ipopt", {"x": x, "f": f, "g": g_all}, opts)
+        x0 = np.concatenate([zv, [bound / unit]]) if fn.epigraph else zv
+        lbx = [0.0] * fn.nz + ([-ca.inf] if fn.epigraph else [])
+        ubx = [1.0] * fn.nz + ([ca.inf] if fn.epigraph else [])
+        sol = solver(x0=x0, lbx=ca.DM(lbx), ubx=ca.DM(ubx), lbg=ca.DM(lbg), ubg=ca.DM(ubg))
         st = solver.stats()
         counts["evaluations"] += int(st.get("n_call_nlp_f", 0))
         counts["gradients"] += int(st.get("n_call_nlp_grad_f", 0))
         counts["iterations"] += int(st.get("iter_count", 0))
         counts["rounds"] += 1
         status = str(st["return_status"])
-        zv = np.clip(np.asarray(sol["x"]).ravel(), 0, 1)
+        xs = np.asarray(sol["x"]).ravel()
+        zv = np.clip(xs[: fn.nz], 0, 1)
         if not np.all(np.isfinite(zv)):
             return np.clip(np.nan_to_num(zv, nan=0.5), 0, 1), status, counts
-        M = fn.evaluate(zv).margins
+        e = fn.evaluate(zv)
+        M = e.margins
         scale = np.maximum(_finite_abs_max(M), 1.0)
         missing = (M < -1e-7 * scale) & ~selected
-        if not missing.any():
-            break  # every margin of the grid that IPOPT did not see is met
+        missing_epigraph = None
+        if fn.epigraph:
+            assert e.epigraph is not None and selected_epigraph is not None
+            bound = float(xs[fn.nz]) * unit
+            E = bound - e.epigraph
+            missing_epigraph = (E < -1e-7 * np.maximum(_finite_abs_max(E), 1.0)) & ~selected_epigraph
+        if not missing.any() and (missing_epigraph is None or not missing_epigraph.any()):
+            break  # every margin of the grid (and every value of the objective) that IPOPT did not see is met
         selected = selected | missing | fn.screen(zv)
+        if missing_epigraph is not None:
+            assert selected_epigraph is not None
+            bound = float(fn.mean(zv)) if math.isfinite(fn.mean(zv)) else bound  # the next solve starts feasible
+            selected_epigraph = selected_epigraph | missing_epigraph | fn.screen_epigraph(zv, bound)
     return zv, status, counts
 
 
@@ -657,7 +806,7 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
     if bad:
         result.feasible, result.status = False, "infeasible"
         result.violated.append("numeric check: " + ", ".join(f"{v} of {grid.size} poses {k}" for k, v in bad.items()))
-    if problem.trajectories:
+    if problem.trajectories or problem.trajectory_objective is not None:
         result.numeric_check["trajectories"] = _numeric_trajectory_check(problem, mech, result)
     from pardesign.analysis.paths import closed_form_disagreement, sample_poses
 
@@ -685,6 +834,19 @@ def _numeric_trajectory_check(problem: Problem, mech: Any, result: Result) -> di
 
     out: dict[str, float] = {}
     runs: dict[str, Any] = {}  # one Pinocchio run per motion, however many constraints use it
+    goal = problem.trajectory_objective
+    if goal is not None:  # the objective's value by Pinocchio (its largest over the actuators named)
+        key = trajectory_key(goal.motion)
+        try:
+            runs[key] = inverse_dynamics(mech, goal.motion)
+            r = runs[key]
+            values = [float(np.sqrt(np.mean(series ** 2))) if goal.kind == "rms_force" else float(np.abs(series).max())
+                      for k, name in enumerate(r.actuators) if goal.actuator in (None, name)
+                      for series in [r.power[:, k] if goal.kind == "peak_power" else r.tau[:, k]]]
+            out[f"objective {goal}"] = max(values)
+        except MechanismError as exc:
+            result.feasible, result.status = False, "infeasible"
+            result.violated.append(f"numeric check: objective {goal}: {exc}")
     for c in problem.trajectories:
         spec, key = c.spec, trajectory_key(c.trajectory)
         try:
@@ -765,7 +927,41 @@ def optimum_map(problem: Problem, result: Result, points: int = 15):
     optimum (the other variables held at the optimum); designs that lose poses are NaN."""
     from pardesign.analysis.maps import design_map
 
+    if problem.trajectory_objective is not None:
+        return _trajectory_objective_map(problem, result, points)
     vary = [(n, np.linspace(lo, hi, points)) for n, lo, hi in problem.vary[:2]]
     ds = design_map(problem.declaration, vary, [problem.objective], dict(result.design), counts=problem.counts, path=problem.path)
     ds[problem.objective] = ds[problem.objective].where(ds["coverage"] > 1 - 1e-9)  # designs that lose poses: blank
+    return ds
+
+
+def _trajectory_objective_map(problem: Problem, result: Result, points: int = 15):
+    """``optimum_map`` of a trajectory objective: its value over the first one or two
+    variables (the others at the optimum), NaN where a design misses part of the workspace
+    or a sample of the motion, or violates a constraint."""
+    import xarray as xr
+
+    fn = _GridFunctions(problem, gradient=False)
+    axes = [np.linspace(lo, hi, points) for _, lo, hi in problem.vary[:2]]
+    z_opt = np.array([(result.design[n] - lo) / (hi - lo) for n, lo, hi in problem.vary])
+    shape = tuple(a.size for a in axes)
+    values, coverage = np.full(shape, np.nan), np.zeros(shape)
+    for idx in np.ndindex(*shape):
+        zv = z_opt.copy()
+        for k, i in enumerate(idx):
+            zv[k] = (axes[k][i] - problem.vary[k][1]) / (problem.vary[k][2] - problem.vary[k][1])
+        value, margins = fn.mean_and_margins(zv)
+        ok = bool(np.all(margins >= -1e-7 * np.maximum(_finite_abs_max(margins), 1.0)))
+        coverage[idx] = 1.0 if ok else 0.0
+        values[idx] = value if ok and math.isfinite(value) else np.nan
+    decl = problem.declaration
+    dims = [n for n, _, _ in problem.vary[:2]]
+    coords = {n: xr.Variable(n, a, {"units": decl.parameter(n).unit, "long_name": decl.parameter(n).doc}) for n, a in zip(dims, axes)}
+    goal = problem.trajectory_objective
+    ds = xr.Dataset(coords=coords)
+    name = problem.objective.replace(",", " ")  # the variable list of a map is comma-separated
+    ds[name] = xr.Variable(dims, values, {"long_name": f"{goal} along {goal.motion.name} (minimised)",
+                                          "units": fn.objective_unit, "better": "lower"})
+    ds["coverage"] = xr.Variable(dims, coverage, {"long_name": "1 where every constraint of the problem holds", "units": "1"})
+    ds.attrs.update({"kind": "design map", "mechanism": decl.name, "indices": name})
     return ds

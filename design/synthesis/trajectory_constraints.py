@@ -1,4 +1,4 @@
-"""Trajectory constraints of a design optimization: actuator forces along a motion.
+"""Trajectory constraints and objectives of a design optimization: actuator forces along a motion.
 
 ``peak_force[TRAJ]<=F``, ``peak_force[TRAJ,ACTUATOR]<=F``, ``peak_power[...]<=P`` and
 ``rms_force[...]<=F``: the largest absolute actuator force or torque [N or N m], the
@@ -7,6 +7,12 @@ the trajectory ``TRAJ`` (a built-in name or a CSV file), for every actuator or t
 named. Peaks are per-sample constraints (``|tau_j(t_k)| <= F`` at every sample, two
 margins each), so they are smooth and screened like the workspace poses; an RMS is one
 design-level margin per actuator.
+
+The same quantities without a bound are objectives, minimised: ``peak_force[TRAJ]``,
+``rms_force[TRAJ,ACTUATOR]``, ... (``TrajectoryObjective``): the largest of them over the
+actuators named (all by default) and, for peaks, over the samples. The optimizer takes
+that maximum in epigraph form (a bound ``s`` on every sample's value, ``s`` minimised),
+so its objective stays smooth.
 
 Forces come from the dynamics twin (``pardesign.analysis.dynamics_twin``: Kane's
 equations on the CasADi twin, equal to Pinocchio's RNEA with closure multipliers) at
@@ -34,6 +40,7 @@ from pardesign.errors import OptimizationError
 KINDS = ("peak_force", "peak_power", "rms_force")
 """Trajectory constraint kinds."""
 
+_OBJECTIVE_SYNTAX = re.compile(r"^\s*(?P<kind>[a-z_]+)\s*\[\s*(?P<traj>[^\],]+?)\s*(?:,\s*(?P<act>[^\]]+?)\s*)?\]\s*$")
 _SYNTAX = re.compile(r"^\s*(?P<kind>[a-z_]+)\s*\[\s*(?P<traj>[^\],]+?)\s*(?:,\s*(?P<act>[^\]]+?)\s*)?\]\s*<=\s*(?P<value>\S+)\s*$")
 
 
@@ -70,6 +77,42 @@ class TrajectorySpec:
     def __str__(self) -> str:
         inner = self.trajectory + (f",{self.actuator}" if self.actuator else "")
         return f"{self.kind}[{inner}]<={self.limit:g}"
+
+
+@dataclass(frozen=True)
+class TrajectoryObjective:
+    """A trajectory quantity to minimise: kind, trajectory name or CSV path, actuator (or
+    None for the largest over every actuator), and the loaded motion (``load``)."""
+    kind: str
+    trajectory: str
+    actuator: str | None
+    motion: Trajectory | None = None
+
+    @staticmethod
+    def parse(text: str) -> "TrajectoryObjective | None":
+        """The objective ``KIND[TRAJ(,ACTUATOR)]``; None if ``text`` is not of that form (an
+        index); ``OptimizationError`` if it is, but malformed or bounded."""
+        stripped = text.strip()
+        if not any(stripped.startswith(k + "[") or stripped.startswith(k + " [") for k in KINDS):
+            if "[" in stripped:
+                raise OptimizationError(f"objective {text!r}: unknown trajectory quantity; allowed: "
+                                        f"{', '.join(k + '[TRAJECTORY]' for k in KINDS)} (or an index name)")
+            return None
+        if "<=" in stripped or ">=" in stripped:
+            raise OptimizationError(f"objective {text!r}: an objective has no bound (it is minimised); "
+                                    "a bounded trajectory quantity is a --constraint")
+        m = _OBJECTIVE_SYNTAX.match(stripped)
+        if m is None:
+            raise OptimizationError(f"objective {text!r} must be KIND[TRAJECTORY] or KIND[TRAJECTORY,ACTUATOR] "
+                                    f"with KIND one of {', '.join(KINDS)}")
+        return TrajectoryObjective(m.group("kind"), m.group("traj"), m.group("act"))
+
+    def with_motion(self, motion: Trajectory) -> "TrajectoryObjective":
+        return TrajectoryObjective(self.kind, self.trajectory, self.actuator, motion)
+
+    def __str__(self) -> str:
+        inner = self.trajectory + (f",{self.actuator}" if self.actuator else "")
+        return f"{self.kind}[{inner}]"
 
 
 def trajectory_key(traj: Trajectory) -> str:

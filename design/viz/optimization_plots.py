@@ -39,18 +39,20 @@ def plot_optimum(problem: Problem, result: Result, ds: xr.Dataset, path: str | o
                       for a in at_best for b in at_best), default=0.0)
         if spread > 0.02:
             notes.append(f"not unique: {len(at_best)} starts reach {best:.6g} at designs up to {spread:.0%} of the box apart (a ridge)")
-    return plot_map(ds, path, f"{problem.declaration.name}: mean {problem.objective} (blank: part of the workspace lost); "
+    lost = "a constraint lost" if problem.trajectory_objective is not None else "part of the workspace lost"
+    return plot_map(ds, path, f"{problem.declaration.name}: {problem.objective_label} (blank: {lost}); "
                     f"{result.method} optimum ({result.status}, X) at {where}" + "".join("\n" + n for n in notes), mark=result.design)
 
 
 def plot_pareto(problem: Problem, second: str, rows: list[dict], path: str | os.PathLike) -> Path:
     """The feasible points of an epsilon-constraint front (``optimization.pareto_study``)."""
     fig, ax = plt.subplots(figsize=(5.5, 4.2), layout="constrained")
-    pts = [(r[f"mean {second}"], r[f"mean {problem.objective}"]) for r in rows if r["feasible"]]
+    pts = [(r[f"mean {second}"], r[problem.objective_label]) for r in rows if r["feasible"]]
     if pts:
         ax.plot(*zip(*pts), "o-")
     ax.set_xlabel(f"mean {second} [{index_unit(second, problem.declaration.task.kind)}]")
-    ax.set_ylabel(f"mean {problem.objective} [{index_unit(problem.objective, problem.declaration.task.kind)}]")
+    unit = "N, N m or W" if problem.trajectory_objective is not None else index_unit(problem.objective, problem.declaration.task.kind)
+    ax.set_ylabel(f"{problem.objective_label} [{unit}]")
     ax.set_title(f"{problem.declaration.name}: Pareto front (epsilon-constraint)", fontsize=10)
     ax.grid(alpha=0.3)
     return save_figure(fig, path)

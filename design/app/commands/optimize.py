@@ -18,7 +18,10 @@ HELP = "optimal design: IPOPT with exact gradients, multistart, or a grid search
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_mechanism_argument(p)
-    p.add_argument("--objective", required=True, metavar="INDEX", help=index_help("local index whose workspace mean is optimised"))
+    p.add_argument("--objective", required=True, metavar="INDEX",
+                   help=index_help("local index whose workspace mean is optimised, or a trajectory quantity to minimise: "
+                                   "peak_force[TRAJ], peak_power[TRAJ] or rms_force[TRAJ] (optionally [TRAJ,ACTUATOR]; "
+                                   "the largest over the actuators), TRAJ a built-in trajectory or a CSV file"))
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI", help="design variable and bounds; repeatable")
     p.add_argument("--constraint", action="append", metavar="INDEX>=VALUE|passive_limits|KIND[TRAJ(,ACTUATOR)]<=VALUE",
                    help="at every pose of the workspace (type2_measure and passive_limits: generic path), or along a "
@@ -55,11 +58,25 @@ def parse_bounds(items: Sequence[str]) -> list[tuple[str, float, float]]:
     return out
 
 
+def _motion(decl: Any, name: str, samples: int) -> Any:
+    """A trajectory of ``decl``: a built-in name, or a CSV file of task coordinates over time."""
+    from pardesign.analysis import trajectories
+    from pardesign.io.trajectory_csv import from_csv
+
+    return from_csv(name, decl) if name.endswith(".csv") else trajectories.builtin(name, decl.trajectory_owner(), samples)
+
+
+def _objective(decl: Any, text: str, samples: int) -> Any:
+    """The trajectory objective ``text`` with its motion loaded, or None for an index."""
+    from pardesign.synthesis.trajectory_constraints import TrajectoryObjective
+
+    goal = TrajectoryObjective.parse(text)
+    return None if goal is None else goal.with_motion(_motion(decl, goal.trajectory, samples))
+
+
 def _constraints(decl: Any, texts: list[str], samples: int) -> tuple[list[Any], list[Any]]:
     """Per-pose index constraints and trajectory constraints (their motions loaded: a
     built-in name of the mechanism, or a CSV file of task coordinates over time)."""
-    from pardesign.analysis import trajectories
-    from pardesign.io.trajectory_csv import from_csv
     from pardesign.synthesis import optimization as opt
     from pardesign.synthesis.trajectory_constraints import TrajectoryConstraint, TrajectorySpec
 
@@ -71,9 +88,7 @@ def _constraints(decl: Any, texts: list[str], samples: int) -> tuple[list[Any], 
         if spec is None:
             poses.append(opt.Constraint.parse(text))
             continue
-        traj = from_csv(spec.trajectory, decl) if spec.trajectory.endswith(".csv") else \
-            trajectories.builtin(spec.trajectory, decl.trajectory_owner(), samples)
-        motions.append(TrajectoryConstraint(spec, traj))
+        motions.append(TrajectoryConstraint(spec, _motion(decl, spec.trajectory, samples)))
     return poses, motions
 
 
@@ -103,13 +118,14 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     check_vary_against_set([n for n, _, _ in vary], sets)
     check_work(decl, args.counts, args.grid_points ** len(vary) if args.method == "grid" else args.starts)
     pose_constraints, motion_constraints = _constraints(decl, args.constraint or [], args.trajectory_samples)
+    goal = _objective(decl, args.objective, args.trajectory_samples)
     problem = opt.Problem(decl, args.objective, vary, pose_constraints, sets, args.counts, stroke_margin=args.stroke_margin,
-                          path=args.path, trajectories=motion_constraints)
+                          path=args.path, trajectories=motion_constraints, trajectory_objective=goal)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
     result = opt.solve(problem, args.method, **kwargs)
     out.mkdir(parents=True, exist_ok=True)
     doc: dict[str, Any] = {
-        "mechanism": decl.name, "objective": f"mean {problem.objective} ({'maximised' if problem.sense > 0 else 'minimised'})",
+        "mechanism": decl.name, "objective": f"{problem.objective_label} ({'maximised' if problem.sense > 0 else 'minimised'})",
         "vary": [{"name": n, "lower": lo, "upper": hi} for n, lo, hi in problem.vary],
         "constraints": [str(c) for c in problem.constraints] + [str(c.spec) for c in problem.trajectories]
         + ["every pose reachable", f"actuator strokes (margin {problem.stroke_margin:g})"],
