@@ -215,11 +215,28 @@ def test_a_failed_start_is_reported_and_never_chosen(monkeypatch):
     assert best.starts == 4 and best.method == "multistart"
 
 
-def test_an_active_stroke_ends_inside_its_range_and_passes_the_numeric_check():
+def test_an_active_stroke_ends_inside_its_range_and_passes_the_numeric_check(tmp_path):
     """IPOPT relaxes g >= 0 by 1e-8 by default: the five-bar's optimum then ended with its
     A1 stroke 1e-8 outside the range and the numeric check (exact joint limits) called it
-    infeasible. Without the relaxation the active stroke's margin is >= 0."""
-    problem = Problem(mechanisms.get("fivebar"), "gci", [("l1", 0.2, 0.35), ("l2", 0.25, 0.4)], counts=5)
+    infeasible. Without the relaxation the active stroke's margin is >= 0. (The declared
+    five-bar's A1 turns fully, -pi..pi, which is no limit: the file here gives it a stop at
+    3 rad, where the same optimum presses against it.)"""
+    import re
+
+    from pardesign.io import PlacementParameter, from_mjcf
+    from pardesign.io.mjcf import write_mjcf
+    from pardesign.kinematics import closure
+    from pardesign.model.mechanism import Mechanism
+
+    mech = Mechanism(mechanisms.get("fivebar"))
+    text = write_mjcf(mech, closure.assemble(mech).q, tmp_path / "fivebar.xml").read_text()
+    narrow = re.sub(r'(<joint[^>]*name="A1"[^>]*range=")[^"]*(")', r"\g<1>-3.14159265358979 3.0\g<2>", text)
+    assert narrow != text
+    (tmp_path / "narrow.xml").write_text(narrow)
+    decl = from_mjcf(tmp_path / "narrow.xml", parameters=[
+        PlacementParameter("l1", ("C1", "C2"), "length", 0.1, 0.5),
+        PlacementParameter("l2", ("P_anchor1", "P_anchor2", "platform"), "length", 0.1, 0.6)])
+    problem = Problem(decl, "gci", [("l1", 0.2, 0.35), ("l2", 0.25, 0.4)], counts=5)
     result = solve(problem, method="multistart", starts=2)
     assert "stroke A1" in result.active
     assert result.min_margins["stroke A1"] >= 0.0

@@ -89,14 +89,17 @@ def test_a_peak_force_bound_is_met_by_the_pinocchio_dynamics_and_active():
     assert list(checked.values())[0] == pytest.approx(peak, rel=1e-9)
 
 
-@pytest.mark.parametrize("text, message", [
-    ("peak_force[ankle_gait]<=-1", "positive finite"),
-    ("peak_torque[ankle_gait]<=1", "trajectory constraint 'peak_torque' unknown"),
-    ("peak_force[ankle_gait]>=1", "must be KIND[TRAJECTORY]<=VALUE"),
+@pytest.mark.parametrize("parse, text, message", [
+    (TrajectorySpec.parse, "peak_force[ankle_gait]<=-1", "positive finite"),
+    (TrajectorySpec.parse, "peak_torque[ankle_gait]<=1", "trajectory constraint 'peak_torque' unknown"),
+    (TrajectorySpec.parse, "peak_force[ankle_gait]>=1", "must be KIND[TRAJECTORY]<=VALUE"),
+    (TrajectoryObjective.parse, "peak_force[ankle_gait]<=2", "an objective has no bound"),
+    (TrajectoryObjective.parse, "peak_torque[ankle_gait]", "unknown trajectory quantity"),
+    (TrajectoryObjective.parse, "rms_force[]", "must be KIND[TRAJECTORY]"),
 ])
-def test_malformed_trajectory_constraints_are_refused(text, message):
+def test_malformed_trajectory_constraints_and_objectives_are_refused(parse, text, message):
     with pytest.raises(OptimizationError, match=message.replace("[", r"\[").replace("]", r"\]")):
-        TrajectorySpec.parse(text)
+        parse(text)
 
 
 def test_cli_names_the_bad_actuator_and_trajectory(tmp_path):
@@ -173,16 +176,6 @@ def test_minimising_a_trajectory_objective_beats_every_design_of_a_grid():
 def test_trajectory_objectives_without_a_meaning_are_refused(text, message):
     with pytest.raises(OptimizationError, match=message.replace("[", r"\[").replace("]", r"\]")):
         opt._functions(_objective_problem(text))
-
-
-@pytest.mark.parametrize("text, message", [
-    ("peak_force[ankle_gait]<=2", "an objective has no bound"),
-    ("peak_torque[ankle_gait]", "unknown trajectory quantity"),
-    ("rms_force[]", "must be KIND[TRAJECTORY]"),
-])
-def test_malformed_trajectory_objectives_are_refused(text, message):
-    with pytest.raises(OptimizationError, match=message.replace("[", r"\[").replace("]", r"\]")):
-        TrajectoryObjective.parse(text)
 
 
 def test_cli_minimises_a_trajectory_objective_and_writes_its_map(tmp_path):
