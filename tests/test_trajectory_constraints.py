@@ -190,3 +190,30 @@ def test_cli_minimises_a_trajectory_objective_and_writes_its_map(tmp_path):
     assert (tmp_path / "optimum.png").stat().st_size > 0
     bad = run_cli(*base, "--objective", "peak_force[ankle_gait]")
     assert bad.returncode == 2 and "name one: peak_force[ankle_gait,R_motor]" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_a_trajectory_objective_with_nothing_else_per_pose_on_the_generic_path():
+    """The five-bar has no actuator strokes (its motors turn fully) and no closed form:
+    with no pose constraint there is nothing per pose but the closure (this raised a
+    CasADi dimension error before), and the minimised RMS torque is Pinocchio's."""
+    decl = mechanisms.get("fivebar")
+    t = np.linspace(0.0, 0.4, 9)
+    motion = trajectories.from_samples("line", t, np.column_stack([0.1 + 0.1 * t, np.full_like(t, 0.3)]))
+    goal = TrajectoryObjective.parse("rms_force[line]").with_motion(motion)
+    problem = opt.Problem(decl, "rms_force[line]", [("l1", 0.2, 0.3)], counts=3, trajectory_objective=goal)
+    result = opt.solve(problem, "ipopt")
+    assert result.feasible, result.violated
+    assert result.numeric_check["trajectories"]["objective rms_force[line]"] == pytest.approx(result.objective, rel=1e-9)
+
+
+def test_a_pareto_study_chooses_its_levels_under_the_trajectory_constraints():
+    """The second index's own optimum is found under the problem's trajectory constraints
+    too, so every level of the front is reachable (its last level was the unconstrained
+    GCI optimum, infeasible under the slider bound)."""
+    decl = mechanisms.get("ankle_uprs")
+    gait = trajectories.builtin("ankle_gait", "ankle_uprs", SAMPLES)
+    goal = TrajectoryObjective.parse("peak_force[ankle_gait,R_motor]").with_motion(gait)
+    cons = [TrajectoryConstraint(TrajectorySpec.parse("peak_force[ankle_gait,P_slider]<=1.25"), gait)]
+    problem = opt.Problem(decl, str(goal), VARY, counts=3, trajectories=cons, trajectory_objective=goal)
+    rows = opt.pareto_study(problem, "gci", 3)
+    assert [r["feasible"] for r in rows] == [True, True, True]

@@ -285,6 +285,8 @@ class IndexModel:
         ``explicit``; ``expr`` may hold the ``dv/dx`` symbol, as ``local_implicit`` gives)."""
         if self.path == "closed-form":
             return ca.jacobian(expr, self.p)
+        if expr.numel() == 0:  # nothing per pose (e.g. a trajectory objective and no pose constraint)
+            return ca.SX(0, self.p.numel())
         nq, nv = self.q.numel(), self.twin.tangent_map.shape[1]
         Zv = ca.vec(self._dv_dx)
         through_solve = ca.depends_on(expr, Zv)

@@ -110,11 +110,12 @@ BUILTIN: dict[str, tuple[str, Callable[..., tuple]]] = {
 
 def builtin(name: str, mechanism: str, samples: int = 301) -> Trajectory:
     """The built-in trajectory ``name`` for ``mechanism``, or a ``TrajectoryError`` naming those that exist."""
+    own = ", ".join(k for k, (m, _) in BUILTIN.items() if m == mechanism)
     if name not in BUILTIN:
-        raise TrajectoryError(f"unknown trajectory {name!r}; built-in: {', '.join(BUILTIN)} (or a .csv file)")
+        raise TrajectoryError(f"unknown trajectory {name!r}; built-in for {mechanism}: "
+                              + (own or "none") + " (or a .csv file of t, task coordinates)")
     owner, make = BUILTIN[name]
     if owner != mechanism:
-        own = ", ".join(k for k, (m, _) in BUILTIN.items() if m == mechanism)
         raise TrajectoryError(f"trajectory {name!r} is for {owner}, not {mechanism}; for {mechanism}: "
                               + (own or "none built in (give a .csv file of t," + "task coordinates)"))
     if samples < 4:

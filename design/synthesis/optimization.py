@@ -911,7 +911,7 @@ def pareto_study(problem: Problem, second: str, n: int) -> list[dict]:
     from the value of ``second`` at the first objective's optimum to its own optimum."""
     first_opt = solve_ipopt(problem)
     other = Problem(problem.declaration, second, problem.vary, problem.constraints, problem.base, problem.counts, problem.settings,
-                    problem.stroke_margin, problem.path)
+                    problem.stroke_margin, problem.path, trajectories=problem.trajectories)  # every constraint of the problem
     second_opt = solve_ipopt(other)
     fn_other = _functions(other)
     z_first = np.array([(first_opt.design[nm] - lo) / (hi - lo) for nm, lo, hi in problem.vary])

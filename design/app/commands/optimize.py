@@ -8,6 +8,7 @@ from typing import Any, Sequence
 from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, declaration, index_help, non_negative_int,
                                   output_directory, parse_sets)
 from pardesign.errors import UsageError
+from pardesign.model.kernel import full_turn
 
 MAX_STARTS = 1000
 """Most multistart starts in one run."""
@@ -56,6 +57,13 @@ def parse_bounds(items: Sequence[str]) -> list[tuple[str, float, float]]:
         except ValueError:
             raise UsageError(f"--vary {item!r} must be NAME=LO:HI") from None
     return out
+
+
+def _actuated_joints(problem: Any) -> list:
+    """The actuated joint records of a problem's declaration (at its base design)."""
+    from pardesign.analysis.indices import index_model
+
+    return list(index_model(problem.declaration, problem.base_design, problem.settings, problem.path).actuated)
 
 
 def _motion(decl: Any, name: str, samples: int) -> Any:
@@ -123,22 +131,27 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
                           path=args.path, trajectories=motion_constraints, trajectory_objective=goal)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
     result = opt.solve(problem, args.method, **kwargs)
-    out.mkdir(parents=True, exist_ok=True)
+    strokes = any(not full_turn(j) for j in _actuated_joints(problem))
     doc: dict[str, Any] = {
         "mechanism": decl.name, "objective": f"{problem.objective_label} ({'maximised' if problem.sense > 0 else 'minimised'})",
         "vary": [{"name": n, "lower": lo, "upper": hi} for n, lo, hi in problem.vary],
         "constraints": [str(c) for c in problem.constraints] + [str(c.spec) for c in problem.trajectories]
-        + ["every pose reachable", f"actuator strokes (margin {problem.stroke_margin:g})"],
+        + ["every pose reachable"] + ([f"actuator strokes (margin {problem.stroke_margin:g})"] if strokes else []),
         "workspace_counts": problem.counts, "index_path": problem.path, "result": result.as_dict(),
         "provenance": provenance(base_design=problem.base_design, workspace={n: list(b) for n, b in zip(decl.task.names, decl.prescribed_workspace)},
                                  workspace_counts=problem.counts)}
+    front = None
     if pareto is not None:
-        name, levels_n = pareto
-        rows = opt.pareto_study(problem, name, levels_n)
-        plot_pareto(problem, name, rows, out / "pareto.png")
-        doc["pareto"] = rows
+        second, levels_n = pareto
+        front = (second, opt.pareto_study(problem, second, levels_n))
+        doc["pareto"] = front[1]
+    objective_map = opt.optimum_map(problem, result)
+    # every result computed first, then written: a run stopped while computing leaves the earlier files as they were
+    out.mkdir(parents=True, exist_ok=True)
+    if front is not None:
+        plot_pareto(problem, front[0], front[1], out / "pareto.png")
+    plot_optimum(problem, result, objective_map, out / "optimum.png")
     write_json(doc, out / "optimum.json")
-    plot_optimum(problem, result, opt.optimum_map(problem, result), out / "optimum.png")
     return doc
 
 
@@ -158,5 +171,5 @@ def run(args: argparse.Namespace) -> int:
     failed = [s for s in r.get("start_reports", []) if s["failed"]]
     if failed:
         print(f"  {len(failed)} of {r['starts']} starts failed (listed in optimum.json) and were not considered")
-    print(f"  wrote {args.out}/optimum.json and optimum.png")
+    print(f"  wrote {args.out}/optimum.json and optimum.png" + (" and pareto.png" if "pareto" in doc else ""))
     return 0 if r["feasible"] else 3
