@@ -385,9 +385,8 @@ class _GridFunctions(_ScaledProblem):
             if kind == "closes":
                 margin, d = np.where(closed, 1.0, -1.0), np.zeros((closed.size, self.nz))
             elif kind == "rms":
-                rms = math.sqrt(float(np.mean(v * v)))
-                margin = np.array([limit - rms])
-                d = -(v[:, None] * dv).mean(axis=0)[None, :] / max(rms, 1e-300)
+                rms, d_rms = _rms(v, dv)
+                margin, d = np.array([limit - rms]), -d_rms[None, :]
                 if not closed.all():
                     margin, d = np.array([-1.0]), np.zeros((1, self.nz))
             else:  # limit - sign * value: limit >= value (sign +) and value >= -limit (sign -)
@@ -425,8 +424,7 @@ class _GridFunctions(_ScaledProblem):
             v, dv = outs[row], jac[row]
             if kind == "rms":
                 if closed.all():
-                    rms = math.sqrt(float(np.mean(v * v)))
-                    W[r, 0], dW[r, 0] = rms, (v[:, None] * dv).mean(axis=0) / max(rms, 1e-300)
+                    W[r, 0], dW[r, 0] = _rms(v, dv)
             else:
                 W[r, : v.size] = np.where(closed, sign * v, -np.inf)
                 dW[r, : v.size] = np.where(closed[:, None], sign * dv, 0.0)
@@ -521,6 +519,12 @@ class _GridFunctions(_ScaledProblem):
         e = self.evaluate(zv)
         assert e.epigraph is not None
         return _near_violation(bound - e.epigraph)
+
+
+def _rms(v: np.ndarray, dv: np.ndarray) -> tuple[float, np.ndarray]:
+    """Root mean square of samples ``v`` and its derivative from theirs (samples x variables)."""
+    rms = math.sqrt(float(np.mean(v * v)))
+    return rms, (v[:, None] * dv).mean(axis=0) / max(rms, 1e-300)
 
 
 def _near_violation(M: np.ndarray) -> np.ndarray:
@@ -703,7 +707,8 @@ def _screened_solve(fn: _GridFunctions, z0: np.ndarray, max_iter: int,
         selected = selected | missing | fn.screen(zv)
         if missing_epigraph is not None:
             assert selected_epigraph is not None
-            bound = float(fn.mean(zv)) if math.isfinite(fn.mean(zv)) else bound  # the next solve starts feasible
+            top = fn.mean(zv)
+            bound = top if math.isfinite(top) else bound  # the next solve starts feasible
             selected_epigraph = selected_epigraph | missing_epigraph | fn.screen_epigraph(zv, bound)
     return zv, status, counts
 
@@ -840,10 +845,8 @@ def _numeric_trajectory_check(problem: Problem, mech: Any, result: Result) -> di
         try:
             runs[key] = inverse_dynamics(mech, goal.motion)
             r = runs[key]
-            values = [float(np.sqrt(np.mean(series ** 2))) if goal.kind == "rms_force" else float(np.abs(series).max())
-                      for k, name in enumerate(r.actuators) if goal.actuator in (None, name)
-                      for series in [r.power[:, k] if goal.kind == "peak_power" else r.tau[:, k]]]
-            out[f"objective {goal}"] = max(values)
+            out[f"objective {goal}"] = max(_pinocchio_value(goal.kind, r, k) for k, name in enumerate(r.actuators)
+                                            if goal.actuator in (None, name))
         except MechanismError as exc:
             result.feasible, result.status = False, "infeasible"
             result.violated.append(f"numeric check: objective {goal}: {exc}")
@@ -860,13 +863,18 @@ def _numeric_trajectory_check(problem: Problem, mech: Any, result: Result) -> di
         for k, name in enumerate(r.actuators):
             if spec.actuator not in (None, name):
                 continue
-            series = r.power[:, k] if spec.kind == "peak_power" else r.tau[:, k]
-            value = float(np.sqrt(np.mean(series ** 2))) if spec.kind == "rms_force" else float(np.abs(series).max())
+            value = _pinocchio_value(spec.kind, r, k)
             out[f"{spec} {name}"] = value
             if value > spec.limit * (1 + TRAJECTORY_CHECK_TOL):
                 result.feasible, result.status = False, "infeasible"
                 result.violated.append(f"numeric check: {spec} {name} = {value:.6g} (Pinocchio dynamics)")
     return out
+
+
+def _pinocchio_value(kind: str, run: Any, k: int) -> float:
+    """A trajectory quantity of actuator ``k`` from a Pinocchio inverse-dynamics run."""
+    series = run.power[:, k] if kind == "peak_power" else run.tau[:, k]
+    return float(np.sqrt(np.mean(series ** 2))) if kind == "rms_force" else float(np.abs(series).max())
 
 
 def solve(problem: Problem, method: str = "ipopt", check: bool = True, **kwargs) -> Result:
@@ -950,8 +958,8 @@ def _trajectory_objective_map(problem: Problem, result: Result, points: int = 15
         zv = z_opt.copy()
         for k, i in enumerate(idx):
             zv[k] = (axes[k][i] - problem.vary[k][1]) / (problem.vary[k][2] - problem.vary[k][1])
-        value, margins = fn.mean_and_margins(zv)
-        ok = bool(np.all(margins >= -1e-7 * np.maximum(_finite_abs_max(margins), 1.0)))
+        value = fn.mean(zv)
+        ok = not fn.assess(zv)[2]  # no violated family
         coverage[idx] = 1.0 if ok else 0.0
         values[idx] = value if ok and math.isfinite(value) else np.nan
     decl = problem.declaration

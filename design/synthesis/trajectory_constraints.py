@@ -28,7 +28,7 @@ from __future__ import annotations
 import hashlib
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Mapping
 
 import casadi as ca
@@ -40,8 +40,14 @@ from pardesign.errors import OptimizationError
 KINDS = ("peak_force", "peak_power", "rms_force")
 """Trajectory constraint kinds."""
 
-_OBJECTIVE_SYNTAX = re.compile(r"^\s*(?P<kind>[a-z_]+)\s*\[\s*(?P<traj>[^\],]+?)\s*(?:,\s*(?P<act>[^\]]+?)\s*)?\]\s*$")
-_SYNTAX = re.compile(r"^\s*(?P<kind>[a-z_]+)\s*\[\s*(?P<traj>[^\],]+?)\s*(?:,\s*(?P<act>[^\]]+?)\s*)?\]\s*<=\s*(?P<value>\S+)\s*$")
+_QUANTITY = r"^\s*(?P<kind>[a-z_]+)\s*\[\s*(?P<traj>[^\],]+?)\s*(?:,\s*(?P<act>[^\]]+?)\s*)?\]\s*"
+"""``KIND[TRAJECTORY]`` or ``KIND[TRAJECTORY,ACTUATOR]``, as a constraint and an objective write it."""
+_SYNTAX = re.compile(_QUANTITY + r"<=\s*(?P<value>\S+)\s*$")
+_OBJECTIVE_SYNTAX = re.compile(_QUANTITY + "$")
+
+
+def _quantity(kind: str, trajectory: str, actuator: str | None) -> str:
+    return f"{kind}[{trajectory}" + (f",{actuator}" if actuator else "") + "]"
 
 
 @dataclass(frozen=True)
@@ -75,14 +81,13 @@ class TrajectorySpec:
         return TrajectorySpec(kind, m.group("traj"), m.group("act"), limit)
 
     def __str__(self) -> str:
-        inner = self.trajectory + (f",{self.actuator}" if self.actuator else "")
-        return f"{self.kind}[{inner}]<={self.limit:g}"
+        return f"{_quantity(self.kind, self.trajectory, self.actuator)}<={self.limit:g}"
 
 
 @dataclass(frozen=True)
 class TrajectoryObjective:
     """A trajectory quantity to minimise: kind, trajectory name or CSV path, actuator (or
-    None for the largest over every actuator), and the loaded motion (``load``)."""
+    None for the largest over every actuator), and the loaded motion (``with_motion``)."""
     kind: str
     trajectory: str
     actuator: str | None
@@ -108,11 +113,10 @@ class TrajectoryObjective:
         return TrajectoryObjective(m.group("kind"), m.group("traj"), m.group("act"))
 
     def with_motion(self, motion: Trajectory) -> "TrajectoryObjective":
-        return TrajectoryObjective(self.kind, self.trajectory, self.actuator, motion)
+        return replace(self, motion=motion)
 
     def __str__(self) -> str:
-        inner = self.trajectory + (f",{self.actuator}" if self.actuator else "")
-        return f"{self.kind}[{inner}]"
+        return _quantity(self.kind, self.trajectory, self.actuator)
 
 
 def trajectory_key(traj: Trajectory) -> str:

@@ -8,7 +8,6 @@ from typing import Any, Sequence
 from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, declaration, index_help, non_negative_int,
                                   output_directory, parse_sets)
 from pardesign.errors import UsageError
-from pardesign.model.kernel import full_turn
 
 MAX_STARTS = 1000
 """Most multistart starts in one run."""
@@ -57,13 +56,6 @@ def parse_bounds(items: Sequence[str]) -> list[tuple[str, float, float]]:
         except ValueError:
             raise UsageError(f"--vary {item!r} must be NAME=LO:HI") from None
     return out
-
-
-def _actuated_joints(problem: Any) -> list:
-    """The actuated joint records of a problem's declaration (at its base design)."""
-    from pardesign.analysis.indices import index_model
-
-    return list(index_model(problem.declaration, problem.base_design, problem.settings, problem.path).actuated)
 
 
 def _motion(decl: Any, name: str, samples: int) -> Any:
@@ -131,7 +123,7 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
                           path=args.path, trajectories=motion_constraints, trajectory_objective=goal)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
     result = opt.solve(problem, args.method, **kwargs)
-    strokes = any(not full_turn(j) for j in _actuated_joints(problem))
+    strokes = any(k.startswith("stroke ") for k in result.min_margins)  # full-turn actuators have none
     doc: dict[str, Any] = {
         "mechanism": decl.name, "objective": f"{problem.objective_label} ({'maximised' if problem.sense > 0 else 'minimised'})",
         "vary": [{"name": n, "lower": lo, "upper": hi} for n, lo, hi in problem.vary],
