@@ -19,11 +19,13 @@ about as much as evaluating a compiled index on it.
 from __future__ import annotations
 
 import functools
+import glob
 import hashlib
 import os
 import platform
 import shlex
 import shutil
+import stat
 import subprocess
 import tempfile
 import threading
@@ -85,13 +87,34 @@ def _digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def unsafe_reason(path: Path) -> str:
+    """Why code at ``path`` (the cache directory or a file in it) must not be trusted, or
+    '': a loaded library runs as this user's code, so whoever may write it, or its
+    checksum beside it, may run code as this user. Owned by another user, or writable by
+    group or others, is refused (POSIX; elsewhere nothing is checked)."""
+    if not hasattr(os, "geteuid"):
+        return ""
+    try:
+        info = path.lstat()
+    except FileNotFoundError:
+        return ""
+    except OSError as exc:
+        return f"cannot inspect it ({exc.strerror or exc})"
+    if info.st_uid != os.geteuid():
+        return f"it belongs to user id {info.st_uid}, not to this user ({os.geteuid()})"
+    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        return f"it is writable by {'others' if info.st_mode & stat.S_IWOTH else 'its group'} (mode {stat.S_IMODE(info.st_mode):04o})"
+    return ""
+
+
 def _valid(lib: Path) -> bool:
     """A cached library is loaded only if it is a file whose SHA-256 is the one recorded
     beside it when it was built (a truncated, replaced or damaged file could crash the
     process on loading, e.g. with a bus error)."""
     record = lib.with_name(lib.name + ".sha256")
     try:
-        return lib.is_file() and not lib.is_symlink() and record.read_text().strip() == _digest(lib)
+        return (lib.is_file() and not lib.is_symlink() and not unsafe_reason(lib) and not unsafe_reason(record)
+                and record.read_text().strip() == _digest(lib))
     except OSError:
         return False
 
@@ -107,6 +130,15 @@ def _discard(lib: Path) -> None:
 
 def _build(name: str, source: bytes, cc: str, lib: Path) -> str:
     """Compile ``source`` into ``lib`` with its checksum beside it; the failure or ''."""
+    try:
+        return _build_into(name, source, cc, lib)
+    except OSError as exc:  # a full disk or a read-only cache: the caller falls back to the virtual machine
+        for part in lib.parent.glob(f"{glob.escape(lib.name)}*.{os.getpid()}.part"):
+            part.unlink(missing_ok=True)
+        return f"cannot write the compiled library beside {str(lib)!r}: {exc.strerror or exc}"
+
+
+def _build_into(name: str, source: bytes, cc: str, lib: Path) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         src = Path(tmp) / f"{name}.c"
         src.write_bytes(source)
@@ -120,8 +152,10 @@ def _build(name: str, source: bytes, cc: str, lib: Path) -> str:
         if failure:
             partial.unlink(missing_ok=True)
             return failure
+        os.chmod(partial, 0o700)  # private whatever the umask: others' write access would fail unsafe_reason
         record = lib.with_name(f"{lib.name}.sha256.{os.getpid()}.part")
         record.write_text(_digest(partial))
+        os.chmod(record, 0o600)
         os.replace(record, lib.with_name(lib.name + ".sha256"))  # the checksum first: a library is never without one
         os.replace(partial, lib)  # the compiler wrote partial: renamed whole, as io.atomic does
     return ""
@@ -136,10 +170,16 @@ def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
     name = f.name()
     directory = cache_dir()
     try:
-        directory.mkdir(parents=True, exist_ok=True)
+        directory.mkdir(mode=0o700, parents=True, exist_ok=True)
     except OSError as exc:  # PARDESIGN_CACHE names a file, or cannot be made
         warnings.warn(f"the compiled-code cache {str(directory)!r} is not a usable directory ({exc.strerror or exc}); "
                       "using the CasADi virtual machine (set PARDESIGN_CACHE to a directory)", stacklevel=2)
+        return f, False
+    unsafe = unsafe_reason(directory)
+    if unsafe:  # a library planted there would run as this user's code
+        warnings.warn(f"the compiled-code cache {str(directory)!r} is not private: {unsafe}; using the CasADi virtual "
+                      "machine (make it yours and not writable by others, e.g. chmod go-w, or set PARDESIGN_CACHE)",
+                      stacklevel=2)
         return f, False
     with tempfile.TemporaryDirectory() as tmp:
         c_file = Path(tmp) / f"{name}.c"

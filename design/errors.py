@@ -67,6 +67,11 @@ class StoreError(MechanismError):
     """An output path with an unsupported extension, or a store that cannot be read or written."""
 
 
+class OutputWriteError(StoreError):
+    """An output that could not be written: the disk is full, a quota or file-size limit
+    was hit, or the device failed (exit status 3). What was there before is left as it was."""
+
+
 class TrajectoryError(MechanismError):
     """An unknown trajectory name or a malformed trajectory file."""
 

@@ -8,14 +8,13 @@ import os
 import subprocess
 import sys
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
 from pardesign.errors import InfeasibleDesignError
 from pardesign.kinematics import closure
 from pardesign.model.declaration import MechanismDeclaration
-from pardesign.model.mechanism import Mechanism
+from pardesign.model.mechanism import Mechanism, pose_offset, pose_scale  # noqa: F401  (part of this helper module)
 
 
 def random_design(decl: MechanismDeclaration, rng: np.random.Generator, shrink: float = 0.3) -> dict[str, float]:
@@ -39,17 +38,6 @@ def random_mechanism(decl: MechanismDeclaration, rng: np.random.Generator, shrin
         except InfeasibleDesignError:
             continue
     raise AssertionError(f"no feasible random design of {decl.name} in 50 draws")
-
-
-def pose_scale(mech: Mechanism, angular: float, linear: float) -> np.ndarray:
-    """Per task coordinate: ``angular`` [rad] for angles, ``linear`` [m] for lengths."""
-    return np.array([angular if u == "rad" else linear for u in mech.task.units])
-
-
-def pose_offset(mech: Mechanism, angular: Sequence[float] = (0.2, -0.15, 0.1), linear: Sequence[float] = (0.05, -0.04, -0.06)) -> np.ndarray:
-    """A fixed offset from home, coordinate i taken from ``angular`` [rad] or ``linear``
-    [m] by its unit."""
-    return np.array([angular[i] if u == "rad" else linear[i] for i, u in enumerate(mech.task.units)])
 
 
 def pose_span(mech: Mechanism) -> np.ndarray:
@@ -88,6 +76,28 @@ def require_stiffness(decl: MechanismDeclaration) -> None:
 def run_cli(*args: str, cwd: str | Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
     """Run ``python -m pardesign ARGS`` in a subprocess and capture its output."""
     return subprocess.run([sys.executable, "-m", "pardesign", *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def run_main(*args: str, cwd: str | Path | None = None) -> subprocess.CompletedProcess:
+    """Run the command line in this process (``pardesign.app.cli.main``) with its output
+    captured, as ``run_cli`` would report it: no interpreter start, and compiled functions
+    built by earlier calls are reused. An exception that escapes ``main`` (which the
+    command line would print as a traceback) propagates to the caller."""
+    import contextlib
+    import io
+
+    from pardesign.app.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    before = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = main(list(args))
+    finally:
+        os.chdir(before)
+    return subprocess.CompletedProcess(["pardesign", *args], code, out.getvalue(), err.getvalue())
 
 
 def reduced() -> bool:

@@ -323,15 +323,16 @@ def test_an_unreachable_scheduler_is_refused_before_the_store_is_laid_out(tmp_pa
 
 
 def test_a_numeric_workspace_of_absurd_size_ends_quickly(tmp_path):
-    """A box of +-1e300 rad: every pose but the middle one is refused before any
-    continuation starts (no hang), and the map is written with those poses not feasible."""
+    """A box of +-1e300 m: every pose but the middle one is refused before any
+    continuation starts (no hang), and the map is written with those poses not feasible.
+    (An angular box that wide is refused: it holds every orientation many times.)"""
     import xarray as xr
 
-    res = run_cli("map", "ankle_uprs", "--index", "gci", "--numeric", "--workspace", "theta_x=-1e300:1e300", "--counts", "3",
+    res = run_cli("map", "puu3", "--index", "gci", "--numeric", "--workspace", "x=-1e300:1e300", "--counts", "3",
                   "--out", "w.zarr", cwd=tmp_path, timeout=120)
     assert res.returncode == 0, res.stderr
     reasons = xr.open_zarr(tmp_path / "w.zarr", consolidated=False)["reason_numeric"].values
-    assert (reasons[[0, 2], :] != 0).all()  # theta_x = -+6.7e299: not reached
+    assert (reasons[[0, 2], :, :] != 0).all()  # x = -+6.7e299 m: not reached
 
 
 def test_an_existing_directory_that_is_not_a_store_is_never_replaced(tmp_path):

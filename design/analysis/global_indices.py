@@ -17,6 +17,7 @@ code by ``pardesign.codegen`` (CasADi virtual machine as the fallback).
 from __future__ import annotations
 
 import hashlib
+import threading
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
@@ -28,7 +29,7 @@ from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
 from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_index
 from pardesign.analysis.workspace import TaskGrid, box_grid
 from pardesign.errors import DesignParameterError, InfeasibleDesignError
-from pardesign.model.declaration import MechanismDeclaration
+from pardesign.model.declaration import MechanismDeclaration, require_declaration
 from pardesign.model.kernel import Reason
 
 
@@ -80,7 +81,12 @@ class GlobalIndex:
         self._weights = grid.weights.reshape(1, -1)
         self._total = float(grid.weights.sum())
         self.closure: GridClosure | None = GridClosure(model.twin, grid.size, native=native) if generic else None
-        self.last_reason: np.ndarray | None = None  # generic path: the closure's reason per pose
+        self._local = threading.local()  # per thread: the last call's reasons (see GridClosure on warm starts)
+
+    @property
+    def last_reason(self) -> np.ndarray | None:
+        """Generic path: the closure's reason per pose at this thread's last evaluation."""
+        return getattr(self._local, "reason", None)
 
     def _design_of(self, p: np.ndarray) -> dict[str, float]:
         design = dict(zip((prm.name for prm in self.model.parameters), map(float, p)))
@@ -91,7 +97,7 @@ class GlobalIndex:
         """Weights masked by the closure and the closed configurations (generic path)."""
         assert self.closure is not None
         q, reason = self.closure.solve_design(self.grid.points, self.grid.shape, self.model.declaration, self._design_of(p))
-        self.last_reason = reason
+        self._local.reason = reason
         ok = reason == int(Reason.FEASIBLE)
         return self._weights * ok, q
 
@@ -136,8 +142,14 @@ class WorkspaceMean:
     def __init__(self, declaration: MechanismDeclaration, index: str, wrt: Sequence[str],
                  design: Mapping[str, float] | None = None, workspace: Sequence[tuple[float, float]] | None = None,
                  counts: int | Sequence[int] = 20, settings: IndexSettings | None = None):
-        self.declaration = declaration
+        self.declaration = require_declaration(declaration, "WorkspaceMean")
+        if isinstance(wrt, str) or not all(isinstance(n, str) for n in wrt):
+            raise DesignParameterError(f"wrt {wrt!r} must be a list of design parameter names, e.g. [{wrt!r}]"
+                                       if isinstance(wrt, str) else f"wrt {wrt!r} must be a list of design parameter names")
+        if len(set(wrt)) != len(wrt) or not wrt:
+            raise DesignParameterError(f"wrt {list(wrt)!r} must name each design parameter once, at least one")
         self.base = declaration.resolve_design(design)
+        grid = box_grid(declaration, workspace, counts, self.base)  # before the model: a bad grid is refused at once
         self.model = index_model(declaration, self.base, settings)
         names = [prm.name for prm in self.model.parameters]
         for n in wrt:
@@ -146,18 +158,33 @@ class WorkspaceMean:
         self.wrt = tuple(wrt)
         self._columns = [names.index(n) for n in self.wrt]
         self.bounds = [(declaration.parameter(n).lower, declaration.parameter(n).upper) for n in self.wrt]
-        self.global_index = GlobalIndex(self.model, box_grid(declaration, workspace, counts, self.base), [index])
+        self.global_index = GlobalIndex(self.model, grid, [index])
         self.index = self.global_index.names[0]
-        self.coverage = float("nan")  # feasible share of the workspace at the last evaluation
+        self._local = threading.local()
+
+    @property
+    def coverage(self) -> float:
+        """The feasible share of the workspace at this thread's last evaluation (NaN before one)."""
+        return getattr(self._local, "coverage", float("nan"))
 
     def design_of(self, z: Sequence[float]) -> dict[str, float]:
         """The full design for values ``z`` of the chosen parameters (checked against bounds)."""
+        try:
+            values = np.asarray(z, dtype=float)
+        except (TypeError, ValueError):
+            raise DesignParameterError(f"design values {z!r} must be {len(self.wrt)} numbers, one per {', '.join(self.wrt)}") from None
+        if values.ndim == 0 and len(self.wrt) == 1:  # one parameter: its value alone is unambiguous
+            values = values.reshape(1)
+        if values.ndim != 1 or values.size != len(self.wrt):
+            shown = values.tolist() if values.size <= 8 else f"an array of shape {values.shape}"
+            raise DesignParameterError(f"design values {shown} must be a vector of {len(self.wrt)} numbers, one per "
+                                       f"{', '.join(self.wrt)} (in that order)")
         design = dict(self.base)
-        design.update({n: float(v) for n, v in zip(self.wrt, np.asarray(z, dtype=float).ravel())})
+        design.update({n: float(v) for n, v in zip(self.wrt, values)})
         return self.declaration.resolve_design(design)
 
     def __call__(self, z: Sequence[float]) -> tuple[float, np.ndarray]:
         res = self.global_index.evaluate(self.design_of(z))
-        self.coverage = res.coverage
+        self._local.coverage = res.coverage
         assert res.gradients is not None
         return float(res.values[0]), res.gradients[0, self._columns].copy()

@@ -108,6 +108,11 @@ BUILTIN: dict[str, tuple[str, Callable[..., tuple]]] = {
 }
 
 
+MAX_SAMPLES = 20_000
+"""Most samples of one trajectory (built in or read from a file): the closed-chain
+dynamics costs about a millisecond per sample, so this bounds a run to about a minute."""
+
+
 def builtin(name: str, mechanism: str, samples: int = 301) -> Trajectory:
     """The built-in trajectory ``name`` for ``mechanism``, or a ``TrajectoryError`` naming those that exist."""
     own = ", ".join(k for k, (m, _) in BUILTIN.items() if m == mechanism)
@@ -118,8 +123,8 @@ def builtin(name: str, mechanism: str, samples: int = 301) -> Trajectory:
     if owner != mechanism:
         raise TrajectoryError(f"trajectory {name!r} is for {owner}, not {mechanism}; for {mechanism}: "
                               + (own or "none built in (give a .csv file of t," + "task coordinates)"))
-    if samples < 4:
-        raise TrajectoryError(f"samples {samples} must be at least 4")
+    if not 4 <= samples <= MAX_SAMPLES:
+        raise TrajectoryError(f"samples {samples} must be in 4..{MAX_SAMPLES}")
     t, x, xd, xdd = make(samples)
     return Trajectory(name, t, x, xd, xdd)
 

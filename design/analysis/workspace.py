@@ -51,20 +51,54 @@ class TaskGrid:
         return self.points.shape[1]
 
 
+MAX_POSES = 1_000_000
+"""Most poses in one task grid: beyond, the per-pose arrays outgrow memory."""
+FULL_TURN = 2 * np.pi
+"""Widest range of an angular task coordinate [rad]: a wider one holds some orientations
+twice, and the mean and the coverage would count them twice."""
+
+
+def grid_counts(declaration: MechanismDeclaration, counts: "int | Sequence[int]") -> list[int]:
+    """``counts`` as one positive integer per task coordinate, their product at most
+    ``MAX_POSES`` (a ``WorkspaceError`` naming the bad value otherwise, before any array is made)."""
+    task = declaration.task
+    try:
+        if isinstance(counts, (int, np.integer)) and not isinstance(counts, bool):
+            per = [int(counts)] * task.dim
+        elif isinstance(counts, (str, bytes, bool)) or not all(isinstance(c, (int, np.integer)) and not isinstance(c, bool)
+                                                                for c in counts):
+            raise TypeError
+        else:
+            per = [int(c) for c in counts]
+    except TypeError:
+        raise WorkspaceError(f"grid counts {counts!r} must be an integer or {task.dim} integers (cells per task coordinate)") from None
+    if len(per) != task.dim or min(per) < 1:
+        raise WorkspaceError(f"grid counts {per} must be {task.dim} positive integers (cells along {', '.join(task.names)})")
+    poses = int(np.prod(per, dtype=object))
+    if poses > MAX_POSES:
+        raise WorkspaceError(f"grid counts {per}: {poses:,} poses in the task grid of {declaration.name}; at most {MAX_POSES:,}")
+    return per
+
+
 def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, float]] | None = None,
              counts: int | Sequence[int] = 20, design: dict | None = None) -> TaskGrid:
     """Midpoint grid of a task box (default: the declaration's prescribed workspace)."""
     task = declaration.task
-    bounds = tuple(bounds if bounds is not None else declaration.prescribed_workspace)
+    try:
+        bounds = tuple((float(lo), float(hi)) for lo, hi in (bounds if bounds is not None else declaration.prescribed_workspace))
+    except (TypeError, ValueError):
+        raise WorkspaceError(f"{declaration.name}: workspace {bounds!r} must be (low, high) pairs of numbers for "
+                             f"{', '.join(task.names)}") from None
     if len(bounds) != task.dim:
         raise WorkspaceError(f"{declaration.name}: workspace needs {task.dim} (low, high) pairs for {', '.join(task.names)}, got {len(bounds)}")
-    counts = [int(counts)] * task.dim if isinstance(counts, (int, np.integer)) else [int(c) for c in counts]
-    if len(counts) != task.dim or min(counts) < 1:
-        raise WorkspaceError(f"grid counts {counts} must be {task.dim} positive integers")
+    counts = grid_counts(declaration, counts)
     axes, widths = [], []
-    for (lo, hi), n, name in zip(bounds, counts, task.names):
+    for (lo, hi), n, name, unit in zip(bounds, counts, task.names, task.units):
         if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
-            raise WorkspaceError(f"workspace range of {name} [{lo}, {hi}] must be finite with high > low")
+            raise WorkspaceError(f"workspace range of {name} [{lo:g}, {hi:g}] must be finite with high > low")
+        if unit == "rad" and hi - lo > FULL_TURN * (1 + 1e-12):
+            raise WorkspaceError(f"workspace range of {name} [{lo:g}, {hi:g}] rad is {hi - lo:.6g} rad wide, more than a full "
+                                 f"turn (2 pi = {FULL_TURN:.6g}): it would count some orientations twice")
         h = (hi - lo) / n
         axes.append(lo + h * (np.arange(n) + 0.5))
         widths.append(h)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 from types import ModuleType
 from typing import Sequence
@@ -16,7 +17,7 @@ from typing import Sequence
 from pardesign.app.commands import analyze, bench, check, dynamics, export, listing, mapping, optimize, reproduce, show, stiffness, sweep
 from pardesign.app.common import Parser
 from pardesign import __version__
-from pardesign.errors import MechanismError
+from pardesign.errors import MechanismError, OutputWriteError
 
 COMMANDS: dict[str, ModuleType] = {m.NAME: m for m in (listing, analyze, check, mapping, show, dynamics, stiffness, export, optimize, sweep, reproduce, bench)}
 """Command name -> module with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> exit status``."""
@@ -56,12 +57,37 @@ def join_negative_values(argv: Sequence[str]) -> list[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; the exit status (2 for bad input, with one line on standard error)."""
+    """Run the command line; the exit status: 2 for bad input, 3 for an output that could
+    not be written (disk full, I/O error), each with one line on standard error.
+
+    Warnings raised on the way are held back: after a success they are shown (once
+    each); after an error only the error's line is, since a numpy warning about the
+    overflow that the error names says nothing more."""
+    with warnings.catch_warnings(record=True) as caught:
+        status = _run(argv)
+    if status == 0:
+        shown: set[tuple[str, str]] = set()
+        for w in caught:
+            key = (w.category.__name__, str(w.message))
+            if key not in shown:
+                shown.add(key)
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    return status
+
+
+def _run(argv: Sequence[str] | None) -> int:
     try:
         args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
         return int(COMMANDS[args.command].run(args))
+    except OutputWriteError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 3
     except MechanismError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into a command that stopped reading
         return 0
+    except OSError as e:  # what the project's readers and writers do not wrap: the system's word, in one line
+        where = f" ({e.filename})" if getattr(e, "filename", None) else ""
+        print(f"error: {e.strerror or e}{where}", file=sys.stderr)
+        return 3

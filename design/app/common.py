@@ -11,17 +11,42 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from pardesign import mechanisms
+from pardesign.analysis.workspace import MAX_POSES  # one bound for the API and the command line
 from pardesign.errors import PoseError, UsageError
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.model.mechanism import Mechanism
 from pardesign.io.documents import dumps
 
 
+class StoreOnce(argparse._StoreAction):
+    """argparse's ``store``, refusing an option given twice (argparse would keep the last
+    value silently: ``--pose A --pose B`` would analyse B)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        given = namespace.__dict__.setdefault("_given_options", {})
+        if self.dest in given:
+            raise UsageError(f"{option_string} is given twice ({given[self.dest]!r} and {values!r}); give it once")
+        given[self.dest] = values
+        super().__call__(parser, namespace, values, option_string)
+
+
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line (``UsageError``), no usage block."""
+    """An argument parser whose errors are one line (``UsageError``), no usage block, and
+    whose single-valued options may be given once (``StoreOnce``)."""
+
+    def __init__(self, *args: Any, **kwargs: Any):
+        super().__init__(*args, **kwargs)
+        self.register("action", None, StoreOnce)  # argument groups share this registry
+        self.register("action", "store", StoreOnce)
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(f"{self.prog}: {message}")
+
+    def parse_known_args(self, args: Any = None, namespace: Any = None) -> Any:
+        parsed, rest = super().parse_known_args(args, namespace)
+        parsed.__dict__.pop("_given_options", None)  # bookkeeping of StoreOnce, no option
+        return parsed, rest
 
 
 def share(text: str) -> float:
@@ -226,8 +251,6 @@ def task_bounds(decl: MechanismDeclaration, items: Sequence[str] | None) -> list
     return [bounds[n] for n in decl.task.names]
 
 
-MAX_POSES = 1_000_000
-"""Most poses in one task grid: beyond, the per-pose arrays outgrow memory."""
 MAX_DESIGNS = 1_000_000
 """Most designs in one design map, sweep or optimizer grid."""
 MAX_POSE_EVALUATIONS = 10_000_000_000

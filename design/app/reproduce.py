@@ -44,7 +44,7 @@ from pardesign.io.stores import write_store
 from pardesign.model.kernel import REASONS as REASON_LABELS
 from pardesign.model.kernel import Reason
 from pardesign.model.mechanism import Mechanism
-from pardesign.testing import pose_offset
+from pardesign.model.mechanism import pose_offset
 from pardesign.viz.plots import plot_map
 
 DEG = math.pi / 180

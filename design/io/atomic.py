@@ -18,6 +18,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
+from pardesign.errors import OutputWriteError
+
 
 def temporary_sibling(path: Path, tag: str = "tmp") -> Path:
     """A unique hidden name in the directory of ``path`` (same file system: rename is
@@ -34,6 +36,19 @@ def process_alive(pid: int) -> bool:
     except PermissionError:  # another user's process: alive
         return True
     return True
+
+
+def visible_target(path: Path) -> Path:
+    """The file a temporary of ``temporary_sibling`` stands for (``path`` itself if it is
+    none): what a message names when writing the temporary fails."""
+    name = path.name
+    if name.startswith("."):
+        stem, dot, tag = name[1:].rpartition(".")
+        base, dot2, unique = stem.rpartition(".")
+        pid, dash, _ = unique.partition("-")
+        if dot and dot2 and dash and pid.isdigit() and tag in ("tmp", "old"):
+            return path.with_name(base)
+    return path
 
 
 def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
@@ -69,14 +84,19 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     remove_stale_temporaries(target)
     tmp = temporary_sibling(target)
     try:
-        yield tmp
-        if target.is_dir() and tmp.is_dir():
-            old = temporary_sibling(target, "old")
-            os.replace(target, old)
-            os.replace(tmp, target)
-            _remove(old)
-        else:
-            os.replace(tmp, target)
+        try:
+            yield tmp
+            if target.is_dir() and tmp.is_dir():
+                old = temporary_sibling(target, "old")
+                os.replace(target, old)
+                os.replace(tmp, target)
+                _remove(old)
+            else:
+                os.replace(tmp, target)
+        except OSError as exc:  # a full disk, a quota, a file-size limit, a failing device
+            shown = visible_target(target)
+            raise OutputWriteError(f"cannot write {str(shown)!r}: {exc.strerror or exc}; "
+                                   f"{'the previous one is unchanged' if shown.exists() else 'nothing was written'}") from None
     finally:
         _remove(tmp)
 

@@ -48,6 +48,7 @@ import numpy as np
 import pinocchio as pin
 
 from pardesign.caching import ValueCache
+from pardesign.io.user_files import read_user_file
 from pardesign.errors import ClosureError, MechanismError, MechanismFileError
 from pardesign.io.mjcf import METADATA
 from pardesign.model import symbolic as sm
@@ -599,6 +600,10 @@ def _stored_workspace(meta: dict[str, str], path: Path) -> tuple[tuple[float, fl
         raise MechanismFileError(f"{path}: metadata pardesign.workspace is not a list of (low, high) pairs") from None
 
 
+MAX_MJCF_BYTES = 16 * 1024 * 1024
+"""Largest MJCF file read [bytes] (meshes are separate files and never read)."""
+
+
 def from_mjcf(
     path: str | os.PathLike,
     actuated: Sequence[str] | None = None,
@@ -630,10 +635,7 @@ def from_mjcf(
     actuated, parameters, characteristic_length, actuator_stiffness, workspace = _checked_options(
         actuated, parameters, characteristic_length, actuator_stiffness, workspace)
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as e:
-        raise MechanismFileError(f"cannot read mechanism file {str(path)!r}: {e.strerror or e}") from None
+    data = read_user_file(path, "mechanism file", MechanismFileError, MAX_MJCF_BYTES)
     try:
         root = ET.fromstring(data)
     except ET.ParseError as e:

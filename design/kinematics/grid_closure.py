@@ -19,6 +19,7 @@ solution) is ``unreachable``; one in between is ``not converged``.
 
 from __future__ import annotations
 
+import threading
 from collections import deque
 from typing import Callable, Mapping, Sequence
 
@@ -58,7 +59,20 @@ class GridClosure:
         single_f, _ = compiled(single) if native else (single, False)
         mapped_f, self.native = compiled(mapped) if native else (mapped, False)
         self.single, self.mapped = BufferedCall(single_f), BufferedCall(mapped_f)
-        self.last_q: np.ndarray | None = None  # nq x size, the last design's solutions (the warm start)
+        self._local = threading.local()
+
+    # The warm start is per thread, so each thread's results depend only on its own calls:
+    # a given sequence of designs gives the same values bit for bit in any thread, alone
+    # or beside others sharing this object (a shared start would make them depend on how
+    # the threads interleave, at the closure tolerance).
+    @property
+    def last_q(self) -> np.ndarray | None:
+        """nq x size: this thread's last design's solutions (the warm start), or None."""
+        return getattr(self._local, "q", None)
+
+    @last_q.setter
+    def last_q(self, q: np.ndarray | None) -> None:
+        self._local.q = q
 
     # ---- one call over the grid ------------------------------------------------
     def _solve_all(self, points: np.ndarray, p: np.ndarray, q_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

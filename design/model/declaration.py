@@ -54,15 +54,37 @@ class Parameter:
             ) from None
         if not math.isfinite(v) or not (self.lower <= v <= self.upper):
             raise DesignParameterError(
-                f"parameter {self.name}={value!r} is out of bounds; allowed: "
+                f"parameter {self.name}={_brief(value)} is out of bounds; allowed: "
                 f"{self.lower:g} <= {self.name} <= {self.upper:g} [{self.unit}]"
             )
         if self.integer and v != round(v):
             raise DesignParameterError(
-                f"parameter {self.name}={value!r} must be a whole number in "
+                f"parameter {self.name}={_brief(value)} must be a whole number in "
                 f"[{self.lower:g}, {self.upper:g}]"
             )
         return v
+
+
+def _brief(value: Any) -> str:
+    """A short ``repr`` for messages (a long list or a large array is cut; a numpy
+    number shows as a plain number, not ``np.float64(...)``)."""
+    text = repr(float(value)) if isinstance(value, (float, np.floating)) else repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def require_declaration(declaration: Any, where: str) -> "MechanismDeclaration":
+    """``declaration`` if it is a ``MechanismDeclaration``; else a ``DeclarationError``
+    saying what ``where`` (e.g. "Mechanism") takes and how to get one."""
+    if isinstance(declaration, MechanismDeclaration):
+        return declaration
+    if isinstance(declaration, type) and issubclass(declaration, MechanismDeclaration):
+        hint = f"an instance: {declaration.__name__}()"
+    elif isinstance(declaration, str):
+        hint = f"pardesign.load({declaration!r})"
+    else:
+        hint = "pardesign.load(NAME)"
+    raise DeclarationError(f"{where} takes a mechanism declaration (a MechanismDeclaration), not {_brief(declaration)} "
+                           f"of type {type(declaration).__name__}; use {hint}")
 
 
 @dataclass(frozen=True)
@@ -375,7 +397,14 @@ class MechanismDeclaration(abc.ABC):
     def resolve_design(cls, overrides: Mapping[str, Any] | None = None) -> dict[str, float]:
         """Defaults updated with ``overrides``, every value checked against its bounds."""
         design = cls.defaults()
+        if overrides is not None and not isinstance(overrides, Mapping):
+            raise DesignParameterError(
+                f"a design of {cls.name} is a mapping of parameter names to values, not a {type(overrides).__name__} "
+                f"({_brief(overrides)}); parameters: {', '.join(q.name for q in cls.parameters) or 'none'}")
         for key, value in (overrides or {}).items():
+            if not isinstance(key, str):
+                raise DesignParameterError(f"design parameter name {_brief(key)} of {cls.name} must be a str; "
+                                           f"allowed: {', '.join(q.name for q in cls.parameters) or 'none'}")
             design[key] = cls.parameter(key).check(value)
         return design
 

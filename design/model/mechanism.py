@@ -14,17 +14,30 @@ import casadi as ca
 import numpy as np
 
 from pardesign.model import symbolic as sm
-from pardesign.model.declaration import MechanismDeclaration
+from pardesign.model.declaration import MechanismDeclaration, require_declaration
 from pardesign.errors import PoseError
 from pardesign.model.pinocchio_model import PinocchioModel
 from pardesign.model.kernel import angular_jacobian, linear_rows
+
+
+MAX_ROTATION_ANGLE = 1000.0
+"""Largest angle of a rotation vector [rad]: beyond it the angle modulo 2 pi keeps fewer
+than 13 digits."""
+
+
+def numbers_text(values: Any) -> str:
+    """Numbers for a message, as plain numbers (``[0.1, nan]``, not ``np.float64(...)``)."""
+    try:
+        return "[" + ", ".join(f"{float(v):g}" for v in np.asarray(values, dtype=float).ravel()) + "]"
+    except (TypeError, ValueError):
+        return repr(values)
 
 
 class Mechanism:
     """A mechanism declaration evaluated at numeric design values."""
 
     def __init__(self, declaration: MechanismDeclaration, design: Mapping[str, Any] | None = None):
-        self.declaration = declaration
+        self.declaration = require_declaration(declaration, "Mechanism")
         self.design = declaration.resolve_design(design)
         self.model = PinocchioModel(declaration, self.design)
 
@@ -48,9 +61,9 @@ class Mechanism:
         except (TypeError, ValueError):
             raise PoseError(f"pose {pose!r} is not a list of numbers; expected {self._pose_text()}") from None
         if x.size != self.task.dim:
-            raise PoseError(f"pose {list(pose)} has {x.size} values; expected {self.task.dim}: {self._pose_text()}")
+            raise PoseError(f"pose {numbers_text(x)} has {x.size} values; expected {self.task.dim}: {self._pose_text()}")
         if not np.all(np.isfinite(x)):
-            raise PoseError(f"pose {list(pose)} is not finite; expected {self._pose_text()}")
+            raise PoseError(f"pose {numbers_text(x)} is not finite; expected {self._pose_text()}")
         return x
 
     def _pose_text(self) -> str:
@@ -65,12 +78,21 @@ class Mechanism:
         except (TypeError, ValueError):
             raise PoseError(f"rotation vector {rotvec!r} is not three numbers") from None
         if w.size != 3 or not np.all(np.isfinite(w)):
-            raise PoseError(f"rotation vector {list(rotvec)} must be three finite numbers [rad]")
-        R = sm.rotvec_to_rot(w)
-        x = self.declaration.task_from_rotation(R, self.design)
+            raise PoseError(f"rotation vector {numbers_text(w)} must be three finite numbers [rad]")
+        angle = float(np.sqrt(np.sum(np.square(w / max(np.abs(w).max(), 1e-300))))) * float(np.abs(w).max())
+        if angle > MAX_ROTATION_ANGLE:
+            raise PoseError(f"rotation vector {numbers_text(w)} turns by {angle:.3g} rad; give one of at most "
+                            f"{MAX_ROTATION_ANGLE:g} rad (the rotation by a + 2 pi k is the rotation by a, and a larger "
+                            "angle has lost the digits of a)")
+        with np.errstate(all="ignore"):
+            R = sm.rotvec_to_rot(w)
+            x = np.asarray(self.declaration.task_from_rotation(R, self.design), dtype=float)
+        if not np.all(np.isfinite(x)):
+            raise PoseError(f"rotation vector {numbers_text(w)} gives no finite task coordinates "
+                            f"({', '.join(self.task.names)}) of {self.name}")
         if np.abs(self.target_rotation(x) - R).max() > 1e-9:
             raise PoseError(
-                f"rotation vector {[float(v) for v in w]} is not an orientation {self.name} can take "
+                f"rotation vector {numbers_text(w)} is not an orientation {self.name} can take "
                 f"(its orientations are {self.task.convention})"
             )
         return x
@@ -98,6 +120,17 @@ class Mechanism:
         characteristic length [m] when the task mixes units)."""
         E = np.asarray(self._task_rate_map(x)).reshape(-1, self.task.dim)
         return homogenised(E, self.task.kind, self.task.dim, characteristic_length)
+
+
+def pose_scale(mech: Mechanism, angular: float, linear: float) -> np.ndarray:
+    """Per task coordinate: ``angular`` [rad] for angles, ``linear`` [m] for lengths."""
+    return np.array([angular if u == "rad" else linear for u in mech.task.units])
+
+
+def pose_offset(mech: Mechanism, angular: Sequence[float] = (0.2, -0.15, 0.1), linear: Sequence[float] = (0.05, -0.04, -0.06)) -> np.ndarray:
+    """A fixed offset from home (the pose the studies and tests use away from home),
+    coordinate i taken from ``angular`` [rad] or ``linear`` [m] by its unit."""
+    return np.array([angular[i] if u == "rad" else linear[i] for i, u in enumerate(mech.task.units)])
 
 
 def task_rate_map_expr(declaration: MechanismDeclaration, x: ca.SX, values: Mapping[str, Any]) -> ca.SX:

@@ -6,9 +6,12 @@ The store (xarray, Zarr) is laid out before any work: one variable per global in
 ``chunk_done`` per chunk. Tasks (one per chunk of the first dimension) run on a
 ``dask.distributed`` cluster (a local one by default, or ``scheduler`` = the address of an
 existing one) and return their values; the client writes each chunk's region as it
-arrives and only then sets its ``chunk_done`` flag. A sweep killed at any moment (SIGKILL
-included) and started again skips the flagged chunks and recomputes the others, so its
-final store equals an uninterrupted run's. A worker that dies mid-task costs a retry of
+arrives and only then sets its ``chunk_done`` flag and ``chunk_digest`` (a checksum of
+the chunk's values as written). A sweep killed at any moment (SIGKILL included) and
+started again reads every flagged chunk back, keeps those that decode to their checksum
+and recomputes the others (unflagged, damaged or missing: a deleted chunk file would
+read back as NaN, which looks like "infeasible"), so its final store equals an
+uninterrupted run's. A worker that dies mid-task costs a retry of
 that task (``retries``), not data. Each design is one compiled call over the whole
 workspace grid (``pardesign.analysis.global_indices``); compiled code is shared through the cache.
 """
@@ -29,7 +32,7 @@ import xarray as xr
 from pardesign.caching import ValueCache
 from pardesign.io.atomic import atomic_output
 from pardesign.model.declaration import MechanismDeclaration
-from pardesign.errors import InfeasibleDesignError, MechanismError, SweepError
+from pardesign.errors import InfeasibleDesignError, MechanismError, OutputWriteError, StoreError, SweepError
 from pardesign.analysis.indices import LOCAL_INDICES, resolve_index
 from pardesign.analysis.maps import ProgressFactory
 
@@ -110,6 +113,8 @@ def _template(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
         ds[n] = xr.Variable(dims, np.full(shape, np.nan), {"long_name": f"workspace mean of {n}" if info else "feasible share of the workspace"})
     nchunks = math.ceil(shape[0] / chunk)
     ds["chunk_done"] = xr.Variable("chunk", np.zeros(nchunks, dtype=bool), {"long_name": "chunk written (resume marker)"})
+    ds["chunk_digest"] = xr.Variable("chunk", np.zeros(nchunks, dtype=np.uint64),
+                                     {"long_name": "checksum of the chunk's values as written (0: none yet)"})
     ds.attrs.update(attrs)
     return ds
 
@@ -134,8 +139,14 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
     store = Path(store)
     if store.suffix != ".zarr":
         raise SweepError(f"sweep store {str(store)!r} must end in .zarr")
-    if chunk < 1 or workers < 1:
-        raise SweepError("chunk and workers must be >= 1")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise SweepError(f"chunk {chunk!r} must be an integer >= 1")
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise SweepError(f"workers {workers!r} must be an integer >= 1")
+    if scheduler is None and workers > max_local_workers():
+        raise SweepError(f"workers {workers} exceeds this machine's {os.cpu_count() or 1} cores; a local cluster takes at "
+                         f"most {max_local_workers()} (more processes only share the same cores); for more, start a "
+                         "cluster elsewhere and give its --scheduler")
     base_design = decl.resolve_design(base)
     vary = [(n, np.asarray(v, dtype=float)) for n, v in vary]
     names = [n for n, _ in vary]
@@ -150,9 +161,49 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
             done = _open_or_lay_out(decl, store, vary, indices, chunk, attrs)
             return _fill(decl, store, vary, indices, counts, chunk, base_design, path, done, client, progress, retries, name)
     finally:
+        _close_quietly(client, cluster)
+
+
+SHUTDOWN_LOGGERS = ("distributed", "tornado", "asyncio")
+"""Loggers silenced while a sweep's own local cluster shuts down: its scheduler, nannies
+and client log each connection closed under them as an error with a traceback
+(``CommClosedError``), though every result is in by then."""
+
+
+def _silence_shutdown_logs() -> None:
+    import logging
+
+    for name in SHUTDOWN_LOGGERS:
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+def _close_quietly(client, cluster) -> None:
+    """Close the client, then the local cluster it started (if any), with the shutdown's
+    connection errors unlogged here and in the worker processes; an existing cluster
+    (``--scheduler``) is left as it was, its logging too."""
+    import logging
+
+    if cluster is None:
         client.close()
-        if cluster is not None:
-            cluster.close()
+        return
+    try:
+        client.run(_silence_shutdown_logs)
+    except Exception:  # noqa: BLE001 - workers already gone: nothing of theirs left to print
+        pass
+    levels = {name: logging.getLogger(name).level for name in SHUTDOWN_LOGGERS}
+    _silence_shutdown_logs()  # this process holds the scheduler and the nannies of a local cluster
+    try:
+        client.close()
+        cluster.close()
+    finally:
+        for name, level in levels.items():
+            logging.getLogger(name).setLevel(level)
+
+
+def max_local_workers() -> int:
+    """Most workers of a local cluster: twice the cores (each worker is a process that
+    holds its own compiled functions, about 0.3 GB; more than the cores only queue)."""
+    return 2 * (os.cpu_count() or 1)
 
 
 def _connect(scheduler: str | None, workers: int, processes: bool):
@@ -221,7 +272,7 @@ def _open_or_lay_out(decl: MechanismDeclaration, store: Path, vary: list[tuple[s
         if not store.is_dir():
             raise SweepError(f"--out {str(store)!r} is a file, not a sweep store")
         try:
-            existing = xr.open_zarr(store, consolidated=False)
+            existing = xr.open_zarr(store, consolidated=False, chunks=None)  # no dask: read here, not on the cluster
             kind = existing.attrs.get("kind")
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise SweepError(f"--out {str(store)!r} exists but is not a sweep store ({exc.__class__.__name__}); remove it or choose another") from None
@@ -237,7 +288,14 @@ def _open_or_lay_out(decl: MechanismDeclaration, store: Path, vary: list[tuple[s
         differs += [f"{n} values" for n, v in vary if not np.array_equal(existing[n].values, v)]
         if differs:
             raise SweepError(f"{store} holds a different sweep ({', '.join(differs)} differ); remove it or choose another store")
-        return existing["chunk_done"].values.copy()
+        ok = verified_chunks(existing, [n for n, _ in vary], indices, chunk)
+        if "chunk_digest" not in existing:  # a store of an earlier release: checksums from now on
+            digests = xr.Dataset({"chunk_digest": ("chunk", np.zeros(existing.sizes["chunk"], dtype=np.uint64))})
+            try:
+                digests.to_zarr(store, mode="a", consolidated=False, encoding={"chunk_digest": {"chunks": (1,)}})
+            except OSError as exc:
+                raise OutputWriteError(f"cannot add checksums to the sweep store {str(store)!r}: {exc.strerror or exc}") from None
+        return ok
     import json
 
     from pardesign.provenance import provenance
@@ -245,9 +303,46 @@ def _open_or_lay_out(decl: MechanismDeclaration, store: Path, vary: list[tuple[s
     tmpl = _template(decl, vary, indices, chunk, attrs)
     tmpl.attrs["provenance"] = json.dumps(provenance())  # of the run that laid the store out
     encoding = {n: {"chunks": (chunk,) + tuple(len(v) for _, v in vary[1:])} for n in indices + ["coverage"]}
+    # one flag and one checksum per storage chunk: damage to one costs one chunk's work, not the store
+    encoding.update({n: {"chunks": (1,)} for n in ("chunk_done", "chunk_digest")})
     with atomic_output(store) as tmp:
         tmpl.to_zarr(tmp, mode="w", consolidated=False, encoding=encoding)
     return np.zeros(tmpl.sizes["chunk"], dtype=bool)
+
+
+def chunk_digest(values: Mapping[str, np.ndarray], names: Sequence[str]) -> int:
+    """A 64-bit checksum (never 0) of a chunk's values: SHA-256 over their float64 bytes in
+    the order of ``names``; equal exactly when every value reads back bit for bit."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for n in names:
+        h.update(n.encode())
+        h.update(np.ascontiguousarray(values[n], dtype=np.float64).tobytes())
+    return int.from_bytes(h.digest()[:8], "little") or 1
+
+
+def verified_chunks(existing: xr.Dataset, dims: Sequence[str], indices: Sequence[str], chunk: int) -> np.ndarray:
+    """Per chunk of an existing store, whether it is done *and* reads back whole: its flag
+    is set, its values decode, and their checksum is the one recorded when they were
+    written. A chunk that fails (damaged, deleted, or from a store without checksums) is
+    counted as not done, so the resume computes it again."""
+    names = list(indices) + ["coverage"]
+    n_first = existing.sizes[dims[0]]
+    nchunks = existing.sizes["chunk"]
+    ok = np.zeros(nchunks, dtype=bool)
+    has_digest = "chunk_digest" in existing
+    for k in range(nchunks):
+        try:  # a damaged chunk raises whatever its codec raises on bad bytes
+            if not bool(existing["chunk_done"].isel(chunk=k).values) or not has_digest:
+                continue
+            recorded = int(existing["chunk_digest"].isel(chunk=k).values)
+            region = {dims[0]: slice(k * chunk, min(n_first, (k + 1) * chunk))}
+            values = {n: existing[n].isel(region).values for n in names}
+        except Exception:  # noqa: BLE001 - any failure to read back means: compute again
+            continue
+        ok[k] = recorded != 0 and chunk_digest(values, names) == recorded
+    return ok
 
 
 def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndarray]], indices: list[str], counts: int, chunk: int,
@@ -256,6 +351,7 @@ def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndar
     from dask.distributed import as_completed
 
     todo = [k for k in range(done.size) if not done[k]]
+    flagged = _flags(store, done.size)
     n_first = len(vary[0][1])
     compute = 0.0
     if todo:
@@ -271,9 +367,14 @@ def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndar
             values = fut.result()
             region = {vary[0][0]: slice(k * chunk, min(n_first, (k + 1) * chunk))}
             part = xr.Dataset({n: ([nm for nm, _ in vary], values[n]) for n in indices + ["coverage"]})
-            part.to_zarr(store, region=region, consolidated=False)
-            flag = xr.Dataset({"chunk_done": ("chunk", np.array([True]))})
-            flag.to_zarr(store, region={"chunk": slice(k, k + 1)}, consolidated=False)
+            try:
+                part.to_zarr(store, region=region, consolidated=False)
+                flag = xr.Dataset({"chunk_done": ("chunk", np.array([True])),
+                                   "chunk_digest": ("chunk", np.array([chunk_digest(values, indices + ["coverage"])], dtype=np.uint64))})
+                flag.to_zarr(store, region={"chunk": slice(k, k + 1)}, consolidated=False)
+            except OSError as exc:  # the flag is set only after its chunk: a resume recomputes this one
+                raise OutputWriteError(f"cannot write chunk {k} of the sweep store {str(store)!r}: {exc.strerror or exc}; "
+                                       f"the {written} chunks written before are kept: run the same sweep again to resume") from None
             written += 1
             _inject_client_fault(written)
             if bar is not None:
@@ -282,7 +383,23 @@ def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndar
             bar.close()
         compute = time.perf_counter() - started
     return {"store": str(store), "chunks": int(done.size), "computed": len(todo), "resumed_from": int(done.sum()),
+            "failed_verification": int(sum(1 for k in todo if flagged[k])),
             "designs": int(np.prod([len(v) for _, v in vary])), "compute_seconds": compute}
+
+
+def _flags(store: Path, nchunks: int) -> np.ndarray:
+    """The ``chunk_done`` flags as stored (a flag that cannot be read counts as unset)."""
+    out = np.zeros(nchunks, dtype=bool)
+    try:
+        flags = xr.open_zarr(store, consolidated=False, chunks=None)["chunk_done"]
+    except Exception:  # noqa: BLE001 - unreadable: none is counted as flagged
+        return out
+    for k in range(nchunks):
+        try:
+            out[k] = bool(flags.isel(chunk=k).values)
+        except Exception:  # noqa: BLE001
+            continue
+    return out
 
 
 def _warm_up(decl: MechanismDeclaration) -> None:
@@ -292,5 +409,10 @@ def _warm_up(decl: MechanismDeclaration) -> None:
 
 
 def read_sweep(store: str | os.PathLike) -> xr.Dataset:
-    """Load a sweep store into memory."""
-    return xr.open_zarr(store, consolidated=False).load()
+    """Load a sweep store into memory (a ``StoreError`` for one that does not read back:
+    missing, not a store, or damaged; a resumed sweep repairs a damaged one)."""
+    try:
+        return xr.open_zarr(store, consolidated=False, chunks=None).load()
+    except Exception as exc:  # noqa: BLE001 - zarr and its codecs raise many kinds on bad bytes
+        raise StoreError(f"cannot read the sweep store {str(store)!r} ({exc.__class__.__name__}); if a sweep wrote it, "
+                         "run the same sweep again: it recomputes the chunks that do not read back") from None

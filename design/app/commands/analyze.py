@@ -101,7 +101,9 @@ def print_analysis(a: dict[str, Any]) -> None:
     else:
         if a["condition_number"] is not None:
             print(f"  condition number {a['condition_number']:.6g} (the kappa index: homogenised, physical velocities)")
-        print(f"  J (task rates = J x actuated rates), in task coordinates (condition number {a['coordinate_condition_number']:.6g}):")
+        cond = a["coordinate_condition_number"]  # None (infinite) at a type-I singularity, where J stays defined
+        cond_text = f"{cond:.6g}" if cond is not None else "infinite: type-I singular, J loses rank"
+        print(f"  J (task rates = J x actuated rates), in task coordinates (condition number {cond_text}):")
         for row in a["jacobian"]:
             print("    [" + ", ".join(f"{v: .6g}" for v in row) + "]")
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from pardesign.app.common import output_file
 from pardesign.errors import UsageError
@@ -54,10 +53,13 @@ def run(args: argparse.Namespace) -> int:
         mechanisms.get(name)  # an unknown name: one line naming the allowed ones, before any work
     old = None
     if args.compare:
+        from pardesign.io.user_files import read_user_text
+
+        text = read_user_text(args.compare, "--compare benchmark document", UsageError, 16 * 1024 * 1024)
         try:
-            old = json.loads(Path(args.compare).read_text())
-        except (OSError, ValueError) as exc:
-            raise UsageError(f"--compare {args.compare!r}: cannot read a benchmark document ({exc})") from None
+            old = json.loads(text)
+        except ValueError as exc:  # the decoder's message names a position, not the contents
+            raise UsageError(f"--compare {args.compare!r}: cannot read a benchmark document: not JSON ({exc})") from None
         problems = benchmark.document_problems(old)
         if problems:  # before the run: a wrong document is a usage error, not a regression
             raise UsageError(f"--compare {args.compare!r}: {problems[0]}")

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from pardesign.app.common import add_mechanism_arguments, declaration, output_directory, parse_sets, trajectory_help
+from pardesign.errors import UsageError
 from pardesign.model.mechanism import Mechanism
 
 NAME = "dynamics"
@@ -27,6 +28,8 @@ def run_dynamics(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.io.trajectory_csv import from_csv
     from pardesign.viz.dynamics_plot import plot_dynamics
 
+    if not 4 <= args.samples <= trajectories.MAX_SAMPLES:  # before any work: a run's length is bounded
+        raise UsageError(f"--samples {args.samples} must be in 4..{trajectories.MAX_SAMPLES}")
     decl = declaration(args)
     mech = Mechanism(decl, parse_sets(args.set))
     if args.trajectory.endswith(".csv"):

@@ -80,8 +80,10 @@ def _constraints(decl: Any, texts: list[str], samples: int) -> tuple[list[Any], 
     from pardesign.synthesis import optimization as opt
     from pardesign.synthesis.trajectory_constraints import TrajectoryConstraint, TrajectorySpec
 
-    if not 4 <= samples <= 100_000:
-        raise UsageError(f"--trajectory-samples {samples} must be in 4..100000")
+    from pardesign.analysis.trajectories import MAX_SAMPLES
+
+    if not 4 <= samples <= MAX_SAMPLES:
+        raise UsageError(f"--trajectory-samples {samples} must be in 4..{MAX_SAMPLES}")
     poses, motions = [], []
     for text in texts:
         spec = TrajectorySpec.parse(text)

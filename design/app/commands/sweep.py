@@ -41,6 +41,9 @@ def run(args: argparse.Namespace) -> int:
     output_file(args.out, "--out", directory_store=True)
     summary = run_sweep(decl, vary, args.index, args.out, parse_sets(args.set), args.counts, args.chunk,
                         args.workers, args.scheduler, processes=not args.threads, progress=progress_bar, path=args.path)
+    failed = summary["failed_verification"]
     print(f"wrote {summary['store']}: {summary['chunks']} chunks, {summary['computed']} computed, "
-          f"{summary['resumed_from']} already done; {summary['designs']} designs")
+          f"{summary['resumed_from']} already done; {summary['designs']} designs"
+          + (f"; {failed} chunk{'s' if failed != 1 else ''} marked done failed verification (damaged, missing or "
+             f"without a checksum) and {'were' if failed != 1 else 'was'} computed again" if failed else ""))
     return 0
