@@ -11,6 +11,16 @@ class MechanismError(Exception):
     """Root of every error this project raises on purpose."""
 
 
+def did_you_mean(name: object, allowed: "list[str] | tuple[str, ...]") -> str:
+    """`` (did you mean 'x'?)`` for a near miss among ``allowed`` (difflib), or ''."""
+    import difflib
+
+    if not isinstance(name, str):
+        return ""
+    close = difflib.get_close_matches(name, list(allowed), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
 class UnknownMechanismError(MechanismError, KeyError):
     """A mechanism name that is not in the registry."""
 

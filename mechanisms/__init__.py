@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Callable
 
 from pardesign.model.declaration import MechanismDeclaration
-from pardesign.errors import UnknownMechanismError
+from pardesign.errors import UnknownMechanismError, did_you_mean
 
 
 def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
@@ -31,5 +31,6 @@ def get(name: str) -> MechanismDeclaration:
     """A fresh declaration of the named mechanism."""
     factories = _factories()
     if name not in factories:
-        raise UnknownMechanismError(f"unknown mechanism {name!r}; allowed: {', '.join(factories)}")
+        raise UnknownMechanismError(f"unknown mechanism {name!r}{did_you_mean(name, list(factories))}; "
+                                    f"allowed: {', '.join(factories)}")
     return factories[name]()

@@ -31,7 +31,8 @@ class Pendulum2(MechanismDeclaration):
 
     def build(self, b, p):
         b.joint("R1", "universe", "revolute", placement(), [(0, 0, 1)], actuated=True)
-        b.body("R1", 1.0, sm.vec3(p["a"] / 2, 0, 0), inertia.rod_z(1.0, p["a"], 0.01))
+        arm = inertia.rotate(inertia.rod_z(1.0, p["a"], 0.01), sm.rot_y(math.pi / 2))  # the rod along x
+        b.body("R1", 1.0, sm.vec3(p["a"] / 2, 0, 0), arm)
         b.frame("tip", "R1", placement(translation=sm.vec3(p["a"], 0, 0)))
         b.joint("R2", "universe", "revolute", placement(translation=sm.vec3(0, 0, 0.1)), [(0, 0, 1)])
         b.frame("tip2", "R2", placement(translation=sm.vec3(p["a"] + self.tip_offset, 0, -0.1)))

@@ -42,6 +42,9 @@ def test_readme_declaration_example_closes_with_mobility_one():
     va = kinematics.velocity_analysis(mech, res.q)
     assert res.residual < 1e-10 and va.mobility == 1 and va.redundancy == 2
     assert abs(va.J[0, 0] - 1.0) < 1e-12
+    # the arm lies along x, and so does its rod's axis: the small moment m r^2 / 2 is about x
+    about_com = mech.model.model.inertias[mech.model.model.getJointId("R1")].inertia
+    np.testing.assert_allclose(np.diag(about_com), [1.0 * 0.01**2 / 2, *(2 * [1.0 * (3 * 0.01**2 + 0.3**2) / 12])], rtol=1e-12)
 
 
 def test_readme_python_api_example_optimizes_with_exact_gradients(capsys):

@@ -57,6 +57,7 @@ path only). Passive joint limits are checked by the numeric path, not here.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import Any, Mapping, Sequence
@@ -68,10 +69,10 @@ from pardesign.caching import ValueCache
 from pardesign.model import symbolic as sm
 from pardesign.model.casadi_twin import CasadiTwin, twin_of
 from pardesign.model.declaration import MechanismDeclaration
-from pardesign.errors import IndexSetupError
+from pardesign.errors import IndexSetupError, did_you_mean
 from pardesign.model.mechanism import homogenised, task_rate_map_expr
 from pardesign.model.spectra import eigenvalues
-from pardesign.model.kernel import REASONS, NormalEquations, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky, full_turn
+from pardesign.model.kernel import REASONS, NormalEquations, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky, full_turn, linear_rows
 
 
 
@@ -143,7 +144,7 @@ def resolve_index(name: str) -> str:
                               f"with --numeric adds it (e.g. map MECH --index gci --numeric)")
     if canonical not in LOCAL_INDICES:
         allowed = ", ".join(list(LOCAL_INDICES) + list(ALIASES))
-        raise IndexSetupError(f"unknown index {name!r}; allowed: {allowed}")
+        raise IndexSetupError(f"unknown index {name!r}{did_you_mean(name, list(LOCAL_INDICES) + list(ALIASES))}; allowed: {allowed}")
     return canonical
 
 
@@ -161,7 +162,14 @@ class IndexSettings:
             if not (self.characteristic_length > 0 and np.isfinite(self.characteristic_length)):
                 raise IndexSetupError(f"characteristic length {self.characteristic_length!r} must be a positive number [m]")
             return self
-        return replace(self, characteristic_length=declaration.characteristic_length)
+        length = float(declaration.characteristic_length)
+        rows = linear_rows(declaration.task.kind, declaration.task.dim)
+        if length == 1.0 and 0 < len(rows) < declaration.task.dim:
+            # a task of lengths and angles: the indices weigh them through this length
+            warnings.warn(f"{declaration.name}: its task mixes lengths and angles and its characteristic length is "
+                          "1 m (the default where none is declared): indices weigh 1 rad like 1 m; give the platform's "
+                          "size as --characteristic-length [m] (or declare characteristic_length)", stacklevel=3)
+        return replace(self, characteristic_length=length)
 
 
 _MODELS: ValueCache["IndexModel"] = ValueCache()  # keyed by declaration value, structural parameters, settings

@@ -60,8 +60,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; the exit status: 2 for bad input, 3 for an output that could
     not be written (disk full, I/O error), each with one line on standard error.
 
-    Warnings raised on the way are held back: after a success they are shown (once
-    each); after an error only the error's line is, since a numpy warning about the
+    Warnings raised on the way are held back: after a success each is shown once, as
+    one ``warning:`` line; after an error only the error's line is, since a numpy warning about the
     overflow that the error names says nothing more."""
     with warnings.catch_warnings(record=True) as caught:
         status = _run(argv)
@@ -71,7 +71,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             key = (w.category.__name__, str(w.message))
             if key not in shown:
                 shown.add(key)
-                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+                print(f"warning: {w.message}", file=sys.stderr)  # one line, no source location
     return status
 
 

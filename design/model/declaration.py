@@ -21,7 +21,7 @@ from typing import Any, ClassVar, Mapping, Sequence
 import numpy as np
 
 from pardesign.model import symbolic as sm
-from pardesign.errors import DeclarationError, DesignParameterError
+from pardesign.errors import DeclarationError, DesignParameterError, did_you_mean
 
 JOINT_KINDS = {"revolute": 1, "prismatic": 1, "universal": 2, "spherical": 3}
 """Joint kinds and their degrees of freedom (tangent-space dimension)."""
@@ -384,8 +384,9 @@ class MechanismDeclaration(abc.ABC):
         if not cls.parameters:
             raise DesignParameterError(f"unknown parameter {name!r}: {cls.name} has no design parameters (an MJCF file "
                                        "declares them with --length or --offset)")
+        names = [q.name for q in cls.parameters]
         raise DesignParameterError(
-            f"unknown parameter {name!r} for {cls.name}; allowed: {', '.join(q.name for q in cls.parameters)}"
+            f"unknown parameter {name!r} for {cls.name}{did_you_mean(name, names)}; allowed: {', '.join(names)}"
         )
 
     @classmethod

@@ -115,6 +115,11 @@ def actuator_stiffnesses(declaration: Any, n_actuators: int) -> tuple[float, ...
     """The declaration's ``actuator_stiffness`` as one positive value per actuator [N/m
     or N m/rad] (``inf``: rigid); a single value applies to every actuator."""
     k = tuple(float(v) for v in declaration.actuator_stiffness)
+    if not k:
+        raise DeclarationError(
+            f"{declaration.name} declares no actuator stiffness, so its stiffness is not defined: give the springs "
+            f"[N/m or N m/rad], one per actuator ({n_actuators}) or one for all (the stiffness command's "
+            "--actuator-stiffness K[,K...], or actuator_stiffness in the declaration)")
     if len(k) == 1:
         k = k * n_actuators
     if len(k) != n_actuators or not all(v > 0 and not math.isnan(v) for v in k):

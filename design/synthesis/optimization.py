@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import casadi as ca
 import numpy as np
@@ -726,11 +726,12 @@ def solve_ipopt(problem: Problem, z0: np.ndarray | None = None, fn: _GridFunctio
     return result  # status: "optimal", "infeasible" (a violated constraint) or IPOPT's failure
 
 
-def solve_multistart(problem: Problem, starts: int = 8, seed: int = 0) -> Result:
+def solve_multistart(problem: Problem, starts: int = 8, seed: int = 0, report: Callable[[str], None] | None = None) -> Result:
     """IPOPT from the middle of the box and ``starts - 1`` seeded random starts: the best
     feasible result of a start that succeeded. A start fails if IPOPT does not succeed or
     its objective or a margin is not finite; failed starts are reported
-    (``Result.start_reports``) and never chosen."""
+    (``Result.start_reports``) and never chosen. ``report`` receives one line per start
+    as it ends (progress of a long run)."""
     fn = _functions(problem)
     rng = np.random.default_rng(seed)
     k = len(problem.vary)
@@ -738,11 +739,16 @@ def solve_multistart(problem: Problem, starts: int = 8, seed: int = 0) -> Result
     best: Result | None = None
     evals = grads = iters = 0
     reports = []
-    for z0 in z_starts:
+    for number, z0 in enumerate(z_starts, start=1):
         r = solve_ipopt(problem, z0, fn)
         evals, grads, iters = evals + r.evaluations, grads + r.gradient_evaluations, iters + r.iterations
         failed = r.status not in ("optimal", "infeasible") or not math.isfinite(r.objective) \
             or not all(math.isfinite(v) for v in r.min_margins.values())
+        if report is not None:
+            where = ", ".join(f"{n}={r.design[n]:.4g}" for n, _, _ in problem.vary)
+            report(f"start {number}/{starts}: {'failed (' + r.status + ')' if failed else r.status}, "
+                   f"{problem.objective_label} {r.objective:.6g} at {where} ({r.evaluations} evaluations, "
+                   f"{r.iterations} iterations{'' if r.feasible or failed else '; infeasible'})")
         reports.append({"start": {n: float(lo + (hi - lo) * z) for (n, lo, hi), z in zip(problem.vary, z0)},
                         "status": r.status, "feasible": r.feasible and not failed, "failed": failed,
                         "objective": r.objective if math.isfinite(r.objective) else None,
@@ -877,17 +883,24 @@ def _pinocchio_value(kind: str, run: Any, k: int) -> float:
     return float(np.sqrt(np.mean(series ** 2))) if kind == "rms_force" else float(np.abs(series).max())
 
 
-def solve(problem: Problem, method: str = "ipopt", check: bool = True, **kwargs) -> Result:
-    """Solve with ``method``, then (``check``) verify the design with the numeric path."""
+def solve(problem: Problem, method: str = "ipopt", check: bool = True, report: Callable[[str], None] | None = None,
+          **kwargs) -> Result:
+    """Solve with ``method``, then (``check``) verify the design with the numeric path;
+    ``report`` receives a line per start and per phase (progress)."""
     if method == "ipopt":
         result = solve_ipopt(problem)
     elif method == "multistart":
+        kwargs["report"] = report
         result = solve_multistart(problem, **kwargs)
     elif method == "grid":
         result = solve_grid(problem, **kwargs)
     else:
         raise OptimizationError(f"method {method!r} must be ipopt, multistart or grid")
-    return numeric_check(problem, result) if check and result.feasible else result
+    if check and result.feasible:
+        if report is not None:
+            report("checking the optimum on the Pinocchio path")
+        return numeric_check(problem, result)
+    return result
 
 
 def pareto_front(problem: Problem, second: str, levels: Sequence[float] | np.ndarray) -> list[Result]:

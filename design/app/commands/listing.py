@@ -1,4 +1,6 @@
-"""``list``: the mechanisms with their design parameters, task coordinates and mobility."""
+"""``list``: the mechanisms with their design parameters, task coordinates, prescribed
+workspace (the default box of ``map``, ``sweep`` and ``optimize``), built-in trajectories
+and mobility."""
 
 from __future__ import annotations
 
@@ -7,6 +9,7 @@ from typing import Any
 
 from pardesign import mechanisms
 from pardesign.analysis.indices import available_paths
+from pardesign.analysis.trajectories import BUILTIN
 from pardesign.io.documents import dumps
 
 NAME = "list"
@@ -32,11 +35,25 @@ def describe(name: str) -> dict[str, Any]:
             "kind": decl.task.kind,
             "convention": decl.task.convention,
         },
+        "workspace": [{"name": n, "unit": u, "lower": float(lo), "upper": float(hi)}
+                      for n, u, (lo, hi) in zip(decl.task.names, decl.task.units, decl.prescribed_workspace)],
+        "characteristic_length": float(decl.characteristic_length),
+        "trajectories": [t for t, (owner, _) in BUILTIN.items() if owner == decl.name],
         "parameters": [
             {"name": p.name, "default": p.default, "lower": p.lower, "upper": p.upper, "unit": p.unit, "doc": p.doc, "integer": p.integer}
             for p in decl.parameters
         ],
     }
+
+
+def _range_text(w: dict[str, Any]) -> str:
+    """``name in [lo, hi] [unit]``, angles in degrees too."""
+    import math
+
+    text = f"{w['name']} in [{w['lower']:g}, {w['upper']:g}] [{w['unit']}]"
+    if w["unit"] == "rad":
+        text += f" ({math.degrees(w['lower']):.4g}..{math.degrees(w['upper']):.4g} deg)"
+    return text
 
 
 def run(args: argparse.Namespace) -> int:
@@ -48,6 +65,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"{d['name']}: {d['summary']} (mobility {d['expected_mobility']}; index paths {', '.join(d['index_paths'])}; source {d['source']})")
         t = d["task"]
         print(f"  task ({t['kind']}): " + ", ".join(f"{n} [{u}]" for n, u in zip(t["names"], t["units"])) + f"; {t['convention']}")
+        print("  workspace: " + ", ".join(_range_text(w) for w in d["workspace"])
+              + f"; characteristic length {d['characteristic_length']:g} m")
+        print("  trajectories: " + (", ".join(d["trajectories"]) or "none built in (a CSV file of t and the task coordinates)"))
         for p in d["parameters"]:
             print(f"  {p['name']:>16} = {p['default']:<10.6g} in [{p['lower']:g}, {p['upper']:g}] [{p['unit']}]  {p['doc']}")
     return 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any, Sequence
 
 from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, declaration, index_help, non_negative_int,
@@ -94,6 +95,12 @@ def _constraints(decl: Any, texts: list[str], samples: int) -> tuple[list[Any], 
     return poses, motions
 
 
+def _progress_line(line: str) -> None:
+    """Progress of a long solve: one line per start and phase on standard error (the
+    results go to standard output)."""
+    print(f"  {line}", file=sys.stderr, flush=True)
+
+
 def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.io.documents import write_json
     from pardesign.provenance import provenance
@@ -124,7 +131,11 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     problem = opt.Problem(decl, args.objective, vary, pose_constraints, sets, args.counts, stroke_margin=args.stroke_margin,
                           path=args.path, trajectories=motion_constraints, trajectory_objective=goal)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
-    result = opt.solve(problem, args.method, **kwargs)
+    report = _progress_line
+    report(f"optimizing {problem.objective_label} of {decl.name} over {', '.join(n for n, _, _ in problem.vary)} "
+           f"({args.method}{', ' + str(args.starts) + ' starts' if args.method == 'multistart' else ''}, "
+           f"{problem.counts}-per-coordinate workspace grid, {problem.path} path)")
+    result = opt.solve(problem, args.method, report=report, **kwargs)
     strokes = any(k.startswith("stroke ") for k in result.min_margins)  # full-turn actuators have none
     doc: dict[str, Any] = {
         "mechanism": decl.name, "objective": f"{problem.objective_label} ({'maximised' if problem.sense > 0 else 'minimised'})",
@@ -137,8 +148,10 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     front = None
     if pareto is not None:
         second, levels_n = pareto
+        report(f"computing the Pareto front against {second} ({levels_n} levels)")
         front = (second, opt.pareto_study(problem, second, levels_n))
         doc["pareto"] = front[1]
+    report("mapping the objective around the optimum for optimum.png")
     objective_map = opt.optimum_map(problem, result)
     # every result computed first, then written: a run stopped while computing leaves the earlier files as they were
     out.mkdir(parents=True, exist_ok=True)

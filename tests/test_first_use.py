@@ -1,0 +1,90 @@
+"""What a new user meets first: `list` shows the workspace and trajectories, a mistyped
+name gets a suggestion, `optimize` reports its progress, a mixed-unit task on the 1 m
+default characteristic length is warned about, and a mechanism without springs says how
+to give them (commands in process)."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+
+import numpy as np
+import pytest
+
+from pardesign import mechanisms
+from pardesign.analysis.trajectories import BUILTIN
+from pardesign.testing import run_main
+
+
+def test_list_shows_each_prescribed_workspace_and_its_trajectories():
+    res = run_main("list", "--json")
+    assert res.returncode == 0, res.stderr
+    docs = {d["name"]: d for d in json.loads(res.stdout)}
+    for name in mechanisms.names():
+        decl = mechanisms.get(name)
+        box = [(w["lower"], w["upper"]) for w in docs[name]["workspace"]]
+        assert box == [tuple(map(float, b)) for b in decl.prescribed_workspace]
+        assert [w["unit"] for w in docs[name]["workspace"]] == list(decl.task.units)
+        assert docs[name]["trajectories"] == [t for t, (owner, _) in BUILTIN.items() if owner == name]
+    text = run_main("list").stdout
+    assert "workspace: theta_x in [-0.785398, 0.785398] [rad] (-45..45 deg)" in text
+    assert "trajectories: ankle_gait" in text and "characteristic length 0.01 m" in text
+
+
+@pytest.mark.parametrize("args, suggestion", [
+    (["analyze", "ankel_uprs"], "unknown mechanism 'ankel_uprs' (did you mean 'ankle_uprs'?)"),
+    (["analyze", "ankle_uprs", "--set", "rr=0.05"], "unknown parameter 'rr' for ankle_uprs (did you mean 'r'?)"),
+    (["map", "puu3", "--index", "gcii", "--out", "m.zarr"], "unknown index 'gcii' (did you mean 'gci'?)"),
+])
+def test_a_mistyped_name_gets_a_suggestion(args, suggestion, tmp_path):
+    res = run_main(*args, cwd=tmp_path)
+    assert res.returncode == 2 and suggestion in res.stderr, res.stderr
+
+
+def test_optimize_reports_every_start_and_phase(tmp_path):
+    res = run_main("optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--counts", "4", "--starts", "3",
+                   "--out", "o", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    lines = res.stderr.splitlines()
+    starts = [line for line in lines if re.match(r"\s+start \d/3: ", line)]
+    assert len(starts) == 3, res.stderr
+    doc = json.loads((tmp_path / "o" / "optimum.json").read_text())
+    reported = [float(re.search(r"mean inv_kappa (\S+) at", line).group(1)) for line in starts]
+    assert max(reported) == pytest.approx(doc["result"]["objective"], rel=1e-5)  # the lines are the starts' results
+    assert any("checking the optimum on the Pinocchio path" in line for line in lines)
+
+
+def _planar_file_without_its_mechanism(tmp_path):
+    """The 3-RPR exported, with the metadata that names it removed: a planar task of a
+    file that declares no characteristic length and no springs."""
+    assert run_main("export", "rpr3", "--format", "mjcf", "--out", str(tmp_path / "r.xml")).returncode == 0
+    text = re.sub(r'<text name="pardesign\.like"[^>]*/>', "", (tmp_path / "r.xml").read_text())
+    (tmp_path / "plain.xml").write_text(text)
+    return tmp_path / "plain.xml"
+
+
+def test_a_mixed_unit_task_on_the_one_metre_default_is_warned_about(tmp_path):
+    plain = _planar_file_without_its_mechanism(tmp_path)
+    res = run_main("map", str(plain), "--index", "gci", "--counts", "3", "--out", "w.zarr", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "warning: plain_xml: its task mixes lengths and angles and its characteristic length is 1 m" in res.stderr
+    given = run_main("map", str(plain), "--index", "gci", "--counts", "3", "--characteristic-length", "0.2", "--out", "w.zarr",
+                     cwd=tmp_path)
+    assert given.returncode == 0 and "warning" not in given.stderr, given.stderr
+    registered = run_main("map", "rpr3", "--index", "gci", "--counts", "3", "--out", "r.zarr", cwd=tmp_path)
+    assert registered.returncode == 0 and "warning" not in registered.stderr  # the 3-RPR declares 0.2 m
+
+
+def test_stiffness_without_springs_says_how_to_give_them(tmp_path):
+    plain = _planar_file_without_its_mechanism(tmp_path)
+    res = run_main("stiffness", str(plain), cwd=tmp_path)
+    assert res.returncode == 2 and "declares no actuator stiffness" in res.stderr and "--actuator-stiffness" in res.stderr
+    springs = run_main("stiffness", str(plain), "--actuator-stiffness", "1e6", "--json", cwd=tmp_path)
+    assert springs.returncode == 0, springs.stderr
+    reference = run_main("stiffness", "rpr3", "--actuator-stiffness", "1e6", "--json", cwd=tmp_path)
+    a, b = json.loads(springs.stdout), json.loads(reference.stdout)
+    # the file with the springs given is the registered 3-RPR with the same springs
+    C, C_ref = np.array(a["compliance"], dtype=float), np.array(b["compliance"], dtype=float)
+    assert C.shape == (6, 6) and math.isfinite(C[0, 0]) and C[0, 0] > 0  # 6x6 platform compliance
+    np.testing.assert_allclose(C, C_ref, rtol=1e-9, atol=1e-12 * np.abs(C_ref).max())
