@@ -84,12 +84,22 @@ def test_float_inputs_give_numpy_arrays_equal_to_the_numpy_functions():
     assert isinstance(S, np.ndarray) and np.array_equal(S, beams.straight_compliance(c["L"], rect, STEEL))
 
 
-def test_mixed_numeric_and_symbolic_inputs_give_casadi():
+def test_mixed_numeric_and_symbolic_inputs_give_casadi_equal_to_the_numeric_functions():
     a = ca.SX.sym("a")
-    C = beams.arc_compliance_expr(0.1, a, beams.Section.circle(0.01), STEEL)  # only the angle symbolic
+    section = beams.Section.circle(0.01)
+    C = beams.arc_compliance_expr(0.1, a, section, STEEL)  # only the angle symbolic
     assert isinstance(C, ca.SX) and C.shape == (6, 6)
-    p, F = beams.arc_tip_frame_expr(ca.SX.sym("R"), 1.0)
-    assert isinstance(p, ca.SX) and isinstance(F, ca.SX)
+    at = ca.Function("C", [a], [C])
+    for angle in (0.3, 1.2, 2.5):  # substituted, the expression is the numeric compliance
+        assert _entry_error(np.array(at(angle)), beams.arc_compliance(0.1, angle, section, STEEL)) < 1e-12
+    R = ca.SX.sym("R")
+    p, F = beams.arc_tip_frame_expr(R, 1.0)
+    tip = ca.Function("tip", [R], [p, F])
+    for radius in (0.05, 0.2):
+        p_num, F_num = beams.arc_tip_frame(radius, 1.0)
+        p_sym, F_sym = (np.array(v) for v in tip(radius))
+        np.testing.assert_allclose(p_sym.ravel(), p_num, rtol=0, atol=1e-15 * radius)
+        np.testing.assert_allclose(F_sym, F_num, rtol=0, atol=1e-15)
 
 
 # (2) derivatives (casadi jacobian) against central differences of the numpy functions --

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 import pardesign
-from pardesign.errors import UnknownMechanismError
 
 DEFAULT = {"base_radius": 0.2, "platform_radius": 0.05, "arm": 0.2, "forearm": 0.45}
 DESIGNS = [None, {"base_radius": 0.15, "platform_radius": 0.03, "arm": 0.17, "forearm": 0.42},
@@ -21,12 +20,8 @@ Z = np.array([0.0, 0.0, 1.0])
 
 
 def _mechanism(design: dict | None) -> pardesign.Mechanism:
-    """The registered ``delta``, or a skip while it is not registered yet."""
-    try:
-        decl = pardesign.load("delta")
-    except UnknownMechanismError as e:
-        pytest.skip(f"mechanism 'delta' not registered yet: {e}")
-    return pardesign.Mechanism(decl, design)
+    """The registered ``delta`` (an unregistered one fails the test: it is shipped)."""
+    return pardesign.Mechanism(pardesign.load("delta"), design)
 
 
 def _e(i: int) -> np.ndarray:

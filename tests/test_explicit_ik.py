@@ -17,7 +17,6 @@ def test_explicit_actuated_ik_equals_the_generic_closure(closed_form_name, rng):
     decl = mechanisms.get(closed_form_name)
     twin = CasadiTwin(decl)
     f = twin.explicit_actuated_ik
-    assert f is not None
     for _ in range(10):
         mech = random_mechanism(decl, rng)
         res = random_closed(mech, rng)

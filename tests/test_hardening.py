@@ -350,3 +350,14 @@ def test_a_trajectory_csv_with_a_byte_order_mark_is_read(tmp_path):
     (tmp_path / "bom.csv").write_bytes(("\ufefft,alpha1,alpha2,alpha3\n" + rows + "\n").encode("utf-8"))
     res = run_cli("dynamics", "ups3s", "--trajectory", str(tmp_path / "bom.csv"), "--out", str(tmp_path / "out"))
     assert res.returncode == 0, res.stderr
+    # the values read are the file's: the same as the file without its mark, and as written
+    from pardesign import mechanisms
+    from pardesign.io.trajectory_csv import from_csv
+
+    (tmp_path / "plain.csv").write_text("t,alpha1,alpha2,alpha3\n" + rows + "\n")
+    with_mark, plain = from_csv(tmp_path / "bom.csv", mechanisms.get("ups3s")), from_csv(tmp_path / "plain.csv", mechanisms.get("ups3s"))
+    np.testing.assert_array_equal(with_mark.t, [0.1 * k for k in range(6)])
+    np.testing.assert_array_equal(with_mark.x[:, 0], [0.01 * k for k in range(6)])
+    np.testing.assert_array_equal(with_mark.x, plain.x)
+    written = (tmp_path / "out" / "ups3s_bom.csv").read_text().splitlines()
+    assert sum(1 for line in written if line and line[0].isdigit()) == 6  # one row of forces per sample

@@ -281,4 +281,13 @@ def test_bench_prints_every_kind_of_case(capsys):
     ]
     for case in cases:
         print_case(case)
-    assert len(capsys.readouterr().out.strip().splitlines()) == len(cases)
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == len(cases)
+    for line, case in zip(lines, cases):  # each case its own line, with its own numbers
+        assert line.startswith(f"{case['name']}: "), line
+        assert f"{case['seconds'] * 1e3:.1f}" in line or f"{case['seconds'] * 1e3:.3f}" in line, line
+        if "time_over_inverse_dynamics" in case:
+            assert f"{case['time_over_inverse_dynamics']:.2f} x" in line, line
+        else:
+            assert f"ratio {case['ratio']:.0f}" in line or f"ratio {case['ratio']:.3g}" in line, line
+    assert "max relative difference 1.0e-12" in lines[4] and "(x10.0)" in lines[1]

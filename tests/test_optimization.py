@@ -77,6 +77,16 @@ def test_pareto_front_trades_conditioning_against_the_minimum_force():
     values = [r.objective for r in front if r.feasible]
     assert len(values) >= 2 and all(v <= first + 1e-9 for v in values)
     assert all(values[i + 1] <= values[i] + 1e-7 for i in range(len(values) - 1))
+    # each feasible point holds its level, by a compiled workspace mean built apart from the optimizer's
+    import pardesign
+
+    second = pardesign.WorkspaceMean(problem.declaration, "min_force", wrt=["R", "phi"], counts=5)
+    objective = pardesign.WorkspaceMean(problem.declaration, "inv_kappa", wrt=["R", "phi"], counts=5)
+    for r, level in zip(front, levels):
+        if r.feasible:
+            z = [r.design["R"], r.design["phi"]]
+            assert second(z)[0] >= level * 1e3 * (1 - 1e-7), (level, second(z)[0])
+            assert objective(z)[0] == pytest.approx(r.objective, rel=1e-9)
 
 
 def test_optimize_command_writes_the_optimum_and_flags_infeasibility(tmp_path):

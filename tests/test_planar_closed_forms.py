@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 import pardesign
-from pardesign.errors import UnknownMechanismError
 
 RPR3_DESIGNS = [None, {"base_radius": 0.35, "platform_radius": 0.12},
                 {"base_radius": 0.65, "platform_radius": 0.25}, {"base_radius": 0.8, "platform_radius": 0.3}]
@@ -23,12 +22,8 @@ PLATFORM_OFFSET = math.pi / 3  # platform joints turned by 60 deg from the base 
 
 
 def _mechanism(name: str, design: dict | None) -> pardesign.Mechanism:
-    """The registered mechanism, or a skip while it is not registered yet."""
-    try:
-        decl = pardesign.load(name)
-    except UnknownMechanismError as e:
-        pytest.skip(f"mechanism {name!r} not registered yet: {e}")
-    return pardesign.Mechanism(decl, design)
+    """The registered mechanism (an unregistered one fails the test: both are shipped)."""
+    return pardesign.Mechanism(pardesign.load(name), design)
 
 
 def _rot(phi: float) -> np.ndarray:
