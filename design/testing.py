@@ -94,7 +94,10 @@ def run_main(*args: str, cwd: str | Path | None = None) -> subprocess.CompletedP
         if cwd is not None:
             os.chdir(cwd)
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            code = main(list(args))
+            try:
+                code = main(list(args))
+            except SystemExit as exc:  # --help and --version end the parse with an exit
+                code = exc.code if isinstance(exc.code, int) else 0
     finally:
         os.chdir(before)
     return subprocess.CompletedProcess(["pardesign", *args], code, out.getvalue(), err.getvalue())

@@ -15,7 +15,7 @@ from pardesign.analysis.consistency import run_checks
 from pardesign.errors import DeclarationError
 from pardesign.model import inertia, symbolic as sm
 from pardesign.model.declaration import MechanismDeclaration, Parameter, TaskSpace, placement
-from pardesign.testing import run_cli
+from pardesign.testing import run_main
 
 
 class Pendulum2(MechanismDeclaration):
@@ -72,10 +72,10 @@ def test_a_home_that_does_not_close_is_refused_with_its_residual():
 
 
 def test_check_command_reports_every_check(tmp_path):
-    res = run_cli("check", "puu3")
+    res = run_main("check", "puu3")
     assert res.returncode == 0, res.stderr
     assert "puu3: 6 of 6 checks passed" in res.stdout and res.stdout.count("  ok ") == 6
-    doc = json.loads(run_cli("check", "fivebar", "--json").stdout)
+    doc = json.loads(run_main("check", "fivebar", "--json").stdout)
     assert doc["ran"] == doc["passed"] == 5
     assert [c["passed"] for c in doc["checks"]].count(None) == 1  # no closed form
 

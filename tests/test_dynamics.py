@@ -147,7 +147,7 @@ def test_csv_trajectory_round_trip_and_errors(tmp_path):
 
 
 def test_dynamics_command(tmp_path):
-    from pardesign.testing import run_cli as run
+    from pardesign.testing import run_main as run
 
     res = run("dynamics", "ups3s", "--trajectory", "staicu_z", "--samples", "31", "--out", str(tmp_path))
     assert res.returncode == 0, res.stderr

@@ -86,9 +86,9 @@ def test_the_optimize_command_on_a_mechanism_without_a_closed_form(tmp_path):
     that is not there)."""
     import json
 
-    from pardesign.testing import run_cli
+    from pardesign.testing import run_main
 
-    res = run_cli("optimize", "fivebar", "--objective", "gci", "--vary", "d=0.05:0.4", "--counts", "3", "--out", str(tmp_path))
+    res = run_main("optimize", "fivebar", "--objective", "gci", "--vary", "d=0.05:0.4", "--counts", "3", "--out", str(tmp_path))
     assert res.returncode == 0, res.stdout + res.stderr
     doc = json.loads((tmp_path / "optimum.json").read_text())
     assert doc["index_path"] == "generic" and doc["result"]["feasible"] and set(doc["result"]["numeric_check"]["reasons"]) == {"feasible"}

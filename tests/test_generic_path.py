@@ -134,7 +134,7 @@ def test_a_closed_form_on_another_branch_is_never_used_silently():
 
 
 def test_a_declaration_without_a_closed_form_is_mapped_on_the_generic_path():
-    from pardesign.testing import run_cli
+    from pardesign.testing import run_main
 
     namespace: dict = {}
     import re
@@ -152,5 +152,5 @@ def test_a_declaration_without_a_closed_form_is_mapped_on_the_generic_path():
     np.testing.assert_allclose(ds["inv_kappa"].values, 1.0, rtol=1e-12)
     np.testing.assert_allclose(ds["sigma_min"].values, 1.0, rtol=1e-12)
     assert np.all(ds["coverage"].values == pytest.approx(1.0)) and np.all(ds["index_path"].values == 1)
-    res = run_cli("map", "ups3s", "--index", "gci", "--counts", "2", "--path", "nonsense", "--out", "x.nc")
+    res = run_main("map", "ups3s", "--index", "gci", "--counts", "2", "--path", "nonsense", "--out", "x.nc")
     assert res.returncode == 2 and "invalid choice" in res.stderr

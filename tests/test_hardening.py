@@ -1,5 +1,6 @@
 """Bad input is one clear line and exit 2, before any work, and leaves nothing behind
-(the cases of the hardening issue; each checks the message names the bad value)."""
+(the cases of the hardening issue; each checks the message names the bad value).
+Commands run in process (``run_main``); a subprocess only where a time-out is the point."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pardesign.testing import run_cli
+from pardesign.testing import run_cli, run_main
 
 GCI = ["--index", "gci", "--counts", "4"]
 
@@ -56,45 +57,45 @@ def _refused(res, *fragments: str) -> None:
     (["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", "--set", "r=0.05", *GCI, "--out", "s.zarr"], ["r is both varied"]),
 ])
 def test_bad_input_is_refused_before_any_work(args, fragments, tmp_path):
-    res = run_cli(*args, cwd=tmp_path, timeout=120)
+    res = run_main(*args, cwd=tmp_path)
     _refused(res, *fragments)
     assert [p.name for p in tmp_path.iterdir()] == []  # nothing written, not even a temporary
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="needs /proc, a file system where nothing can be written")
 def test_an_output_where_nothing_can_be_written_is_refused_before_the_work():
-    _refused(run_cli("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "/proc/m.zarr"), "cannot write in '/proc'")
-    _refused(run_cli("optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--out", "/proc/opt"), "cannot write in '/proc'")
+    _refused(run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "/proc/m.zarr"), "cannot write in '/proc'")
+    _refused(run_main("optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--out", "/proc/opt"), "cannot write in '/proc'")
 
 
 def test_outputs_of_the_wrong_kind_are_refused(tmp_path):
     (tmp_path / "file.zarr").write_text("not a store")
     (tmp_path / "dir.png").mkdir()
     (tmp_path / "dir.nc").mkdir()
-    _refused(run_cli("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "file.zarr", cwd=tmp_path), "is a file")
-    _refused(run_cli("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "m.nc", "--png", "dir.png", cwd=tmp_path), "is a directory")
-    _refused(run_cli("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "dir.nc", cwd=tmp_path), "is a directory")
-    _refused(run_cli("sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "file.zarr", cwd=tmp_path), "is a file")
+    _refused(run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "file.zarr", cwd=tmp_path), "is a file")
+    _refused(run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "m.nc", "--png", "dir.png", cwd=tmp_path), "is a directory")
+    _refused(run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "dir.nc", cwd=tmp_path), "is a directory")
+    _refused(run_main("sweep", "ankle_uprs", "--vary", "r=0.04:0.08:3", *GCI, "--out", "file.zarr", cwd=tmp_path), "is a file")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["dir.nc", "dir.png", "file.zarr"]
 
 
 def test_a_sweep_refuses_stores_that_are_not_its_own(tmp_path):
     args = ["sweep", "ankle_uprs", *GCI, "--threads", "--workers", "1"]
     (tmp_path / "empty.zarr").mkdir()
-    _refused(run_cli(*args, "--vary", "r=0.04:0.08:3", "--out", "empty.zarr", cwd=tmp_path), "is not a sweep store")
+    _refused(run_main(*args, "--vary", "r=0.04:0.08:3", "--out", "empty.zarr", cwd=tmp_path), "is not a sweep store")
     (tmp_path / "foreign.zarr").mkdir()
     (tmp_path / "foreign.zarr" / "zarr.json").write_text('{"zarr_format": 3, "node_type": "group", "attributes": {}}')
-    _refused(run_cli(*args, "--vary", "r=0.04:0.08:3", "--out", "foreign.zarr", cwd=tmp_path), "is not a sweep store of pardesign")
-    res = run_cli(*args, "--vary", "r=0.04:0.08:2", "--vary", "L=0.08:0.12:2", "--out", "s.zarr", cwd=tmp_path)
+    _refused(run_main(*args, "--vary", "r=0.04:0.08:3", "--out", "foreign.zarr", cwd=tmp_path), "is not a sweep store of pardesign")
+    res = run_main(*args, "--vary", "r=0.04:0.08:2", "--vary", "L=0.08:0.12:2", "--out", "s.zarr", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
-    _refused(run_cli(*args, "--vary", "L=0.08:0.12:2", "--vary", "r=0.04:0.08:2", "--out", "s.zarr", cwd=tmp_path),
+    _refused(run_main(*args, "--vary", "L=0.08:0.12:2", "--vary", "r=0.04:0.08:2", "--out", "s.zarr", cwd=tmp_path),
              "holds a sweep over (r, L); this one is over (L, r)")
-    _refused(run_cli(*args, "--vary", "r=0.04:0.08:2", "--out", "s.zarr", cwd=tmp_path), "this one is over (r)")
-    _refused(run_cli(*args, "--vary", "r=0.04:0.08:2", "--vary", "L=0.08:0.12:2", "--vary", "fork_radius=0.05:0.07:2", "--out", "s.zarr",
+    _refused(run_main(*args, "--vary", "r=0.04:0.08:2", "--out", "s.zarr", cwd=tmp_path), "this one is over (r)")
+    _refused(run_main(*args, "--vary", "r=0.04:0.08:2", "--vary", "L=0.08:0.12:2", "--vary", "fork_radius=0.05:0.07:2", "--out", "s.zarr",
                      cwd=tmp_path), "this one is over (r, L, fork_radius)")
-    _refused(run_cli(*args, "--vary", "r=0.04:0.08:2", "--vary", "guide_offset=0:0.01:2", "--out", "s.zarr", cwd=tmp_path),
+    _refused(run_main(*args, "--vary", "r=0.04:0.08:2", "--vary", "guide_offset=0:0.01:2", "--out", "s.zarr", cwd=tmp_path),
              "this one is over (r, guide_offset)")
-    _refused(run_cli(*args, "--vary", "r=0.04:0.09:2", "--vary", "L=0.08:0.12:2", "--out", "s.zarr", cwd=tmp_path), "r values differ")
+    _refused(run_main(*args, "--vary", "r=0.04:0.09:2", "--vary", "L=0.08:0.12:2", "--out", "s.zarr", cwd=tmp_path), "r values differ")
 
 
 def test_a_sweep_store_is_locked_while_a_sweep_writes_it(tmp_path):
@@ -103,10 +104,10 @@ def test_a_sweep_store_is_locked_while_a_sweep_writes_it(tmp_path):
     args = ["sweep", "ankle_uprs", "--vary", "r=0.04:0.08:2", *GCI, "--threads", "--workers", "1", "--out", "s.zarr"]
     lock = tmp_path / ".s.zarr.lock"
     lock.write_text(str(os.getpid()))
-    _refused(run_cli(*args, cwd=tmp_path), f"another sweep (process {os.getpid()}) is writing s.zarr")
+    _refused(run_main(*args, cwd=tmp_path), f"another sweep (process {os.getpid()}) is writing s.zarr")
     assert not (tmp_path / "s.zarr").exists()
     lock.write_text("999999999")  # no such process: a killed sweep's lock is taken over
-    res = run_cli(*args, cwd=tmp_path)
+    res = run_main(*args, cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     assert not lock.exists() and (tmp_path / "s.zarr").is_dir()
 
@@ -165,37 +166,37 @@ def test_continuation_far_from_home_is_refused_in_the_api():
 def test_trajectory_time_steps_outside_a_sane_range_are_refused(steps, fragment, tmp_path):
     rows = "\n".join(f"{k * steps!r},{0.01 * k},0,0" for k in range(6))
     (tmp_path / "t.csv").write_text("t,alpha1,alpha2,alpha3\n" + rows + "\n")
-    res = run_cli("dynamics", "ups3s", "--trajectory", str(tmp_path / "t.csv"), "--out", str(tmp_path / "out"))
+    res = run_main("dynamics", "ups3s", "--trajectory", str(tmp_path / "t.csv"), "--out", str(tmp_path / "out"))
     _refused(res, fragment, "line 3")
     assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize("wrench, fragment", [("1e308,0,0,0,0,0", "within +-1e+09"), ("nan,0,0,0,0,0", "six finite numbers")])
 def test_a_wrench_beyond_the_model_is_refused(wrench, fragment):
-    res = run_cli("stiffness", "puu3", f"--wrench={wrench}", "--json")
+    res = run_main("stiffness", "puu3", f"--wrench={wrench}", "--json")
     _refused(res, fragment)
     assert res.stdout == ""
 
 
 def test_stiffness_text_prints_vectors_not_python_lists():
-    res = run_cli("stiffness", "puu3", "--wrench=10,0,0,0,0,0")
+    res = run_main("stiffness", "puu3", "--wrench=10,0,0,0,0,0")
     assert res.returncode == 0, res.stderr
     line = next(l for l in res.stdout.splitlines() if "deflection" in l)
     assert "['" not in line and "'" not in line and "translation (" in line
 
 
 def test_show_and_stiffness_take_a_rotation_vector_as_the_readme_says(tmp_path):
-    res = run_cli("show", "agile_eye", "--rotvec", "0.1,0,0", "--out", str(tmp_path / "s.png"))
+    res = run_main("show", "agile_eye", "--rotvec", "0.1,0,0", "--out", str(tmp_path / "s.png"))
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "s.png").stat().st_size > 5000
-    _refused(run_cli("show", "puu3", "--rotvec", "0.1,0,0", "--out", str(tmp_path / "t.png")), "puu3 is a translation mechanism")
-    _refused(run_cli("stiffness", "agile_eye", "--rotvec", "0.1,0,0", "--pose", "0,0,0"), "either --pose or --rotvec")
+    _refused(run_main("show", "puu3", "--rotvec", "0.1,0,0", "--out", str(tmp_path / "t.png")), "puu3 is a translation mechanism")
+    _refused(run_main("stiffness", "agile_eye", "--rotvec", "0.1,0,0", "--pose", "0,0,0"), "either --pose or --rotvec")
 
 
 def test_messages_name_what_is_allowed():
-    _refused(run_cli("dynamics", "agile_eye", "--trajectory", "ankle_gait", "--out", "x"),
+    _refused(run_main("dynamics", "agile_eye", "--trajectory", "ankle_gait", "--out", "x"),
              "is for ankle_uprs, not agile_eye; for agile_eye: none built in")
-    _refused(run_cli("map", "ankle_uprs", "--index", "inertia_condition", "--out", "x.zarr"),
+    _refused(run_main("map", "ankle_uprs", "--index", "inertia_condition", "--out", "x.zarr"),
              "inertia_condition is a measure of the numeric (Pinocchio) path", "--numeric")
 
 
@@ -206,7 +207,7 @@ def test_messages_name_what_is_allowed():
     ("dynamics", ["ankle_gait for", "ankle_uprs", "staicu_general", "puu3_circle"]),
 ])
 def test_help_lists_the_names_a_user_can_give(command, names):
-    res = run_cli(command, "--help")
+    res = run_main(command, "--help")
     assert res.returncode == 0
     text = " ".join(res.stdout.split())  # argparse wraps lines
     for n in names:
@@ -224,8 +225,8 @@ def test_dynamics_through_a_type2_singularity_is_flagged(tmp_path):
     so at roll 0): the last sample is flagged in the CSV and on standard error."""
     import csv
 
-    assert run_cli("analyze", "spm_coaxial", "--pose", "0,0,0", "--json").stdout.count('"singular": true') >= 1
-    res = run_cli("dynamics", "spm_coaxial", "--trajectory", str(_roll_to_zero(tmp_path / "roll.csv")), "--out", str(tmp_path))
+    assert run_main("analyze", "spm_coaxial", "--pose", "0,0,0", "--json").stdout.count('"singular": true') >= 1
+    res = run_main("dynamics", "spm_coaxial", "--trajectory", str(_roll_to_zero(tmp_path / "roll.csv")), "--out", str(tmp_path))
     assert res.returncode == 0, res.stderr
     assert "1 of 21 samples at or near a type-II singularity" in res.stderr and "first at t = 1 s" in res.stderr
     rows = list(csv.DictReader((tmp_path / "spm_coaxial_roll.csv").read_text().splitlines()))
@@ -236,7 +237,7 @@ def test_dynamics_through_a_type2_singularity_is_flagged(tmp_path):
 def test_a_regular_trajectory_has_no_flag(tmp_path):
     import csv
 
-    res = run_cli("dynamics", "ups3s", "--trajectory", "staicu_z", "--samples", "21", "--out", str(tmp_path))
+    res = run_main("dynamics", "ups3s", "--trajectory", "staicu_z", "--samples", "21", "--out", str(tmp_path))
     assert res.returncode == 0 and "warning" not in res.stderr, res.stderr
     rows = list(csv.DictReader((tmp_path / "ups3s_staicu_z.csv").read_text().splitlines()))
     assert all(r["singular"] == "0" for r in rows)
@@ -303,14 +304,14 @@ def test_actuator_stiffness_is_settable_and_printed():
     them doubles every principal stiffness; a count that fits no actuator set is refused."""
     import json
 
-    one = json.loads(run_cli("stiffness", "puu3", "--rigid-links", "--actuator-stiffness", "1e6", "--json").stdout)
-    two = json.loads(run_cli("stiffness", "puu3", "--rigid-links", "--actuator-stiffness", "2e6,2e6,2e6", "--json").stdout)
+    one = json.loads(run_main("stiffness", "puu3", "--rigid-links", "--actuator-stiffness", "1e6", "--json").stdout)
+    two = json.loads(run_main("stiffness", "puu3", "--rigid-links", "--actuator-stiffness", "2e6,2e6,2e6", "--json").stdout)
     assert [a["stiffness"] for a in two["model"]["actuator_stiffness"]] == [2e6] * 3
     k1 = np.array(one["principal_stiffness"]["translational_N_per_m"])
     k2 = np.array(two["principal_stiffness"]["translational_N_per_m"])
     np.testing.assert_allclose(k2, 2 * k1, rtol=1e-9)
-    _refused(run_cli("stiffness", "puu3", "--actuator-stiffness", "1e6,2e6"), "one positive value per actuator (3)")
-    _refused(run_cli("stiffness", "puu3", "--actuator-stiffness", "0"), "must be positive finite numbers")
+    _refused(run_main("stiffness", "puu3", "--actuator-stiffness", "1e6,2e6"), "one positive value per actuator (3)")
+    _refused(run_main("stiffness", "puu3", "--actuator-stiffness", "0"), "must be positive finite numbers")
 
 
 def test_an_unreachable_scheduler_is_refused_before_the_store_is_laid_out(tmp_path):
@@ -340,7 +341,7 @@ def test_an_existing_directory_that_is_not_a_store_is_never_replaced(tmp_path):
     folder = tmp_path / "results.zarr"
     (folder / "sub").mkdir(parents=True)
     (folder / "notes.txt").write_text("precious")
-    _refused(run_cli("map", "puu3", "--vary", "R=0.4:0.6:2", *GCI, "--out", str(folder)), "is a directory that is not a Zarr store")
+    _refused(run_main("map", "puu3", "--vary", "R=0.4:0.6:2", *GCI, "--out", str(folder)), "is a directory that is not a Zarr store")
     assert (folder / "notes.txt").read_text() == "precious" and (folder / "sub").is_dir()
 
 
@@ -348,7 +349,7 @@ def test_a_trajectory_csv_with_a_byte_order_mark_is_read(tmp_path):
     """Spreadsheets write UTF-8 CSV with a byte-order mark: it is no part of the header."""
     rows = "\n".join(f"{0.1 * k!r},{0.01 * k!r},0,0" for k in range(6))
     (tmp_path / "bom.csv").write_bytes(("\ufefft,alpha1,alpha2,alpha3\n" + rows + "\n").encode("utf-8"))
-    res = run_cli("dynamics", "ups3s", "--trajectory", str(tmp_path / "bom.csv"), "--out", str(tmp_path / "out"))
+    res = run_main("dynamics", "ups3s", "--trajectory", str(tmp_path / "bom.csv"), "--out", str(tmp_path / "out"))
     assert res.returncode == 0, res.stderr
     # the values read are the file's: the same as the file without its mark, and as written
     from pardesign import mechanisms

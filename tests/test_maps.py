@@ -16,7 +16,7 @@ from pardesign.analysis.maps import workspace_map
 from pardesign.errors import StoreError
 from pardesign.io.stores import read_store, write_store
 from pardesign.analysis.workspace import box_grid
-from pardesign.testing import run_cli as run
+from pardesign.testing import run_main as run
 
 
 def _png_ok(path) -> bool:

@@ -11,7 +11,7 @@ import pytest
 import pardesign
 from pardesign import mechanisms
 from pardesign.kinematics import closure
-from pardesign.testing import random_closed, run_cli
+from pardesign.testing import random_closed, run_main
 
 
 def _parsed_configuration(mech, m, q_home: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, list[int]]:
@@ -64,11 +64,11 @@ def test_exported_mjcf_reads_back_as_the_same_mechanism(name, tmp_path, rng):
 
 
 def test_export_command_writes_the_file_and_refuses_bad_outputs(tmp_path):
-    res = run_cli("export", "ups3s", "--pose", "0.1,0,0", "--format", "mjcf", "--out", str(tmp_path / "u.xml"))
+    res = run_main("export", "ups3s", "--pose", "0.1,0,0", "--format", "mjcf", "--out", str(tmp_path / "u.xml"))
     assert res.returncode == 0, res.stderr
     m = pin.buildModelFromMJCF(str(tmp_path / "u.xml"))
     assert m.nq == pardesign.Mechanism(pardesign.load("ups3s")).model.nq
-    res = run_cli("export", "ups3s", "--format", "mjcf", "--out", str(tmp_path / "u.urdf"))
+    res = run_main("export", "ups3s", "--format", "mjcf", "--out", str(tmp_path / "u.urdf"))
     assert res.returncode == 2 and "must end in .xml" in res.stderr
-    res = run_cli("export", "ups3s", "--format", "mjcf", "--out", str(tmp_path / "missing" / "u.xml"))
+    res = run_main("export", "ups3s", "--format", "mjcf", "--out", str(tmp_path / "missing" / "u.xml"))
     assert res.returncode == 2 and "does not exist" in res.stderr

@@ -20,7 +20,7 @@ from pardesign.errors import MechanismFileError
 from pardesign.io import PlacementParameter, from_mjcf
 from pardesign.io.mjcf import write_mjcf
 from pardesign.kinematics import closure, velocity
-from pardesign.testing import pose_offset, random_closed, reduced, run_cli
+from pardesign.testing import pose_offset, random_closed, reduced, run_cli, run_main
 
 KINEMATIC = ["inv_kappa", "manipulability"]
 FIVEBAR_PARAMETERS = [PlacementParameter("l1", ("C1", "C2"), "length", 0.1, 0.5),
@@ -116,9 +116,9 @@ def test_home_continues_to_a_new_design_on_the_files_branch(tmp_path):
 def test_cli_optimizes_an_imported_file_over_named_placements(tmp_path):
     _, path = _exported("fivebar", tmp_path)
     common = ["--objective", "gci", "--vary", "l1=0.2:0.35", "--vary", "l2=0.25:0.4", "--counts", "6", "--starts", "2"]
-    imported = run_cli("optimize", str(path), "--length", "l1=C1+C2:0.1:0.5",
+    imported = run_main("optimize", str(path), "--length", "l1=C1+C2:0.1:0.5",
                        "--length", "l2=P_anchor1+P_anchor2+platform:0.1:0.6", *common, "--out", str(tmp_path / "a"))
-    registered = run_cli("optimize", "fivebar", *common, "--out", str(tmp_path / "b"))
+    registered = run_main("optimize", "fivebar", *common, "--out", str(tmp_path / "b"))
     assert imported.returncode == 0 and registered.returncode == 0, imported.stderr + registered.stderr
     a = json.loads((tmp_path / "a" / "optimum.json").read_text())["result"]
     b = json.loads((tmp_path / "b" / "optimum.json").read_text())["result"]
@@ -134,10 +134,10 @@ def test_cli_analyzes_a_file_with_its_own_task(tmp_path):
     start, end = text.index("<custom>"), text.index("</custom>") + len("</custom>")
     bare = tmp_path / "bare.xml"
     bare.write_text(text[:start] + text[end:])
-    missing = run_cli("analyze", str(bare))
+    missing = run_main("analyze", str(bare))
     assert missing.returncode == 2 and "name the task" in missing.stderr and "Traceback" not in missing.stderr
     acts = ",".join(pardesign.Mechanism(mechanisms.get("agile_eye")).model.actuated_joints)
-    out = run_cli("analyze", str(bare), "--task", "orientation", "--actuated", acts, "--pose", "0.1,-0.05,0.2", "--json")
+    out = run_main("analyze", str(bare), "--task", "orientation", "--actuated", acts, "--pose", "0.1,-0.05,0.2", "--json")
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
     assert result["mobility"] == 3
@@ -145,7 +145,7 @@ def test_cli_analyzes_a_file_with_its_own_task(tmp_path):
     ours = pardesign.Mechanism(mechanisms.get("agile_eye"))
     ref = velocity.velocity_analysis(ours, closure.inverse_kinematics(ours, [0.1, -0.05, 0.2]).q)
     assert result["condition_number"] == pytest.approx(
-        json.loads(run_cli("analyze", "agile_eye", "--pose", "0.1,-0.05,0.2", "--json").stdout)["condition_number"], rel=1e-9)
+        json.loads(run_main("analyze", "agile_eye", "--pose", "0.1,-0.05,0.2", "--json").stdout)["condition_number"], rel=1e-9)
     assert ref.mobility == 3
 
 
@@ -164,7 +164,7 @@ def test_bad_files_are_refused_with_one_clear_error(tmp_path, content, message):
     path.write_text(content)
     with pytest.raises(MechanismFileError, match=message):
         from_mjcf(path, task="point")
-    out = run_cli("analyze", str(path), "--task", "point")
+    out = run_main("analyze", str(path), "--task", "point")
     assert out.returncode == 2 and message.split("'")[0] in out.stderr and "Traceback" not in out.stderr
 
 
@@ -179,9 +179,9 @@ def test_bad_import_options_are_refused(tmp_path):
     with pytest.raises(MechanismFileError, match="different lengths"):
         from_mjcf(path, parameters=[PlacementParameter("l", ("C1", "P_anchor1"), "length", 0.1, 0.5)])
     for args, message in ((["--task", "spin"], "task 'spin' unknown"), (["--length", "l1=C1"], "must be NAME=TARGET")):
-        out = run_cli("analyze", str(path), *args)
+        out = run_main("analyze", str(path), *args)
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
-    out = run_cli("analyze", "fivebar", "--task", "point")
+    out = run_main("analyze", "fivebar", "--task", "point")
     assert out.returncode == 2 and "apply to an MJCF file" in out.stderr
 
 
@@ -222,13 +222,13 @@ def test_a_foreign_point_task_takes_the_mobility_and_a_workspace_box(tmp_path):
     bare.write_text(text[: text.index("<custom>")] + text[text.index("</custom>") + len("</custom>"):])
     decl = from_mjcf(bare, task="point", actuated=["A1", "A2"], workspace=[(-0.05, 0.05), (0.3, 0.4)])
     assert decl.task.names == ("x", "y") and decl.prescribed_workspace == ((-0.05, 0.05), (0.3, 0.4))
-    out = run_cli("optimize", str(bare), "--task", "point", "--actuated", "A1,A2", "--box", "x=-0.05:0.05",
+    out = run_main("optimize", str(bare), "--task", "point", "--actuated", "A1,A2", "--box", "x=-0.05:0.05",
                   "--box", "y=0.3:0.4", "--length", "l1=C1+C2:0.1:0.5", "--objective", "gci", "--vary", "l1=0.2:0.3",
                   "--counts", "4", "--starts", "2", "--out", str(tmp_path / "o"))
     assert out.returncode == 0, out.stderr
-    out = run_cli("analyze", str(bare), "--task", "point", "--actuated", "A1")
+    out = run_main("analyze", str(bare), "--task", "point", "--actuated", "A1")
     assert out.returncode == 2 and "mobility 2 but 1 actuated joint" in out.stderr
-    out = run_cli("analyze", str(bare), "--task", "orientation", "--actuated", "A1,A2")
+    out = run_main("analyze", str(bare), "--task", "orientation", "--actuated", "A1,A2")
     assert out.returncode == 2 and "task 'orientation' with 3 coordinates" in out.stderr
 
 

@@ -22,7 +22,7 @@ from pardesign.synthesis.optimization import (
     solve_ipopt,
     solve_multistart,
 )
-from pardesign.testing import run_cli as run
+from pardesign.testing import run_main as run
 
 
 @pytest.mark.parametrize("name, vary, counts", [

@@ -135,7 +135,7 @@ def test_torque_distribution_of_the_five_leg_spm():
 def test_stiffness_command(tmp_path):
     import json
 
-    from pardesign.testing import run_cli as run
+    from pardesign.testing import run_main as run
 
     res = run("stiffness", "spm_coaxial", "--wrench", "30,30,30,0,0,0", "--method", "msa", "--json")
     assert res.returncode == 0, res.stderr

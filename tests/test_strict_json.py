@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pardesign.io.documents import dumps, write_json
-from pardesign.testing import run_cli
+from pardesign.testing import run_main
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 
@@ -41,18 +41,18 @@ def test_non_finite_numbers_become_null_with_their_reason(tmp_path):
     ["stiffness", "delta", "--json"],
 ])
 def test_command_output_is_strict_json(args):
-    res = run_cli(*args)
+    res = run_main(*args)
     assert res.returncode == 0, res.stderr
     strict_load(res.stdout)
 
 
 def test_rigid_stiffness_is_null_with_a_reason():
-    doc = strict_load(run_cli("stiffness", "ankle_uprs", "--json").stdout)
+    doc = strict_load(run_main("stiffness", "ankle_uprs", "--json").stdout)
     assert doc["principal_stiffness"]["translational_N_per_m"] == [None, None, None]  # the spherical joint holds O
 
 
 def test_optimum_file_is_strict_json(tmp_path):
-    res = run_cli("optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--counts", "4",
+    res = run_main("optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--counts", "4",
                   "--starts", "2", "--out", str(tmp_path))
     assert res.returncode == 0, res.stderr
     doc = strict_load((tmp_path / "optimum.json").read_text())

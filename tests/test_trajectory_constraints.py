@@ -18,7 +18,7 @@ from pardesign.analysis.dynamics import inverse_dynamics
 from pardesign.errors import OptimizationError
 from pardesign.synthesis import optimization as opt
 from pardesign.synthesis.trajectory_constraints import TrajectoryConstraint, TrajectoryObjective, TrajectorySpec
-from pardesign.testing import run_cli
+from pardesign.testing import run_main
 
 SAMPLES = 41  # below the compile threshold (50): the CasADi VM, no compile time in the tests
 VARY = [("r", 0.04, 0.08), ("L", 0.08, 0.12)]
@@ -104,9 +104,9 @@ def test_malformed_trajectory_constraints_and_objectives_are_refused(parse, text
 
 def test_cli_names_the_bad_actuator_and_trajectory(tmp_path):
     base = ["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--counts", "3", "--out", str(tmp_path)]
-    out = run_cli(*base, "--constraint", "peak_force[ankle_gait,R_foot]<=1")
+    out = run_main(*base, "--constraint", "peak_force[ankle_gait,R_foot]<=1")
     assert out.returncode == 2 and "'R_foot' is not an actuated joint; allowed: R_motor, P_slider" in out.stderr
-    out = run_cli(*base, "--constraint", "peak_force[staicu_z]<=1")
+    out = run_main(*base, "--constraint", "peak_force[staicu_z]<=1")
     assert out.returncode == 2 and "is for ups3s, not ankle_uprs" in out.stderr
 
 
@@ -181,14 +181,14 @@ def test_trajectory_objectives_without_a_meaning_are_refused(text, message):
 def test_cli_minimises_a_trajectory_objective_and_writes_its_map(tmp_path):
     base = ["optimize", "ankle_uprs", "--vary", "r=0.04:0.08", "--vary", "L=0.08:0.12", "--counts", "3",
             "--trajectory-samples", str(SAMPLES), "--starts", "1", "--out", str(tmp_path)]
-    out = run_cli(*base, "--objective", "rms_force[ankle_gait,P_slider]")
+    out = run_main(*base, "--objective", "rms_force[ankle_gait,P_slider]")
     assert out.returncode == 0, out.stderr
     doc = json.loads((tmp_path / "optimum.json").read_text())
     assert doc["objective"] == "rms_force[ankle_gait,P_slider] (minimised)"
     assert doc["result"]["numeric_check"]["trajectories"]["objective rms_force[ankle_gait,P_slider]"] == pytest.approx(
         doc["result"]["objective"], rel=1e-9)
     assert (tmp_path / "optimum.png").stat().st_size > 0
-    bad = run_cli(*base, "--objective", "peak_force[ankle_gait]")
+    bad = run_main(*base, "--objective", "peak_force[ankle_gait]")
     assert bad.returncode == 2 and "name one: peak_force[ankle_gait,R_motor]" in bad.stderr and "Traceback" not in bad.stderr
 
 
