@@ -74,4 +74,6 @@ def mechanism_names() -> list[str]:
 def close(mech: Mechanism, pose: "Sequence[float] | np.ndarray") -> ClosureResult:
     """Close the loops of ``mech`` at task coordinates ``pose`` (continuation from home):
     the configuration ``q``, the residual and the iterations, or a ``ClosureError``."""
-    return _inverse_kinematics(mech, pose)
+    from pardesign.model.mechanism import require_mechanism
+
+    return _inverse_kinematics(require_mechanism(mech, "close"), pose)

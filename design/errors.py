@@ -68,6 +68,11 @@ class SingularPoseError(MechanismError):
     """A computation that needs a non-singular pose was asked at a singular one."""
 
 
+class NonFiniteResultError(MechanismError, ArithmeticError):
+    """A result that is not finite because the model's numbers overflow (a mass of 1e308
+    kg, say): refused, never written as NaN."""
+
+
 class IndexSetupError(MechanismError):
     """An unknown performance index, a bad index setting, or a mechanism that lacks what
     an index needs (e.g. the closed-form inverse kinematics of the fast path)."""

@@ -30,6 +30,11 @@ def names() -> list[str]:
 def get(name: str) -> MechanismDeclaration:
     """A fresh declaration of the named mechanism."""
     factories = _factories()
+    if not isinstance(name, str):
+        raise UnknownMechanismError(f"a mechanism name is a str, not {type(name).__name__} {name!r}; allowed: {', '.join(factories)}")
+    if name not in factories and name.lower().endswith(".xml"):
+        raise UnknownMechanismError(f"{name!r} is a file name, not a registered mechanism: read an MJCF file with "
+                                    f"pardesign.io.from_mjcf({name!r}); registered: {', '.join(factories)}")
     if name not in factories:
         raise UnknownMechanismError(f"unknown mechanism {name!r}{did_you_mean(name, list(factories))}; "
                                     f"allowed: {', '.join(factories)}")

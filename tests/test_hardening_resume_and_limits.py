@@ -285,7 +285,11 @@ def test_a_full_disk_is_one_line_and_leaves_the_previous_output(args, limit, tmp
     before = {p.relative_to(tmp_path): p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
     with _FileSizeLimit(limit):
         res = run_main(*[a.replace("OUT", "second") for a in args], cwd=tmp_path)
-    _one_line_error(res, 3, "cannot write", "File too large")
+    # the error is one line; before it, a long command may have reported its progress (indented lines)
+    lines = res.stderr.rstrip("\n").splitlines()
+    assert res.returncode == 3 and "Traceback" not in res.stderr, res.stderr
+    assert lines[-1].startswith("error: cannot write") and "File too large" in lines[-1], res.stderr
+    assert all(line.startswith("  ") for line in lines[:-1]), res.stderr
     after = {p.relative_to(tmp_path): p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
     assert after == before  # no temporary left, nothing replaced by half of a new one
 
@@ -423,3 +427,164 @@ def test_sweep_settings_of_the_wrong_type_are_refused(tmp_path):
     with pytest.raises(SweepError, match="chunk 0 must be an integer >= 1"):
         run_sweep(mechanisms.get("ankle_uprs"), SWEEP, ["gci"], tmp_path / "s.zarr", chunk=0)
     assert list(tmp_path.iterdir()) == []
+
+
+# ---- found in a hostile pass over every command and entry point --------------------------
+
+def _exported_fivebar(tmp_path: Path, *extra: str) -> Path:
+    out = tmp_path / "f.xml"
+    res = run_main("export", "fivebar", "--format", "mjcf", "--out", str(out), *extra)
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def test_an_exported_box_is_the_box_the_file_reads_back_with(tmp_path):
+    """`export --box` wrote the box, and the import used the borrowed mechanism's instead."""
+    first = _exported_fivebar(tmp_path)
+    boxed = tmp_path / "boxed.xml"
+    assert run_main("export", str(first), "--box", "x=-0.01:0.01", "--box", "y=0.34:0.36", "--format", "mjcf",
+                    "--out", str(boxed)).returncode == 0
+    from pardesign.io.mjcf_import import from_mjcf
+
+    assert from_mjcf(boxed).prescribed_workspace == ((-0.01, 0.01), (0.34, 0.36))
+    res = run_main("map", str(boxed), "--index", "gci", "--counts", "2", "--out", "m.nc", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    grid = xr.open_dataset(tmp_path / "m.nc")
+    np.testing.assert_allclose(grid["x"].values, [-0.005, 0.005])
+    np.testing.assert_allclose(grid["y"].values, [0.345, 0.355])
+
+
+@pytest.mark.parametrize("pattern, replacement, fragment", [
+    (r'(<body name="A1"[^>]*?) pos="[^"]*"', r'\1 pos="-0.1 0"', "holds 2 numbers; it takes 3"),
+    (r'(<body name="A1"[^>]*?) pos="[^"]*"', r'\1 pos="-0.1 0 0 7 8"', "holds 5 numbers; it takes 3"),
+    (r'(<joint name="A1"[^>]*?) axis="[^"]*"', r'\1 axis="0 0 0"', "has zero length"),
+    (r'mass="[^"]*"', 'mass="-0.78"', "a mass is not negative"),
+    (r'mass="[^"]*"', 'mass="1e308"', "at most 1e+09"),
+    (r'(fullinertia|diaginertia)="[^"]*"', 'fullinertia="-1 -1 -1 0 0 0"', "is not an inertia"),
+])
+def test_mjcf_values_pinocchio_would_misread_are_refused(tmp_path, pattern, replacement, fragment):
+    import re
+
+    text = _exported_fivebar(tmp_path).read_text()
+    changed = re.sub(pattern, replacement, text, count=1)
+    assert changed != text
+    (tmp_path / "bad.xml").write_text(changed)
+    _one_line_error(run_main("analyze", str(tmp_path / "bad.xml")), 2, fragment)
+
+
+def test_forces_that_overflow_are_refused_not_written_as_nan():
+    from pardesign.analysis import dynamics, trajectories
+    from pardesign.errors import NonFiniteResultError
+    from pardesign.mechanisms.ups3s import Ups3s
+
+    class Overweight(Ups3s):
+        def build(self, b, p):
+            body = b.body
+            b.body = lambda joint, mass, *rest, **kw: body(joint, mass * 1e307, *rest, **kw)  # beyond floating point
+            super().build(b, p)
+
+    mech = pardesign.Mechanism(Overweight())
+    with pytest.raises(NonFiniteResultError, match="joint forces at t = 0 s are not finite"):
+        dynamics.inverse_dynamics(mech, trajectories.builtin("staicu_z", "ups3s", 11))
+
+
+def test_a_stroke_margin_is_bounded_and_needs_strokes(tmp_path):
+    from pardesign.errors import OptimizationError
+    from pardesign.synthesis.optimization import Problem
+
+    with pytest.raises(OptimizationError, match=r"stroke margin 1e\+200 must be a number in 0..1000"):
+        Problem(mechanisms.get("ankle_uprs"), "gci", [("r", 0.04, 0.08)], stroke_margin=1e200)
+    res = run_main("optimize", "fivebar", "--objective", "gci", "--vary", "l1=0.2:0.3", "--counts", "3", "--stroke-margin", "0.1",
+                   "--out", "o", cwd=tmp_path)
+    _one_line_error(res, 2, "turn fully and have no stroke")
+
+
+def test_a_sweep_chunk_past_the_designs_is_clamped_not_allocated(tmp_path):
+    summary = run_sweep(mechanisms.get("ankle_uprs"), SWEEP, ["gci"], tmp_path / "s.zarr", counts=4, chunk=10**11, workers=1,
+                        processes=False)
+    assert summary["chunks"] == 1
+    assert xr.open_zarr(tmp_path / "s.zarr", consolidated=False).attrs["chunk"] == 5
+
+
+def test_a_box_whose_width_overflows_is_refused():
+    with pytest.raises(WorkspaceError, match="and a finite width"):
+        pardesign.box_grid(pardesign.load("fivebar"), [(-1e308, 1e308), (0.3, 0.4)], counts=3)
+
+
+def test_velocity_analysis_refuses_a_configuration_that_does_not_close():
+    """An open chain's measures are not the mechanism's: zeros gave mobility 3 for the 2-DoF five-bar."""
+    from pardesign.errors import ClosureError, PoseError
+
+    mech = pardesign.Mechanism(pardesign.load("fivebar"))
+    with pytest.raises(ClosureError, match="does not close the loops"):
+        pardesign.velocity_analysis(mech, np.zeros(4))
+    with pytest.raises(PoseError, match="expected a vector of nq = 4"):
+        pardesign.velocity_analysis(mech, np.zeros(2))
+    closed = pardesign.close(mech, [0.0, 0.35])
+    assert pardesign.velocity_analysis(mech, list(closed.q)).mobility == 2  # a list of the right length is a configuration
+
+
+def test_a_grid_of_another_mechanism_is_refused():
+    fivebar, ankle = pardesign.load("fivebar"), pardesign.load("ankle_uprs")
+    from pardesign.errors import IndexSetupError
+
+    with pytest.raises(IndexSetupError, match=r"the grid is over \(theta_x, theta_y\) but fivebar's task is \(x, y\)"):
+        pardesign.GlobalIndex(pardesign.index_model(fivebar), pardesign.box_grid(ankle, counts=3), ["gci"])
+
+
+@pytest.mark.parametrize("call, error, fragment", [
+    (lambda: pardesign.load(["fivebar"]), "UnknownMechanismError", "a mechanism name is a str"),
+    (lambda: pardesign.load("robot.xml"), "UnknownMechanismError", "pardesign.io.from_mjcf('robot.xml')"),
+    (lambda: pardesign.close("fivebar", [0, 0.35]), "DeclarationError", "close takes a Mechanism"),
+    (lambda: pardesign.close(pardesign.load("fivebar"), [0, 0.35]), "DeclarationError", "close takes a Mechanism"),
+    (lambda: pardesign.velocity_analysis(pardesign.load("fivebar"), np.zeros(4)), "DeclarationError", "takes a Mechanism"),
+    (lambda: pardesign.box_grid("fivebar"), "DeclarationError", "box_grid takes a mechanism declaration"),
+    (lambda: pardesign.index_model("fivebar"), "DeclarationError", "index_model takes a mechanism declaration"),
+    (lambda: pardesign.index_model(pardesign.load("fivebar"), settings="x"), "IndexSetupError", "must be an IndexSettings"),
+    (lambda: pardesign.WorkspaceMean(pardesign.load("fivebar"), ["gci"], wrt=["l1"]), "IndexSetupError", "one index name"),
+    (lambda: pardesign.WorkspaceMean(pardesign.load("fivebar"), "gci", wrt=None), "DesignParameterError", "list of design parameter"),
+    (lambda: pardesign.GlobalIndex(pardesign.load("fivebar"), None, ["gci"]), "IndexSetupError", "takes an index model"),
+    (lambda: pardesign.GlobalIndex(pardesign.index_model(pardesign.load("fivebar")), None, ["gci"]), "IndexSetupError",
+     "takes a task grid"),
+    (lambda: pardesign.GlobalIndex(pardesign.index_model(pardesign.load("fivebar")), pardesign.box_grid(pardesign.load("fivebar"),
+     counts=2), ["gci", "inv_kappa"]), "IndexSetupError", "is given twice (as inv_kappa)"),
+])
+def test_api_entry_points_refuse_wrong_arguments_with_project_errors(call, error, fragment):
+    import pardesign.errors as errors
+
+    with pytest.raises(getattr(errors, error)) as info:
+        call()
+    assert fragment in str(info.value)
+
+
+def test_a_global_index_checks_its_designs():
+    fivebar = pardesign.load("fivebar")
+    gi = pardesign.GlobalIndex(pardesign.index_model(fivebar), pardesign.box_grid(fivebar, counts=2), ["gci"], gradient=False)
+    assert gi.evaluate({}).values[0] == gi.evaluate(fivebar.resolve_design()).values[0]  # the defaults complete a design
+    with pytest.raises(DesignParameterError, match="mapping of parameter names"):
+        gi.evaluate([0.3])  # type: ignore[arg-type]
+    with pytest.raises(DesignParameterError, match="must hold 4 finite numbers, one per d, l1, l2, home_height"):
+        gi.evaluate_vector(np.full(3, 0.2))
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["analyze", "fivebar", "--json", "--json"], "--json is given twice"),
+    (["map", "fivebar", "--vary", "l1=0.2:0.2:2", "--index", "gci", "--out", "m.zarr"], "2 values of one design (LO = HI)"),
+    (["map", "fivebar", "--index", "gci", "inv_kappa", "--counts", "3", "--out", "m.nc"], "index 'inv_kappa' is given twice"),
+    (["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--pareto", "gci:3", "--out", "o"],
+     "not against itself"),
+    (["stiffness", "fivebar", "--actuator-stiffness", "1e308"], "each spring must be in 1e-06..1e+15"),
+])
+def test_flags_that_would_be_ignored_or_doubled_are_refused(args, fragment, tmp_path):
+    _one_line_error(run_main(*args, cwd=tmp_path), 2, fragment)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_samples_with_a_trajectory_file_and_two_boxes_for_a_file_are_refused(tmp_path):
+    (tmp_path / "t.csv").write_text(_trajectory_text(6))
+    res = run_main("dynamics", "ups3s", "--trajectory", str(tmp_path / "t.csv"), "--samples", "5", "--out", "d", cwd=tmp_path)
+    _one_line_error(res, 2, "--samples 5 applies to built-in trajectories")
+    f = _exported_fivebar(tmp_path)
+    res = run_main("map", str(f), "--box", "x=-0.01:0.01", "--box", "y=0.34:0.36", "--workspace", "x=-0.01:0.01",
+                   "--index", "gci", "--out", "w.nc", cwd=tmp_path)
+    _one_line_error(res, 2, "--workspace and --box both give the task box")

@@ -26,6 +26,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from pardesign.errors import NonFiniteResultError
 import pinocchio as pin
 
 from pardesign.kinematics import closure
@@ -134,6 +136,10 @@ def inverse_dynamics(mech: Mechanism, traj: Trajectory, motion: Motion | None = 
     for k in range(N):
         q, v, a = motion.q[k], motion.v[k], motion.a[k]
         tau_tree = pin.rnea(pm.model, pm.data, q, v, a).copy()
+        if not np.all(np.isfinite(tau_tree)):  # an overflow (masses, inertias or rates beyond floating point) is no force
+            raise NonFiniteResultError(
+                f"{mech.name}: the joint forces at t = {traj.t[k]:g} s are not finite (the model's masses, inertias or "
+                f"the motion's rates overflow: largest body mass {max(float(i.mass) for i in pm.model.inertias):.3g} kg)")
         Jc = pm.constraint_jacobian(q)
         Nul = null_space(Jc)
         A = Nul.T @ S

@@ -26,9 +26,9 @@ import numpy as np
 
 from pardesign.codegen import BufferedCall, compiled
 from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
-from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_index
+from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_indices
 from pardesign.analysis.workspace import TaskGrid, box_grid
-from pardesign.errors import DesignParameterError, InfeasibleDesignError
+from pardesign.errors import DesignParameterError, IndexSetupError, InfeasibleDesignError
 from pardesign.model.declaration import MechanismDeclaration, require_declaration
 from pardesign.model.kernel import Reason
 
@@ -60,8 +60,18 @@ class GlobalIndex:
     ``last_reason``)."""
 
     def __init__(self, model: IndexModel, grid: TaskGrid, names: Sequence[str], gradient: bool = True, native: bool = True):
+        if not isinstance(model, IndexModel):
+            raise IndexSetupError(f"GlobalIndex takes an index model (pardesign.index_model(declaration, design)), not "
+                                  f"{type(model).__name__}")
+        if not isinstance(grid, TaskGrid):
+            raise IndexSetupError(f"GlobalIndex takes a task grid (pardesign.box_grid(declaration, ...)), not {type(grid).__name__}")
+        task = model.declaration.task
+        if grid.names != tuple(task.names) or grid.units != tuple(task.units):
+            raise IndexSetupError(f"the grid is over ({', '.join(grid.names)}) but {model.declaration.name}'s task is "
+                                  f"({', '.join(task.names)}): build it with box_grid({model.declaration.name} declaration)")
+        resolved = resolve_indices(names)
         self.model, self.grid = model, grid
-        self.names = tuple(resolve_index(n) for n in names)
+        self.names = tuple(resolved)
         self.gradient = gradient
         w = ca.SX.sym("w")
         feasible = model.reason == int(Reason.FEASIBLE)
@@ -103,6 +113,14 @@ class GlobalIndex:
 
     def evaluate_vector(self, p: np.ndarray) -> GlobalValues:
         """Global values at a vector of the model's continuous parameters."""
+        try:
+            p = np.asarray(p, dtype=float)
+        except (TypeError, ValueError):
+            raise DesignParameterError(f"parameter vector {p!r:.60} must be numbers") from None
+        names = [prm.name for prm in self.model.parameters]
+        if p.shape != (len(names),) or not np.all(np.isfinite(p)):
+            raise DesignParameterError(f"parameter vector of shape {p.shape} must hold {len(names)} finite numbers, one per "
+                                       f"{', '.join(names)}")
         if self.closure is None:
             out = self.function(self._points, self._weights, p)
         else:
@@ -122,6 +140,7 @@ class GlobalIndex:
     def evaluate(self, design: Mapping[str, float]) -> GlobalValues:
         """Global values at a (resolved) design; ``InfeasibleDesignError`` if no pose of
         the workspace is feasible."""
+        design = self.model.declaration.resolve_design(design)  # checked, and completed by the defaults
         res = self.evaluate_vector(self.model.parameter_vector(design))
         if res.coverage == 0:
             raise InfeasibleDesignError(f"no pose of the workspace is feasible for {self.model.declaration.name} at this design")
@@ -143,7 +162,9 @@ class WorkspaceMean:
                  design: Mapping[str, float] | None = None, workspace: Sequence[tuple[float, float]] | None = None,
                  counts: int | Sequence[int] = 20, settings: IndexSettings | None = None):
         self.declaration = require_declaration(declaration, "WorkspaceMean")
-        if isinstance(wrt, str) or not all(isinstance(n, str) for n in wrt):
+        if not isinstance(index, str):
+            raise IndexSetupError(f"index {index!r:.60} must be one index name (a str), e.g. 'gci'")
+        if isinstance(wrt, str) or not isinstance(wrt, (list, tuple)) or not all(isinstance(n, str) for n in wrt):
             raise DesignParameterError(f"wrt {wrt!r} must be a list of design parameter names, e.g. [{wrt!r}]"
                                        if isinstance(wrt, str) else f"wrt {wrt!r} must be a list of design parameter names")
         if len(set(wrt)) != len(wrt) or not wrt:

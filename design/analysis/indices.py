@@ -68,7 +68,7 @@ import numpy as np
 from pardesign.caching import ValueCache
 from pardesign.model import symbolic as sm
 from pardesign.model.casadi_twin import CasadiTwin, twin_of
-from pardesign.model.declaration import MechanismDeclaration
+from pardesign.model.declaration import MechanismDeclaration, require_declaration
 from pardesign.errors import IndexSetupError, did_you_mean
 from pardesign.model.mechanism import homogenised, task_rate_map_expr
 from pardesign.model.spectra import eigenvalues
@@ -138,6 +138,9 @@ NUMERIC_MEASURES = ("type1_inverse_condition", "type2_inverse_condition", "inert
 
 def resolve_index(name: str) -> str:
     """Canonical local index name, or an error naming the allowed ones."""
+    if not isinstance(name, str):
+        raise IndexSetupError(f"an index name is a str, not {type(name).__name__} {name!r:.60}; allowed: "
+                              + ", ".join(list(LOCAL_INDICES) + list(ALIASES)))
     canonical = ALIASES.get(name, name)
     if canonical in NUMERIC_MEASURES:
         raise IndexSetupError(f"{name} is a measure of the numeric (Pinocchio) path, not an index: a workspace map "
@@ -146,6 +149,20 @@ def resolve_index(name: str) -> str:
         allowed = ", ".join(list(LOCAL_INDICES) + list(ALIASES))
         raise IndexSetupError(f"unknown index {name!r}{did_you_mean(name, list(LOCAL_INDICES) + list(ALIASES))}; allowed: {allowed}")
     return canonical
+
+
+def resolve_indices(names: Sequence[str]) -> list[str]:
+    """Canonical names of a list of indices, each once (``gci`` and ``inv_kappa`` are one
+    index: naming it twice is refused, not averaged into two equal columns)."""
+    if isinstance(names, str) or not names:
+        raise IndexSetupError(f"indices {names!r:.60} must be a non-empty list of index names, e.g. ['gci']")
+    out: list[str] = []
+    for n in names:
+        canonical = resolve_index(n)
+        if canonical in out:
+            raise IndexSetupError(f"index {n!r} is given twice (as {canonical}); give each index once")
+        out.append(canonical)
+    return out
 
 
 @dataclass(frozen=True)
@@ -573,6 +590,9 @@ def index_model(declaration: MechanismDeclaration, design: Mapping[str, float] |
                 settings: IndexSettings | None = None, path: str | None = None) -> IndexModel:
     """The index model of a declaration with the structural parameters of ``design``, on
     ``path`` (default: the closed form where the declaration has one, else generic)."""
+    declaration = require_declaration(declaration, "index_model")
+    if settings is not None and not isinstance(settings, IndexSettings):
+        raise IndexSetupError(f"settings {settings!r:.60} must be an IndexSettings (or None for the defaults)")
     structural = declaration.structural_design(declaration.resolve_design(design))
     settings = settings or IndexSettings()
     path = path or available_paths(declaration)[0]

@@ -33,7 +33,7 @@ from pardesign.analysis.indices import (
     available_paths,
     index_model,
     index_unit,
-    resolve_index,
+    resolve_indices,
 )
 from pardesign.analysis.paths import choose_path, path_for_indices, sample_poses
 from pardesign.errors import IndexSetupError
@@ -87,6 +87,8 @@ def parse_vary(text: str, declaration: MechanismDeclaration) -> tuple[str, np.nd
         raise DesignParameterError(f"--vary {text!r}: LO must not exceed HI (a grid runs upwards)")
     if n == 1 and lo != hi:
         raise DesignParameterError(f"--vary {text!r}: one value (N = 1) needs LO = HI; give N >= 2 to span {lo:g}..{hi:g}, or --set {name}=VALUE")
+    if n > 1 and lo == hi:
+        raise DesignParameterError(f"--vary {text!r}: {n} values of one design (LO = HI); give HI > LO, or --set {name}={lo:g}")
     prm.check(lo)
     prm.check(hi)
     values = np.linspace(lo, hi, n)
@@ -105,7 +107,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
     base design), the generic path elsewhere; ``"closed-form"`` or ``"generic"`` forces
     one (a forced closed form that disagrees leaves the design NaN, status 3)."""
     settings = (settings or IndexSettings()).with_length(declaration)
-    names = [resolve_index(i) for i in indices]
+    names = resolve_indices(indices)
     path = path_for_indices(path, names)
     base_design = declaration.resolve_design(base)
     grid = box_grid(declaration, bounds, counts, base_design)
@@ -186,7 +188,7 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     its type-I and type-II inverse condition numbers and the condition number of the
     task-space inertia (slower: pose by pose). ``path`` as in ``design_map``."""
     settings = (settings or IndexSettings()).with_length(declaration)
-    names = [resolve_index(i) for i in indices]
+    names = resolve_indices(indices)
     path = path_for_indices(path, names)
     design = declaration.resolve_design(design)
     grid = box_grid(declaration, bounds, counts, design)

@@ -26,7 +26,7 @@ import numpy as np
 from pardesign.kinematics import closure
 from pardesign.analysis import dynamics
 from pardesign.kinematics import velocity as kinematics
-from pardesign.model.declaration import MechanismDeclaration
+from pardesign.model.declaration import MechanismDeclaration, require_declaration
 from pardesign.errors import ClosureError, MechanismError, WorkspaceError
 from pardesign.model.mechanism import Mechanism, task_rate_map_expr
 from pardesign.model.kernel import Reason, actuator_rate_scale
@@ -83,6 +83,7 @@ def grid_counts(declaration: MechanismDeclaration, counts: "int | Sequence[int]"
 def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, float]] | None = None,
              counts: int | Sequence[int] = 20, design: dict | None = None) -> TaskGrid:
     """Midpoint grid of a task box (default: the declaration's prescribed workspace)."""
+    declaration = require_declaration(declaration, "box_grid")
     task = declaration.task
     try:
         bounds = tuple((float(lo), float(hi)) for lo, hi in (bounds if bounds is not None else declaration.prescribed_workspace))
@@ -94,8 +95,9 @@ def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, fl
     counts = grid_counts(declaration, counts)
     axes, widths = [], []
     for (lo, hi), n, name, unit in zip(bounds, counts, task.names, task.units):
-        if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
-            raise WorkspaceError(f"workspace range of {name} [{lo:g}, {hi:g}] must be finite with high > low")
+        if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo and np.isfinite(hi - lo)):
+            raise WorkspaceError(f"workspace range of {name} [{lo:g}, {hi:g}] must be finite with high > low "
+                                 "(and a finite width)")
         if unit == "rad" and hi - lo > FULL_TURN * (1 + 1e-12):
             raise WorkspaceError(f"workspace range of {name} [{lo:g}, {hi:g}] rad is {hi - lo:.6g} rad wide, more than a full "
                                  f"turn (2 pi = {FULL_TURN:.6g}): it would count some orientations twice")

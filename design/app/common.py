@@ -18,16 +18,33 @@ from pardesign.model.mechanism import Mechanism
 from pardesign.io.documents import dumps
 
 
+def _given_once(namespace: argparse.Namespace, dest: str, option_string: str | None, value: str | None) -> None:
+    """Record that an option was given (with its ``value``, or None for a flag), refusing
+    a second time: argparse would keep the last value silently (``--pose A --pose B``
+    would analyse B)."""
+    given = namespace.__dict__.setdefault("_given_options", {})
+    if dest in given:
+        both = f" ({given[dest]!r} and {value!r})" if value is not None else ""
+        raise UsageError(f"{option_string} is given twice{both}; give it once")
+    given[dest] = value
+
+
 class StoreOnce(argparse._StoreAction):
-    """argparse's ``store``, refusing an option given twice (argparse would keep the last
-    value silently: ``--pose A --pose B`` would analyse B)."""
+    """argparse's ``store``, refusing an option given twice."""
 
     def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
                  option_string: str | None = None) -> None:
-        given = namespace.__dict__.setdefault("_given_options", {})
-        if self.dest in given:
-            raise UsageError(f"{option_string} is given twice ({given[self.dest]!r} and {values!r}); give it once")
-        given[self.dest] = values
+        _given_once(namespace, self.dest, option_string, values)
+        super().__call__(parser, namespace, values, option_string)
+
+
+class StoreTrueOnce(argparse._StoreTrueAction):
+    """argparse's ``store_true``, refusing a flag given twice (a typing slip, or two
+    scripts' options merged: said, not absorbed)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        _given_once(namespace, self.dest, option_string, None)
         super().__call__(parser, namespace, values, option_string)
 
 
@@ -39,6 +56,7 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self.register("action", None, StoreOnce)  # argument groups share this registry
         self.register("action", "store", StoreOnce)
+        self.register("action", "store_true", StoreTrueOnce)
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(f"{self.prog}: {message}")
@@ -232,6 +250,9 @@ def task_bounds(decl: MechanismDeclaration, items: Sequence[str] | None) -> list
     """``--workspace COORD=LO:HI`` items over the prescribed workspace (None: all prescribed)."""
     if not items:
         return None
+    if getattr(decl, "import_arguments", {}).get("workspace"):
+        raise UsageError("--workspace and --box both give the task box: --box sets a file's prescribed workspace, "
+                         "--workspace a box for this run; give one of them")
     bounds = dict(zip(decl.task.names, decl.prescribed_workspace))
     given: set[str] = set()
     for item in items:

@@ -67,6 +67,12 @@ _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 NUMERIC_ATTRIBUTES = {"pos", "quat", "axis", "euler", "axisangle", "xyaxes", "zaxis", "range", "ref", "mass",
                       "diaginertia", "fullinertia", "anchor", "relpose", "size", "fromto"}
 """MJCF attributes that hold numbers: checked finite before Pinocchio's parser reads them."""
+VALUE_COUNTS = {"pos": 3, "quat": 4, "axis": 3, "euler": 3, "axisangle": 4, "xyaxes": 6, "zaxis": 3, "range": 2, "ref": 1,
+                "mass": 1, "diaginertia": 3, "fullinertia": 6, "anchor": 3, "relpose": 7, "fromto": 6}
+"""How many numbers each attribute holds: Pinocchio 4.1 reads a short one past its end
+(``pos="-0.1 0"`` gave z = 2e243) and drops the extra ones of a long one."""
+NON_ZERO_VECTORS = ("axis", "quat", "zaxis")
+"""Directions that mean nothing at zero length (MuJoCo refuses them; Pinocchio reads them)."""
 
 
 @dataclass(frozen=True)
@@ -566,16 +572,45 @@ def _check_structure(root: ET.Element, path: Path) -> None:
                 values = [float(v) for v in element.attrib[attr].split()]
             except ValueError:
                 values = [math.nan]
+            name = element.get("name")
+            where = f"{path}: <{element.tag}{f' name={name!r}' if name else ''}> {attr}={element.attrib[attr][:40]!r}"
             if not values or not all(math.isfinite(v) for v in values):
                 # Pinocchio 4.1 reads such a token as uninitialised memory (e.g. pos="nan 0 0" -> 2e243)
-                name = element.get("name")
-                raise MechanismFileError(f"{path}: <{element.tag}{f' name={name!r}' if name else ''}> {attr}="
-                                         f"{element.attrib[attr]!r} must be finite numbers")
+                raise MechanismFileError(f"{where} must be finite numbers")
+            expected = VALUE_COUNTS.get(attr)
+            if expected is not None and len(values) != expected:
+                raise MechanismFileError(f"{where} holds {len(values)} numbers; it takes {expected}")
+            if attr in NON_ZERO_VECTORS and math.sqrt(sum(v * v for v in values)) < 1e-12:
+                raise MechanismFileError(f"{where} has zero length: it gives no direction")
+            if attr == "mass" and values[0] < 0:
+                raise MechanismFileError(f"{where}: a mass is not negative [kg]")
+            if attr in ("mass", "diaginertia", "fullinertia") and max(abs(v) for v in values) > MAX_MASS_OR_INERTIA:
+                raise MechanismFileError(f"{where}: at most {MAX_MASS_OR_INERTIA:g} [kg or kg m^2] (beyond, the dynamics overflow)")
+            if attr in ("diaginertia", "fullinertia") and not _inertia_is_physical(values):
+                raise MechanismFileError(f"{where} is not an inertia: its matrix must be positive semi-definite and "
+                                         "its principal moments obey the triangle inequality")
     world = root.find("worldbody")
     trees = [b.get("name", "?") for b in (world.findall("body") if world is not None else [])]
     if len(trees) > 1:
         raise MechanismFileError(f"{path}: <worldbody> holds {len(trees)} body trees ({', '.join(trees)}); hang every body from "
                                  "one top-level body (Pinocchio 4.1's parser reads only the first tree)")
+
+
+MAX_MASS_OR_INERTIA = 1e9
+"""Largest mass [kg] or inertia entry [kg m^2] read from a file."""
+
+
+def _inertia_is_physical(values: Sequence[float]) -> bool:
+    """``diaginertia`` (3) or ``fullinertia`` (6: ixx iyy izz ixy ixz iyz) of a rigid body:
+    positive semi-definite with principal moments obeying the triangle inequality (to
+    rounding), as MuJoCo checks."""
+    if len(values) == 3:
+        d = np.array(values, dtype=float)
+    else:
+        ixx, iyy, izz, ixy, ixz, iyz = values
+        d = np.linalg.eigvalsh(np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float))
+    tol = 1e-9 * max(float(np.abs(d).max()), 1e-300)
+    return bool(np.all(d >= -tol) and all(d[i] + d[(i + 1) % 3] >= d[(i + 2) % 3] - tol for i in range(3)))
 
 
 def _check_equalities(root: ET.Element, path: Path, points: Any, welds: Any) -> None:
@@ -595,9 +630,13 @@ def _stored_workspace(meta: dict[str, str], path: Path) -> tuple[tuple[float, fl
         return ()
     try:
         box = json.loads(meta["workspace"])
-        return tuple((float(lo), float(hi)) for lo, hi in box)
+        pairs = tuple((float(lo), float(hi)) for lo, hi in box)
     except (json.JSONDecodeError, TypeError, ValueError):
         raise MechanismFileError(f"{path}: metadata pardesign.workspace is not a list of (low, high) pairs") from None
+    for lo, hi in pairs:
+        if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo and math.isfinite(hi - lo)):
+            raise MechanismFileError(f"{path}: metadata pardesign.workspace range [{lo:g}, {hi:g}] must be finite with high > low")
+    return pairs
 
 
 MAX_MJCF_BYTES = 16 * 1024 * 1024
@@ -719,8 +758,10 @@ def from_mjcf(
         "characteristic_length": characteristic_length if characteristic_length is not None else (
             like_decl.characteristic_length if like_decl is not None else 1.0),
         "actuator_stiffness": tuple(actuator_stiffness) or (like_decl.actuator_stiffness if like_decl is not None else ()),
+        # the box the file carries (export --box) before the borrowed mechanism's
         "prescribed_workspace": tuple(workspace) if workspace else (
-            like_decl.prescribed_workspace if like_decl is not None else _stored_workspace(meta, path)),
+            _stored_workspace(meta, path) if meta.get("workspace") and (like_decl is None or like == meta.get("like"))
+            else like_decl.prescribed_workspace if like_decl is not None else ()),
         "import_arguments": arguments,
     }
     cls: type[ImportedMechanism] = type(f"Imported_{re.sub(r'[^A-Za-z0-9_]', '_', stem)}", (ImportedMechanism,), attrs)

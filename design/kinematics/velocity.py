@@ -31,8 +31,8 @@ import numpy as np
 import pinocchio as pin
 
 from pardesign.model.declaration import JOINT_KINDS, Builder
-from pardesign.errors import SingularPoseError
-from pardesign.model.mechanism import Mechanism
+from pardesign.errors import ClosureError, SingularPoseError
+from pardesign.model.mechanism import Mechanism, require_mechanism
 from pardesign.model.kernel import RANK_TOL, motion_rows, rank
 
 
@@ -75,6 +75,11 @@ class VelocityAnalysis:
         return float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
 
 
+CLOSED_TOLERANCE = 1e-6
+"""Largest closure residual [m or rad, max-norm] of a configuration ``velocity_analysis``
+takes as closed: the closures themselves stop at 1e-10, an open chain is far above."""
+
+
 def _measure(A: np.ndarray, ncols: int) -> SingularityMeasure:
     s = np.linalg.svd(A, compute_uv=False)
     smin = float(s[ncols - 1]) if s.size >= ncols else 0.0
@@ -98,9 +103,18 @@ def task_jacobian(mech: Mechanism, q: np.ndarray) -> np.ndarray:
 
 
 def velocity_analysis(mech: Mechanism, q: np.ndarray) -> VelocityAnalysis:
-    """Mobility, Jacobians and singularity measures at a closed configuration ``q``."""
+    """Mobility, Jacobians and singularity measures at a closed configuration ``q`` (a
+    ``ClosureError`` if ``q`` does not close the loops: the measures of an open chain are
+    not the mechanism's)."""
+    mech = require_mechanism(mech, "velocity_analysis")
+    q = mech.check_configuration(q)
     pm = mech.model
     pm.update(q)
+    residual = float(np.abs(pm.closure_residual()).max()) if pm.constraint_dim else 0.0
+    if not residual <= CLOSED_TOLERANCE:
+        raise ClosureError(f"velocity_analysis of {mech.name}: the configuration does not close the loops (residual "
+                           f"{residual:.3g} m or rad, at most {CLOSED_TOLERANCE:g}); close it first (pardesign.close)",
+                           residual, 0, "not converged")
     Jc = pm.constraint_jacobian()
     rank = numeric_rank(Jc)
     Jt = task_jacobian(mech, q)

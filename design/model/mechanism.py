@@ -33,6 +33,22 @@ def numbers_text(values: Any) -> str:
         return repr(values)
 
 
+def require_mechanism(mech: Any, where: str) -> "Mechanism":
+    """``mech`` if it is a ``Mechanism``; else a ``DeclarationError`` saying how to make one."""
+    if isinstance(mech, Mechanism):
+        return mech
+    from pardesign.errors import DeclarationError
+
+    hint = "pardesign.Mechanism(declaration, design)"
+    if isinstance(mech, MechanismDeclaration):
+        hint = f"pardesign.Mechanism({type(mech).__name__}(), design) around the declaration"
+    elif isinstance(mech, str):
+        hint = f"pardesign.Mechanism(pardesign.load({mech!r}), design)"
+    shown = repr(mech) if len(repr(mech)) <= 60 else repr(mech)[:57] + "..."
+    raise DeclarationError(f"{where} takes a Mechanism (a declaration at a design), not {shown} of type "
+                           f"{type(mech).__name__}; use {hint}")
+
+
 class Mechanism:
     """A mechanism declaration evaluated at numeric design values."""
 
@@ -65,6 +81,19 @@ class Mechanism:
         if not np.all(np.isfinite(x)):
             raise PoseError(f"pose {numbers_text(x)} is not finite; expected {self._pose_text()}")
         return x
+
+    def check_configuration(self, q: Any) -> np.ndarray:
+        """``q`` as a finite float vector of the model's nq entries, or a ``PoseError``."""
+        try:
+            v = np.asarray(q, dtype=float)
+        except (TypeError, ValueError):
+            raise PoseError(f"configuration {q!r:.60} is not a vector of numbers; {self.name} has nq = {self.model.model.nq}") from None
+        if v.ndim != 1 or v.size != self.model.model.nq:
+            raise PoseError(f"configuration of shape {v.shape} for {self.name}: expected a vector of nq = {self.model.model.nq} "
+                            "numbers (Pinocchio's layout, e.g. ClosureResult.q)")
+        if not np.all(np.isfinite(v)):
+            raise PoseError(f"configuration {numbers_text(v)} of {self.name} is not finite")
+        return v
 
     def _pose_text(self) -> str:
         return ", ".join(f"{n} [{u}]" for n, u in zip(self.task.names, self.task.units))

@@ -122,8 +122,8 @@ class Problem:
             prm.check(hi)
             if not hi > lo:
                 raise DesignParameterError(f"--vary {name}={lo}:{hi}: the upper bound must exceed the lower")
-        if not (math.isfinite(self.stroke_margin) and self.stroke_margin >= 0):
-            raise OptimizationError(f"stroke margin {self.stroke_margin!r} must be a non-negative number [m or rad]")
+        if not (math.isfinite(self.stroke_margin) and 0 <= self.stroke_margin <= MAX_STROKE_MARGIN):
+            raise OptimizationError(f"stroke margin {self.stroke_margin!r} must be a number in 0..{MAX_STROKE_MARGIN:g} [m or rad]")
         generic_needed = any(c.needs_generic_path for c in self.constraints) or (
             self.trajectory_objective is None and self.objective in GENERIC_ONLY)
         if self.path == "closed-form" and generic_needed:
@@ -197,6 +197,9 @@ class _ScaledProblem:
         model, problem = self.model, self.problem
         margins: list[ca.SX] = []
         labels: list[str] = []
+        if problem.stroke_margin > 0 and all(full_turn(j) for j in model.actuated):
+            raise OptimizationError(f"--stroke-margin {problem.stroke_margin:g}: the actuators of {problem.declaration.name} "
+                                    "turn fully and have no stroke to keep inside")
         for i, j in enumerate(model.actuated):
             if full_turn(j):  # an angle with no limit
                 continue
@@ -628,6 +631,11 @@ class _ScreenedNLP(ca.Callback):
 def _functions(problem: Problem, extra: Sequence[str] = ()) -> _GridFunctions:
     """The objective and margins of ``problem`` on its index path."""
     return _GridFunctions(problem, extra)
+
+
+MAX_STROKE_MARGIN = 1000.0
+"""Largest stroke margin [m or rad]: more than any stroke, and far larger ones leave IPOPT
+on numbers it cannot scale (1e200 ran without end)."""
 
 
 def _result(fn: _GridFunctions, method: str, status: str, zv: np.ndarray, evals: int, grads: int, iters: int, starts: int = 1) -> Result:

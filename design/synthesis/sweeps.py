@@ -33,7 +33,7 @@ from pardesign.caching import ValueCache
 from pardesign.io.atomic import atomic_output
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import InfeasibleDesignError, MechanismError, OutputWriteError, StoreError, SweepError
-from pardesign.analysis.indices import LOCAL_INDICES, resolve_index
+from pardesign.analysis.indices import LOCAL_INDICES, resolve_indices
 from pardesign.analysis.maps import ProgressFactory
 
 
@@ -125,7 +125,7 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
               path: str | None = None) -> dict[str, Any]:
     """Run (or resume) a sweep of ``decl`` into ``store`` (a ``.zarr`` directory)."""
     name = decl.name
-    indices = [resolve_index(i) for i in indices]
+    indices = resolve_indices(indices)
     from pardesign.analysis.indices import GENERIC_ONLY, available_paths
     from pardesign.analysis.paths import path_for_indices
 
@@ -152,6 +152,7 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
     names = [n for n, _ in vary]
     if not names or len(set(names)) != len(names):
         raise SweepError(f"vary each design parameter once (got: {', '.join(names) or 'none'})")
+    chunk = min(int(chunk), len(vary[0][1]))  # a chunk past the first axis holds no more designs (and no more memory)
     attrs = {"kind": "design sweep", "mechanism": name, "indices": ", ".join(indices), "workspace_counts": counts,
              "index_path": path or "auto",
              "chunk": chunk, "base_design": str(base_design)}

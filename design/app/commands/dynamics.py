@@ -18,7 +18,7 @@ HELP = "closed-chain inverse dynamics along a trajectory: CSV and plots"
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_mechanism_arguments(p, pose=False)
     p.add_argument("--trajectory", required=True, metavar="NAME|FILE.csv", help=trajectory_help())
-    p.add_argument("--samples", type=int, default=301, help="samples of a built-in trajectory (default 301)")
+    p.add_argument("--samples", type=int, default=None, help="samples of a built-in trajectory (default 301; a CSV file has its own)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing, in an existing directory)")
 
 
@@ -28,14 +28,17 @@ def run_dynamics(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.io.trajectory_csv import from_csv
     from pardesign.viz.dynamics_plot import plot_dynamics
 
-    if not 4 <= args.samples <= trajectories.MAX_SAMPLES:  # before any work: a run's length is bounded
-        raise UsageError(f"--samples {args.samples} must be in 4..{trajectories.MAX_SAMPLES}")
+    if args.samples is not None and args.trajectory.endswith(".csv"):
+        raise UsageError(f"--samples {args.samples} applies to built-in trajectories; the file {args.trajectory!r} has its own samples")
+    samples = 301 if args.samples is None else args.samples
+    if not 4 <= samples <= trajectories.MAX_SAMPLES:  # before any work: a run's length is bounded
+        raise UsageError(f"--samples {samples} must be in 4..{trajectories.MAX_SAMPLES}")
     decl = declaration(args)
     mech = Mechanism(decl, parse_sets(args.set))
     if args.trajectory.endswith(".csv"):
         traj = from_csv(args.trajectory, decl)
     else:
-        traj = trajectories.builtin(args.trajectory, decl.trajectory_owner(), args.samples)
+        traj = trajectories.builtin(args.trajectory, decl.trajectory_owner(), samples)
     out = output_directory(args.out)
     result = dynamics.inverse_dynamics(mech, traj)
     out.mkdir(parents=True, exist_ok=True)

@@ -122,6 +122,9 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
         if not 2 <= levels_n <= 50:
             raise UsageError(f"--pareto {args.pareto!r}: N = {levels_n} must be in 2..50")
         pareto = (opt.resolve_index(second), levels_n)
+        index_objective = "[" not in args.objective  # a trajectory objective is never an index
+        if index_objective and pareto[0] == opt.resolve_index(args.objective):
+            raise UsageError(f"--pareto {args.pareto!r}: the front trades the objective against another index, not against itself")
     vary = parse_bounds(args.vary)
     sets = parse_sets(args.set)
     check_vary_against_set([n for n, _, _ in vary], sets)
@@ -131,10 +134,7 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     problem = opt.Problem(decl, args.objective, vary, pose_constraints, sets, args.counts, stroke_margin=args.stroke_margin,
                           path=args.path, trajectories=motion_constraints, trajectory_objective=goal)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
-    report = _progress_line
-    report(f"optimizing {problem.objective_label} of {decl.name} over {', '.join(n for n, _, _ in problem.vary)} "
-           f"({args.method}{', ' + str(args.starts) + ' starts' if args.method == 'multistart' else ''}, "
-           f"{problem.counts}-per-coordinate workspace grid, {problem.path} path)")
+    report = _progress_line  # from the first start on: a problem refused while it is built prints its one line only
     result = opt.solve(problem, args.method, report=report, **kwargs)
     strokes = any(k.startswith("stroke ") for k in result.min_margins)  # full-turn actuators have none
     doc: dict[str, Any] = {

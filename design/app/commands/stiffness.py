@@ -38,6 +38,9 @@ def run_stiffness(args: argparse.Namespace) -> dict[str, Any]:
         springs_given = tuple(parse_numbers(args.actuator_stiffness, "--actuator-stiffness"))
         if not springs_given or not all(math.isfinite(k) and k > 0 for k in springs_given):
             raise UsageError(f"--actuator-stiffness {args.actuator_stiffness!r} must be positive finite numbers [N/m or N m/rad]")
+        if not all(SPRING_RANGE[0] <= k <= SPRING_RANGE[1] for k in springs_given):  # beyond, the matrices over- or underflow
+            raise UsageError(f"--actuator-stiffness {args.actuator_stiffness!r}: each spring must be in "
+                             f"{SPRING_RANGE[0]:g}..{SPRING_RANGE[1]:g} [N/m or N m/rad]")
         cls = type(mech.declaration)
         # the declaration with other springs: a subclass, so every cache keyed by the class keeps them apart
         variant = type(f"{cls.__name__}Springs", (cls,), {"actuator_stiffness": springs_given, "__module__": cls.__module__})
@@ -120,6 +123,11 @@ def print_stiffness(s: dict[str, Any]) -> None:
 
         print(f"  deflection under the wrench {vector(s['wrench'])} [N, N m]: translation {vector(d['translation_m'])} m "
               f"(norm {d['translation_norm_m']:.4g} m), rotation {vector(d['rotation_rad'])} rad (norm {d['rotation_norm_rad']:.4g} rad)")
+
+
+SPRING_RANGE = (1e-6, 1e15)
+"""Actuator springs the command takes [N/m or N m/rad]: from a hair spring to a rigid steel
+block, with the stiffness and compliance matrices still finite."""
 
 
 def run(args: argparse.Namespace) -> int:
