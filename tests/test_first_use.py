@@ -88,3 +88,42 @@ def test_stiffness_without_springs_says_how_to_give_them(tmp_path):
     C, C_ref = np.array(a["compliance"], dtype=float), np.array(b["compliance"], dtype=float)
     assert C.shape == (6, 6) and math.isfinite(C[0, 0]) and C[0, 0] > 0  # 6x6 platform compliance
     np.testing.assert_allclose(C, C_ref, rtol=1e-9, atol=1e-12 * np.abs(C_ref).max())
+
+
+def test_a_map_of_three_coordinates_is_drawn_as_slices_with_the_printed_best_in_one(tmp_path):
+    """The figure of a 3-coordinate map showed one middle slice and that slice's own best
+    (0.7083 at one phi), while the command printed the map's best (0.7805 at another)."""
+    from pardesign.analysis.maps import best_point, workspace_map
+    from pardesign.viz.plots import SLICES, _slices, plot_map
+
+    ds = workspace_map(mechanisms.get("rpr3"), ["gci"], counts=[6, 6, 9])
+    printed = best_point(ds, "inv_kappa")
+    panels = _slices(ds, "inv_kappa", True, 1.0)
+    assert len(panels) == SLICES
+    starred = [(sel, best) for sel, best in panels if best is not None]
+    assert len(starred) == 1 and starred[0][1] == printed  # one star, the printed best
+    (sel, _), = starred
+    assert ds["phi"].values[sel["phi"]] == printed["phi"]  # drawn in the slice that holds it
+    cuts = [cut["phi"] for cut, _ in panels]
+    assert cuts == sorted(set(cuts)) and len({0, 8} & set(cuts)) >= 1  # distinct slices spread to the range's ends
+    plot_map(ds, tmp_path / "w.png")
+    assert (tmp_path / "w.png").stat().st_size > 20_000
+
+
+def test_the_numeric_measures_of_a_workspace_map_are_drawn(tmp_path, monkeypatch):
+    """`map --numeric` put the type-I/II and inertia measures into the store only."""
+    import pardesign.viz.plots as plots
+
+    drawn: list[list[str]] = []
+    original = plots.plot_map
+
+    def recording(ds, path, *args, **kwargs):
+        drawn.append(plots._index_vars(ds))
+        return original(ds, path, *args, **kwargs)
+
+    monkeypatch.setattr(plots, "plot_map", recording)
+    res = run_main("map", "fivebar", "--index", "gci", "--numeric", "--counts", "4", "--out", "w.nc", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert drawn == [["inv_kappa", "type1_inverse_condition", "type2_inverse_condition", "inertia_condition"]]
+    plain = run_main("map", "fivebar", "--index", "gci", "--counts", "4", "--out", "p.nc", cwd=tmp_path)
+    assert plain.returncode == 0 and drawn[-1] == ["inv_kappa"]

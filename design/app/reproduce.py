@@ -101,7 +101,8 @@ def puu3(out: Path, reduced: bool = False) -> dict[str, Any]:
     for label, phi in (("low_slope_30deg", 30 * DEG), ("high_slope_72deg", 72 * DEG)):
         ws = workspace_map(decl, ["stiffness_isotropy", "stiffness_min"], {"phi": phi}, big, counts, settings)
         write_store(ws, out / f"puu3_workspace_{label}.nc")
-        plot_map(ws.transpose("x", "z", "y"), out / f"puu3_workspace_{label}.png",
+        middle = counts[1] // 2  # the section y = 0 (odd counts), drawn alone: the figure is of that section
+        plot_map(ws.transpose("x", "z", "y").isel(y=slice(middle, middle + 1)), out / f"puu3_workspace_{label}.png",
                  f"3-PUU, slope {phi / DEG:.0f} deg (R = 0.5 m, r = 0.12 m, L = 0.85 m): section y = 0")
         ok = ws["reason"].values == Reason.FEASIBLE
         layer_ok = ok.any(axis=(0, 1))

@@ -77,10 +77,10 @@ NO_BEST = ("type1_inverse_condition", "type2_inverse_condition", "type2_measure"
 """Singularity and inertia measures: no "best" pose is marked on a workspace map of them."""
 
 
-def _norm(da: xr.DataArray):
-    """A log colour norm where asked or where the positive values span decades (outliers
-    would swamp a linear scale), else None (linear)."""
-    values = np.asarray(da.values, dtype=float)
+def _norm(da: xr.DataArray, values: np.ndarray | None = None):
+    """A log colour norm where asked or where the positive values (``values``, default
+    ``da``'s) span decades (outliers would swamp a linear scale), else None (linear)."""
+    values = np.asarray(da.values if values is None else values, dtype=float)
     positive = values[np.isfinite(values) & (values > 0)]
     if positive.size == 0 or (np.isfinite(values) & (values <= 0)).any():
         return None
@@ -93,8 +93,10 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
              min_coverage: float = 1.0, reason_variable: str = "reason") -> Path:
     """Figure of a design or workspace map (see the module docstring); ``mark`` (a
     coordinate -> value dict) draws an extra point, e.g. an optimizer's optimum. The first
-    coordinate is horizontal; panels wrap into rows of ``PANELS_PER_ROW``; a slice of more
-    dimensions says where the others are held. In a workspace map, infeasible poses are
+    coordinate is horizontal; panels wrap into rows of ``PANELS_PER_ROW``; a third
+    dimension is drawn as small multiples of slices (``_slices``: spread over the slices
+    that hold a value, the best's slice among them, each panel titled with where it is cut), and the best point is starred once,
+    in its own slice: the best the command prints. In a workspace map, infeasible poses are
     grey and singular ones black, both in the legend. In a design map, designs that miss
     part of the workspace (coverage below 1) are hatched (2-D) or drawn as open circles
     (1-D), and the best design is chosen among those reaching ``min_coverage``. The mask
@@ -105,15 +107,19 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
 
     names = _index_vars(ds)
     workspace = ds.attrs.get("kind") == "workspace map"
-    ncols = min(PANELS_PER_ROW, max(1, len(names)))
-    nrows = -(-len(names) // ncols)
+    panels = [(name, sel, best) for name in names for sel, best in _slices(ds, name, workspace, min_coverage)]
+    sliced = {name: sum(1 for n, _, _ in panels if n == name) > 1 for name in names}
+    # one colour scale per index over all its slices: small multiples are read against each other
+    scale_values = {name: np.concatenate([np.asarray(ds[name].isel(sel).values, dtype=float).ravel()
+                                          for n, sel, _ in panels if n == name]) for name in names}
+    ncols = min(PANELS_PER_ROW, max(1, len(panels)))
+    nrows = -(-len(panels) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(5.4 * ncols, 4.4 * nrows), squeeze=False, layout="constrained")
-    for ax in axes.flat[len(names):]:
+    for ax in axes.flat[len(panels):]:
         ax.set_visible(False)
-    for ax, name in zip(axes.flat, names):
+    for ax, (name, mid, best) in zip(axes.flat, panels):
         da = ds[name]
         dims = [str(d) for d in da.dims]
-        mid = {d: da.sizes[d] // 2 for d in dims[2:]}  # middle slice of extra dimensions
         extra = "".join(f", {d} = {_fmt_coord(ds, d, i)}" for d, i in mid.items())
         da = da.isel(mid)
         dims = dims[:2]
@@ -147,14 +153,15 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
                 if (r == Reason.SINGULAR).all():
                     ax.text(0.5, 0.5, "every pose of this slice is singular:\nthe index is not defined here", transform=ax.transAxes,
                             ha="center", va="center", color="white", fontsize=9)
-            norm = _norm(da)
-            finite = Z[np.isfinite(Z)]
-            top = float(np.percentile(finite, 99)) if finite.size else np.nan
-            clipped = norm is None and finite.size > 20 and finite.max() - finite.min() > 3 * (top - finite.min()) > 0
-            if finite.size:  # a slice with no value at all gets no colour bar that would mean nothing
-                mesh = ax.pcolormesh(x, y, Z, shading="nearest", cmap="viridis", norm=norm, vmax=top if clipped else None)
+            norm = _norm(da, scale_values[name])
+            every = scale_values[name][np.isfinite(scale_values[name])]
+            top = float(np.percentile(every, 99)) if every.size else np.nan
+            clipped = norm is None and every.size > 20 and every.max() - every.min() > 3 * (top - every.min()) > 0
+            if np.isfinite(Z).any():  # a slice with no value at all gets no colour bar that would mean nothing
+                limits = {} if norm is not None else {"vmin": float(every.min()), "vmax": top if clipped else float(every.max())}
+                mesh = ax.pcolormesh(x, y, Z, shading="nearest", cmap="viridis", norm=norm, **limits)
                 fig.colorbar(mesh, ax=ax, extend="max" if clipped else "neither",
-                             label=f"{name} [{da.attrs.get('units', '-')}]" + (f" (clipped at the 99th percentile; max {finite.max():.3g})" if clipped else ""))
+                             label=f"{name} [{da.attrs.get('units', '-')}]" + (f" (clipped at the 99th percentile; max {every.max():.3g})" if clipped else ""))
             if workspace:  # a measure shown where the pose is not feasible (a joint limit): hatched over it
                 covered = (r != Reason.FEASIBLE) & np.isfinite(Z)
                 if covered.any() and _hatch_partial(ax, x, y, covered):
@@ -166,17 +173,14 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
                     masks.append(Patch(facecolor="none", edgecolor="0.5", hatch="///", label="part of the workspace unreachable"))
             ax.set_xlabel(_label(ds, xs))
             ax.set_ylabel(_label(ds, ys))
-        one = da.to_dataset(name=name)
-        if coverage is not None:
-            one["coverage"] = coverage
-        best = None if (workspace and name in NO_BEST) else best_point(one, name, min_coverage)
         handles = []
-        if best is not None:
+        if best is not None:  # the best of the whole map, drawn in the slice that holds it (the one the command prints)
+            label = f"best {best[name]:.4g}" + (" (of every slice)" if sliced[name] else "")
             if da.ndim == 1:
-                handles += ax.plot([_conv(ds, dims[0], best[dims[0]])], [best[name]], "r*", ms=14, label="best")
+                handles += ax.plot([_conv(ds, dims[0], best[dims[0]])], [best[name]], "r*", ms=14, label=label)
             else:
                 handles += ax.plot([_conv(ds, dims[0], best[dims[0]])], [_conv(ds, dims[1], best[dims[1]])], "r*", ms=14,
-                                   label=f"best {best[name]:.4g}")
+                                   label=label)
         if mark is not None and da.ndim == 2:
             handles += ax.plot([_conv(ds, dims[0], mark[dims[0]])], [_conv(ds, dims[1], mark[dims[1]])], "wX", ms=12,
                                markeredgecolor="k", label="optimum")
@@ -188,6 +192,37 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
     kind = ds.attrs.get("kind", "map")
     fig.suptitle(title or f"{ds.attrs.get('mechanism', '')}: {kind}", fontsize=11)
     return save_figure(fig, path)
+
+
+SLICES = 4
+"""Slices drawn of a map's third dimension (small multiples), the best's slice among them."""
+
+
+def _slices(ds: xr.Dataset, name: str, workspace: bool, min_coverage: float) -> list[tuple[dict[str, int], dict | None]]:
+    """The panels of one index: ``(selection of the dimensions past the first two, the
+    map's best point if it lies in that slice)``. A map of two dimensions or fewer is one
+    panel; a third dimension is drawn as ``SLICES`` slices spread over it, always
+    including the one that holds the best point; dimensions past the third are held at
+    the best point (their middle where there is none). So the star is drawn once, where
+    the best that the command prints is."""
+    da = ds[name]
+    dims = [str(d) for d in da.dims]
+    sub = ds[[name] + (["coverage"] if not workspace and "coverage" in ds else [])]
+    best = None if (workspace and name in NO_BEST) else best_point(sub, name, min_coverage)
+    if len(dims) <= 2:
+        return [({}, best)]
+    at = {d: (int(np.argmin(np.abs(ds[d].values - best[d]))) if best is not None else da.sizes[d] // 2) for d in dims[2:]}
+    third, n = dims[2], da.sizes[dims[2]]
+    held = {d: at[d] for d in dims[3:]}
+    # spread over the slices that hold a value (a slice wholly outside the workspace shows nothing)
+    filled = np.flatnonzero(np.isfinite(np.asarray(da.isel(held).transpose(third, ...).values, dtype=float)).reshape(n, -1).any(axis=1))
+    first, last = (int(filled[0]), int(filled[-1])) if filled.size else (0, n - 1)
+    count = min(last - first + 1, SLICES)
+    chosen = sorted(set(np.linspace(first, last, count).round().astype(int).tolist()) | {at[third]})
+    if len(chosen) > SLICES:  # the best's slice replaces its nearest neighbour among the spread ones
+        nearest = min((c for c in chosen if c != at[third]), key=lambda c: abs(c - at[third]))
+        chosen.remove(nearest)
+    return [({third: k, **held}, best if k == at[third] else None) for k in chosen]
 
 
 def _conv(ds: xr.Dataset, dim: str, value: float) -> float:

@@ -75,7 +75,9 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
 
     staged = temporary_sibling(png)
     try:
-        plot_map(ds, staged, min_coverage=min_coverage)
+        # with --numeric the Pinocchio path's measures are drawn beside the indices (masked by its own reasons)
+        shown = ds.assign_attrs(indices=ds.attrs["indices"] + ", " + ", ".join(NUMERIC_PANELS)) if args.numeric else ds
+        plot_map(shown, staged, min_coverage=min_coverage)
         write_store(ds, out)
         staged.replace(png)
     finally:
@@ -83,6 +85,10 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     names = [n.strip() for n in ds.attrs["indices"].split(",")]
     return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": min_coverage,
             "best": {n: best_point(ds, n, min_coverage) for n in names}}
+
+
+NUMERIC_PANELS = ("type1_inverse_condition", "type2_inverse_condition", "inertia_condition")
+"""The measures ``map --numeric`` adds to a workspace map, drawn in its figure too."""
 
 
 def run(args: argparse.Namespace) -> int:
