@@ -127,3 +127,56 @@ def test_the_numeric_measures_of_a_workspace_map_are_drawn(tmp_path, monkeypatch
     assert drawn == [["inv_kappa", "type1_inverse_condition", "type2_inverse_condition", "inertia_condition"]]
     plain = run_main("map", "fivebar", "--index", "gci", "--counts", "4", "--out", "p.nc", cwd=tmp_path)
     assert plain.returncode == 0 and drawn[-1] == ["inv_kappa"]
+
+
+def test_the_optimum_map_excludes_each_design_by_the_constraint_it_violates():
+    """optimum.png coloured designs that violate a constraint and starred the best of them."""
+    from pardesign.analysis.maps import best_point, workspace_map
+    from pardesign.synthesis import optimization as opt
+
+    decl = mechanisms.get("ankle_uprs")
+    problem = opt.Problem(decl, "gci", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], [opt.Constraint.parse("inv_kappa>=0.2")], counts=4)
+    result = opt.solve(problem, "ipopt")
+    ds = opt.optimum_map(problem, result, points=5)
+    constraints = ds["excluded"].attrs["constraints"].split("; ")
+    assert "inv_kappa>=0.2" in constraints
+    code = 1 + constraints.index("inv_kappa>=0.2")
+    for i, r in enumerate(ds["r"].values):
+        for j, L in enumerate(ds["L"].values):
+            ws = workspace_map(decl, ["inv_kappa"], {"r": float(r), "L": float(L)}, counts=4)  # the same grid, apart
+            worst = float(np.nanmin(ws["inv_kappa"].values))
+            excluded = int(ds["excluded"].values[i, j])
+            if abs(worst - 0.2) > 1e-6:
+                assert (excluded == code) == (worst < 0.2), (r, L, worst, excluded)
+            assert np.isfinite(ds["inv_kappa"].values[i, j]) == (excluded == 0)
+    best = best_point(ds, "inv_kappa")
+    i, j = int(np.argmin(abs(ds["r"].values - best["r"]))), int(np.argmin(abs(ds["L"].values - best["L"])))
+    assert ds["excluded"].values[i, j] == 0  # the star is on a design that meets every constraint
+
+
+def test_a_flat_map_is_said_to_be_flat_not_coloured(tmp_path, monkeypatch):
+    import xarray as xr
+
+    import pardesign.viz.plots as plots
+
+    texts: list[str] = []
+    save = plots.save_figure
+
+    def capture(fig, path):
+        texts.extend(t.get_text() for ax in fig.axes for t in ax.texts)
+        texts.extend(ax.get_ylabel() for ax in fig.axes)
+        return save(fig, path)
+
+    monkeypatch.setattr(plots, "save_figure", capture)
+    a, b = np.linspace(0.04, 0.08, 5), np.linspace(0.08, 0.12, 5)
+    flat = 0.015848 + 1e-10 * np.random.default_rng(1).standard_normal((5, 5))
+    ds = xr.Dataset({"peak": (("r", "L"), flat, {"units": "N m", "better": "lower"}), "coverage": (("r", "L"), np.ones((5, 5)))},
+                    coords={"r": ("r", a, {"units": "m"}), "L": ("L", b, {"units": "m"})},
+                    attrs={"kind": "design map", "indices": "peak"})
+    plots.plot_map(ds, tmp_path / "flat.png")
+    assert any(t.startswith("flat: 0.015848") for t in texts), texts
+    assert not any(t.startswith("peak [") for t in texts)  # no colour bar of rounding noise
+    texts.clear()
+    ds["peak"].values[:] = np.linspace(0.0158, 0.0160, 25).reshape(5, 5)
+    plots.plot_map(ds, tmp_path / "varied.png")
+    assert not any(t.startswith("flat") for t in texts) and any(t.startswith("peak [N m]") for t in texts)

@@ -961,6 +961,39 @@ def optimum_map(problem: Problem, result: Result, points: int = 15):
     vary = [(n, np.linspace(lo, hi, points)) for n, lo, hi in problem.vary[:2]]
     ds = design_map(problem.declaration, vary, [problem.objective], dict(result.design), counts=problem.counts, path=problem.path)
     ds[problem.objective] = ds[problem.objective].where(ds["coverage"] > 1 - 1e-9)  # designs that lose poses: blank
+    return _with_exclusions(problem, result, ds, [a for _, a in vary])
+
+
+EXCLUDED_BY_REACH = ("reachable", "home assembly")
+"""Families that mean "part of the workspace lost", shown apart from the other constraints."""
+
+
+def _with_exclusions(problem: Problem, result: Result, ds, axes: list[np.ndarray]):
+    """``ds`` with ``excluded``: per design of the map, 0 where the problem's every
+    constraint holds, else 1 + the index (in ``excluded.attrs["constraints"]``) of the first
+    constraint it violates other than reachability (-1: only part of the workspace lost);
+    the objective blank wherever a constraint fails, so no "best" sits on an excluded design."""
+    import xarray as xr
+
+    fn = _GridFunctions(problem, gradient=False)
+    names = [c for c in dict.fromkeys(fn.labels) if c not in EXCLUDED_BY_REACH]
+    z_opt = np.array([(result.design[n] - lo) / (hi - lo) for n, lo, hi in problem.vary])
+    shape = tuple(a.size for a in axes)
+    code = np.zeros(shape, dtype=np.int16)
+    for idx in np.ndindex(*shape):
+        zv = z_opt.copy()
+        for k, i in enumerate(idx):
+            zv[k] = (axes[k][i] - problem.vary[k][1]) / (problem.vary[k][2] - problem.vary[k][1])
+        _, _, violated = fn.assess(zv)
+        others = [names.index(v) + 1 for v in violated if v in names]
+        code[idx] = others[0] if others else (-1 if violated else 0)
+    dims = [n for n, _, _ in problem.vary[: len(axes)]]
+    ds["excluded"] = xr.Variable(dims, code, {"long_name": "0: every constraint holds; -1: part of the workspace lost; "
+                                                         "k > 0: constraint k - 1 of 'constraints' violated",
+                                              "constraints": "; ".join(names)})
+    for name in [v for v in ds.data_vars if v not in ("coverage", "excluded")]:
+        if set(ds[name].dims) == set(dims):
+            ds[name] = ds[name].where(ds["excluded"] == 0)
     return ds
 
 
@@ -982,7 +1015,7 @@ def _trajectory_objective_map(problem: Problem, result: Result, points: int = 15
         value = fn.mean(zv)
         ok = not fn.assess(zv)[2]  # no violated family
         coverage[idx] = 1.0 if ok else 0.0
-        values[idx] = value if ok and math.isfinite(value) else np.nan
+        values[idx] = value if ok and math.isfinite(value) else np.nan  # excluded designs: see _with_exclusions below
     decl = problem.declaration
     dims = [n for n, _, _ in problem.vary[:2]]
     coords = {n: xr.Variable(n, a, {"units": decl.parameter(n).unit, "long_name": decl.parameter(n).doc}) for n, a in zip(dims, axes)}
@@ -993,4 +1026,4 @@ def _trajectory_objective_map(problem: Problem, result: Result, points: int = 15
                                           "units": fn.objective_unit, "better": "lower"})
     ds["coverage"] = xr.Variable(dims, coverage, {"long_name": "1 where every constraint of the problem holds", "units": "1"})
     ds.attrs.update({"kind": "design map", "mechanism": decl.name, "indices": name})
-    return ds
+    return _with_exclusions(problem, result, ds, axes)

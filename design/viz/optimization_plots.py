@@ -39,9 +39,11 @@ def plot_optimum(problem: Problem, result: Result, ds: xr.Dataset, path: str | o
                       for a in at_best for b in at_best), default=0.0)
         if spread > 0.02:
             notes.append(f"not unique: {len(at_best)} starts reach {best:.6g} at designs up to {spread:.0%} of the box apart (a ridge)")
-    lost = "a constraint lost" if problem.trajectory_objective is not None else "part of the workspace lost"
-    return plot_map(ds, path, f"{problem.declaration.name}: {problem.objective_label} (blank: {lost}); "
-                    f"{result.method} optimum ({result.status}, X) at {where}" + "".join("\n" + n for n in notes), mark=result.design)
+    exclusions = "excluded" if "excluded" in ds else None  # hatched by the constraint that excludes each design
+    blank = "" if exclusions else " (blank: part of the workspace lost)"
+    return plot_map(ds, path, f"{problem.declaration.name}: {problem.objective_label}{blank}; "
+                    f"{result.method} optimum ({result.status}, X) at {where}" + "".join("\n" + n for n in notes), mark=result.design,
+                    exclusions=exclusions)
 
 
 def plot_pareto(problem: Problem, second: str, rows: list[dict], path: str | os.PathLike) -> Path:

@@ -13,6 +13,7 @@ Figures are written to a temporary file and renamed.
 from __future__ import annotations
 
 import os
+from typing import Any
 from pathlib import Path
 
 import matplotlib
@@ -52,8 +53,9 @@ def _index_vars(ds: xr.Dataset) -> list[str]:
     return [n.strip() for n in ds.attrs.get("indices", "").split(",") if n.strip()]
 
 
-def _hatch_partial(ax, x: np.ndarray, y: np.ndarray, partial: np.ndarray) -> bool:
-    """Hatch the cells of a 2-D design map whose designs miss part of the workspace."""
+def _hatch_partial(ax, x: np.ndarray, y: np.ndarray, partial: np.ndarray, hatch: str = "///") -> bool:
+    """Hatch the cells of a 2-D map where ``partial`` holds (e.g. designs that miss part
+    of the workspace)."""
     from matplotlib.patches import Rectangle
 
     def edges(v: np.ndarray) -> np.ndarray:
@@ -64,11 +66,16 @@ def _hatch_partial(ax, x: np.ndarray, y: np.ndarray, partial: np.ndarray) -> boo
 
     ex, ey = edges(np.asarray(x, dtype=float)), edges(np.asarray(y, dtype=float))
     for i, j in zip(*np.nonzero(partial)):
-        ax.add_patch(Rectangle((ex[j], ey[i]), ex[j + 1] - ex[j], ey[i + 1] - ey[i], fill=False, hatch="///",
+        ax.add_patch(Rectangle((ex[j], ey[i]), ex[j + 1] - ex[j], ey[i + 1] - ey[i], fill=False, hatch=hatch,
                                edgecolor="0.85", linewidth=0))
     return bool(partial.any())
 
 
+EXCLUSION_HATCHES = ("///", "\\\\\\", "xx", "...", "++", "oo", "--", "||")
+"""Hatches of the groups of excluded designs: the workspace lost first, then each constraint."""
+FLAT_RELATIVE = 1e-5
+"""A panel whose finite values agree to this share of their size is flat: its colours
+would show only rounding (or the solver's tolerance), so it is said to be flat."""
 PANELS_PER_ROW = 3
 """Panels of a multi-index map wrap into rows of this many."""
 DECADES_FOR_LOG = 3.0
@@ -90,7 +97,7 @@ def _norm(da: xr.DataArray, values: np.ndarray | None = None):
 
 
 def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, mark: dict | None = None,
-             min_coverage: float = 1.0, reason_variable: str = "reason") -> Path:
+             min_coverage: float = 1.0, reason_variable: str = "reason", exclusions: str | None = None) -> Path:
     """Figure of a design or workspace map (see the module docstring); ``mark`` (a
     coordinate -> value dict) draws an extra point, e.g. an optimizer's optimum. The first
     coordinate is horizontal; panels wrap into rows of ``PANELS_PER_ROW``; a third
@@ -102,13 +109,18 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
     (1-D), and the best design is chosen among those reaching ``min_coverage``. The mask
     of a workspace map comes from ``reason_variable`` (``reason_numeric``: the Pinocchio
     path's, joint limits of passive joints included). A colour scale whose top is a few
-    outliers is clipped at the 99th percentile (the colour bar says so)."""
+    outliers is clipped at the 99th percentile (the colour bar says so). A panel whose
+    values agree to ``FLAT_RELATIVE`` is said to be flat instead of coloured by rounding.
+    ``exclusions`` names a variable of constraint codes (``optimization._with_exclusions``):
+    its designs are hatched by the constraint that excludes them, each in the legend,
+    and the designs that lose part of the workspace apart."""
     from matplotlib.patches import Patch
 
     names = _index_vars(ds)
     workspace = ds.attrs.get("kind") == "workspace map"
     panels = [(name, sel, best) for name in names for sel, best in _slices(ds, name, workspace, min_coverage)]
     sliced = {name: sum(1 for n, _, _ in panels if n == name) > 1 for name in names}
+    figure_masks: dict[str, Any] = {}  # the exclusions' legend, once for the figure
     # one colour scale per index over all its slices: small multiples are read against each other
     scale_values = {name: np.concatenate([np.asarray(ds[name].isel(sel).values, dtype=float).ravel()
                                           for n, sel, _ in panels if n == name]) for name in names}
@@ -157,7 +169,15 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
             every = scale_values[name][np.isfinite(scale_values[name])]
             top = float(np.percentile(every, 99)) if every.size else np.nan
             clipped = norm is None and every.size > 20 and every.max() - every.min() > 3 * (top - every.min()) > 0
-            if np.isfinite(Z).any():  # a slice with no value at all gets no colour bar that would mean nothing
+            flat = every.size > 1 and float(every.max() - every.min()) <= FLAT_RELATIVE * max(float(np.abs(every).max()), 1e-300)
+            if flat:  # one colour, and the panel says what the value is
+                norm, clipped = None, False
+                ax.text(0.5, 0.04, f"flat: {float(every.mean()):.6g} to within {float(every.max() - every.min()):.1g} "
+                        "(not coloured by rounding)", transform=ax.transAxes, ha="center", fontsize=8,
+                        bbox={"facecolor": "white", "alpha": 0.85, "linewidth": 0})
+            if np.isfinite(Z).any() and flat:  # one colour: the value is in the panel's text
+                ax.pcolormesh(x, y, np.where(np.isfinite(Z), 0.6, np.nan), shading="nearest", cmap="viridis", vmin=0, vmax=1)
+            elif np.isfinite(Z).any():  # a slice with no value at all gets no colour bar that would mean nothing
                 limits = {} if norm is not None else {"vmin": float(every.min()), "vmax": top if clipped else float(every.max())}
                 mesh = ax.pcolormesh(x, y, Z, shading="nearest", cmap="viridis", norm=norm, **limits)
                 fig.colorbar(mesh, ax=ax, extend="max" if clipped else "neither",
@@ -167,7 +187,14 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
                 if covered.any() and _hatch_partial(ax, x, y, covered):
                     masks.append(Patch(facecolor="none", edgecolor="0.5", hatch="///",
                                        label="not feasible, measure shown (e.g. a joint limit)"))
-            if coverage is not None:
+            if exclusions is not None:
+                codes = ds[exclusions].isel(mid).transpose(ys, xs).values
+                constraints = [c for c in str(ds[exclusions].attrs.get("constraints", "")).split("; ") if c]
+                groups = [(-1, "part of the workspace unreachable")] + [(k + 1, f"excluded by {c}") for k, c in enumerate(constraints)]
+                for (code_value, label), hatch in zip(groups, EXCLUSION_HATCHES):
+                    if _hatch_partial(ax, x, y, codes == code_value, hatch):
+                        masks.append(Patch(facecolor="none", edgecolor="0.5", hatch=hatch, label=label))
+            elif coverage is not None:
                 hatched = _hatch_partial(ax, x, y, coverage.transpose(ys, xs).values < 1.0)
                 if hatched:
                     masks.append(Patch(facecolor="none", edgecolor="0.5", hatch="///", label="part of the workspace unreachable"))
@@ -184,11 +211,15 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
         if mark is not None and da.ndim == 2:
             handles += ax.plot([_conv(ds, dims[0], mark[dims[0]])], [_conv(ds, dims[1], mark[dims[1]])], "wX", ms=12,
                                markeredgecolor="k", label="optimum")
-        if masks:  # what the grey, black and hatched areas are
+        if masks and exclusions is not None:  # under the figure: the optimum may sit in any corner of a panel
+            figure_masks.update({m.get_label(): m for m in masks})
+        elif masks:  # what the grey, black and hatched areas are
             ax.add_artist(ax.legend(handles=masks, loc="lower left", fontsize=7, framealpha=0.85))
         if handles or (partial_1d is not None and partial_1d.any()):
             ax.legend(loc="upper right", fontsize=8, framealpha=0.85)
         ax.set_title(f"{name}{extra}", fontsize=10)
+    if figure_masks:
+        fig.legend(handles=list(figure_masks.values()), loc="outside lower center", ncols=min(3, len(figure_masks)), fontsize=8)
     kind = ds.attrs.get("kind", "map")
     fig.suptitle(title or f"{ds.attrs.get('mechanism', '')}: {kind}", fontsize=11)
     return save_figure(fig, path)
