@@ -970,8 +970,8 @@ EXCLUDED_BY_REACH = ("reachable", "home assembly")
 
 def _with_exclusions(problem: Problem, result: Result, ds, axes: list[np.ndarray]):
     """``ds`` with ``excluded``: per design of the map, 0 where the problem's every
-    constraint holds, else 1 + the index (in ``excluded.attrs["constraints"]``) of the first
-    constraint it violates other than reachability (-1: only part of the workspace lost);
+    constraint holds, -1 where part of the workspace is lost, else 1 + the index (in
+    ``excluded.attrs["constraints"]``) of the first constraint it violates;
     the objective blank wherever a constraint fails, so no "best" sits on an excluded design."""
     import xarray as xr
 
@@ -985,8 +985,11 @@ def _with_exclusions(problem: Problem, result: Result, ds, axes: list[np.ndarray
         for k, i in enumerate(idx):
             zv[k] = (axes[k][i] - problem.vary[k][1]) / (problem.vary[k][2] - problem.vary[k][1])
         _, _, violated = fn.assess(zv)
-        others = [names.index(v) + 1 for v in violated if v in names]
-        code[idx] = others[0] if others else (-1 if violated else 0)
+        if any(v in EXCLUDED_BY_REACH for v in violated):  # first: the other margins mean little at poses not reached
+            code[idx] = -1
+        else:
+            others = [names.index(v) + 1 for v in violated if v in names]
+            code[idx] = others[0] if others else 0
     dims = [n for n, _, _ in problem.vary[: len(axes)]]
     ds["excluded"] = xr.Variable(dims, code, {"long_name": "0: every constraint holds; -1: part of the workspace lost; "
                                                          "k > 0: constraint k - 1 of 'constraints' violated",
