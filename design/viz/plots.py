@@ -212,7 +212,7 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
             handles += ax.plot([_conv(ds, dims[0], mark[dims[0]])], [_conv(ds, dims[1], mark[dims[1]])], "wX", ms=12,
                                markeredgecolor="k", label="optimum")
         if masks and exclusions is not None:  # under the figure: the optimum may sit in any corner of a panel
-            figure_masks.update({m.get_label(): m for m in masks})
+            figure_masks.update({str(m.get_label()): m for m in masks})
         elif masks:  # what the grey, black and hatched areas are
             ax.add_artist(ax.legend(handles=masks, loc="lower left", fontsize=7, framealpha=0.85))
         if handles or (partial_1d is not None and partial_1d.any()):
