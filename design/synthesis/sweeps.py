@@ -159,8 +159,8 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
     client, cluster = _connect(scheduler, workers, processes)  # before the store: a bad address leaves nothing behind
     try:
         with _store_lock(store):
-            done = _open_or_lay_out(decl, store, vary, indices, chunk, attrs)
-            return _fill(decl, store, vary, indices, counts, chunk, base_design, path, done, client, progress, retries, name)
+            done, flagged = _open_or_lay_out(decl, store, vary, indices, chunk, attrs)
+            return _fill(decl, store, vary, indices, counts, chunk, base_design, path, done, flagged, client, progress, retries, name)
     finally:
         _close_quietly(client, cluster)
 
@@ -266,9 +266,10 @@ class _store_lock:
 
 
 def _open_or_lay_out(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndarray]], indices: list[str],
-                     chunk: int, attrs: dict) -> np.ndarray:
-    """The ``chunk_done`` flags of the store: an existing store of the same sweep (same
-    axes in the same order, values, indices and settings), or a new one laid out atomically."""
+                     chunk: int, attrs: dict) -> tuple[np.ndarray, np.ndarray]:
+    """``(done, flagged)`` per chunk: the chunks that verify and those whose flag is set,
+    of an existing store of the same sweep (same axes in the same order, values, indices
+    and settings), or of a new one laid out atomically (none)."""
     if store.exists():
         if not store.is_dir():
             raise SweepError(f"--out {str(store)!r} is a file, not a sweep store")
@@ -289,14 +290,14 @@ def _open_or_lay_out(decl: MechanismDeclaration, store: Path, vary: list[tuple[s
         differs += [f"{n} values" for n, v in vary if not np.array_equal(existing[n].values, v)]
         if differs:
             raise SweepError(f"{store} holds a different sweep ({', '.join(differs)} differ); remove it or choose another store")
-        ok = verified_chunks(existing, [n for n, _ in vary], indices, chunk)
+        ok, flagged = verified_chunks(existing, [n for n, _ in vary], indices, chunk)
         if "chunk_digest" not in existing:  # a store of an earlier release: checksums from now on
             digests = xr.Dataset({"chunk_digest": ("chunk", np.zeros(existing.sizes["chunk"], dtype=np.uint64))})
             try:
                 digests.to_zarr(store, mode="a", consolidated=False, encoding={"chunk_digest": {"chunks": (1,)}})
             except OSError as exc:
                 raise OutputWriteError(f"cannot add checksums to the sweep store {str(store)!r}: {exc.strerror or exc}") from None
-        return ok
+        return ok, flagged
     import json
 
     from pardesign.provenance import provenance
@@ -308,7 +309,7 @@ def _open_or_lay_out(decl: MechanismDeclaration, store: Path, vary: list[tuple[s
     encoding.update({n: {"chunks": (1,)} for n in ("chunk_done", "chunk_digest")})
     with atomic_output(store) as tmp:
         tmpl.to_zarr(tmp, mode="w", consolidated=False, encoding=encoding)
-    return np.zeros(tmpl.sizes["chunk"], dtype=bool)
+    return np.zeros(tmpl.sizes["chunk"], dtype=bool), np.zeros(tmpl.sizes["chunk"], dtype=bool)
 
 
 def chunk_digest(values: Mapping[str, np.ndarray], names: Sequence[str]) -> int:
@@ -323,19 +324,21 @@ def chunk_digest(values: Mapping[str, np.ndarray], names: Sequence[str]) -> int:
     return int.from_bytes(h.digest()[:8], "little") or 1
 
 
-def verified_chunks(existing: xr.Dataset, dims: Sequence[str], indices: Sequence[str], chunk: int) -> np.ndarray:
+def verified_chunks(existing: xr.Dataset, dims: Sequence[str], indices: Sequence[str], chunk: int) -> tuple[np.ndarray, np.ndarray]:
     """Per chunk of an existing store, whether it is done *and* reads back whole: its flag
     is set, its values decode, and their checksum is the one recorded when they were
     written. A chunk that fails (damaged, deleted, or from a store without checksums) is
-    counted as not done, so the resume computes it again."""
+    counted as not done, so the resume computes it again. Returns ``(verified, flagged)``
+    (a flag that cannot be read counts as unset)."""
     names = list(indices) + ["coverage"]
     n_first = existing.sizes[dims[0]]
     nchunks = existing.sizes["chunk"]
-    ok = np.zeros(nchunks, dtype=bool)
+    ok, flagged = np.zeros(nchunks, dtype=bool), np.zeros(nchunks, dtype=bool)
     has_digest = "chunk_digest" in existing
     for k in range(nchunks):
         try:  # a damaged chunk raises whatever its codec raises on bad bytes
-            if not bool(existing["chunk_done"].isel(chunk=k).values) or not has_digest:
+            flagged[k] = bool(existing["chunk_done"].isel(chunk=k).values)
+            if not flagged[k] or not has_digest:
                 continue
             recorded = int(existing["chunk_digest"].isel(chunk=k).values)
             region = {dims[0]: slice(k * chunk, min(n_first, (k + 1) * chunk))}
@@ -343,16 +346,16 @@ def verified_chunks(existing: xr.Dataset, dims: Sequence[str], indices: Sequence
         except Exception:  # noqa: BLE001 - any failure to read back means: compute again
             continue
         ok[k] = recorded != 0 and chunk_digest(values, names) == recorded
-    return ok
+    return ok, flagged
 
 
 def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndarray]], indices: list[str], counts: int, chunk: int,
-          base_design: dict, path: str | None, done: np.ndarray, client, progress, retries: int, name: str) -> dict[str, Any]:
+          base_design: dict, path: str | None, done: np.ndarray, flagged: np.ndarray, client, progress, retries: int,
+          name: str) -> dict[str, Any]:
     """Compute the chunks not done yet on ``client`` and write each into the store as it comes."""
     from dask.distributed import as_completed
 
     todo = [k for k in range(done.size) if not done[k]]
-    flagged = _flags(store, done.size)
     n_first = len(vary[0][1])
     compute = 0.0
     if todo:
@@ -386,21 +389,6 @@ def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndar
     return {"store": str(store), "chunks": int(done.size), "computed": len(todo), "resumed_from": int(done.sum()),
             "failed_verification": int(sum(1 for k in todo if flagged[k])),
             "designs": int(np.prod([len(v) for _, v in vary])), "compute_seconds": compute}
-
-
-def _flags(store: Path, nchunks: int) -> np.ndarray:
-    """The ``chunk_done`` flags as stored (a flag that cannot be read counts as unset)."""
-    out = np.zeros(nchunks, dtype=bool)
-    try:
-        flags = xr.open_zarr(store, consolidated=False, chunks=None)["chunk_done"]
-    except Exception:  # noqa: BLE001 - unreadable: none is counted as flagged
-        return out
-    for k in range(nchunks):
-        try:
-            out[k] = bool(flags.isel(chunk=k).values)
-        except Exception:  # noqa: BLE001
-            continue
-    return out
 
 
 def _warm_up(decl: MechanismDeclaration) -> None:
