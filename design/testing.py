@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pardesign.analysis.indices import indices_of
 from pardesign.errors import InfeasibleDesignError
 from pardesign.kinematics import closure
 from pardesign.model.declaration import MechanismDeclaration
@@ -53,10 +54,10 @@ def random_closed(mech: Mechanism, rng: np.random.Generator) -> closure.ClosureR
 
 def has_closed_form(decl: MechanismDeclaration) -> bool:
     """Whether the declaration gives a closed-form inverse kinematics."""
-    return type(decl).explicit_actuated_ik is not MechanismDeclaration.explicit_actuated_ik
+    return decl.has_closed_form
 
 
-STIFFNESS_INDICES = ("stiffness_isotropy", "inv_stiffness_isotropy", "stiffness_condition", "stiffness_min", "min_force")
+STIFFNESS_INDICES = indices_of("stiffness")
 """Indices that need the declaration's ``actuator_stiffness`` (or its stiffness model)."""
 
 

@@ -41,10 +41,10 @@ from pardesign.model.declaration import (
 
 
 class AnkleUprs(MechanismDeclaration):
-    name = "ankle_uprs"
-    summary = "UP+R+S spherical parallel bionic ankle, 2-DOF (arc fork motor + slider pull-rod)"
-    source = "000_ea2edffc21f8a62c.txt"
-    parameters = (
+    name: str = "ankle_uprs"
+    summary: str = "UP+R+S spherical parallel bionic ankle, 2-DOF (arc fork motor + slider pull-rod)"
+    source: str = "000_ea2edffc21f8a62c.txt"
+    parameters: tuple[Parameter, ...] = (
         Parameter("r", 0.035, 0.02, 0.10, "m", "platform radius: distance from O to the pull-rod joint C on the foot"),
         Parameter("L", 0.10, 0.05, 0.20, "m", "pull-rod length (upper + lower rods, split in halves)"),
         Parameter("guide_offset", 0.0, -0.02, 0.02, "m", "r2 - r: offset of the slider guide from above C"),
@@ -53,19 +53,19 @@ class AnkleUprs(MechanismDeclaration):
         Parameter("plate_thickness", 0.006, 0.002, 0.03, "m", "thickness of the foot plate"),
         Parameter("density", 7800.0, 1000.0, 20000.0, "kg/m^3", "density of the links (45 steel)"),
     )
-    task = TaskSpace(
+    task: TaskSpace = TaskSpace(
         names=("theta_x", "theta_y"),
         units=("rad", "rad"),
         kind="orientation",
         convention="foot rotation = Rot(x, theta_x) Rot(y, theta_y) (paper's R_1^0); inversion/eversion, plantar/dorsiflexion",
     )
-    expected_mobility = 2
-    central_spherical = True  # False: the UP+R comparison mechanism of the paper
+    expected_mobility: int = 2
+    central_spherical: bool = True  # False: the UP+R comparison mechanism of the paper
     # The paper's index values are those of lengths in centimetres (kappa(J) = r / 1 cm
     # at home; results/VALIDATION.md): 1 cm/s of slider counts as 1 rad/s of motor.
-    characteristic_length = 0.01
-    actuator_stiffness = (5.0e3, 2.0e7)  # gear motor [N m/rad], slider drive [N/m] (assumed)
-    prescribed_workspace = ((-math.pi / 4, math.pi / 4), (-math.pi / 4, math.pi / 4))  # the paper's
+    characteristic_length: float = 0.01
+    actuator_stiffness: tuple[float, ...] = (5.0e3, 2.0e7)  # gear motor [N m/rad], slider drive [N/m] (assumed)
+    prescribed_workspace: tuple[tuple[float, float], ...] = ((-math.pi / 4, math.pi / 4), (-math.pi / 4, math.pi / 4))  # the paper's
 
     @staticmethod
     def slider_home(p: Mapping[str, Any]) -> Any:
@@ -158,9 +158,9 @@ class AnkleUpr(AnkleUprs):
     hub at its crown (0, 0, fork_radius) and carrying the foot's bearings at its ends
     (0, +-fork_radius, 0) - an assumption: the paper does not describe the fork."""
 
-    name = "ankle_upr"
-    summary = "UP+R ankle: the UP+R+S ankle without its central spherical joint (the paper's comparison)"
-    central_spherical = False
+    name: str = "ankle_upr"
+    summary: str = "UP+R ankle: the UP+R+S ankle without its central spherical joint (the paper's comparison)"
+    central_spherical: bool = False
 
     def elastic_links(self, p: Mapping[str, float]) -> list:
         from pardesign.model.beams import Material, Section, arc_compliance, arc_tip_frame

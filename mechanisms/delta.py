@@ -31,20 +31,20 @@ FOREARM_MASS_PER_LENGTH = 0.2  # [kg/m]
 
 
 class Delta(MechanismDeclaration):
-    name = "delta"
-    summary = "Delta robot (Clavel): 3 actuated revolutes, parallelogram forearms, pure translation"
-    source = "Clavel 1988 architecture; no closed form declared"
-    parameters = (
+    name: str = "delta"
+    summary: str = "Delta robot (Clavel): 3 actuated revolutes, parallelogram forearms, pure translation"
+    source: str = "Clavel 1988 architecture; no closed form declared"
+    parameters: tuple[Parameter, ...] = (
         Parameter("base_radius", 0.2, 0.05, 0.5, "m", "radius of the circle of the base revolutes A_i"),
         Parameter("platform_radius", 0.05, 0.01, 0.2, "m", "radius of the circle of the platform joints C_i"),
         Parameter("arm", 0.2, 0.05, 0.5, "m", "arm length (base revolute to elbow)"),
         Parameter("forearm", 0.45, 0.1, 1.0, "m", "forearm (parallelogram) length"),
         Parameter("m_platform", 0.2, 0.01, 5.0, "kg", "mass of the platform"),
     )
-    task = TaskSpace(("x", "y", "z"), ("m", "m", "m"), "translation", "platform centre P = (x, y, z); constant orientation")
-    expected_mobility = 3
-    actuator_stiffness = (2000.0,)  # each base motor [N m/rad] (assumed)
-    prescribed_workspace = ((-0.08, 0.08), (-0.08, 0.08), (-0.5, -0.35))
+    task: TaskSpace = TaskSpace(("x", "y", "z"), ("m", "m", "m"), "translation", "platform centre P = (x, y, z); constant orientation")
+    expected_mobility: int = 3
+    actuator_stiffness: tuple[float, ...] = (2000.0,)  # each base motor [N m/rad] (assumed)
+    prescribed_workspace: tuple[tuple[float, float], ...] = ((-0.08, 0.08), (-0.08, 0.08), (-0.5, -0.35))
 
     @staticmethod
     def home_depth(p: Mapping[str, Any]) -> Any:

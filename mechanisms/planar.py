@@ -44,19 +44,19 @@ def _bar(b: Builder, joint: str, length: Any, name: str) -> None:
 
 
 class Rpr3(MechanismDeclaration):
-    name = "rpr3"
-    summary = "planar 3-RPR parallel manipulator (actuated leg lengths)"
-    source = "planar 3-RPR (Gosselin and Angeles 1990 architecture); no closed form declared"
-    parameters = (
+    name: str = "rpr3"
+    summary: str = "planar 3-RPR parallel manipulator (actuated leg lengths)"
+    source: str = "planar 3-RPR (Gosselin and Angeles 1990 architecture); no closed form declared"
+    parameters: tuple[Parameter, ...] = (
         Parameter("base_radius", 0.5, 0.2, 1.0, "m", "radius of the circle of the base revolutes A_i"),
         Parameter("platform_radius", 0.2, 0.05, 0.5, "m", "radius of the circle of the platform revolutes B_i"),
         Parameter("m_platform", 1.0, 0.01, 20.0, "kg", "mass of the platform (a disc)"),
     )
-    task = TaskSpace(("x", "y", "phi"), ("m", "m", "rad"), "planar", "platform frame at (x, y, 0), rotated by phi about z")
-    expected_mobility = 3
-    characteristic_length = 0.2  # [m]: homogenises leg rates and the platform's in-plane velocity
-    actuator_stiffness = (1.0e6,)  # each leg drive [N/m] (assumed)
-    prescribed_workspace = ((-0.1, 0.1), (-0.1, 0.1), (-0.3, 0.3))
+    task: TaskSpace = TaskSpace(("x", "y", "phi"), ("m", "m", "rad"), "planar", "platform frame at (x, y, 0), rotated by phi about z")
+    expected_mobility: int = 3
+    characteristic_length: float = 0.2  # [m]: homogenises leg rates and the platform's in-plane velocity
+    actuator_stiffness: tuple[float, ...] = (1.0e6,)  # each leg drive [N/m] (assumed)
+    prescribed_workspace: tuple[tuple[float, float], ...] = ((-0.1, 0.1), (-0.1, 0.1), (-0.3, 0.3))
 
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
         Rb, rp = p["base_radius"], p["platform_radius"]
@@ -88,19 +88,19 @@ class Rpr3(MechanismDeclaration):
 
 
 class FiveBar(MechanismDeclaration):
-    name = "fivebar"
-    summary = "planar five-bar (2 actuated base revolutes), end-point task"
-    source = "planar five-bar linkage; no closed form declared"
-    parameters = (
+    name: str = "fivebar"
+    summary: str = "planar five-bar (2 actuated base revolutes), end-point task"
+    source: str = "planar five-bar linkage; no closed form declared"
+    parameters: tuple[Parameter, ...] = (
         Parameter("d", 0.2, 0.05, 0.5, "m", "distance between the actuated base revolutes A_1, A_2"),
         Parameter("l1", 0.25, 0.1, 0.5, "m", "length of the proximal links"),
         Parameter("l2", 0.3, 0.1, 0.6, "m", "length of the distal links"),
         Parameter("home_height", 0.35, 0.1, 0.8, "m", "height of the end point P above the base line at home"),
     )
-    task = TaskSpace(("x", "y"), ("m", "m"), "point", "end point P = (x, y) in the base plane")
-    expected_mobility = 2
-    actuator_stiffness = (500.0,)  # each base motor [N m/rad] (assumed)
-    prescribed_workspace = ((-0.08, 0.08), (0.3, 0.4))
+    task: TaskSpace = TaskSpace(("x", "y"), ("m", "m"), "point", "end point P = (x, y) in the base plane")
+    expected_mobility: int = 2
+    actuator_stiffness: tuple[float, ...] = (500.0,)  # each base motor [N m/rad] (assumed)
+    prescribed_workspace: tuple[tuple[float, float], ...] = ((-0.08, 0.08), (0.3, 0.4))
 
     @staticmethod
     def home_angles(p: Mapping[str, Any]) -> list[tuple[Any, Any]]:

@@ -41,10 +41,10 @@ AZIMUTHS = (0.0, 2 * math.pi / 3, 4 * math.pi / 3)
 
 
 class Puu3(MechanismDeclaration):
-    name = "puu3"
-    summary = "3-PUU pure translational parallel manipulator with sloped linear guides"
-    source = "001_6a72690d6cd8dde4.txt"
-    parameters = (
+    name: str = "puu3"
+    summary: str = "3-PUU pure translational parallel manipulator with sloped linear guides"
+    source: str = "001_6a72690d6cd8dde4.txt"
+    parameters: tuple[Parameter, ...] = (
         Parameter("R", 0.5, 0.2, 1.0, "m", "radius of the fixed base circle through the guide tops A1"),
         Parameter("r", 0.12, 0.03, 0.4, "m", "radius of the platform circle through the lower joints a"),
         Parameter("L", 0.85, 0.3, 1.5, "m", "strut length"),
@@ -54,19 +54,20 @@ class Puu3(MechanismDeclaration):
         Parameter("strut_radius", 0.015, 0.005, 0.05, "m", "radius of the solid round steel struts (stiffness and mass)"),
         Parameter("m_platform", 2.0, 0.01, 50.0, "kg", "mass of the platform (assumed)"),
     )
-    task = TaskSpace(
+    task: TaskSpace = TaskSpace(
         names=("x", "y", "z"),
         units=("m", "m", "m"),
         kind="translation",
         convention="position of the platform point P (TCP projection) in the base frame; orientation constant",
     )
-    expected_mobility = 3
-    actuator_stiffness = (2.5e7, 2.5e7, 2.5e7)  # the paper's k_q ~ 25 N/um [N/m]
-    strut_modulus = 2.1e11  # steel [Pa] (the paper gives EA/L but no section)
-    strut_density = 7850.0  # steel [kg/m^3]: the struts' mass follows their section and length
+    expected_mobility: int = 3
+    actuator_stiffness: tuple[float, ...] = (2.5e7, 2.5e7, 2.5e7)  # the paper's k_q ~ 25 N/um [N/m]
+    strut_modulus: float = 2.1e11  # steel [Pa] (the paper gives EA/L but no section)
+    strut_bending: bool = True  # False: struts rigid in bending (axial compliance only, the paper's series model)
+    strut_density: float = 7850.0  # steel [kg/m^3]: the struts' mass follows their section and length
     # A 0.3 m x 0.3 m x 0.25 m box below the default home (depth 0.902 m) [m]: above it
     # the sliders would have to pass their upper stops (q < 0).
-    prescribed_workspace = ((-0.15, 0.15), (-0.15, 0.15), (-1.1, -0.85))
+    prescribed_workspace: tuple[tuple[float, float], ...] = ((-0.15, 0.15), (-0.15, 0.15), (-1.1, -0.85))
 
     @staticmethod
     def guide(p: Mapping[str, Any], eta: float) -> tuple[Any, Any, Any]:
@@ -119,10 +120,9 @@ class Puu3(MechanismDeclaration):
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         return np.array([0.0, 0.0, -float(self.home_geometry(p)["depth"])])
 
-    @classmethod
-    def strut_mass(cls, p: Mapping[str, Any]) -> Any:
+    def strut_mass(self, p: Mapping[str, Any]) -> Any:
         """Mass of one solid round steel strut of radius ``strut_radius`` and length ``L`` [kg]."""
-        return cls.strut_density * math.pi * p["strut_radius"] ** 2 * p["L"]
+        return self.strut_density * math.pi * p["strut_radius"] ** 2 * p["L"]
 
     def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> list[Any]:
         """Slider travels q_i [m]: the root of |P + r e_i - A1_i - q d_i| = L on the home
@@ -150,6 +150,8 @@ class Puu3(MechanismDeclaration):
         from pardesign.model.elastic import ElasticLink
 
         rod = Section.circle_expr(2 * p["strut_radius"])
+        if not self.strut_bending:  # second moments far above the rod's: only the axial compliance is left
+            rod = Section(rod.area, 1e2, 1e2, 1e2)
         return [ElasticLink(f"U{i}_top", f"joint:U{i}_bottom", "straight", rod, Material(self.strut_modulus, 0.3)) for i in (1, 2, 3)]
 
     def cartesian_stiffness(self, x: Sequence[Any], p: Mapping[str, Any], qa: Sequence[Any]) -> Any:

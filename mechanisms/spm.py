@@ -88,25 +88,25 @@ def _curved_link(a: Any, b: Any, angle: Any, p: Mapping[str, Any], density: floa
 class SpmFamily(MechanismDeclaration):
     """The general n-RRR spherical parallel manipulator; presets set names and defaults."""
 
-    name = "spm"
-    summary = "spherical parallel manipulator n-RRR"
-    source = "004_311e33f1c703d35a.txt"
-    parameters: ClassVar[tuple[Parameter, ...]] = ()
-    task = TaskSpace(
+    name: str = "spm"
+    summary: str = "spherical parallel manipulator n-RRR"
+    source: str = "004_311e33f1c703d35a.txt"
+    parameters: tuple[Parameter, ...] = ()
+    task: TaskSpace = TaskSpace(
         names=("roll", "pitch", "yaw"),
         units=("rad", "rad", "rad"),
         kind="orientation",
         convention="platform rotation = Rot(z, yaw) Rot(y, pitch) Rot(x, roll) about the centre O",
     )
-    expected_mobility = 3
-    actuator_stiffness = (1.0e6,)  # K_act of the paper, every leg [N m/rad]
+    expected_mobility: int = 3
+    actuator_stiffness: tuple[float, ...] = (1.0e6,)  # K_act of the paper, every leg [N m/rad]
     # roll, pitch, yaw about the home Rot(x, 45 deg) [rad]
-    prescribed_workspace = ((15 * _DEG, 75 * _DEG), (-30 * _DEG, 30 * _DEG), (-30 * _DEG, 30 * _DEG))
+    prescribed_workspace: tuple[tuple[float, float], ...] = ((15 * _DEG, 75 * _DEG), (-30 * _DEG, 30 * _DEG), (-30 * _DEG, 30 * _DEG))
 
     # The stiffness paper's links: square section L_thk = 10 mm (the defaults of link_width
     # and link_thickness), "aluminium" as printed
-    link_material = beams.Material(2.2e9, 0.37)
-    link_density = 2700.0  # aluminium [kg/m^3]: the links' masses follow their section and arc
+    link_material: beams.Material = beams.Material(2.2e9, 0.37)
+    link_density: float = 2700.0  # aluminium [kg/m^3]: the links' masses follow their section and arc
 
     def elastic_links(self, p: Mapping[str, float]) -> list:
         """Proximal (u -> w) and distal (w -> v) curved links of every leg: arcs of
@@ -208,9 +208,9 @@ _COMMON = (
 class SpmCoaxial(SpmFamily):
     """The coaxial SPM of the paper (case 1) with 3, 4 or 5 legs."""
 
-    name = "spm_coaxial"
-    summary = "coaxial 3-RRR spherical parallel manipulator (redundant 4- and 5-leg variants via legs)"
-    parameters = (
+    name: str = "spm_coaxial"
+    summary: str = "coaxial 3-RRR spherical parallel manipulator (redundant 4- and 5-leg variants via legs)"
+    parameters: tuple[Parameter, ...] = (
         Parameter("alpha1", 90 * _DEG, 30 * _DEG, 120 * _DEG, "rad", "angle of the proximal links (u_i to w_i)"),
         Parameter("alpha2", 90 * _DEG, 30 * _DEG, 120 * _DEG, "rad", "angle of the distal links (w_i to v_i)"),
         Parameter("beta", 90 * _DEG, 30 * _DEG, 150 * _DEG, "rad", "platform cone angle of the distal axes v_i"),
@@ -231,15 +231,15 @@ _AGILE_GAMMA = math.acos(1 / math.sqrt(3))
 class AgileEye(SpmFamily):
     """The Agile Eye: mutually orthogonal base axes along x, y, z, isotropic at home."""
 
-    name = "agile_eye"
-    summary = "Agile Eye 3-RRR SPM (alpha1 = alpha2 = 90 deg, base axes along x, y, z)"
-    source = "Gosselin & Hamel 1994 (preset of the SPM family)"
-    parameters = (
+    name: str = "agile_eye"
+    summary: str = "Agile Eye 3-RRR SPM (alpha1 = alpha2 = 90 deg, base axes along x, y, z)"
+    source: str = "Gosselin & Hamel 1994 (preset of the SPM family)"
+    parameters: tuple[Parameter, ...] = (
         Parameter("alpha1", 90 * _DEG, 45 * _DEG, 120 * _DEG, "rad", "angle of the proximal links"),
         Parameter("alpha2", 90 * _DEG, 45 * _DEG, 120 * _DEG, "rad", "angle of the distal links"),
     ) + _COMMON
 
-    prescribed_workspace = ((-30 * _DEG, 30 * _DEG),) * 3  # roll, pitch, yaw about R = I [rad]
+    prescribed_workspace: tuple[tuple[float, float], ...] = ((-30 * _DEG, 30 * _DEG),) * 3  # roll, pitch, yaw about R = I [rad]
 
     def family_parameters(self, p: Mapping[str, Any]) -> dict[str, Any]:
         q = dict(p)

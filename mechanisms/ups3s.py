@@ -55,10 +55,10 @@ def _staicu_rotation(a1: Any, a2: Any, a3: Any) -> Any:
 
 
 class Ups3s(MechanismDeclaration):
-    name = "ups3s"
-    summary = "3-UPS/S spherical parallel mechanism with prismatic actuators (Staicu 2009)"
-    source = "003_b15999328f2cfd4f.txt"
-    parameters = (
+    name: str = "ups3s"
+    summary: str = "3-UPS/S spherical parallel mechanism with prismatic actuators (Staicu 2009)"
+    source: str = "003_b15999328f2cfd4f.txt"
+    parameters: tuple[Parameter, ...] = (
         Parameter("l", 0.75, 0.3, 1.5, "m", "side of the base triangle; l0 = OA1 = l/sqrt(3)"),
         Parameter("l1", 0.25, 0.05, 0.6, "m", "offset from the Hooke joint A1 to the piston at home"),
         Parameter("l2", 1.2, 0.3, 2.0, "m", "cylinder length (mass and inertia only)"),
@@ -68,18 +68,18 @@ class Ups3s(MechanismDeclaration):
         Parameter("m3", 1.5, 0.01, 50.0, "kg", "mass of a piston"),
         Parameter("mp", 5.0, 0.01, 100.0, "kg", "mass of the moving platform"),
     )
-    task = TaskSpace(
+    task: TaskSpace = TaskSpace(
         names=("alpha1", "alpha2", "alpha3"),
         units=("rad", "rad", "rad"),
         kind="orientation",
         convention="Staicu's eqs. (4)-(6): platform rotation = Rot(x,alpha1) Rot(y,alpha2) Rot(z,alpha3) about D",
     )
-    expected_mobility = 3
-    actuator_stiffness = (2.0e7,)  # each piston drive [N/m] (assumed; the paper has none)
+    expected_mobility: int = 3
+    actuator_stiffness: tuple[float, ...] = (2.0e7,)  # each piston drive [N/m] (assumed; the paper has none)
     # +-20, 15, 10 deg about the central configuration [rad] (Staicu's motions peak at
     # 2 alpha* = 30, 20, 10 deg, one sign only; the piston strokes, -0.3 to 0.5 m, are
     # assumed: the paper gives none, and its general motion retracts piston C by 0.2 m)
-    prescribed_workspace = ((-math.pi / 9, math.pi / 9), (-math.pi / 12, math.pi / 12), (-math.pi / 18, math.pi / 18))
+    prescribed_workspace: tuple[tuple[float, float], ...] = ((-math.pi / 9, math.pi / 9), (-math.pi / 12, math.pi / 12), (-math.pi / 18, math.pi / 18))
 
     @staticmethod
     def geometry(p: Mapping[str, Any]) -> dict[str, Any]:

@@ -3,6 +3,8 @@ invariances."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 
 import casadi as ca
@@ -204,7 +206,7 @@ def test_puu3_stiffness_isotropy_is_the_condition_number_without_struts():
     x = decl.home_pose(design) + np.array([0.05, -0.03, -0.05])
     model = index_model(decl, design)
     (cn, k, kmin), _ = _local(model, ["stiffness_isotropy", "kappa", "stiffness_min"], x, design)
-    stiff = type("RigidStruts", (type(decl),), {"strut_modulus": 1e30})()
+    stiff = dataclasses.replace(decl, strut_modulus=1e30)
     (cn_rigid, kmin_rigid), _ = _local(IndexModel(stiff), ["stiffness_isotropy", "stiffness_min"], x, design)
     assert cn_rigid == pytest.approx(k, rel=1e-9)
     assert abs(cn - k) / k < 0.05 and kmin < kmin_rigid

@@ -61,7 +61,7 @@ def test_link_indices_are_the_numpy_principal_stiffnesses(name, rng):
     for _ in range(3):
         res = random_closed(mech, rng)
         values = np.asarray(fn(res.pose, model.parameter_vector(design), res.q)[0]).ravel()
-        report = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, res.q), decl.task.kind, decl.task.dim)
+        report = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, res.q), decl.task)
         task = report.rotational if decl.task.kind == "orientation" else report.translational
         task = task[np.isfinite(task)]  # the task's free directions (the ankle's third rotation is held rigidly)
         expected = [report.translational.min(), report.rotational.min(), np.sqrt(task.max() / task.min()),
@@ -75,7 +75,7 @@ def _numeric_mean(decl, design, grid, name: str) -> float:
     total = 0.0
     for x, w in zip(grid.points.T, grid.weights):
         q = closure.inverse_kinematics(mech, x).q
-        report = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q), decl.task.kind, decl.task.dim)
+        report = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q), decl.task)
         total += w * (report.translational.min() if name == "link_stiffness_min_translation" else report.rotational.min())
     return total / grid.weights.sum()
 
@@ -131,7 +131,7 @@ def test_strut_radius_trades_moving_mass_against_link_stiffness():
         total = pin.computeTotalMass(mech.model.model)
         assert float(mass(model.parameter_vector(mech.design))) == pytest.approx(total, rel=1e-12)
         q = closure.assemble(mech).q
-        stiffness_at[radius] = (total, stiffness.principal_stiffnesses(stiffness.msa_compliance(mech, q), "translation").translational.min())
+        stiffness_at[radius] = (total, stiffness.principal_stiffnesses(stiffness.msa_compliance(mech, q), mech.task).translational.min())
     (m1, k1), (m2, k2) = stiffness_at[0.01], stiffness_at[0.02]
     assert m2 > m1 and k2 > 4 * k1  # strut bending: EI grows as r^4
 

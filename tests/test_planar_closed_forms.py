@@ -138,7 +138,7 @@ def test_task_stiffness_with_rigid_links_is_the_actuator_springs_through_the_clo
     k = float(mech.declaration.actuator_stiffness[0])
     for X in poses(rng)[:4]:
         q = pardesign.close(mech, X).q
-        rep = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q, rigid_links=True), mech.task.kind, mech.task.dim)
+        rep = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q, rigid_links=True), mech.task)
         J = closed_form(mech.design, X)[1]
         C = np.linalg.inv(k * J.T @ J)  # task compliance: (x, y[, phi]) under (f_x, f_y[, m_z])
         expected_translational = np.sort(1 / np.linalg.eigvalsh(C[:2, :2]))

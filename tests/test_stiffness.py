@@ -3,6 +3,8 @@ redundancy, and the convex design problems."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -12,7 +14,6 @@ from pardesign.kinematics import closure
 from pardesign.analysis import stiffness
 from pardesign.errors import SingularPoseError
 from pardesign.analysis.indices import index_model
-from pardesign.model.kernel import motion_rows
 from pardesign.model.mechanism import Mechanism
 from pardesign.synthesis.stiffness_allocation import (
     ConvexProblemError,
@@ -52,7 +53,7 @@ def test_rigid_link_vjm_is_the_actuator_spring_model_of_the_indices(name, rng):
     k = np.array(decl.actuator_stiffness * (Jinv.shape[0] if len(decl.actuator_stiffness) == 1 else 1))
     E = mech.task_rate_map(res.pose)
     ref = E @ np.linalg.inv(Jinv.T @ np.diag(k) @ Jinv) @ E.T
-    free = motion_rows(decl.task.kind, decl.task.dim)
+    free = decl.task.motion_rows()
     fixed = [i for i in range(6) if i not in free]
     if decl.task.kind == "point":  # the end frame turns freely: its rotations carry no load
         fixed = [i for i in fixed if i < 3]
@@ -65,9 +66,7 @@ def test_puu3_vjm_with_axial_struts_is_the_papers_series_model():
     mech = Mechanism(decl)
     x = mech.home_pose() + np.array([0.05, -0.04, -0.08])
     q = closure.inverse_kinematics(mech, x).q
-    axial = type("AxialStruts", (type(decl),), {"elastic_links": lambda self, p: [
-        stiffness.ElasticLink(link.joint, link.tip, link.kind, type(link.section)(link.section.area, 1e2, 1e2, 1e2), link.material)
-        for link in type(decl).elastic_links(self, p)]})()
+    axial = dataclasses.replace(decl, strut_bending=False)
     C = stiffness.vjm_compliance(Mechanism(axial, mech.design), q)[:3, :3]
     model = index_model(decl, mech.design)
     K = np.asarray(ca.Function("K", [model.x, model.p], [model.K_task])(x, model.parameter_vector(mech.design)))

@@ -33,7 +33,7 @@ import pinocchio as pin
 from pardesign.kinematics import closure
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.trajectories import Trajectory
-from pardesign.model.kernel import motion_rows, null_space
+from pardesign.model.kernel import null_space
 
 DRIFT_STEP = 1e-6  # [s]: central-difference step of the Jacobians along the motion
 
@@ -86,7 +86,7 @@ def reaction_labels(closures: list[tuple[str, str]]) -> list[str]:
 
 def _platform_rows(mech: Mechanism) -> np.ndarray:
     Jp = mech.model.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)
-    return Jp[motion_rows(mech.task.kind, mech.task.dim)]
+    return Jp[mech.task.motion_rows()]
 
 
 def _jacobians(mech: Mechanism, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

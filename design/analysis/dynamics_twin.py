@@ -32,7 +32,7 @@ import casadi as ca
 from pardesign.kinematics.symbolic_closure import gauss_newton_step_function, inverse_kinematics_function, task_residual
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.mechanism import task_rate_map_expr
-from pardesign.model.kernel import GRAVITY, angular_jacobian, cholesky, cholesky_solve, motion_rows, spd_solve
+from pardesign.model.kernel import GRAVITY, angular_jacobian, cholesky, cholesky_solve, spd_solve
 
 CLOSURE_TOLERANCE = 1e-11  # [m or rad]: stop Newton once the residual is below this
 GAUSS_NEWTON_STEPS = 4  # closure steps of over-constrained mechanisms (quadratic: zero residual)
@@ -98,7 +98,7 @@ class DynamicsTwin:
     @cached_property
     def _platform_rows(self) -> ca.SX:
         J = self.twin.frame_jacobian_expr(self.twin.record.platform_frame)
-        return J[motion_rows(self.decl.task.kind, self.decl.task.dim), :]
+        return J[self.decl.task.motion_rows(), :]
 
     def _E(self) -> ca.SX:
         values = self.twin.design_values

@@ -58,9 +58,9 @@ path only). Passive joint limits are checked by the numeric path, not here.
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import casadi as ca
 import numpy as np
@@ -68,67 +68,142 @@ import numpy as np
 from pardesign.caching import ValueCache
 from pardesign.model import symbolic as sm
 from pardesign.model.casadi_twin import CasadiTwin, twin_of
-from pardesign.model.declaration import MechanismDeclaration, require_declaration
+from pardesign.model.declaration import MechanismDeclaration, TaskSpace, require_declaration
 from pardesign.errors import IndexSetupError, did_you_mean
 from pardesign.model.mechanism import homogenised, task_rate_map_expr
 from pardesign.model.spectra import eigenvalues
-from pardesign.model.kernel import REASONS, NormalEquations, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky, full_turn, linear_rows
+from pardesign.model.kernel import REASONS, NormalEquations, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky
 
+
+
+IndexFormula = Callable[[Any], ca.SX]
+"""How an index is computed from an ``IndexModel`` (its eigenvalues, Jacobians, compliance;
+typed ``Any``: the model's class is defined below its table)."""
+
+NEEDS = ("generic path", "stiffness model", "second order")
+"""What an index may need beyond the first-order kinematics: the passive joints (the generic
+path), a stiffness model (actuator springs or the declaration's own), second derivatives."""
 
 
 @dataclass(frozen=True)
 class IndexInfo:
-    """What a local index is: its unit, which way is better, and its meaning."""
+    """One local index, declared once: its unit, which way is better, its meaning, its
+    family, what it needs (``NEEDS``), its aliases and its formula. The tables, the
+    aliases, the command line's choices and the test lists are derived from these."""
     unit: str
     better: str  # "higher" or "lower"
     doc: str
+    family: str = ""
+    formula: IndexFormula | None = field(default=None, compare=False, repr=False)
+    needs: tuple[str, ...] = ()
+    aliases: tuple[str, ...] = ()
 
 
-LOCAL_INDICES: dict[str, IndexInfo] = {
-    "inv_kappa": IndexInfo("-", "higher", "inverse 2-norm condition number of the homogenised Jacobian"),
-    "kappa": IndexInfo("-", "lower", "2-norm condition number of the homogenised Jacobian"),
-    "inv_kappa_frobenius": IndexInfo("-", "higher", "inverse Frobenius condition number"),
-    "kappa_frobenius": IndexInfo("-", "lower", "Frobenius condition number ||J|| ||J^+|| / n"),
-    "manipulability": IndexInfo("homogenised", "higher", "product of the singular values of J"),
-    "sigma_min": IndexInfo("homogenised", "higher", "smallest singular value of J"),
-    "inv_stiffness_isotropy": IndexInfo("-", "higher", "1 / Cn"),
-    "stiffness_isotropy": IndexInfo("-", "lower", "Cn = sqrt(lambda_max / lambda_min) of the stiffness"),
-    "stiffness_condition": IndexInfo("-", "lower", "lambda_max / lambda_min of the stiffness"),
-    "stiffness_min": IndexInfo("N/m or N m/rad", "higher", "smallest principal stiffness"),
-    "min_force": IndexInfo("N or N m", "higher", "smallest force giving the threshold deflection"),
-    "inv_kappa_acceleration": IndexInfo("-", "higher", "inverse condition number of [J, H]"),
-    "kappa_acceleration": IndexInfo("-", "lower", "condition number of the acceleration map [J, H]"),
-    "inv_kappa_inertial": IndexInfo("-", "higher", "inverse of k_{J+H}"),
-    "kappa_inertial": IndexInfo("-", "lower", "k_{J+H}: condition number of J^T M [J, H]"),
-    "type2_measure": IndexInfo("-", "higher", "constraint (type-II) conditioning: geometric over arithmetic mean of the "
-                                               "eigenvalues of Jc_u^T Jc_u (0 at a type-II singularity; generic path only)"),
-    "link_stiffness_min_translation": IndexInfo("N/m", "higher", "smallest principal translational stiffness with link "
-                                                               "compliance (VJM; generic path only)"),
-    "link_stiffness_min_rotation": IndexInfo("N m/rad", "higher", "smallest principal rotational stiffness with link "
-                                                                  "compliance (VJM; generic path only)"),
-    "link_stiffness_isotropy": IndexInfo("-", "lower", "sqrt(k_max / k_min) of the task's principal stiffnesses with link "
-                                                       "compliance (VJM; generic path only)"),
-    "inv_link_stiffness_isotropy": IndexInfo("-", "higher", "1 / link_stiffness_isotropy"),
-    "link_min_force": IndexInfo("N", "higher", "smallest force giving the threshold deflection with link compliance "
-                                               "(threshold x link_stiffness_min_translation; generic path only)"),
-}
-LOCAL_INDICES["moving_mass"] = IndexInfo("kg", "lower", "mass of every moving body: a design quantity, the same at every "
-                                                         "pose (the inertia side of a stiffness-mass trade-off)")
-LINK_STIFFNESS = ("link_stiffness_min_translation", "link_stiffness_min_rotation", "link_stiffness_isotropy",
-                  "inv_link_stiffness_isotropy", "link_min_force")
+def _index(name: str, unit: str, better: str, doc: str, formula: IndexFormula, needs: tuple[str, ...] = (),
+           aliases: tuple[str, ...] = ()) -> tuple[str, IndexInfo]:
+    return name, IndexInfo(unit, better, doc, "", formula, needs, aliases)
+
+
+def _family(family: str, *entries: tuple[str, IndexInfo]) -> list[tuple[str, IndexInfo]]:
+    return [(name, replace(info, family=family)) for name, info in entries]
+
+
+def _inverse(f: IndexFormula) -> IndexFormula:
+    return lambda m: 1 / f(m)
+
+
+def _product_root(mu: list[ca.SX]) -> ca.SX:
+    prod = mu[0]
+    for v in mu[1:]:
+        prod = prod * v
+    return 1 / ca.sqrt(prod)
+
+
+def _frobenius(m: Any) -> ca.SX:
+    B = m.velocity_gram
+    return ca.sqrt(ca.trace(B) * ca.trace(_inv(B))) / m.n
+
+
+_STIFF = ("stiffness model",)
+_GENERIC = ("generic path",)
+_LINK = ("generic path", "stiffness model")
+_SECOND = ("second order",)
+
+LOCAL_INDICES: dict[str, IndexInfo] = dict(
+    _family("velocity",
+            _index("inv_kappa", "-", "higher", "inverse 2-norm condition number of the homogenised Jacobian",
+                   lambda m: m._ratio(m.velocity_eigenvalues), aliases=("gci", "conditioning", "velocity")),
+            _index("kappa", "-", "lower", "2-norm condition number of the homogenised Jacobian",
+                   lambda m: 1 / m._ratio(m.velocity_eigenvalues)),
+            _index("inv_kappa_frobenius", "-", "higher", "inverse Frobenius condition number", _inverse(_frobenius)),
+            _index("kappa_frobenius", "-", "lower", "Frobenius condition number ||J|| ||J^+|| / n", _frobenius),
+            _index("manipulability", "homogenised", "higher", "product of the singular values of J",
+                   lambda m: _product_root(m.velocity_eigenvalues)),
+            _index("sigma_min", "homogenised", "higher", "smallest singular value of J",
+                   lambda m: 1 / ca.sqrt(m.velocity_eigenvalues[-1]))) +
+    _family("stiffness",
+            _index("inv_stiffness_isotropy", "-", "higher", "1 / Cn", lambda m: m._ratio(m.stiffness_eigenvalues), _STIFF),
+            _index("stiffness_isotropy", "-", "lower", "Cn = sqrt(lambda_max / lambda_min) of the stiffness",
+                   lambda m: 1 / m._ratio(m.stiffness_eigenvalues), _STIFF, aliases=("Cn",)),
+            _index("stiffness_condition", "-", "lower", "lambda_max / lambda_min of the stiffness",
+                   lambda m: m.stiffness_eigenvalues[-1] / m.stiffness_eigenvalues[0], _STIFF),
+            _index("stiffness_min", "N/m or N m/rad", "higher", "smallest principal stiffness",
+                   lambda m: m.stiffness_eigenvalues[0], _STIFF),
+            _index("min_force", "N or N m", "higher", "smallest force giving the threshold deflection",
+                   lambda m: m.settings.threshold_deflection * m.stiffness_eigenvalues[0], _STIFF)) +
+    _family("acceleration",
+            _index("inv_kappa_acceleration", "-", "higher", "inverse condition number of [J, H]",
+                   lambda m: m._ratio(eigenvalues(ca.mtimes(m.M, m.acceleration_gram))), _SECOND, aliases=("acceleration",)),
+            _index("kappa_acceleration", "-", "lower", "condition number of the acceleration map [J, H]",
+                   lambda m: 1 / m._ratio(eigenvalues(ca.mtimes(m.M, m.acceleration_gram))), _SECOND)) +
+    _family("inertial",
+            _index("inv_kappa_inertial", "-", "higher", "inverse of k_{J+H}", lambda m: m._ratio(m.inertial_eigenvalues),
+                   _SECOND, aliases=("inertial_force",)),
+            _index("kappa_inertial", "-", "lower", "k_{J+H}: condition number of J^T M [J, H]",
+                   lambda m: 1 / m._ratio(m.inertial_eigenvalues), _SECOND)) +
+    _family("constraint",
+            _index("type2_measure", "-", "higher", "constraint (type-II) conditioning: geometric over arithmetic mean of "
+                   "the eigenvalues of Jc_u^T Jc_u (0 at a type-II singularity; generic path only)",
+                   lambda m: m.type2_measure, _GENERIC)) +
+    _family("link stiffness",
+            _index("link_stiffness_min_translation", "N/m", "higher", "smallest principal translational stiffness with "
+                   "link compliance (VJM; generic path only)", lambda m: m._link_index("link_stiffness_min_translation"), _LINK),
+            _index("link_stiffness_min_rotation", "N m/rad", "higher", "smallest principal rotational stiffness with link "
+                   "compliance (VJM; generic path only)", lambda m: m._link_index("link_stiffness_min_rotation"), _LINK),
+            _index("link_stiffness_isotropy", "-", "lower", "sqrt(k_max / k_min) of the task's principal stiffnesses with "
+                   "link compliance (VJM; generic path only)", lambda m: m._link_index("link_stiffness_isotropy"), _LINK),
+            _index("inv_link_stiffness_isotropy", "-", "higher", "1 / link_stiffness_isotropy",
+                   lambda m: m._link_index("inv_link_stiffness_isotropy"), _LINK),
+            _index("link_min_force", "N", "higher", "smallest force giving the threshold deflection with link compliance "
+                   "(threshold x link_stiffness_min_translation; generic path only)",
+                   lambda m: m._link_index("link_min_force"), _LINK)) +
+    _family("mass",
+            _index("moving_mass", "kg", "lower", "mass of every moving body: a design quantity, the same at every pose "
+                   "(the inertia side of a stiffness-mass trade-off)",
+                   lambda m: sum((b.mass for b in m.twin.record.bodies if b.joint != "universe"), ca.SX(0)))))
+"""Every local index by canonical name, grouped by family (``IndexInfo``)."""
+LINK_STIFFNESS = tuple(n for n, i in LOCAL_INDICES.items() if i.family == "link stiffness")
 """The link-compliant stiffness indices (``pardesign.analysis.link_stiffness``: the VJM on the twin)."""
-GENERIC_ONLY = ("type2_measure",) + LINK_STIFFNESS
+GENERIC_ONLY = tuple(n for n, i in LOCAL_INDICES.items() if "generic path" in i.needs)
 """Indices that need the passive joints, hence the generic path."""
-ALIASES = {"gci": "inv_kappa", "conditioning": "inv_kappa", "velocity": "inv_kappa",
-           "acceleration": "inv_kappa_acceleration", "inertial_force": "inv_kappa_inertial", "Cn": "stiffness_isotropy"}
+ALIASES = {alias: n for n, i in LOCAL_INDICES.items() for alias in i.aliases}
+"""Other names of indices (``gci`` is ``inv_kappa``)."""
 
 
-def index_unit(name: str, task_kind: str) -> str:
-    """The unit of a local index for a translation or an orientation task."""
+def indices_of(family: str) -> tuple[str, ...]:
+    """The canonical names of the indices of one family, in table order."""
+    if family not in {i.family for i in LOCAL_INDICES.values()}:
+        raise IndexSetupError(f"index family {family!r} unknown; families: "
+                              + ", ".join(dict.fromkeys(i.family for i in LOCAL_INDICES.values())))
+    return tuple(n for n, i in LOCAL_INDICES.items() if i.family == family)
+
+
+def index_unit(name: str, task: TaskSpace) -> str:
+    """The unit of a local index for the coordinates of ``task``."""
     unit = LOCAL_INDICES[resolve_index(name)].unit
     if " or " in unit:
-        translation, orientation = unit.split(" or ")
-        return translation if task_kind == "translation" else orientation
+        translational, rotational = unit.split(" or ")
+        return task.spec.unit(translational, rotational)
     return unit
 
 
@@ -180,8 +255,7 @@ class IndexSettings:
                 raise IndexSetupError(f"characteristic length {self.characteristic_length!r} must be a positive number [m]")
             return self
         length = float(declaration.characteristic_length)
-        rows = linear_rows(declaration.task.kind, declaration.task.dim)
-        if length == 1.0 and 0 < len(rows) < declaration.task.dim:
+        if length == 1.0 and declaration.task.spec.mixes_units(declaration.task.dim):
             # a task of lengths and angles: the indices weigh them through this length
             warnings.warn(f"{declaration.name}: its task mixes lengths and angles and its characteristic length is "
                           "1 m (the default where none is declared): indices weigh 1 rad like 1 m; give the platform's "
@@ -270,7 +344,7 @@ class IndexModel:
         Lc = self.settings.characteristic_length
         assert Lc is not None  # with_length resolved it
         self.D = ca.diag(ca.DM(np.array(actuator_rate_scale([j.kind for j in self.actuated], Lc))))
-        E = homogenised(task_rate_map_expr(declaration, self.x, values), declaration.task.kind, n, Lc)
+        E = homogenised(task_rate_map_expr(declaration, self.x, values), declaration.task.linear_rows(), Lc)
         self.M = ca.mtimes(E.T, E)
         self.Minv = _inv(self.M)
 
@@ -426,6 +500,11 @@ class IndexModel:
         return AAt
 
     @cached_property
+    def inertial_eigenvalues(self) -> list[ca.SX]:
+        """Eigenvalues of ``M A A^T M J J^T`` (``kappa_inertial``)."""
+        return eigenvalues(ca.mtimes([self.M, self.acceleration_gram, self.M, self._J, self._J.T]))
+
+    @cached_property
     def stiffness_eigenvalues(self) -> list[ca.SX]:
         """Ascending principal stiffnesses: eigenvalues of ``M^-1 K_x``."""
         return eigenvalues(ca.mtimes(self.Minv, self._K_task))
@@ -446,42 +525,9 @@ class IndexModel:
         if name in GENERIC_ONLY:
             if self.path != "generic":
                 raise IndexSetupError(f"index {name} needs the passive joints: the generic path (--path generic)")
-            return self.type2_measure if name == "type2_measure" else self._link_index(name)
-        if name == "moving_mass":
-            return sum((b.mass for b in self.twin.record.bodies if b.joint != "universe"), ca.SX(0))
-        if name in ("inv_kappa", "kappa", "manipulability", "sigma_min"):
-            nu = self.velocity_eigenvalues
-        if name == "inv_kappa":
-            return self._ratio(nu)
-        if name == "kappa":
-            return 1 / self._ratio(nu)
-        if name in ("kappa_frobenius", "inv_kappa_frobenius"):
-            B = self.velocity_gram
-            kf = ca.sqrt(ca.trace(B) * ca.trace(_inv(B))) / self.n
-            return kf if name == "kappa_frobenius" else 1 / kf
-        if name == "manipulability":
-            prod = nu[0]
-            for v in nu[1:]:
-                prod = prod * v
-            return 1 / ca.sqrt(prod)
-        if name == "sigma_min":
-            return 1 / ca.sqrt(nu[-1])
-        if name in ("stiffness_isotropy", "inv_stiffness_isotropy", "stiffness_condition", "stiffness_min", "min_force"):
-            lam = self.stiffness_eigenvalues
-            if name == "inv_stiffness_isotropy":
-                return self._ratio(lam)
-            if name == "stiffness_isotropy":
-                return 1 / self._ratio(lam)
-            if name == "stiffness_condition":
-                return lam[-1] / lam[0]
-            return lam[0] if name == "stiffness_min" else self.settings.threshold_deflection * lam[0]
-        if name in ("kappa_acceleration", "inv_kappa_acceleration"):
-            r = self._ratio(eigenvalues(ca.mtimes(self.M, self.acceleration_gram)))
-            return r if name.startswith("inv") else 1 / r
-        # kappa_inertial / inv_kappa_inertial
-        G = ca.mtimes([self.M, self.acceleration_gram, self.M, self._J, self._J.T])
-        r = self._ratio(eigenvalues(G))
-        return r if name.startswith("inv") else 1 / r
+        formula = LOCAL_INDICES[name].formula
+        assert formula is not None  # every table entry has one
+        return formula(self)
 
     @cached_property
     def link_compliance(self) -> ca.SX:
@@ -497,13 +543,11 @@ class IndexModel:
     def _link_index(self, name: str) -> ca.SX:
         """A link-compliant stiffness index: principal stiffnesses are the inverse
         eigenvalues of the compliance blocks the task kind reports (as ``stiffness``)."""
-        from pardesign.analysis.stiffness import reported_rows
-
-        lin, ang, _ = reported_rows(self.declaration.task.kind, self.n)
+        lin, ang, _ = self.declaration.task.spec.reported_rows(self.n)
         C = self.link_compliance
         blocks = {"translation": [r for r in lin], "rotation": [3 + r for r in ang]}
         if name in ("link_stiffness_isotropy", "inv_link_stiffness_isotropy"):
-            rows = blocks["rotation" if self.declaration.task.kind == "orientation" else "translation"]
+            rows = blocks["translation" if self.declaration.task.linear_rows() else "rotation"]  # the rows the task describes
         else:
             rows = blocks["rotation" if name == "link_stiffness_min_rotation" else "translation"]
         if not rows:
@@ -543,14 +587,12 @@ class IndexModel:
         stroke = ca.SX(1)
         if self.path == "closed-form":  # actuated strokes
             for i, j in enumerate(self.actuated):
-                if not full_turn(j):
+                if not j.turns_fully:
                     stroke = ca.logic_and(stroke, ca.logic_and(self.qa[i] >= j.lower, self.qa[i] <= j.upper))
         else:  # every joint but spherical and full-turn ones, as the numeric path (closure.limit_violations)
             for j in self.twin.record.joints:
-                if j.kind == "spherical" or full_turn(j):
-                    continue
                 i = self.twin.idx_q[j.name]
-                for k in range(2 if j.kind == "universal" else 1):
+                for k in range(j.limited_coordinates):
                     v = self.q[i + k]
                     stroke = ca.logic_and(stroke, ca.logic_and(v >= j.lower - 1e-12, v <= j.upper + 1e-12))
         singular = self.local("inv_kappa") < self.settings.singular_tolerance
@@ -582,8 +624,7 @@ class IndexModel:
 def available_paths(declaration: MechanismDeclaration) -> tuple[str, ...]:
     """The index paths a declaration has: the generic one always, the closed form when it
     declares ``explicit_actuated_ik``."""
-    has_closed_form = type(declaration).explicit_actuated_ik is not MechanismDeclaration.explicit_actuated_ik
-    return ("closed-form", "generic") if has_closed_form else ("generic",)
+    return declaration.index_paths
 
 
 def index_model(declaration: MechanismDeclaration, design: Mapping[str, float] | None = None,

@@ -164,7 +164,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
     for n in names:
         info = LOCAL_INDICES[n]
         ds[n] = xr.Variable(dims, data[n], {"long_name": f"workspace mean of {n}: {info.doc}",
-                                            "units": index_unit(n, declaration.task.kind), "better": info.better})
+                                            "units": index_unit(n, declaration.task), "better": info.better})
     ds["coverage"] = xr.Variable(dims, coverage, {"long_name": "feasible share of the workspace measure", "units": "1"})
     ds["design_status"] = xr.Variable(dims, status, {"flag_values": [0, 2, 3], "flag_meanings": "evaluated no_feasible_pose closed_form_off_branch"})
     ds["index_path"] = xr.Variable(dims, used, {"long_name": "index path of the design", "flag_values": [-1, 0, 1],
@@ -211,7 +211,7 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     for n, v in zip(names, values):
         info = LOCAL_INDICES[n]
         v = np.where(reason == Reason.FEASIBLE, v, np.nan)
-        ds[n] = xr.Variable(dims, v, {"long_name": info.doc, "units": index_unit(n, declaration.task.kind), "better": info.better})
+        ds[n] = xr.Variable(dims, v, {"long_name": info.doc, "units": index_unit(n, declaration.task), "better": info.better})
     ds["reason"] = xr.Variable(dims, reason, {
         "long_name": "feasibility of the pose", "flag_values": list(range(len(REASONS))),
         "flag_meanings": " ".join(r.replace(" ", "_") for r in REASONS),

@@ -39,7 +39,8 @@ from pardesign.model import symbolic as sm
 from pardesign.model.elastic import ElasticLink, tip_carries, transport
 from pardesign.errors import DeclarationError, SingularPoseError
 from pardesign.model.mechanism import Mechanism
-from pardesign.model.kernel import actuator_stiffnesses, motion_rows, null_space
+from pardesign.model.declaration import TaskSpace
+from pardesign.model.kernel import actuator_stiffnesses, null_space
 
 
 class _Geometry:
@@ -328,22 +329,12 @@ class StiffnessReport:
     held: str | None = None  # "translational" or "rotational": the block the legs hold, not the task
 
 
-def reported_rows(task_kind: str | None, dim: int = 3) -> tuple[list[int], list[int], str | None]:
-    """Rows of the 6-D (translation; rotation) compliance that a task kind reports:
-    ``(translational, rotational, held)`` (see ``StiffnessReport``)."""
-    if task_kind in ("planar", "point"):
-        rows = motion_rows(task_kind, dim)
-        return [r for r in rows if r < 3], [r - 3 for r in rows if r >= 3], None
-    held = {"translation": "rotational", "orientation": "translational"}.get(task_kind or "")
-    return [0, 1, 2], [0, 1, 2], held
-
-
-def principal_stiffnesses(C: np.ndarray, task_kind: str | None = None, dim: int = 3, rigid_tol: float = 1e-15) -> StiffnessReport:
+def principal_stiffnesses(C: np.ndarray, task: TaskSpace | None = None, rigid_tol: float = 1e-15) -> StiffnessReport:
     """Eigen-decomposition of the translational and rotational compliance blocks (the
-    rows ``task_kind`` reports, ``reported_rows``; every row without one); a principal
-    stiffness is the inverse of a principal compliance (inf where the model is rigid,
-    i.e. the compliance is below ``rigid_tol`` relative to the largest)."""
-    lin, ang, held = reported_rows(task_kind, dim)
+    rows ``task`` reports, ``TaskKind.reported_rows``; every row without a task); a
+    principal stiffness is the inverse of a principal compliance (inf where the model is
+    rigid, i.e. the compliance is below ``rigid_tol`` relative to the largest)."""
+    lin, ang, held = task.spec.reported_rows(task.dim) if task is not None else ([0, 1, 2], [0, 1, 2], None)
     scale = max(np.abs(C).max(), 1e-300)
     out = []
     for rows, offset in ((lin, 0), (ang, 3)):

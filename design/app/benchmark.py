@@ -165,7 +165,7 @@ def link_stiffness_case(name: str, min_poses: int = 1000, baseline_poses: int = 
         for x in coarse.points.T:  # each pose continued from the previous one
             q = closure.inverse_kinematics(mech, x, q_start=q, x_start=last).q
             last = x
-            report = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q), decl.task.kind, n)
+            report = stiffness.principal_stiffnesses(stiffness.vjm_compliance(mech, q), decl.task)
             float(report.rotational.min() if index.endswith("rotation") else report.translational.min())
 
     slow = median_time(loop, max(1, repeats // 3))

@@ -194,12 +194,10 @@ def _pose_error(mech: Mechanism, x_ref: np.ndarray, R: np.ndarray, p: np.ndarray
     """Tracking error of a platform placement: the rotation angle from the prescribed
     orientation [rad] (orientation tasks), the distance [m] (translation, point), or the
     largest task-coordinate error (others)."""
-    kind = mech.task.kind
-    if kind == "orientation":
-        return float(np.linalg.norm(pin.log3(mech.target_rotation(x_ref).T @ R)))
-    if kind in ("translation", "point"):
-        return float(np.linalg.norm(p - mech.target_position(x_ref)))
-    return float(np.abs(mech.pose_from_placement(R, p) - x_ref).max())
+    spec = mech.task.spec
+    error = spec.placement_error(mech.target_rotation(x_ref) if spec.uses_rotation else None,
+                                 mech.target_position(x_ref) if spec.uses_position else None, R, p)
+    return float(np.abs(mech.pose_from_placement(R, p) - x_ref).max()) if error is None else error
 
 
 def simulate(mech: Mechanism, model: mujoco.MjModel, jmap: JointMap, traj: trajectories.Trajectory,
@@ -239,11 +237,12 @@ def simulate(mech: Mechanism, model: mujoco.MjModel, jmap: JointMap, traj: traje
     return x_sim, error, violation
 
 
-def _site_rows(model: mujoco.MjModel, data: mujoco.MjData, site: int, angular: bool) -> np.ndarray:
-    """MuJoCo's world-frame angular (or linear) velocity Jacobian of a site (3 x nv)."""
+def _site_rows(model: mujoco.MjModel, data: mujoco.MjData, site: int, rows: list[int]) -> np.ndarray:
+    """The ``rows`` (of linear; angular, world axes) of MuJoCo's velocity Jacobian of a site
+    (the task's motion rows: len(rows) x nv)."""
     jac_p, jac_r = np.zeros((3, model.nv)), np.zeros((3, model.nv))
     mujoco.mj_jacSite(model, data, jac_p, jac_r, site)
-    return jac_r if angular else jac_p
+    return np.vstack([jac_p, jac_r])[rows]
 
 
 def mujoco_actuator_forces(model: mujoco.MjModel, jmap: JointMap, q: np.ndarray, v: np.ndarray,
@@ -285,7 +284,7 @@ def platform_velocity_residual(mech: Mechanism, model: mujoco.MjModel, jmap: Joi
     mujoco.mj_kinematics(model, data)
     mujoco.mj_comPos(model, data)  # what mj_jacSite needs
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mech.model.record.platform_frame)
-    rows = _site_rows(model, data, site, mech.task.kind == "orientation")
+    rows = _site_rows(model, data, site, mech.task.motion_rows())
     return float(np.abs(rows @ jmap.qvel(v) - mech.task_rate_map(x) @ xd).max())
 
 
@@ -301,7 +300,7 @@ def initial_perturbed_acceleration(mech: Mechanism, model: mujoco.MjModel, jmap:
         mujoco.mj_forward(model, data)
         acc.append(data.qacc.copy())
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mech.model.record.platform_frame)
-    rows = _site_rows(model, data, site, mech.task.kind == "orientation")
+    rows = _site_rows(model, data, site, mech.task.motion_rows())
     return float(np.linalg.norm(rows @ (acc[1] - acc[0])))  # same (q, v): the velocity-product terms cancel
 
 
@@ -395,7 +394,7 @@ def judge(mechanism: str, trajectory: str, samples: int = SAMPLES, max_timestep:
     tau_mj = np.array(forces)
     peak = np.abs(res.tau).max(axis=0)
     rel = np.abs(tau_mj - res.tau[check]).max(axis=0) / np.where(peak > 0, peak, 1.0)
-    error_unit = {"orientation": "rad", "translation": "m", "point": "m"}.get(mech.task.kind, "task_units")  # of _pose_error
+    error_unit = mech.task.spec.error_unit  # of _pose_error
     return JudgeResult(
         mechanism, trajectory, list(mech.task.names), list(mech.task.units), error_unit,
         traj.t.copy(), traj.x.copy(), x_nom, x_per, e_nom, e_per, dt, 2 * dt, impedance, violation,

@@ -27,6 +27,7 @@ that ``results/VALIDATION.md`` compares with the source papers:
 
 from __future__ import annotations
 
+
 import math
 from pathlib import Path
 from typing import Any, Callable
@@ -34,6 +35,7 @@ from typing import Any, Callable
 import numpy as np
 
 from pardesign import mechanisms
+from pardesign.mechanisms.puu3 import Puu3
 from pardesign.kinematics import closure
 from pardesign.app.benchmark import median_time
 from pardesign.viz.drawing import draw
@@ -302,9 +304,7 @@ def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
     import casadi as ca
 
     K_paper = np.asarray(ca.Function("K", [model.x, model.p], [model.K_task])(x, model.parameter_vector(mech.design)))
-    axial_only = type("AxialStruts", (type(decl),), {"elastic_links": lambda self, p: [
-        stiffness.ElasticLink(link.joint, link.tip, link.kind, type(link.section)(link.section.area, 1e2, 1e2, 1e2), link.material)
-        for link in type(decl).elastic_links(self, p)]})()
+    axial_only = Puu3(strut_bending=False)  # struts rigid in bending: the paper's series model
     C_axial = stiffness.vjm_compliance(Mechanism(axial_only, mech.design), q)[:3, :3]
     C_beam = stiffness.vjm_compliance(mech, q)[:3, :3]
     delta = 1e-4
@@ -324,7 +324,7 @@ def stiffness_results(out: Path, reduced: bool = False) -> dict[str, Any]:
         for label, a in (("pi/12", math.pi / 12), ("pi/6", math.pi / 6), ("pi/3", math.pi / 3)):
             res = closure.inverse_kinematics(mech, [a, a], check_limits=False)
             C = stiffness.vjm_compliance(mech, res.q)
-            rep = stiffness.principal_stiffnesses(C, mech.task.kind, mech.task.dim)
+            rep = stiffness.principal_stiffnesses(C, mech.task)
             load = np.array([0.0, 0.0, -600.0])
             lever = mech.target_rotation(np.array([a, a])) @ np.array([float(mech.design["r"]), 0.0, 0.0])
             w_centre = np.concatenate([load, np.zeros(3)])
@@ -539,7 +539,7 @@ def puu3_mass_stiffness(out: Path, reduced: bool = False) -> list[dict[str, Any]
         total = 0.0
         for x, w in zip(grid.points.T, grid.weights):
             C = stiffness.msa_compliance(mech, inverse_kinematics(mech, x).q)
-            total += w * stiffness.principal_stiffnesses(C, "translation").translational.min()
+            total += w * stiffness.principal_stiffnesses(C, mech.task).translational.min()
         row["msa_mean_link_stiffness_min_translation"] = total / float(grid.weights.sum())
     plot_pareto(problem, "moving_mass", rows, out / "pareto_puu3_mass_stiffness.png")
     return rows

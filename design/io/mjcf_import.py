@@ -3,7 +3,7 @@
 ``from_mjcf(path, ...)`` reads the file through Pinocchio's MJCF parser
 (``buildModelAndConstraintsFromMJCF``: bodies, joints with their ``ref``, limits,
 inertias, sites, ``connect``/``weld`` equalities) and turns the parsed model into a
-declaration (``ImportedMechanism``), so that the twin, the generic closure path and every
+declaration (``MjcfDeclaration``), so that the twin, the generic closure path and every
 command work on it as on a declared mechanism. The file's own text is read only for
 what Pinocchio does not keep: the joints driven by ``<actuator>`` elements and the
 ``<custom><text name="pardesign.*">`` metadata that ``export`` writes. Both are parsed as
@@ -25,7 +25,7 @@ What the user names (arguments, or the file's metadata):
 
 The home configuration is the file's (``qpos0``: hinges and slides at ``ref``, balls at
 identity) closed by least squares; at any other design it is continued from there in
-design steps (``ImportedMechanism.home_configuration``).
+design steps (``MjcfDeclaration.home_configuration``).
 
 Supported joints: hinge, slide, ball, and two hinges through one point in one body (a
 universal joint). A floating base, a free or a planar joint, or a body with another
@@ -40,9 +40,10 @@ import math
 import os
 import re
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+import dataclasses
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, ClassVar, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -54,8 +55,9 @@ from pardesign.io.mjcf import METADATA
 from pardesign.model import symbolic as sm
 from pardesign.model.declaration import Builder, MechanismDeclaration, Parameter, TaskSpace, placement
 from pardesign.model.kernel import rank
+from pardesign.model.tasks import KINDS
 
-TASK_KINDS = ("orientation", "translation", "point", "planar")
+TASK_KINDS = tuple(KINDS)
 """Task kinds an import can name without borrowing a registered mechanism's (``like``)."""
 
 
@@ -122,42 +124,38 @@ class _Frame:
     translation: np.ndarray
 
 
-class ImportedMechanism(MechanismDeclaration):
-    """A declaration replaying a parsed MJCF model (``from_mjcf`` makes one subclass per
-    import: the parameters and the task are class attributes, as for every declaration)."""
+class MjcfDeclaration(MechanismDeclaration):
+    """A declaration replaying a parsed MJCF model: an ordinary declaration value whose
+    fields hold what ``from_mjcf`` read (joints, bodies, sites, closures, the file's
+    configuration). Equal, hashed and cached by the file's digest and the import's options."""
 
-    name = "imported"
-    summary = "a mechanism imported from MJCF"
-    source = ""
-    parameters: ClassVar[tuple[Parameter, ...]] = ()
-    task = TaskSpace(("x", "y", "z"), ("m", "m", "m"), "point", "")
-    expected_mobility = 0
-    path: ClassVar[str] = ""
-    digest: ClassVar[str] = ""  # SHA-256 of the file and the import options: the cache identity
-    joints_: ClassVar[tuple[_Joint, ...]] = ()
-    bodies_: ClassVar[tuple[_Body, ...]] = ()
-    frames_: ClassVar[tuple[_Frame, ...]] = ()
-    closures_: ClassVar[tuple[tuple[str, str, str, str], ...]] = ()  # (name, kind, frame1, frame2)
-    platform_: ClassVar[str] = "platform"
-    placement_parameters: ClassVar[tuple[PlacementParameter, ...]] = ()
-    file_q: ClassVar[np.ndarray] = np.zeros(0)  # the file's configuration, closed, at the default design
-    file_closure_residual: ClassVar[float] = 0.0  # [m or rad] of the file's own configuration
-    home_rotation: ClassVar[np.ndarray] = np.eye(3)  # the platform's rotation at home (orientation tasks)
-    like: ClassVar[MechanismDeclaration | None] = None
-    like_design: ClassVar[dict[str, float]] = {}
-
-    import_arguments: ClassVar[dict[str, Any]] = {}  # what ``from_mjcf`` was called with: a copy is imported again
-
-    def __init__(self) -> None:
-        self._homes: ValueCache[np.ndarray] = ValueCache(64)
+    name: str = "imported"
+    summary: str = "a mechanism imported from MJCF"
+    task: TaskSpace = TaskSpace(("x", "y", "z"), ("m", "m", "m"), "point", "")
+    expected_mobility: int = 0
+    path: str = ""
+    digest: str = ""  # SHA-256 of the file and the import options: the cache identity
+    joints_: tuple[_Joint, ...] = field(default=(), compare=False, repr=False)
+    bodies_: tuple[_Body, ...] = field(default=(), compare=False, repr=False)
+    frames_: tuple[_Frame, ...] = field(default=(), compare=False, repr=False)
+    closures_: tuple[tuple[str, str, str, str], ...] = ()  # (name, kind, frame1, frame2)
+    platform_: str = "platform"
+    placement_parameters: tuple[PlacementParameter, ...] = ()
+    # the file's configuration, closed, at the default design
+    file_q: np.ndarray = field(default_factory=lambda: np.zeros(0), compare=False, repr=False)
+    file_closure_residual: float = 0.0  # [m or rad] of the file's own configuration
+    # the platform's rotation at home (orientation tasks)
+    home_rotation: np.ndarray = field(default_factory=lambda: np.eye(3), compare=False, repr=False)
+    like: MechanismDeclaration | None = None
+    like_design: Mapping[str, float] = field(default_factory=dict, compare=False)
+    # what ``from_mjcf`` was called with: a copy (a worker process's) is imported again
+    import_arguments: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
+    _homes: ValueCache[np.ndarray] = field(init=False, default_factory=lambda: ValueCache(64), compare=False, repr=False)
 
     def __reduce__(self) -> tuple:
-        """Pickled (for a sweep's worker processes) as the import to repeat: the class is
-        made by ``from_mjcf`` and has no importable name."""
-        return (_import_again, (self.import_arguments, self.digest))
-
-    def cache_key(self, structural: Mapping[str, float]) -> tuple:
-        return (ImportedMechanism.__module__, self.digest, tuple(sorted(structural.items())))
+        """Pickled (for a sweep's worker processes) as the import to repeat, checked by the
+        digest to read the same file."""
+        return (_import_again, (dict(self.import_arguments), self.digest))
 
     # ---- the declaration -------------------------------------------------------------
     def _translation(self, target: str, t0: np.ndarray, p: Mapping[str, Any]) -> Any:
@@ -510,7 +508,7 @@ def _vec_text(v: Any) -> str:
     return "(" + ", ".join(f"{float(x):g}" for x in v) + ")"
 
 
-def _import_again(arguments: dict[str, Any], digest: str) -> ImportedMechanism:
+def _import_again(arguments: dict[str, Any], digest: str) -> MjcfDeclaration:
     """Unpickling an imported declaration: the same import, checked to read the same file."""
     decl = from_mjcf(**arguments)
     if decl.digest != digest:
@@ -654,7 +652,7 @@ def from_mjcf(
     actuator_stiffness: Sequence[float] = (),
     name: str | None = None,
     workspace: Sequence[tuple[float, float]] = (),
-) -> ImportedMechanism:
+) -> MjcfDeclaration:
     """The mechanism of the MJCF file ``path`` as a declaration (see the module docstring).
 
     Options not given come from the file's ``pardesign.*`` metadata (written by
@@ -764,8 +762,7 @@ def from_mjcf(
             else like_decl.prescribed_workspace if like_decl is not None else ()),
         "import_arguments": arguments,
     }
-    cls: type[ImportedMechanism] = type(f"Imported_{re.sub(r'[^A-Za-z0-9_]', '_', stem)}", (ImportedMechanism,), attrs)
-    decl: ImportedMechanism = cls()
+    decl = MjcfDeclaration(**attrs)
     mech = Mechanism(decl)
     pm = mech.model
     if pm.nq != q_file.size:
@@ -775,25 +772,24 @@ def from_mjcf(
         closed = solve(mech, q_file, what=f"{path.name} assembly from the file's configuration").q
     except ClosureError as e:
         raise MechanismFileError(f"{path}: the file's configuration cannot be closed ({e})") from None
-    cls.file_q = closed
-    cls.file_closure_residual = float(np.abs(residual).max()) if residual.size else 0.0
     pm.update(closed)
-    cls.home_rotation = np.array(pm.data.oMf[pm.platform_frame_id].rotation)
     Jc = pm.constraint_jacobian()
     mobility = pm.nv - (rank(Jc) if Jc.size else 0)
-    cls.expected_mobility = mobility
-    if like_decl is None and kind == "point" and mobility in (2, 3):  # the point's first `mobility` coordinates
-        cls.task = _task_space("point", platform, mobility)
+    decl = dataclasses.replace(
+        decl, file_q=closed, file_closure_residual=float(np.abs(residual).max()) if residual.size else 0.0,
+        home_rotation=np.array(pm.data.oMf[pm.platform_frame_id].rotation), expected_mobility=mobility,
+        # a point task: the point's first `mobility` coordinates
+        task=_task_space("point", platform, mobility) if like_decl is None and kind == "point" and mobility in (2, 3) else decl.task)
     if len(actuated) < mobility:
         raise MechanismFileError(f"{path.name} has mobility {mobility} but {len(actuated)} actuated joint(s) "
                                  f"({', '.join(actuated)}); name at least {mobility}")
-    if cls.task.dim != mobility:
-        raise MechanismFileError(f"{path.name} has mobility {mobility}: task {cls.task.kind!r} with {cls.task.dim} coordinates "
-                                 f"({', '.join(cls.task.names)}) cannot describe it" +
+    if decl.task.dim != mobility:
+        raise MechanismFileError(f"{path.name} has mobility {mobility}: task {decl.task.kind!r} with {decl.task.dim} coordinates "
+                                 f"({', '.join(decl.task.names)}) cannot describe it" +
                                  ("; for 2 or 3 DoF of a point use --task point" if mobility in (2, 3) else ""))
-    if cls.prescribed_workspace and len(cls.prescribed_workspace) != cls.task.dim:
-        raise MechanismFileError(f"workspace box has {len(cls.prescribed_workspace)} ranges; the task has {cls.task.dim} "
-                                 f"coordinates ({', '.join(cls.task.names)})")
+    if decl.prescribed_workspace and len(decl.prescribed_workspace) != decl.task.dim:
+        raise MechanismFileError(f"workspace box has {len(decl.prescribed_workspace)} ranges; the task has {decl.task.dim} "
+                                 f"coordinates ({', '.join(decl.task.names)})")
     return decl
 
 
@@ -802,4 +798,4 @@ def is_mjcf_path(text: str) -> bool:
     return text.lower().endswith(".xml")
 
 
-__all__ = ["ImportedMechanism", "PlacementParameter", "from_mjcf", "is_mjcf_path", "MechanismError"]
+__all__ = ["MjcfDeclaration", "PlacementParameter", "from_mjcf", "is_mjcf_path", "MechanismError"]

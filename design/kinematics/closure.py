@@ -26,7 +26,6 @@ import pinocchio as pin
 
 from pardesign.errors import ClosureError, DeclarationError, PoseError
 from pardesign.model.mechanism import Mechanism
-from pardesign.model.kernel import full_turn
 
 TOL = 1e-10
 """Default convergence tolerance on the max-norm of the residual [m or rad]."""
@@ -46,20 +45,12 @@ def _task_residual(mech: Mechanism, x_target: np.ndarray, jacobian: bool = True)
     """Task residual and (if asked, after an update with Jacobians) its Jacobian (3 x nv)."""
     pm = mech.model
     M = pm.data.oMf[pm.platform_frame_id]
-    kind = mech.task.kind
-    if kind == "orientation":
-        E = mech.target_rotation(x_target).T @ M.rotation
-        r = pin.log3(E)
-        J = pin.Jlog3(E) @ pm.platform_jacobian(pin.LOCAL)[3:] if jacobian else None
-    elif kind == "planar":  # in-plane position error and the angle error about z
-        E = mech.target_rotation(x_target).T @ M.rotation
-        r = np.concatenate([(M.translation - mech.target_position(x_target))[:2], [math.atan2(E[1, 0], E[0, 0])]])
-        J = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)[[0, 1, 5]] if jacobian else None
-    else:
-        rows = list(range(mech.task.dim)) if kind == "point" else [0, 1, 2]
-        r = (M.translation - mech.target_position(x_target))[rows]
-        J = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)[rows] if jacobian else None
-    return r, J
+    spec = mech.task.spec
+    Rs = mech.target_rotation(x_target) if spec.uses_rotation else None
+    ts = mech.target_position(x_target) if spec.uses_position else None
+    frames = {"local": pin.LOCAL, "world_aligned": pin.LOCAL_WORLD_ALIGNED}
+    platform_jacobian = (lambda reference: pm.platform_jacobian(frames[reference])) if jacobian else None
+    return spec.numeric_residual(M.rotation, M.translation, Rs, ts, platform_jacobian, mech.task.dim)
 
 
 def _stack(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
@@ -154,15 +145,14 @@ def assemble(mech: Mechanism, q0: np.ndarray | None = None) -> ClosureResult:
 
 
 def limit_violations(mech: Mechanism, q: np.ndarray) -> list[str]:
-    """Joints (other than spherical and full-turn ones, ``kernel.full_turn``) outside
-    their declared bounds at ``q``."""
+    """Joints outside their declared bounds at ``q`` (their ``limited_coordinates``)."""
     pm = mech.model
     out = []
     for j in pm.record.joints:
-        if j.kind == "spherical" or full_turn(j):
+        if not j.limited_coordinates:
             continue
         ji = pm.joints[j.name]
-        vals = q[ji.idx_q : ji.idx_q + ji.nq]
+        vals = q[ji.idx_q : ji.idx_q + j.limited_coordinates]
         if np.any(vals < float(j.lower) - 1e-12) or np.any(vals > float(j.upper) + 1e-12):
             out.append(f"{j.name}={_fmt(vals)} outside [{float(j.lower):.4g}, {float(j.upper):.4g}]")
     return out

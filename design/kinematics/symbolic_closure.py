@@ -21,27 +21,23 @@ import numpy as np
 
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.pinocchio_model import PinocchioModel
-from pardesign.model.kernel import NormalEquations, cholesky, cholesky_solve, spd_solve, vee
+from pardesign.model.kernel import NormalEquations, cholesky, cholesky_solve, spd_solve
 
 
 def task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
     """Task residual of the twin at ``q`` for task coordinates ``x``: rotation error [rad] or position error [m]."""
-    decl = twin.declaration
-    pvals = twin.design_values
     R, t = twin.platform_placement(q, twin.p)
+    Rs, ts = _targets(twin, x)
+    return twin.declaration.task.spec.symbolic_residual(R, t, Rs, ts, twin.declaration.task.dim)
+
+
+def _targets(twin: CasadiTwin, x: ca.SX) -> tuple[ca.SX | None, ca.SX | None]:
+    """The target rotation and position of task coordinates ``x`` (``None`` where the task kind uses none)."""
+    decl, spec = twin.declaration, twin.declaration.task.spec
     xs = [x[i] for i in range(x.shape[0])]
-    kind = decl.task.kind
-    if kind in ("orientation", "planar"):
-        Rs = decl.task_rotation(xs, pvals)
-        Rs = Rs if isinstance(Rs, ca.SX) else ca.SX(Rs)
-        rotation_error = vee(ca.mtimes(Rs.T, R))
-        if kind == "orientation":
-            return rotation_error
-    ts = decl.task_position(xs, pvals)
-    position_error = t - (ts if isinstance(ts, ca.SX) else ca.SX(ts))
-    if kind == "planar":  # in-plane position and the rotation about z
-        return ca.vertcat(position_error[:2], rotation_error[2])
-    return position_error[: decl.task.dim] if kind == "point" else position_error
+    Rs = ca.SX(decl.task_rotation(xs, twin.design_values)) if spec.uses_rotation else None
+    ts = ca.SX(decl.task_position(xs, twin.design_values)) if spec.uses_position else None
+    return Rs, ts
 
 
 def _solver(name: str, unknown: ca.SX, g: ca.SX, params: list[ca.SX], abstol: float = 1e-13) -> ca.Function:
@@ -139,18 +135,10 @@ def task_jacobian(twin: CasadiTwin, x: ca.SX) -> ca.SX:
     and the rotation error ``vee(Rs^T R)`` moves by ``(tr(A) I - A^T) R^T w / 2`` with
     ``A = Rs^T R`` (from ``dR = [w] R``; a third of the operations of differentiating
     the placement)."""
-    decl = twin.declaration
-    kind = decl.task.kind
     J = twin.frame_jacobian_expr(twin.record.platform_frame)
-    if kind in ("orientation", "planar"):
-        R, _ = twin.oMf[twin.record.platform_frame]
-        Rs = decl.task_rotation([x[i] for i in range(x.shape[0])], twin.design_values)
-        A = ca.mtimes((Rs if isinstance(Rs, ca.SX) else ca.SX(Rs)).T, R)
-        rotation = ca.mtimes([(ca.trace(A) * ca.SX.eye(3) - A.T) / 2, R.T, J[3:, :]])
-        if kind == "orientation":
-            return rotation
-        return ca.vertcat(J[:2, :], rotation[2, :])
-    return J[: decl.task.dim, :] if kind == "point" else J[:3, :]
+    R, _ = twin.oMf[twin.record.platform_frame]
+    Rs, _ = _targets(twin, x)
+    return twin.declaration.task.spec.symbolic_jacobian(J, R, Rs, twin.declaration.task.dim)
 
 
 def chord_closure_function(twin: CasadiTwin, chord_steps: int = 3) -> ca.Function:

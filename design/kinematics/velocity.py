@@ -33,7 +33,7 @@ import pinocchio as pin
 from pardesign.model.declaration import JOINT_KINDS, Builder
 from pardesign.errors import ClosureError, SingularPoseError
 from pardesign.model.mechanism import Mechanism, require_mechanism
-from pardesign.model.kernel import RANK_TOL, motion_rows, rank
+from pardesign.model.kernel import RANK_TOL, rank
 
 
 
@@ -96,7 +96,7 @@ def task_jacobian(mech: Mechanism, q: np.ndarray) -> np.ndarray:
     """``Jt`` (n x nv): task-coordinate rates per joint velocity at ``q`` (model updated)."""
     pm = mech.model
     Jp = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)
-    part = Jp[motion_rows(mech.task.kind, mech.task.dim)]
+    part = Jp[mech.task.motion_rows()]
     M = pm.data.oMf[pm.platform_frame_id]
     x = mech.pose_from_placement(M.rotation, M.translation)
     return np.linalg.pinv(mech.task_rate_map(x)) @ part

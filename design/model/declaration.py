@@ -1,6 +1,7 @@
 """How a mechanism is declared: design parameters, joints, bodies, frames, loop closures.
 
-A declaration is a ``MechanismDeclaration`` subclass whose ``build(b, p)`` method calls the
+A declaration is a ``MechanismDeclaration``: a frozen value (its subclasses are dataclasses)
+whose ``build(b, p)`` method calls the
 ``Builder`` methods with placements and inertias written as expressions of the design
 parameters ``p`` using ``pardesign.model.symbolic``. The same ``build`` is run with floats (for the
 Pinocchio model) and with CasADi symbols (for the symbolic twin), so nothing is written
@@ -14,13 +15,21 @@ of mass in the joint frame. Spatial vectors are (linear; angular), as in Pinocch
 from __future__ import annotations
 
 import abc
+import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
+if TYPE_CHECKING:  # type checkers read every subclass as a frozen, keyword-only dataclass (PEP 681)
+    from typing_extensions import dataclass_transform
+else:
+    def dataclass_transform(**kwargs: Any) -> Any:
+        return lambda cls: cls
+
 from pardesign.model import symbolic as sm
+from pardesign.model.tasks import KINDS, TaskKind, task_kind
 from pardesign.errors import DeclarationError, DesignParameterError, did_you_mean
 
 JOINT_KINDS = {"revolute": 1, "prismatic": 1, "universal": 2, "spherical": 3}
@@ -91,12 +100,13 @@ def require_declaration(declaration: Any, where: str) -> "MechanismDeclaration":
 class TaskSpace:
     """The task coordinates of the platform and how they are read.
 
-    ``kind`` is one of ``pardesign.model.kernel.TASK_KINDS``: ``"planar"`` (x, y [m] of
-    the platform origin in the world xy-plane and its rotation phi [rad] about z) and
-    ``"point"`` (the first 2 or 3 coordinates [m] of the platform origin, orientation
-    free) need no task maps of their own; ``"orientation"`` (the platform rotates about a
-    fixed point; the task residual is the rotation error) or ``"translation"`` (the platform translates with a
-    constant orientation; the residual is the position error).
+    ``kind`` names one of ``pardesign.model.tasks.KINDS`` (``spec`` is its rules):
+    ``"planar"`` (x, y [m] of the platform origin in the world xy-plane and its rotation
+    phi [rad] about z) and ``"point"`` (the first 2 or 3 coordinates [m] of the platform
+    origin, orientation free) need no task maps of their own; ``"orientation"`` (the
+    platform rotates about a fixed point; the task residual is the rotation error) or
+    ``"translation"`` (the platform translates with a constant orientation; the residual
+    is the position error).
     """
 
     names: tuple[str, ...]
@@ -104,9 +114,27 @@ class TaskSpace:
     kind: str
     convention: str
 
+    def __post_init__(self) -> None:
+        task_kind(self.kind)  # a DeclarationError naming the kinds
+        if len(self.names) != len(self.units):
+            raise DeclarationError(f"task coordinates {self.names} and units {self.units} differ in number")
+
     @property
     def dim(self) -> int:
         return len(self.names)
+
+    @property
+    def spec(self) -> TaskKind:
+        """The rules of this task's kind (``pardesign.model.tasks``)."""
+        return KINDS[self.kind]
+
+    def motion_rows(self) -> list[int]:
+        """Rows of the platform's frame Jacobian (linear; angular) the task describes."""
+        return self.spec.motion_rows(self.dim)
+
+    def linear_rows(self) -> list[int]:
+        """Which task velocity rows are linear [m/s] (the characteristic length weighs them)."""
+        return self.spec.linear_rows(self.dim)
 
 
 @dataclass
@@ -152,6 +180,26 @@ class JointSpec:
     home: float  # home value of a 1-DoF joint [rad or m]
     lower: float
     upper: float
+
+    @property
+    def turns_fully(self) -> bool:
+        """Whether its coordinates are angles whose range spans a whole turn (the
+        declarations' default, -pi..pi): such an angle has no limit. Closures continue
+        angles without wrapping them, so an angle that has turned past pi is the same
+        configuration as its wrapped value, not a joint at its limit."""
+        if self.kind not in ("revolute", "universal"):
+            return False
+        try:
+            return float(self.upper) - float(self.lower) >= 2 * math.pi - 1e-9
+        except (TypeError, RuntimeError):  # a symbolic range
+            return False
+
+    @property
+    def limited_coordinates(self) -> int:
+        """How many of its coordinates ``lower`` and ``upper`` bound: none for a spherical
+        joint (no coordinate limits) or an angle that turns fully, else one per degree of
+        freedom (the first ones of its configuration)."""
+        return 0 if self.kind == "spherical" or self.turns_fully else JOINT_KINDS[self.kind]
 
 
 @dataclass
@@ -272,24 +320,53 @@ class Builder:
             raise DeclarationError("the declaration has no actuated joint")
 
 
-class MechanismDeclaration(abc.ABC):
-    """What every mechanism provides. Subclasses set the class attributes and implement
-    ``build``, ``task_rotation``/``task_position`` and ``task_from_rotation``/``..._position``."""
+DECLARATION_FIELDS = ("name", "task", "expected_mobility")
+"""The fields every concrete declaration sets (the others have defaults)."""
 
-    name: ClassVar[str]
-    summary: ClassVar[str]
-    source: ClassVar[str]
-    parameters: ClassVar[tuple[Parameter, ...]]
-    task: ClassVar[TaskSpace]
-    expected_mobility: ClassVar[int]
+
+@dataclass_transform(kw_only_default=True, frozen_default=True, field_specifiers=(dataclasses.field,))
+@dataclass(frozen=True, kw_only=True)
+class MechanismDeclaration(abc.ABC):
+    """What every mechanism provides: a frozen value (a dataclass), so a variant is
+    ``dataclasses.replace(decl, actuator_stiffness=(1e5,))`` and pickling, equality and
+    cache keys follow from the fields.
+
+    A subclass sets the fields as class attributes and implements ``build`` and
+    ``home_pose`` (and the task maps its kind needs: ``task_rotation``/``task_from_rotation``
+    or ``task_position``/``task_from_position``). Every subclass is made a frozen dataclass
+    when it is defined (``__init_subclass__``): a class attribute that names a field is that
+    field's default, an annotated class attribute is a new field (e.g. a material constant a
+    variant may change), a plain one stays a class constant."""
+
+    name: str
+    summary: str = ""
+    source: str = ""
+    parameters: tuple[Parameter, ...] = ()
+    task: TaskSpace
+    expected_mobility: int
     # Index settings (see design/indices.py). The characteristic length [m] converts
     # prismatic actuator rates to the units of revolute ones when both are present.
-    characteristic_length: ClassVar[float] = 1.0
+    characteristic_length: float = 1.0
     # Stiffness of each actuator in the order of the actuated joints [N/m or N m/rad];
     # a single value applies to every actuator.
-    actuator_stiffness: ClassVar[tuple[float, ...]] = ()
+    actuator_stiffness: tuple[float, ...] = ()
     # Prescribed task workspace: (low, high) per task coordinate, in the task units.
-    prescribed_workspace: ClassVar[tuple[tuple[float, float], ...]] = ()
+    prescribed_workspace: tuple[tuple[float, float], ...] = ()
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        known = {f.name for f in dataclasses.fields(cls)}  # the base's fields (cls is not a dataclass yet)
+        annotations = cls.__dict__.get("__annotations__", {})
+        for attr, value in list(cls.__dict__.items()):
+            if attr in known and attr not in annotations and not callable(value) and not isinstance(value, property):
+                cls.__annotations__ = {**cls.__dict__.get("__annotations__", {}), attr: "Any"}
+        dataclass(frozen=True, kw_only=True)(cls)
+        if not getattr(cls, "__abstractmethods__", None):  # a concrete declaration
+            missing = [f.name for f in dataclasses.fields(cls) if f.name in DECLARATION_FIELDS
+                       and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]
+            if missing:
+                raise DeclarationError(f"declaration {cls.__name__} sets no {', '.join(missing)}; every declaration sets "
+                                       f"{', '.join(DECLARATION_FIELDS)} (e.g. name = \"my_robot\")")
 
     @abc.abstractmethod
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
@@ -302,34 +379,44 @@ class MechanismDeclaration(abc.ABC):
     # Orientation tasks implement these two (planar tasks have them: a rotation about z):
     def task_rotation(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         """Platform rotation (3x3, world from platform) for task coordinates ``x``."""
-        if self.task.kind == "planar":
-            return sm.rot_z(x[2])
-        raise NotImplementedError
+        R = self.task.spec.default_rotation(x)
+        if R is None:
+            raise NotImplementedError(f"{self.name}: a {self.task.kind} task declares task_rotation")
+        return R
 
     def task_from_rotation(self, R: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         """Task coordinates of a numeric platform rotation (inverse of task_rotation)."""
-        raise NotImplementedError
+        raise NotImplementedError(f"{self.name}: a {self.task.kind} task declares task_from_rotation")
 
     # Translation tasks implement these two (planar and point tasks have them):
     def task_position(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         """Platform frame origin [m] for task coordinates ``x``."""
-        if self.task.kind in ("planar", "point"):
-            return sm.vec3(x[0], x[1], x[2] if self.task.kind == "point" and self.task.dim == 3 else 0.0)
-        raise NotImplementedError
+        t = self.task.spec.default_position(x, self.task.dim)
+        if t is None:
+            raise NotImplementedError(f"{self.name}: a {self.task.kind} task declares task_position")
+        return t
 
     def task_from_position(self, t: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         """Task coordinates of a numeric platform position [m] (inverse of task_position)."""
-        if self.task.kind == "point":
-            return np.array(t, dtype=float)[: self.task.dim]  # a copy: t may be a view of Pinocchio data
-        raise NotImplementedError
+        x = self.task.spec.default_from_position(t, self.task.dim)
+        if x is None:
+            raise NotImplementedError(f"{self.name}: a {self.task.kind} task declares task_from_position")
+        return x
 
     def task_from_placement(self, R: np.ndarray, t: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         """Task coordinates of a numeric platform placement (rotation, origin [m])."""
-        if self.task.kind == "orientation":
-            return np.asarray(self.task_from_rotation(R, p), dtype=float)
-        if self.task.kind == "planar":
-            return np.array([t[0], t[1], math.atan2(R[1, 0], R[0, 0])])
-        return np.asarray(self.task_from_position(t, p), dtype=float)
+        return self.task.spec.from_placement(self, R, t, p)
+
+    @property
+    def has_closed_form(self) -> bool:
+        """Whether the declaration gives a closed-form inverse kinematics (``explicit_actuated_ik``)."""
+        return type(self).explicit_actuated_ik is not MechanismDeclaration.explicit_actuated_ik
+
+    @property
+    def index_paths(self) -> tuple[str, ...]:
+        """How its indices can be computed: ``closed-form`` first where it has one, and the
+        ``generic`` closure always (``pardesign.analysis.indices.PATHS``)."""
+        return ("closed-form", "generic") if self.has_closed_form else ("generic",)
 
     def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         """Optional fast path: actuated coordinates of pose ``x`` in closed form, written
@@ -366,51 +453,46 @@ class MechanismDeclaration(abc.ABC):
     # ---- helpers shared by every declaration -------------------------------------
     def cache_key(self, structural: Mapping[str, float]) -> tuple:
         """What identifies the CasADi models built from this declaration: its class, its
-        instance state (none for the built-in ones) and the structural parameter values
+        fields (exact: floats by ``repr``) and the structural parameter values
         (``pardesign.caching``)."""
-        state = tuple(sorted((k, repr(v)) for k, v in vars(self).items()))
+        state = tuple((f.name, repr(getattr(self, f.name))) for f in dataclasses.fields(self) if f.compare)
         return (type(self).__module__, type(self).__qualname__, state, tuple(sorted(structural.items())))
 
     def structural_design(self, design: Mapping[str, float]) -> dict[str, float]:
         """The structural (integer) parameters of a resolved design."""
         return {prm.name: design[prm.name] for prm in self.parameters if prm.integer}
 
-    @classmethod
-    def parameter(cls, name: str) -> Parameter:
+    def parameter(self, name: str) -> Parameter:
         """The design parameter ``name``, or a ``DesignParameterError`` naming the allowed ones."""
-        for prm in cls.parameters:
+        for prm in self.parameters:
             if prm.name == name:
                 return prm
-        if not cls.parameters:
-            raise DesignParameterError(f"unknown parameter {name!r}: {cls.name} has no design parameters (an MJCF file "
+        if not self.parameters:
+            raise DesignParameterError(f"unknown parameter {name!r}: {self.name} has no design parameters (an MJCF file "
                                        "declares them with --length or --offset)")
-        names = [q.name for q in cls.parameters]
+        names = [q.name for q in self.parameters]
         raise DesignParameterError(
-            f"unknown parameter {name!r} for {cls.name}{did_you_mean(name, names)}; allowed: {', '.join(names)}"
+            f"unknown parameter {name!r} for {self.name}{did_you_mean(name, names)}; allowed: {', '.join(names)}"
         )
 
-    @classmethod
-    def defaults(cls) -> dict[str, float]:
+    def defaults(self) -> dict[str, float]:
         """Every design parameter at its default value."""
-        return {prm.name: prm.default for prm in cls.parameters}
+        return {prm.name: prm.default for prm in self.parameters}
 
-    @classmethod
-    def resolve_design(cls, overrides: Mapping[str, Any] | None = None) -> dict[str, float]:
+    def resolve_design(self, overrides: Mapping[str, Any] | None = None) -> dict[str, float]:
         """Defaults updated with ``overrides``, every value checked against its bounds."""
-        design = cls.defaults()
+        design = self.defaults()
         if overrides is not None and not isinstance(overrides, Mapping):
             raise DesignParameterError(
-                f"a design of {cls.name} is a mapping of parameter names to values, not a {type(overrides).__name__} "
-                f"({_brief(overrides)}); parameters: {', '.join(q.name for q in cls.parameters) or 'none'}")
+                f"a design of {self.name} is a mapping of parameter names to values, not a {type(overrides).__name__} "
+                f"({_brief(overrides)}); parameters: {', '.join(q.name for q in self.parameters) or 'none'}")
         for key, value in (overrides or {}).items():
             if not isinstance(key, str):
-                raise DesignParameterError(f"design parameter name {_brief(key)} of {cls.name} must be a str; "
-                                           f"allowed: {', '.join(q.name for q in cls.parameters) or 'none'}")
-            design[key] = cls.parameter(key).check(value)
+                raise DesignParameterError(f"design parameter name {_brief(key)} of {self.name} must be a str; "
+                                           f"allowed: {', '.join(q.name for q in self.parameters) or 'none'}")
+            design[key] = self.parameter(key).check(value)
         return design
 
-    @classmethod
-    def continuous_parameters(cls) -> tuple[Parameter, ...]:
+    def continuous_parameters(self) -> tuple[Parameter, ...]:
         """The parameters that can vary continuously (symbolic in the twin): all but the integer ones."""
-        return tuple(prm for prm in cls.parameters if not prm.integer)
-
+        return tuple(prm for prm in self.parameters if not prm.integer)

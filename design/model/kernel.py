@@ -1,8 +1,8 @@
 """Small kernels shared by the numeric (Pinocchio, numpy) and symbolic (CasADi) paths.
 
 Each quantity that both paths need is defined here once, so the two cannot drift apart:
-the vee map, angular velocity from a rotation's derivative, the platform motion rows of a
-task kind, the design-value dict of a twin, the homogenising scale of actuator rates, the
+the vee map, angular velocity from a rotation's derivative (the rules of each task kind
+are in ``pardesign.model.tasks``), the design-value dict of a twin, the homogenising scale of actuator rates, the
 actuator spring constants, the rank tolerance and null space, the feasibility reason
 codes and gravity, and the symbolic Cholesky solve of small SPD systems.
 """
@@ -20,19 +20,6 @@ from pardesign.errors import DeclarationError
 
 GRAVITY = (0.0, 0.0, -9.81)
 """Gravity [m/s^2] in world axes (Pinocchio's default ``model.gravity``)."""
-
-def full_turn(joint: Any) -> bool:
-    """Whether a joint record's coordinates are angles whose range spans a whole turn (the
-    declarations' default, -pi..pi): such an angle has no limit. Closures continue angles
-    without wrapping them, so an angle that has turned past pi is the same configuration
-    as its wrapped value, not a joint at its limit."""
-    if joint.kind not in ("revolute", "universal"):
-        return False
-    try:
-        return float(joint.upper) - float(joint.lower) >= 2 * math.pi - 1e-9
-    except (TypeError, RuntimeError):  # a symbolic range
-        return False
-
 
 RANK_TOL = 1e-9
 """Relative tolerance of every rank decision (mobility, null spaces): a singular value
@@ -74,27 +61,6 @@ def angular_jacobian(R: ca.SX, wrt: ca.SX, tangent: ca.SX | None = None) -> ca.S
     if tangent is not None:
         dR = ca.mtimes(dR, tangent)
     return ca.horzcat(*[vee(ca.mtimes(ca.reshape(dR[:, k], 3, 3), R.T)) for k in range(dR.shape[1])])
-
-
-TASK_KINDS = ("orientation", "translation", "planar", "point")
-"""What task coordinates describe: ``orientation`` (3 angles; the platform turns about a
-fixed point), ``translation`` (3 coordinates of the platform origin; constant
-orientation), ``planar`` (x, y of the origin and the rotation phi about z; motion in the
-xy-plane), ``point`` (the first 2 or 3 coordinates of the platform origin; the platform
-frame may turn)."""
-
-
-def motion_rows(task_kind: str, dim: int = 3) -> list[int]:
-    """Rows of a ``LOCAL_WORLD_ALIGNED`` frame Jacobian (linear; angular) that the task
-    describes: angular velocity (orientation), linear velocity (translation, and the
-    first ``dim`` components for a point), (v_x, v_y, omega_z) for planar tasks."""
-    return {"orientation": [3, 4, 5], "translation": [0, 1, 2], "planar": [0, 1, 5]}.get(task_kind, list(range(dim)))
-
-
-def linear_rows(task_kind: str, dim: int = 3) -> list[int]:
-    """Which of the task's physical velocity rows are linear [m/s] (the others angular):
-    what the characteristic length homogenises when a task mixes them."""
-    return {"orientation": [], "translation": [0, 1, 2], "planar": [0, 1]}.get(task_kind, list(range(dim)))
 
 
 def symbolic_design(parameters: Sequence[Any], p: ca.SX, structural: Mapping[str, float] | None = None) -> dict[str, Any]:

@@ -17,7 +17,6 @@ from pardesign.model import symbolic as sm
 from pardesign.model.declaration import MechanismDeclaration, require_declaration
 from pardesign.errors import PoseError
 from pardesign.model.pinocchio_model import PinocchioModel
-from pardesign.model.kernel import angular_jacobian, linear_rows
 
 
 MAX_ROTATION_ANGLE = 1000.0
@@ -100,7 +99,7 @@ class Mechanism:
 
     def pose_from_rotvec(self, rotvec: Sequence[float]) -> np.ndarray:
         """Native task coordinates of a platform rotation given as a rotation vector [rad]."""
-        if self.task.kind != "orientation":
+        if not self.task.spec.takes_rotation_vector:
             raise PoseError(f"{self.name} is a {self.task.kind} mechanism: a rotation vector is not a pose of it")
         try:
             w = np.asarray(rotvec, dtype=float).reshape(-1)
@@ -148,7 +147,7 @@ class Mechanism:
         or (v_x, v_y, omega_z) for planar tasks; its linear rows divided by the
         characteristic length [m] when the task mixes units)."""
         E = np.asarray(self._task_rate_map(x)).reshape(-1, self.task.dim)
-        return homogenised(E, self.task.kind, self.task.dim, characteristic_length)
+        return homogenised(E, self.task.linear_rows(), characteristic_length)
 
 
 def pose_scale(mech: Mechanism, angular: float, linear: float) -> np.ndarray:
@@ -166,28 +165,12 @@ def task_rate_map_expr(declaration: MechanismDeclaration, x: ca.SX, values: Mapp
     """``E(x)`` with platform velocity = E x_dot: angular velocity (world axes) for
     orientation tasks, linear velocity for translation and point tasks, (v_x, v_y,
     omega_z) for planar tasks; ``values`` may be numeric or symbolic design values."""
-    xs = [x[i] for i in range(x.shape[0])]
-    kind = declaration.task.kind
-    if kind == "planar":
-        t = declaration.task_position(xs, values)
-        t = t if isinstance(t, ca.SX) else ca.SX(t)
-        R = declaration.task_rotation(xs, values)
-        w = angular_jacobian(R if isinstance(R, ca.SX) else ca.SX(R), x)
-        return ca.vertcat(ca.jacobian(t[:2], x), w[2, :])
-    if kind == "point":
-        t = declaration.task_position(xs, values)
-        return ca.jacobian((t if isinstance(t, ca.SX) else ca.SX(t))[: x.shape[0]], x)
-    if kind == "orientation":
-        R = declaration.task_rotation(xs, values)
-        return angular_jacobian(R if isinstance(R, ca.SX) else ca.SX(R), x)
-    t = declaration.task_position(xs, values)
-    return ca.jacobian(t if isinstance(t, ca.SX) else ca.SX(t), x)
+    return declaration.task.spec.rate_map(declaration, x, values)
 
 
-def homogenised(E: Any, kind: str, dim: int, characteristic_length: float) -> Any:
-    """``E`` with its linear rows divided by the characteristic length [m] where the task
-    mixes linear and angular rows (planar tasks); unchanged otherwise."""
-    linear = linear_rows(kind, dim)
+def homogenised(E: Any, linear: Sequence[int], characteristic_length: float) -> Any:
+    """``E`` with its ``linear`` rows divided by the characteristic length [m] where the
+    task mixes linear and angular rows (planar tasks); unchanged otherwise."""
     if not linear or len(linear) == E.shape[0] or characteristic_length == 1.0:
         return E
     scale = [1.0 / characteristic_length if i in linear else 1.0 for i in range(E.shape[0])]

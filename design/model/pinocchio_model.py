@@ -234,6 +234,8 @@ class PinocchioModel:
         """Pinocchio's stacked constraint Jacobian ``Jc`` (rows x nv)."""
         if q is not None:
             self.update(q)
+        if not self.constraint_models:  # a tree without closures: no rows (Pinocchio gives a 0 x 0 matrix)
+            return np.zeros((0, self.nv))
         return pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas).copy()
 
     def frame_placement(self, name: str) -> pin.SE3:

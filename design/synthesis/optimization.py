@@ -38,7 +38,6 @@ import casadi as ca
 import numpy as np
 
 from pardesign.model.declaration import MechanismDeclaration
-from pardesign.model.kernel import full_turn
 from pardesign.errors import DesignParameterError, MechanismError, OptimizationError
 from pardesign.analysis.indices import GENERIC_ONLY, LOCAL_INDICES, IndexSettings, available_paths, index_model, resolve_index
 from pardesign.analysis.workspace import box_grid
@@ -197,20 +196,20 @@ class _ScaledProblem:
         model, problem = self.model, self.problem
         margins: list[ca.SX] = []
         labels: list[str] = []
-        if problem.stroke_margin > 0 and all(full_turn(j) for j in model.actuated):
+        if problem.stroke_margin > 0 and all(j.turns_fully for j in model.actuated):
             raise OptimizationError(f"--stroke-margin {problem.stroke_margin:g}: the actuators of {problem.declaration.name} "
                                     "turn fully and have no stroke to keep inside")
         for i, j in enumerate(model.actuated):
-            if full_turn(j):  # an angle with no limit
+            if j.turns_fully:  # an angle with no limit
                 continue
             margins += [model.qa[i] - j.lower - problem.stroke_margin, j.upper - model.qa[i] - problem.stroke_margin]
             labels += [f"stroke {j.name}", f"stroke {j.name}"]
         if any(c.index == PASSIVE_LIMITS for c in problem.constraints):
             twin = model.twin
             for j in twin.record.joints:
-                if j.actuated or j.kind == "spherical" or full_turn(j):
+                if j.actuated:
                     continue
-                for k in range(2 if j.kind == "universal" else 1):
+                for k in range(j.limited_coordinates):
                     v = model.q[twin.idx_q[j.name] + k]
                     margins += [v - j.lower, j.upper - v]
                     labels += [f"passive {j.name}", f"passive {j.name}"]

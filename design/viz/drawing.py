@@ -39,7 +39,7 @@ _SAME = 1e-9
 def _is_planar(mech: Mechanism, rot: dict, record) -> bool:
     """A planar task, or every 1-DoF joint axis along world z (universal or spherical
     joints make a mechanism spatial)."""
-    if mech.task.kind == "planar":
+    if mech.task.spec.in_plane:
         return True
     for j in record.joints:
         if j.kind not in ("revolute", "prismatic"):

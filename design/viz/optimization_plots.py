@@ -52,8 +52,8 @@ def plot_pareto(problem: Problem, second: str, rows: list[dict], path: str | os.
     pts = [(r[f"mean {second}"], r[problem.objective_label]) for r in rows if r["feasible"]]
     if pts:
         ax.plot(*zip(*pts), "o-")
-    ax.set_xlabel(f"mean {second} [{index_unit(second, problem.declaration.task.kind)}]")
-    unit = "N, N m or W" if problem.trajectory_objective is not None else index_unit(problem.objective, problem.declaration.task.kind)
+    ax.set_xlabel(f"mean {second} [{index_unit(second, problem.declaration.task)}]")
+    unit = "N, N m or W" if problem.trajectory_objective is not None else index_unit(problem.objective, problem.declaration.task)
     ax.set_ylabel(f"{problem.objective_label} [{unit}]")
     ax.set_title(f"{problem.declaration.name}: Pareto front (epsilon-constraint)", fontsize=10)
     ax.grid(alpha=0.3)

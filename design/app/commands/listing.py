@@ -8,7 +8,6 @@ import argparse
 from typing import Any
 
 from pardesign import mechanisms
-from pardesign.analysis.indices import available_paths
 from pardesign.analysis.trajectories import BUILTIN
 from pardesign.io.documents import dumps
 
@@ -28,7 +27,7 @@ def describe(name: str) -> dict[str, Any]:
         "summary": decl.summary,
         "source": decl.source,
         "expected_mobility": decl.expected_mobility,
-        "index_paths": list(available_paths(decl)),
+        "index_paths": list(decl.index_paths),
         "task": {
             "names": list(decl.task.names),
             "units": list(decl.task.units),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 from typing import Any
 
@@ -41,15 +42,13 @@ def run_stiffness(args: argparse.Namespace) -> dict[str, Any]:
         if not all(SPRING_RANGE[0] <= k <= SPRING_RANGE[1] for k in springs_given):  # beyond, the matrices over- or underflow
             raise UsageError(f"--actuator-stiffness {args.actuator_stiffness!r}: each spring must be in "
                              f"{SPRING_RANGE[0]:g}..{SPRING_RANGE[1]:g} [N/m or N m/rad]")
-        cls = type(mech.declaration)
-        # the declaration with other springs: a subclass, so every cache keyed by the class keeps them apart
-        variant = type(f"{cls.__name__}Springs", (cls,), {"actuator_stiffness": springs_given, "__module__": cls.__module__})
-        mech = Mechanism(variant(), mech.design)
+        # the declaration with other springs: another value, with its own cache keys
+        mech = Mechanism(dataclasses.replace(mech.declaration, actuator_stiffness=springs_given), mech.design)
     x = pose_of(mech, args.pose, args.rotvec)
     res = closure.inverse_kinematics(mech, x)
     method = stiffness.vjm_compliance if args.method == "vjm" else stiffness.msa_compliance
     C = method(mech, res.q, args.rigid_links)
-    rep = stiffness.principal_stiffnesses(C, mech.task.kind, mech.task.dim)
+    rep = stiffness.principal_stiffnesses(C, mech.task)
     from pardesign.model.kernel import actuator_stiffnesses
 
     actuators = [(j, mech.model.joints[j].kind) for j in mech.model.actuated_joints]

@@ -1,0 +1,1 @@
+../../design/__init__.py

@@ -1,0 +1,1 @@
+../../design/__main__.py

@@ -1,0 +1,1 @@
+../../design/caching.py
