@@ -16,23 +16,50 @@ Layers (each imports only those before it): ``model``, ``kinematics``, ``analysi
 """
 
 from typing import TYPE_CHECKING as _TYPE_CHECKING
+from typing import Any as _Any
 
-__version__ = "0.2.0"
+from pardesign.version import __version__
 
-from pardesign.analysis.global_indices import GlobalIndex, WorkspaceMean
-from pardesign.analysis.indices import LOCAL_INDICES, IndexSettings, index_model
-from pardesign.analysis.workspace import box_grid
-from pardesign.errors import MechanismError
-from pardesign.kinematics.closure import ClosureResult
-from pardesign.kinematics.closure import inverse_kinematics as _inverse_kinematics
-from pardesign.kinematics.velocity import velocity_analysis
-from pardesign.model.declaration import MechanismDeclaration, Parameter, TaskSpace, placement
-from pardesign.model.mechanism import Mechanism
+# The API's names, imported when first used (``pardesign.Mechanism``): ``import pardesign``
+# and the command line's ``--help`` and ``list`` do not load Pinocchio, CasADi and plotting.
+_LAZY = {
+    "GlobalIndex": "pardesign.analysis.global_indices", "WorkspaceMean": "pardesign.analysis.global_indices",
+    "LOCAL_INDICES": "pardesign.analysis.indices", "IndexSettings": "pardesign.analysis.indices",
+    "index_model": "pardesign.analysis.indices", "box_grid": "pardesign.analysis.workspace",
+    "MechanismError": "pardesign.errors", "ClosureResult": "pardesign.kinematics.closure",
+    "velocity_analysis": "pardesign.kinematics.velocity", "MechanismDeclaration": "pardesign.model.declaration",
+    "Parameter": "pardesign.model.declaration", "TaskSpace": "pardesign.model.declaration",
+    "placement": "pardesign.model.declaration", "Mechanism": "pardesign.model.mechanism",
+}
 
 if _TYPE_CHECKING:
     from typing import Sequence
 
     import numpy as np
+
+    from pardesign.analysis.global_indices import GlobalIndex, WorkspaceMean
+    from pardesign.analysis.indices import LOCAL_INDICES, IndexSettings, index_model
+    from pardesign.analysis.workspace import box_grid
+    from pardesign.errors import MechanismError
+    from pardesign.kinematics.closure import ClosureResult
+    from pardesign.kinematics.velocity import velocity_analysis
+    from pardesign.model.declaration import MechanismDeclaration, Parameter, TaskSpace, placement
+    from pardesign.model.mechanism import Mechanism
+
+
+def __getattr__(name: str) -> _Any:
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value  # once
+        return value
+    raise AttributeError(f"module 'pardesign' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "__version__",
@@ -56,7 +83,7 @@ __all__ = [
 ]
 
 
-def load(name: str) -> MechanismDeclaration:
+def load(name: str) -> "MechanismDeclaration":
     """The registered mechanism declaration ``name`` (``mechanism_names()`` lists them);
     an ``UnknownMechanismError`` names the allowed ones."""
     from pardesign import mechanisms
@@ -71,9 +98,10 @@ def mechanism_names() -> list[str]:
     return mechanisms.names()
 
 
-def close(mech: Mechanism, pose: "Sequence[float] | np.ndarray") -> ClosureResult:
+def close(mech: "Mechanism", pose: "Sequence[float] | np.ndarray") -> "ClosureResult":
     """Close the loops of ``mech`` at task coordinates ``pose`` (continuation from home):
     the configuration ``q``, the residual and the iterations, or a ``ClosureError``."""
+    from pardesign.kinematics.closure import inverse_kinematics
     from pardesign.model.mechanism import require_mechanism
 
-    return _inverse_kinematics(require_mechanism(mech, "close"), pose)
+    return inverse_kinematics(require_mechanism(mech, "close"), pose)

@@ -50,7 +50,7 @@ def provenance(**context: Any) -> dict[str, Any]:
     import numpy
     import pinocchio
 
-    from pardesign import __version__
+    from pardesign.version import __version__
 
     record: dict[str, Any] = {
         "pardesign": __version__,

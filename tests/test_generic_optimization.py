@@ -37,7 +37,7 @@ def test_a_declaration_without_a_closed_form_is_optimized():
     problem = opt.Problem(decl, "inv_kappa", [("d", 0.05, 0.4)], counts=3)
     assert problem.path == "generic"
     result = opt.solve_ipopt(problem)
-    fn = opt._functions(problem)
+    fn = opt.grid_functions(problem)
     grid = [fn.mean(np.array([z])) for z in np.linspace(0, 1, 15)]
     assert result.feasible and result.objective >= max(grid) - 1e-7  # IPOPT stops within 1e-8 of a bound
 

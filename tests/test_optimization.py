@@ -12,9 +12,9 @@ import pytest
 from pardesign import mechanisms
 from pardesign.app import benchmark
 from pardesign.errors import MechanismError
+from pardesign.errors import OptimizationError
 from pardesign.synthesis.optimization import (
     Constraint,
-    OptimizationError,
     Problem,
     pareto_front,
     solve_grid,
@@ -162,18 +162,19 @@ def test_constraint_screening_meets_every_pose_and_finds_the_optimum_of_all_pose
     from pardesign.analysis.indices import index_model
     from pardesign.analysis.workspace import box_grid
     from pardesign.synthesis import optimization as opt
+    from pardesign.synthesis import screening
 
     name, objective, vary, constraint = SCREENED
     decl = mechanisms.get(name)
     problem = Problem(decl, objective, vary, [Constraint.parse(constraint)], counts=8)
     screened = solve_ipopt(problem)
     assert screened.feasible and constraint in screened.active
-    monkeypatch.setattr(opt, "SCREEN_MARGIN", np.inf)  # every pose a constraint from the start
+    monkeypatch.setattr(screening, "SCREEN_MARGIN", np.inf)  # every pose a constraint from the start
     every = solve_ipopt(problem)
     assert every.screening_rounds == 1
-    monkeypatch.setattr(opt, "SCREEN_MARGIN", 0.1)
+    monkeypatch.setattr(screening, "SCREEN_MARGIN", 0.1)
     # a first screen that misses the binding poses: the pose of largest margin only
-    real_screen, screens = opt._GridFunctions.screen, []
+    real_screen, screens = opt.GridFunctions.screen, []
 
     def misleading(self, zv):
         screens.append(zv)
@@ -184,7 +185,7 @@ def test_constraint_screening_meets_every_pose_and_finds_the_optimum_of_all_pose
         selected[-1, int(np.argmax(M[-1]))] = True  # the constraint's largest margin only
         return selected
 
-    monkeypatch.setattr(opt._GridFunctions, "screen", misleading)
+    monkeypatch.setattr(opt.GridFunctions, "screen", misleading)
     sparse = solve_ipopt(problem)
     assert sparse.screening_rounds >= 2  # the grid check found poses it had not seen
     for r in (screened, sparse):
@@ -202,6 +203,7 @@ def test_a_failed_start_is_reported_and_never_chosen(monkeypatch):
     """Failures are injected into starts 2 and 3 (deterministically): an IPOPT failure
     with an objective better than any real one, and a success whose margins are NaN."""
     from pardesign.synthesis import optimization as opt
+    from pardesign.synthesis import solvers
 
     problem = Problem(mechanisms.get("ankle_uprs"), "inv_kappa", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], counts=4)
     real, calls = opt.solve_ipopt, []
@@ -216,7 +218,7 @@ def test_a_failed_start_is_reported_and_never_chosen(monkeypatch):
             r.objective = 20.0
         return r
 
-    monkeypatch.setattr(opt, "solve_ipopt", flaky)
+    monkeypatch.setattr(solvers, "solve_ipopt", flaky)  # the one solve_multistart calls
     best = opt.solve_multistart(problem, starts=4, seed=1)
     reports = best.start_reports
     assert [s["failed"] for s in reports] == [False, True, True, False]

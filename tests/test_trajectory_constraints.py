@@ -45,7 +45,7 @@ def _rows(fn, label: str) -> list[int]:
 
 def test_trajectory_margins_are_the_pinocchio_forces_and_powers():
     texts = ["peak_force[ankle_gait]<=2", "peak_power[ankle_gait,R_motor]<=0.5", "rms_force[ankle_gait,P_slider]<=1.5"]
-    fn = opt._functions(_problem(texts))
+    fn = opt.grid_functions(_problem(texts))
     zv = np.array([0.3, 0.6])
     e = fn.evaluate(zv)
     tau, power = _pinocchio(fn.design_of(zv))
@@ -62,7 +62,7 @@ def test_trajectory_margins_are_the_pinocchio_forces_and_powers():
 
 
 def test_trajectory_margin_derivatives_match_central_differences_of_the_pinocchio_dynamics():
-    fn = opt._functions(_problem(["peak_force[ankle_gait]<=2"]))
+    fn = opt.grid_functions(_problem(["peak_force[ankle_gait]<=2"]))
     zv = np.array([0.4, 0.5])
     e = fn.evaluate(zv)
     d_motor = e.d_margins[_rows(fn, "peak_force[ankle_gait]<=2 R_motor")[0], :SAMPLES]  # d(2 - tau_motor) / dz
@@ -116,7 +116,7 @@ def test_constraints_on_equal_motions_share_one_function_with_the_powers_either_
     decl = mechanisms.get("ankle_uprs")
     cons = [TrajectoryConstraint(TrajectorySpec.parse(t), trajectories.builtin("ankle_gait", "ankle_uprs", SAMPLES))
             for t in ("peak_force[ankle_gait,P_slider]<=2", "peak_power[ankle_gait,P_slider]<=0.5")]
-    fn = opt._functions(opt.Problem(decl, "gci", VARY, counts=4, trajectories=cons))
+    fn = opt.grid_functions(opt.Problem(decl, "gci", VARY, counts=4, trajectories=cons))
     assert len(fn.trajectory_functions) == 1
     zv = np.array([0.3, 0.6])
     e = fn.evaluate(zv)
@@ -135,7 +135,7 @@ def test_a_trajectory_objective_is_the_largest_pinocchio_value_with_its_derivati
     """A trajectory objective's value is the largest |force| over the samples by the
     Pinocchio dynamics, and its derivative (of the sample that is largest) equals central
     differences of that Pinocchio peak where the largest sample does not change."""
-    fn = opt._functions(_objective_problem("peak_force[ankle_gait,R_motor]"))
+    fn = opt.grid_functions(_objective_problem("peak_force[ankle_gait,R_motor]"))
     zv = np.array([0.4, 0.55])
     e = fn.evaluate(zv)
     tau = _pinocchio(fn.design_of(zv))[0][:, 0]
@@ -165,7 +165,7 @@ def test_minimising_a_trajectory_objective_beats_every_design_of_a_grid():
     # bound), and IPOPT may stop at its acceptable level (a dual infeasibility of 1e-6 in
     # the objective scaled to the start's value, over the unit box): that much is allowed
     assert grid.feasible and result.objective <= grid.objective * (1 + 1e-6)
-    centre = opt._functions(problem).mean(np.full(2, 0.5))
+    centre = opt.grid_functions(problem).mean(np.full(2, 0.5))
     assert result.objective < 0.95 * centre
 
 
@@ -175,7 +175,7 @@ def test_minimising_a_trajectory_objective_beats_every_design_of_a_grid():
 ])
 def test_trajectory_objectives_without_a_meaning_are_refused(text, message):
     with pytest.raises(OptimizationError, match=message.replace("[", r"\[").replace("]", r"\]")):
-        opt._functions(_objective_problem(text))
+        opt.grid_functions(_objective_problem(text))
 
 
 def test_cli_minimises_a_trajectory_objective_and_writes_its_map(tmp_path):

@@ -333,7 +333,7 @@ def optimization_case(name: str, min_poses: int = 8000, repeats: int = 5) -> dic
     decl = mechanisms.get(name)
     counts = math.ceil(min_poses ** (1 / decl.task.dim) - 1e-9)
     problem = opt.Problem(decl, "inv_kappa", OPTIMIZATION_CASES[name], counts=counts)
-    fn, values_only = opt._GridFunctions(problem), opt._GridFunctions(problem, gradient=False)
+    fn, values_only = opt.GridFunctions(problem), opt.GridFunctions(problem, gradient=False)
 
     def ipopt() -> Any:
         fn._cache = None  # every run evaluates from scratch

@@ -8,30 +8,39 @@ allowed; no traceback.
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 import warnings
 from pathlib import Path
 from types import ModuleType
 from typing import Sequence
 
-from pardesign.app.commands import analyze, bench, check, dynamics, export, listing, mapping, optimize, reproduce, show, stiffness, sweep
-from pardesign.app.common import Parser
-from pardesign import __version__
+from pardesign.app.commands import COMMANDS
+from pardesign.app.parser import Parser
+from pardesign.version import __version__
 from pardesign.errors import MechanismError, OutputWriteError
 
-COMMANDS: dict[str, ModuleType] = {m.NAME: m for m in (listing, analyze, check, mapping, show, dynamics, stiffness, export, optimize, sweep, reproduce, bench)}
-"""Command name -> module with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> exit status``."""
+
+def command_module(name: str) -> ModuleType:
+    """The module of command ``name`` (``add_arguments(parser)``, ``run(args) -> exit status``),
+    imported when it runs."""
+    return importlib.import_module(f"pardesign.app.commands.{COMMANDS[name][0]}")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every command in ``COMMANDS`` (named after the launcher)."""
+def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
+    """The argument parser (named after the launcher): every command of ``COMMANDS`` with
+    its help, and the arguments of the one ``argv`` names (the others' modules are not
+    imported: ``--help`` and ``list`` start in a fraction of the numerical imports)."""
     launcher = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
     prog = "optimize.py" if launcher == "optimize.py" else "pardesign"
     parser = Parser(prog=prog, description="Optimal design of closed-chain (parallel) mechanisms.")
     parser.add_argument("--version", action="version", version=f"pardesign {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for name, module in COMMANDS.items():
-        module.add_arguments(sub.add_parser(name, help=module.HELP))
+    chosen = next((a for a in argv if not a.startswith("-")), None)  # the command: the first positional argument
+    for name, (_, text) in COMMANDS.items():
+        command = sub.add_parser(name, help=text)
+        if name == chosen:
+            command_module(name).add_arguments(command)
     return parser
 
 
@@ -77,8 +86,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _run(argv: Sequence[str] | None) -> int:
     try:
-        args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
-        return int(COMMANDS[args.command].run(args))
+        items = join_negative_values(sys.argv[1:] if argv is None else argv)
+        args = build_parser(items).parse_args(items)
+        return int(command_module(args.command).run(args))
     except OutputWriteError as e:
         print(f"error: {e}", file=sys.stderr)
         return 3

@@ -378,7 +378,7 @@ def optimization_results(out: Path, reduced: bool = False) -> dict[str, Any]:
         problem = opt.Problem(decl, objective, vary, [opt.Constraint.parse(c) for c in cons], counts=3 if reduced else counts)
         result = opt.numeric_check(problem, opt.solve_multistart(problem, 2 if reduced else 4, seed=0))
         paper = opt.Problem(decl, objective, vary, problem.constraints, counts=problem.counts)
-        fn = opt._functions(paper)
+        fn = opt.grid_functions(paper)
         z_paper = np.array([(decl.defaults()[n] - lo) / (hi - lo) for n, lo, hi in vary])
         mins, _, violated = fn.assess(z_paper)  # the papers' designs may lie outside the ranges
         summary[name] = {

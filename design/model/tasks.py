@@ -59,6 +59,7 @@ class TaskKind(abc.ABC):
     uses_position: ClassVar[bool]  # ... and its position
     takes_rotation_vector: ClassVar[bool] = False  # --rotvec gives a pose of it
     in_plane: ClassVar[bool] = False  # the platform moves in the world xy-plane
+    error_unit: ClassVar[str] = "task_units"  # of placement_error ("task_units" where it has none)
 
     @abc.abstractmethod
     def motion_rows(self, dim: int) -> list[int]:
@@ -137,16 +138,12 @@ class TaskKind(abc.ABC):
         no single one (the caller then takes the largest task-coordinate error)."""
         return None
 
-    @property
-    def error_unit(self) -> str:
-        """The unit of ``placement_error`` ("task_units" where it has none)."""
-        return "task_units"
-
 
 class OrientationTask(TaskKind):
     name = "orientation"
     doc = "3 angles; the platform turns about a fixed point (the residual is the rotation error)"
     uses_rotation, uses_position, takes_rotation_vector = True, False, True
+    error_unit = "rad"
 
     def motion_rows(self, dim: int) -> list[int]:
         return [3, 4, 5]
@@ -187,55 +184,12 @@ class OrientationTask(TaskKind):
 
         return float(np.linalg.norm(pin.log3(target_R.T @ R)))
 
-    @property
-    def error_unit(self) -> str:
-        return "rad"
-
-
-class TranslationTask(TaskKind):
-    name = "translation"
-    doc = "3 coordinates of the platform origin; constant orientation (the residual is the position error)"
-    uses_rotation, uses_position = False, True
-
-    def motion_rows(self, dim):
-        return [0, 1, 2]
-
-    def linear_rows(self, dim):
-        return [0, 1, 2]
-
-    def from_placement(self, declaration, R, t, p):
-        return np.asarray(declaration.task_from_position(t, p), dtype=float)
-
-    def rate_map(self, declaration, x, values):
-        import casadi as ca
-
-        xs = [x[i] for i in range(x.shape[0])]
-        return ca.jacobian(_sx(declaration.task_position(xs, values)), x)
-
-    def symbolic_residual(self, R, t, Rs, ts, dim):
-        return t - ts
-
-    def symbolic_jacobian(self, J, R, Rs, dim):
-        return J[:3, :]
-
-    def numeric_residual(self, R, t, Rs, ts, jacobian, dim):
-        return (t - ts)[[0, 1, 2]], (jacobian("world_aligned")[[0, 1, 2]] if jacobian is not None else None)
-
-    def reported_rows(self, dim):
-        return [0, 1, 2], [0, 1, 2], "rotational"
-
-    def placement_error(self, target_R, target_t, R, t):
-        return float(np.linalg.norm(t - target_t))
-
-    @property
-    def error_unit(self) -> str:
-        return "m"
-
 
 class PointTask(TaskKind):
     name = "point"
     doc = "the first 1, 2 or 3 coordinates of the platform origin; the platform frame may turn"
     uses_rotation, uses_position = False, True
+    error_unit = "m"
 
     def motion_rows(self, dim):
         return list(range(dim))
@@ -271,9 +225,23 @@ class PointTask(TaskKind):
     def placement_error(self, target_R, target_t, R, t):
         return float(np.linalg.norm(t - target_t))
 
-    @property
-    def error_unit(self) -> str:
-        return "m"
+
+class TranslationTask(PointTask):
+    """A point task of three coordinates whose platform keeps its orientation: the same
+    rows and residuals, no default task maps (the declaration writes them), and the
+    rotational stiffness reported as the legs' hold."""
+
+    name = "translation"
+    doc = "3 coordinates of the platform origin; constant orientation (the residual is the position error)"
+
+    def default_position(self, x, dim):
+        return None
+
+    def default_from_position(self, t, dim):
+        return None
+
+    def reported_rows(self, dim):
+        return [0, 1, 2], [0, 1, 2], "rotational"
 
 
 class PlanarTask(TaskKind):

@@ -13,8 +13,6 @@ from pardesign.model import symbolic as sm
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.model.mechanism import Mechanism
 
-NAME = "analyze"
-HELP = "loop closure, mobility, Jacobian and singularities at a pose"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

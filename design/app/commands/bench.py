@@ -9,8 +9,6 @@ import sys
 from pardesign.app.common import output_file
 from pardesign.errors import UsageError
 
-NAME = "bench"
-HELP = "speed benchmarks as ratios against an in-run baseline"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

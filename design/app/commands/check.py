@@ -6,8 +6,6 @@ import argparse
 
 from pardesign.app.common import add_mechanism_argument, declaration, emit, parse_sets
 
-NAME = "check"
-HELP = "consistency checks of a declaration: home closed, mobility, twin = Pinocchio, closed form, Jacobians"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -11,8 +11,6 @@ from pardesign.app.common import add_mechanism_arguments, declaration, output_di
 from pardesign.errors import UsageError
 from pardesign.model.mechanism import Mechanism
 
-NAME = "dynamics"
-HELP = "closed-chain inverse dynamics along a trajectory: CSV and plots"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

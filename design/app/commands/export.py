@@ -9,8 +9,6 @@ from pardesign.app.common import add_mechanism_arguments, mechanism_at, output_f
 from pardesign.errors import UsageError
 from pardesign.kinematics import closure
 
-NAME = "export"
-HELP = "write the mechanism as MJCF (bodies, inertias, joints with limits, actuators, closures) at a pose"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

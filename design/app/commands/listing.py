@@ -11,8 +11,6 @@ from pardesign import mechanisms
 from pardesign.analysis.trajectories import BUILTIN
 from pardesign.io.documents import dumps
 
-NAME = "list"
-HELP = "mechanisms, their design parameters and task coordinates"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

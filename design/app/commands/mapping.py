@@ -12,8 +12,6 @@ from pardesign.app.common import (add_mechanism_argument, check_vary_against_set
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
-NAME = "map"
-HELP = "design map (global indices over design parameters) or workspace map (local indices)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -13,8 +13,6 @@ from pardesign.errors import UsageError
 MAX_STARTS = 1000
 """Most multistart starts in one run."""
 
-NAME = "optimize"
-HELP = "optimal design: IPOPT with exact gradients, multistart, or a grid search"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -102,6 +100,7 @@ def _progress_line(line: str) -> None:
 
 
 def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
+    from pardesign.analysis.indices import resolve_index
     from pardesign.io.documents import write_json
     from pardesign.provenance import provenance
     from pardesign.synthesis import optimization as opt
@@ -121,9 +120,9 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
             raise UsageError(f"--pareto {args.pareto!r} must be INDEX:N with N an integer in 2..50") from None
         if not 2 <= levels_n <= 50:
             raise UsageError(f"--pareto {args.pareto!r}: N = {levels_n} must be in 2..50")
-        pareto = (opt.resolve_index(second), levels_n)
+        pareto = (resolve_index(second), levels_n)
         index_objective = "[" not in args.objective  # a trajectory objective is never an index
-        if index_objective and pareto[0] == opt.resolve_index(args.objective):
+        if index_objective and pareto[0] == resolve_index(args.objective):
             raise UsageError(f"--pareto {args.pareto!r}: the front trades the objective against another index, not against itself")
     vary = parse_bounds(args.vary)
     sets = parse_sets(args.set)

@@ -10,8 +10,6 @@ from pardesign.app.common import output_directory
 from pardesign.errors import UsageError
 from pardesign.io.documents import dumps
 
-NAME = "reproduce"
-HELP = "regenerate the maps, tables and pictures of results/"
 TASKS = ["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show", "generic", "mujoco", "forces"]
 
 

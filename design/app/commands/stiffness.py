@@ -17,8 +17,6 @@ from pardesign.model.mechanism import Mechanism
 MAX_WRENCH = 1e9
 """Largest wrench component accepted [N or N m]: far beyond any load a linear model serves."""
 
-NAME = "stiffness"
-HELP = "Cartesian stiffness at a pose: principal stiffnesses, deflection under a wrench"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -9,8 +9,6 @@ from pardesign.app.common import add_mechanism_argument, check_vary_against_set,
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
-NAME = "sweep"
-HELP = "N-D design sweep on Dask into a chunked Zarr store (resumable)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -1,0 +1,151 @@
+"""An optimization problem of design: the varied parameters and their box, the objective (a
+workspace mean of a local index, or a trajectory objective), the constraints (index
+bounds, passive limits, stroke margin, trajectory constraints) and the result record.
+
+See ``pardesign.synthesis.optimization`` for the problem statement.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+
+from pardesign.model.declaration import MechanismDeclaration
+from pardesign.errors import DesignParameterError, OptimizationError
+from pardesign.analysis.indices import GENERIC_ONLY, LOCAL_INDICES, IndexSettings, available_paths, resolve_index
+
+
+
+
+PASSIVE_LIMITS = "passive_limits"
+"""The constraint that every passive joint stays inside its declared range at every pose."""
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """A per-pose constraint ``INDEX>=VALUE`` or ``INDEX<=VALUE`` on a local index."""
+    index: str
+    op: str  # ">=" or "<="
+    value: float
+
+    @staticmethod
+    def parse(text: str) -> "Constraint":
+        """A constraint from its text, or an ``OptimizationError`` naming the allowed syntax."""
+        if text.strip() == PASSIVE_LIMITS:
+            return Constraint(PASSIVE_LIMITS, ">=", 0.0)
+        for op in (">=", "<="):
+            if op in text:
+                name, _, value = text.partition(op)
+                try:
+                    v = float(value)
+                except ValueError:
+                    raise OptimizationError(f"constraint {text!r}: {value!r} is not a number") from None
+                if not math.isfinite(v):
+                    raise OptimizationError(f"constraint {text!r}: the bound must be finite")
+                return Constraint(resolve_index(name.strip()), op, v)
+        raise OptimizationError(f"constraint {text!r} must be INDEX>=VALUE or INDEX<=VALUE (a local index at every pose), "
+                                f"or {PASSIVE_LIMITS}")
+
+    def __str__(self) -> str:
+        return PASSIVE_LIMITS if self.index == PASSIVE_LIMITS else f"{self.index}{self.op}{self.value:g}"
+
+    @property
+    def needs_generic_path(self) -> bool:
+        """Passive joint limits and indices of the passive joints need the generic path."""
+        return self.index == PASSIVE_LIMITS or self.index in GENERIC_ONLY
+
+
+@dataclass
+class Problem:
+    """A design optimization: objective (an index's workspace mean, or with
+    ``trajectory_objective`` a trajectory quantity to minimise), variables with bounds,
+    constraints, fixed design and workspace grid."""
+    declaration: MechanismDeclaration
+    objective: str
+    vary: list[tuple[str, float, float]]
+    constraints: list[Constraint] = field(default_factory=list)
+    base: Mapping[str, Any] | None = None
+    counts: int = 20
+    settings: IndexSettings = field(default_factory=IndexSettings)
+    stroke_margin: float = 0.0  # every actuated coordinate this far inside its range [m or rad]
+    path: str | None = None  # index path: None = the closed form where it exists, agrees and suffices
+    trajectories: list[Any] = field(default_factory=list)  # TrajectoryConstraint: forces along motions
+    trajectory_objective: Any = None  # TrajectoryObjective (its motion loaded): minimised instead of an index's mean
+
+    def __post_init__(self) -> None:
+        if self.trajectory_objective is None:
+            self.objective = resolve_index(self.objective)
+        else:
+            if self.trajectory_objective.motion is None:
+                raise OptimizationError(f"objective {self.trajectory_objective}: its trajectory is not loaded")
+            self.objective = str(self.trajectory_objective)
+        self.base_design = self.declaration.resolve_design(self.base)
+        if not self.vary:
+            raise OptimizationError("vary at least one design parameter (--vary NAME=LO:HI)")
+        seen = set()
+        for name, lo, hi in self.vary:
+            prm = self.declaration.parameter(name)
+            if prm.integer:
+                raise OptimizationError(f"{name} is a structural (integer) parameter; fix it with --set and optimise the others")
+            if name in seen:
+                raise OptimizationError(f"parameter {name} is varied twice")
+            seen.add(name)
+            prm.check(lo)
+            prm.check(hi)
+            if not hi > lo:
+                raise DesignParameterError(f"--vary {name}={lo}:{hi}: the upper bound must exceed the lower")
+        if not (math.isfinite(self.stroke_margin) and 0 <= self.stroke_margin <= MAX_STROKE_MARGIN):
+            raise OptimizationError(f"stroke margin {self.stroke_margin!r} must be a number in 0..{MAX_STROKE_MARGIN:g} [m or rad]")
+        generic_needed = any(c.needs_generic_path for c in self.constraints) or (
+            self.trajectory_objective is None and self.objective in GENERIC_ONLY)
+        if self.path == "closed-form" and generic_needed:
+            raise OptimizationError("passive joint limits and type2_measure need the generic path, not --path closed-form")
+        if self.path is None:
+            from pardesign.analysis.paths import choose_path
+
+            self.path = "generic" if generic_needed else choose_path(self.declaration, None, self.base_design)[0]
+        elif self.path == "closed-form" and "closed-form" not in available_paths(self.declaration):
+            raise OptimizationError(f"{self.declaration.name} has no closed-form inverse kinematics; it has the generic path only")
+
+    @property
+    def sense(self) -> float:
+        """+1 to maximise, -1 to minimise the objective (a trajectory objective is minimised)."""
+        if self.trajectory_objective is not None:
+            return -1.0
+        return 1.0 if LOCAL_INDICES[self.objective].better == "higher" else -1.0
+
+    @property
+    def objective_label(self) -> str:
+        """How results name the objective: ``mean INDEX`` or the trajectory quantity."""
+        return self.objective if self.trajectory_objective is not None else f"mean {self.objective}"
+
+
+@dataclass
+class Result:
+    """An optimizer's answer: the design, objective, margins, active and violated constraints, and its counts."""
+    method: str
+    status: str  # "optimal", "infeasible", "not converged", ...
+    feasible: bool
+    design: dict[str, float]
+    objective: float
+    index_values: dict[str, float]
+    min_margins: dict[str, float]  # smallest margin of every constraint family (>= 0 feasible)
+    active: list[str]
+    violated: list[str]
+    evaluations: int  # objective (index) evaluations
+    gradient_evaluations: int
+    iterations: int
+    starts: int = 1
+    numeric_check: dict = field(default_factory=dict)
+    start_reports: list = field(default_factory=list)  # multistart: every start's status and objective
+    screening_rounds: int = 0  # IPOPT solves, each on the poses screened so far (constraint screening)
+
+    def as_dict(self) -> dict:
+        """The result as a JSON-ready dict."""
+        return dict(self.__dict__)
+
+MAX_STROKE_MARGIN = 1000.0
+"""Largest stroke margin [m or rad]: more than any stroke, and far larger ones leave IPOPT
+on numbers it cannot scale (1e200 ran without end)."""

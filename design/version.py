@@ -1,0 +1,3 @@
+"""The version of pardesign (read by the build, ``--version`` and the provenance records)."""
+
+__version__ = "0.2.0"
