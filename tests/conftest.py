@@ -1,7 +1,9 @@
-"""Shared fixtures: the registered mechanisms, a seeded random generator, and a
-compiled-code cache private to this test session."""
+"""Shared fixtures: the registered mechanisms, a seeded random generator, and the
+compiled-code cache of the test runs (``compiled_cache``)."""
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 import pytest
@@ -13,11 +15,22 @@ ALL = mechanisms.names()
 
 
 @pytest.fixture(scope="session", autouse=True)
-def private_compiled_cache(tmp_path_factory: pytest.TempPathFactory):
-    """Compiled CasADi code goes to a directory of this session only (subprocesses inherit
-    it through the environment), so no test reads code another run left behind."""
+def compiled_cache(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory):
+    """Compiled CasADi code goes to pytest's cache directory of this checkout
+    (``.pytest_cache/d/pardesign-compiled``; subprocesses inherit it through the
+    environment): a library is found by the hash of its generated C source, the compiler's
+    flags and the processor (``pardesign.codegen``), so a later run reuses only code it
+    would generate itself. ``PARDESIGN_TEST_EMPTY_CACHE=1`` (or ``-p no:cacheprovider``)
+    gives the session an empty cache of its own; ``tests/test_codegen.py`` compiles into
+    empty caches in every run."""
+    cache = getattr(request.config, "cache", None)
+    if cache is None or os.environ.get("PARDESIGN_TEST_EMPTY_CACHE") == "1":
+        directory = tmp_path_factory.mktemp("pardesign-cache")
+    else:
+        directory = cache.mkdir("pardesign-compiled")
+        directory.chmod(0o700)  # the cache is trusted only if no one else can write it
     mp = pytest.MonkeyPatch()
-    mp.setenv("PARDESIGN_CACHE", str(tmp_path_factory.mktemp("pardesign-cache")))
+    mp.setenv("PARDESIGN_CACHE", str(directory))
     yield
     mp.undo()
 
