@@ -206,6 +206,17 @@ def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
     return f, False
 
 
+def mapped_call(per_item: ca.Function, name: str, size: int, shared_inputs: Sequence[int], summed_outputs: Sequence[int] = (),
+                native: bool = True) -> tuple["BufferedCall", bool]:
+    """``per_item`` evaluated at ``size`` items (a grid's poses, a trajectory's samples) in
+    one call: mapped serially as ``name`` (its ``shared_inputs`` the same for every item,
+    e.g. the design; its ``summed_outputs`` added over the items), compiled when ``native``
+    (else CasADi's virtual machine), behind a ``BufferedCall``; and whether it runs compiled."""
+    mapped = per_item.map(name, "serial", size, list(shared_inputs), list(summed_outputs))
+    function, is_native = compiled(mapped) if native else (mapped, False)
+    return BufferedCall(function), is_native
+
+
 class BufferedCall:
     """``f(*arrays) -> [arrays]`` through bound buffers: inputs are copied into them (any
     array with the input's number of entries, read in the input's shape), outputs come back as dense numpy arrays of

@@ -253,3 +253,15 @@ def test_an_active_stroke_ends_inside_its_range_and_passes_the_numeric_check(tmp
     assert "stroke A1" in result.active
     assert result.min_margins["stroke A1"] >= 0.0
     assert result.status == "optimal" and result.feasible, result.violated
+
+
+def test_the_design_box_maps_the_unit_box_onto_the_varied_bounds():
+    decl = mechanisms.get("ankle_uprs")
+    problem = Problem(decl, "inv_kappa", [("r", 0.04, 0.08), ("L", 0.08, 0.12)], counts=4)
+    box, base = problem.box, problem.base_design
+    corner = box.design([0.0, 1.0], base)
+    assert (corner["r"], corner["L"]) == (0.04, 0.12)
+    inside = box.design([0.25, 0.6], base)
+    assert inside["r"] == pytest.approx(0.05, abs=1e-15) and inside["L"] == pytest.approx(0.104, abs=1e-15)
+    assert {k: v for k, v in inside.items() if k not in ("r", "L")} == {k: v for k, v in base.items() if k not in ("r", "L")}
+    assert np.allclose(box.unit({"r": 0.07, "L": 0.09}), [0.75, 0.25], atol=1e-14)

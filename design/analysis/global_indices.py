@@ -24,7 +24,7 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from pardesign.codegen import BufferedCall, compiled
+from pardesign.codegen import mapped_call
 from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
 from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_indices
 from pardesign.analysis.workspace import TaskGrid, box_grid
@@ -83,10 +83,9 @@ class GlobalIndex:
         inputs = [model.x, w, model.p] + ([model.q] if generic else [])
         per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})
         tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, grid.size)).encode()).hexdigest()[:10]
-        mapped = per_pose.map(f"global_{model.declaration.name}_{tag}", "serial", grid.size, [2], list(range(len(outs))))
         native = native and (not generic or grid.size >= COMPILE_MIN_POSES)  # see grid_closure.COMPILE_MIN_POSES
-        function, self.native = compiled(mapped) if native else (mapped, False)
-        self.function = BufferedCall(function)
+        self.function, self.native = mapped_call(per_pose, f"global_{model.declaration.name}_{tag}", grid.size, [2],
+                                                 list(range(len(outs))), native)
         self._points = grid.points
         self._weights = grid.weights.reshape(1, -1)
         self._total = float(grid.weights.sum())

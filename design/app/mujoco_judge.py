@@ -84,14 +84,9 @@ from __future__ import annotations
 
 import math
 import tempfile
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
@@ -102,7 +97,8 @@ from pardesign.analysis import dynamics, trajectories  # noqa: E402
 from pardesign.io.documents import write_json  # noqa: E402
 from pardesign.io.mjcf import write_mjcf  # noqa: E402
 from pardesign.model.mechanism import Mechanism  # noqa: E402
-from pardesign.viz.plots import save_figure  # noqa: E402
+from pardesign.analysis.mujoco_verdict import BOUND_INERTIA, BOUND_MASS, DAMPING_RATIO, PERTURBATION, JudgeResult  # noqa: E402
+from pardesign.viz.judge_plot import plot_judge  # noqa: E402
 
 CASES: tuple[tuple[str, str], ...] = (("ups3s", "staicu_z"), ("ups3s", "staicu_x"), ("ups3s", "staicu_general"),
                                       ("ankle_uprs", "ankle_gait"))
@@ -112,12 +108,8 @@ FIGURE_CASES: tuple[tuple[str, str], ...] = (("ups3s", "staicu_general"), ("ankl
 
 SAMPLES = 301
 """Trajectory samples of the project's inverse dynamics (as ``pardesign dynamics``)."""
-BOUND_MASS = 1e-12  # [kg]: MuJoCo's lower bound on a moving body's mass (module docstring)
-BOUND_INERTIA = 1e-14  # [kg m^2]: and on its principal inertias
 MAX_TIMESTEP = 5e-4  # [s]: the simulation step is the largest at most this dividing the sample spacing
 IMPEDANCE = 0.9999  # [-]: solimp of the loop closures, MuJoCo's maximum (mjMAXIMP)
-DAMPING_RATIO = 1.0  # [-]: solref[1], critical damping of the closure spring
-PERTURBATION = 1.1  # [-]: the force scale of the perturbed run
 ID_STRIDE = 10  # every 10th sample is an inverse-dynamics check state
 
 
@@ -304,69 +296,6 @@ def initial_perturbed_acceleration(mech: Mechanism, model: mujoco.MjModel, jmap:
     return float(np.linalg.norm(rows @ (acc[1] - acc[0])))  # same (q, v): the velocity-product terms cancel
 
 
-@dataclass
-class JudgeResult:
-    """MuJoCo's verdict on the project's inverse dynamics along one trajectory."""
-    mechanism: str
-    trajectory: str
-    task_names: list[str]
-    task_units: list[str]
-    error_unit: str  # of the tracking errors: "rad" (orientation tasks), "m" (translation, point) or "task_units"
-    t: np.ndarray  # N [s]
-    x_prescribed: np.ndarray  # N x n [task units]
-    x_nominal: np.ndarray  # N x n: MuJoCo with the project's forces
-    x_perturbed: np.ndarray  # N x n: MuJoCo with the forces times ``perturbation``
-    error_nominal: np.ndarray  # N [error_unit]
-    error_perturbed: np.ndarray  # N [error_unit]
-    timestep: float  # [s]
-    time_constant: float  # [s]: solref[0] of the closures
-    impedance: float  # [-]: solimp of the closures
-    closure_violation: float  # largest |efc_pos| of the closures in the nominal run [m or rad]
-    actuators: list[str]
-    id_samples: np.ndarray  # sample indices of the inverse-dynamics check
-    tau_project: np.ndarray  # S x n_a [N, N m]: the project's forces there
-    tau_mujoco: np.ndarray  # S x n_a: MuJoCo's
-    id_relative_error: np.ndarray  # n_a: max |tau_mujoco - tau_project| / peak |tau_project| [-]
-    id_closure_residual: float  # MuJoCo's closure residual at the project's states [m or rad]
-    id_velocity_residual: float  # |MuJoCo's platform velocity - E(x) x_dot| there [rad/s or m/s]
-    perturbed_acceleration: float  # platform acceleration of the force perturbation at t0 [rad/s^2 or m/s^2]
-    perturbation: float = PERTURBATION
-    notes: list[str] = field(default_factory=list)
-
-    @property
-    def max_error_nominal(self) -> float:
-        return float(np.max(self.error_nominal))
-
-    @property
-    def max_error_perturbed(self) -> float:
-        return float(np.nanmax(self.error_perturbed)) if np.isfinite(self.error_perturbed).any() else math.inf
-
-    @property
-    def factor(self) -> float:
-        """Largest perturbed error over largest nominal error [-]."""
-        return self.max_error_perturbed / self.max_error_nominal
-
-    def summary(self) -> dict[str, Any]:
-        """The numbers of the verdict, for JSON."""
-        u = self.error_unit
-        return {
-            "mechanism": self.mechanism, "trajectory": self.trajectory, "samples": int(self.t.size),
-            "duration_s": float(self.t[-1] - self.t[0]),
-            f"max_tracking_error_nominal_{u}": self.max_error_nominal,
-            f"max_tracking_error_perturbed_{u}": self.max_error_perturbed,
-            f"tracking_error_nominal_at_one_third_{u}": float(self.error_nominal[self.t.size // 3]),
-            "perturbation_scale": self.perturbation, "perturbed_over_nominal_factor": self.factor,
-            f"perturbed_initial_platform_acceleration_{u}_per_s2": self.perturbed_acceleration,
-            "simulation": {"integrator": "RK4", "timestep_s": self.timestep, "closure_solref": [self.time_constant, DAMPING_RATIO],
-                           "closure_impedance": self.impedance, "boundmass_kg": BOUND_MASS, "boundinertia_kg_m2": BOUND_INERTIA,
-                           "max_closure_violation_m_or_rad": self.closure_violation},
-            "inverse_dynamics_check": {"states": int(self.id_samples.size),
-                                       "relative_error": dict(zip(self.actuators, map(float, self.id_relative_error))),
-                                       "mujoco_closure_residual_at_project_states_m_or_rad": self.id_closure_residual,
-                                       f"platform_velocity_residual_{u}_per_s": self.id_velocity_residual},
-        }
-
-
 def judge(mechanism: str, trajectory: str, samples: int = SAMPLES, max_timestep: float = MAX_TIMESTEP,
           perturbation: float = PERTURBATION, impedance: float = IMPEDANCE, work_dir: str | Path | None = None) -> JudgeResult:
     """Judge the project's inverse dynamics of ``mechanism`` (default design) along the
@@ -399,66 +328,6 @@ def judge(mechanism: str, trajectory: str, samples: int = SAMPLES, max_timestep:
         mechanism, trajectory, list(mech.task.names), list(mech.task.units), error_unit,
         traj.t.copy(), traj.x.copy(), x_nom, x_per, e_nom, e_per, dt, 2 * dt, impedance, violation,
         list(res.actuators), check, res.tau[check].copy(), tau_mj, rel, float(max(residuals)), velocity, kick, perturbation)
-
-
-def plot_judge(results: list[JudgeResult], path: str | Path) -> Path:
-    """A figure for a design review: per case (a column), the prescribed and simulated
-    task coordinates (top; degrees for angles) and the tracking errors on a log scale
-    (bottom), with the computed forces and with them scaled by the perturbation."""
-    from matplotlib.lines import Line2D
-
-    fig, axes = plt.subplots(2, len(results), figsize=(6.0 * len(results), 7.6), layout="constrained", squeeze=False)
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    styles: dict[str, dict[str, Any]] = {"prescribed": {"lw": 4.5, "alpha": 0.3}, "computed": {"lw": 1.3, "ls": "--"},
-                                         "perturbed": {"lw": 1.0, "ls": ":"}}
-    for col, r in enumerate(results):
-        top, bottom = axes[0, col], axes[1, col]
-        scale = np.array([180 / math.pi if u == "rad" else 1.0 for u in r.task_units])
-        unit = "deg" if all(u == "rad" for u in r.task_units) else "/".join(dict.fromkeys(r.task_units))
-        ref, nom, per = r.x_prescribed * scale, r.x_nominal * scale, r.x_perturbed * scale
-        for i in range(len(r.task_names)):
-            c = colors[i % len(colors)]
-            top.plot(r.t, ref[:, i], color=c, **styles["prescribed"])
-            top.plot(r.t, nom[:, i], color=c, **styles["computed"])
-            top.plot(r.t, per[:, i], color=c, **styles["perturbed"])
-        lo, hi = float(ref.min()), float(ref.max())
-        margin = 0.6 * max(hi - lo, 1e-9)
-        top.set_ylim(lo - margin, hi + margin)  # the prescribed range: the perturbed runs leave it
-        outside = np.flatnonzero(((per < lo - margin) | (per > hi + margin)).any(axis=1))
-        if outside.size:
-            top.text(0.99, 0.03, f"forces x {r.perturbation:g}: off this scale from t = {r.t[outside[0]]:.2f} s",
-                     transform=top.transAxes, ha="right", va="bottom", fontsize=8, color="0.3")
-        top.legend([Line2D([], [], color=colors[i % len(colors)], lw=2) for i in range(len(r.task_names))],
-                   [f"{n} [{unit}]" for n in r.task_names], fontsize=8, loc="upper left", title="task coordinate",
-                   title_fontsize=8)
-        top.set_ylabel(f"task coordinates [{unit}]")
-        top.set_xlabel("t [s]")
-        top.set_title(f"{r.mechanism} along {r.trajectory}: platform motion", fontsize=10)
-        top.grid(alpha=0.3)
-        u = r.error_unit
-        bottom.semilogy(r.t[1:], r.error_nominal[1:], color="C0", label=f"computed forces: max {r.max_error_nominal:.2g} {u}")
-        bottom.semilogy(r.t[1:], r.error_perturbed[1:], color="C3",
-                        label=f"forces x {r.perturbation:g}: max {r.max_error_perturbed:.2g} {u} ({r.factor:.1e} times)")
-        early = r.t[1:][0.5 * r.perturbed_acceleration * (r.t[1:] - r.t[0]) ** 2 <= r.max_error_perturbed]
-        bottom.semilogy(early, 0.5 * r.perturbed_acceleration * (early - r.t[0]) ** 2, color="0.25", lw=1.0, ls="--",
-                        label=f"a t\u00b2/2, a = {r.perturbed_acceleration:.2g} {u}/s\u00b2: extra platform acceleration at t = 0")
-        bottom.set_ylabel("platform rotation error [rad]" if u == "rad" else f"platform position error [{u}]")
-        bottom.set_xlabel("t [s]")
-        bottom.grid(alpha=0.3, which="major")
-        bottom.legend(fontsize=8, loc="center left", bbox_to_anchor=(0.1, 0.45))  # between the two curves
-        id_text = ", ".join(f"{a} {e:.0e}" for a, e in zip(r.actuators, r.id_relative_error))
-        bottom.set_title(f"tracking error (open loop). MuJoCo: RK4, dt = {r.timestep * 1e3:.3g} ms, closures "
-                         f"solref ({r.time_constant * 1e3:.3g} ms, 1), solimp {r.impedance:g}\n"
-                         f"MuJoCo's inverse dynamics vs ours (relative to peak): {id_text}", fontsize=8)
-    handles = [Line2D([], [], color="0.2", **styles[k]) for k in styles]
-    labels = ["prescribed", "MuJoCo driven by the computed forces", f"MuJoCo driven by the forces x {results[0].perturbation:g}"]
-    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=9, frameon=False)
-    worst = max(r.max_error_nominal for r in results)
-    exponent = math.floor(math.log10(worst))
-    fig.suptitle("MuJoCo judges the computed actuator forces (open loop, no feedback)\n"
-                 f"driven by them, the platform follows the prescribed motion to within {worst / 10**exponent:.1f}e{exponent} rad; "
-                 f"with {100 * (results[0].perturbation - 1):.0f} % more force it falls away", fontsize=11)
-    return save_figure(fig, path)
 
 
 def write_figure(out: str | Path, reduced: bool = False, results: dict[tuple[str, str], JudgeResult] | None = None) -> dict[str, Any]:

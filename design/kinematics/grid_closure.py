@@ -23,10 +23,9 @@ import threading
 from collections import deque
 from typing import Callable, Mapping, Sequence
 
-import casadi as ca
 import numpy as np
 
-from pardesign.codegen import BufferedCall, compiled
+from pardesign.codegen import BufferedCall, compiled, mapped_call
 from pardesign.kinematics.symbolic_closure import chord_closure_function
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.kernel import Reason
@@ -54,11 +53,10 @@ class GridClosure:
     def __init__(self, twin: CasadiTwin, size: int, steps: int = STEPS, native: bool = True):
         self.twin, self.size = twin, size
         single = chord_closure_function(twin, steps)
-        mapped = single.map(f"grid_closure_{twin.declaration.name}_{size}", "serial", size, [2], [])
         native = native and size >= COMPILE_MIN_POSES
         single_f, _ = compiled(single) if native else (single, False)
-        mapped_f, self.native = compiled(mapped) if native else (mapped, False)
-        self.single, self.mapped = BufferedCall(single_f), BufferedCall(mapped_f)
+        self.single = BufferedCall(single_f)
+        self.mapped, self.native = mapped_call(single, f"grid_closure_{twin.declaration.name}_{size}", size, [2], native=native)
         self._local = threading.local()
 
     # The warm start is per thread, so each thread's results depend only on its own calls:

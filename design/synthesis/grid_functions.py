@@ -37,8 +37,7 @@ class ScaledProblem:
         self.p0 = self.model.parameter_vector(problem.base_design)
         names = [prm.name for prm in self.model.parameters]
         self.var_index = [names.index(n) for n, _, _ in problem.vary]
-        self.lo = np.array([lo for _, lo, _ in problem.vary])
-        self.hi = np.array([hi for _, _, hi in problem.vary])
+        self.box = problem.box
 
     def pose_margins(self) -> tuple[list[ca.SX], list[str]]:
         """Per-pose margins (>= 0 when met) of the actuator strokes, the passive joint
@@ -72,10 +71,7 @@ class ScaledProblem:
         return margins, labels
 
     def design_of(self, zv: np.ndarray) -> dict[str, float]:
-        d = dict(self.problem.base_design)
-        for k, (name, _, _) in enumerate(self.problem.vary):
-            d[name] = float(self.lo[k] + (self.hi[k] - self.lo[k]) * zv[k])
-        return d
+        return self.box.design(zv, self.problem.base_design)
 
     def margins(self, zv: np.ndarray) -> np.ndarray:
         """Every family's margin at every pose (families x poses) at scaled variables ``zv``."""
@@ -116,7 +112,7 @@ class GridFunctions(ScaledProblem):
     ``extra`` indices get their workspace means too (a Pareto front's second index)."""
 
     def __init__(self, problem: Problem, extra: Sequence[str] = (), gradient: bool = True):
-        from pardesign.codegen import BufferedCall, compiled
+        from pardesign.codegen import mapped_call
         from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
 
         super().__init__(problem, problem.path or "closed-form")
@@ -142,9 +138,8 @@ class GridFunctions(ScaledProblem):
         outs = model.explicit(outs)
         per_pose = ca.Function("nlp_pose", model.pose_inputs, [outs, derivatives], {"cse": True})
         tag = f"{decl.name}_{model.path.replace('-', '_')}_{grid.size}_{outs.shape[0]}{'' if gradient else '_values'}"
-        mapped = per_pose.map(f"nlp_{tag}", "serial", grid.size, [1], [])
         native = not self.generic or grid.size >= COMPILE_MIN_POSES  # small generic grids: compiling costs more than it saves
-        self.function = BufferedCall(compiled(mapped)[0] if native else mapped)
+        self.function, _ = mapped_call(per_pose, f"nlp_{tag}", grid.size, [1], native=native)
         self.closure = GridClosure(model.twin, grid.size, native=native) if self.generic else None
         self.nz = len(problem.vary)
         self._cache: tuple[bytes, Evaluation] | None = None
@@ -267,7 +262,7 @@ class GridFunctions(ScaledProblem):
 
     def p_of(self, zv: np.ndarray) -> np.ndarray:
         p = self.p0.copy()
-        p[self.var_index] = self.lo + (self.hi - self.lo) * np.asarray(zv, dtype=float)
+        p[self.var_index] = self.box.values(zv)
         return p
 
     def evaluate(self, zv: np.ndarray) -> Evaluation:
@@ -280,7 +275,7 @@ class GridFunctions(ScaledProblem):
             return self._cache[1]
         grid, n_p = self.grid, self.p0.size
         p = self.p_of(zv)
-        dz = self.hi - self.lo  # dp/dz on the varied columns
+        dz = self.box.span  # dp/dz on the varied columns
         if self.generic:
             assert self.closure is not None
             try:

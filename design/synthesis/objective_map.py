@@ -34,7 +34,7 @@ EXCLUDED_BY_REACH = ("reachable", "home assembly")
 def _map_designs(problem: Problem, result: Result, axes: list[np.ndarray]):
     """``(index, scaled design)`` of every cell of a map over the first ``len(axes)``
     variables, the others held at the optimum."""
-    z_opt = np.array([(result.design[n] - lo) / (hi - lo) for n, lo, hi in problem.vary])
+    z_opt = problem.box.unit(result.design)
     for idx in np.ndindex(*(a.size for a in axes)):
         zv = z_opt.copy()
         for k, i in enumerate(idx):

@@ -48,7 +48,7 @@ def pareto_study(problem: Problem, second: str, n: int) -> list[dict]:
                     problem.stroke_margin, problem.path, trajectories=problem.trajectories)  # every constraint of the problem
     second_opt = solve_ipopt(other)
     fn_other = grid_functions(other)
-    z_first = np.array([(first_opt.design[nm] - lo) / (hi - lo) for nm, lo, hi in problem.vary])
+    z_first = problem.box.unit(first_opt.design)
     levels = np.linspace(float(fn_other.mean(z_first)), second_opt.objective, n)
     front = pareto_front(problem, other.objective, levels)
     rows = [{"level": float(lv), **r.index_values, "feasible": r.feasible, "design": {k: r.design[k] for k, _, _ in problem.vary}}

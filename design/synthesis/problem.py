@@ -11,6 +11,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+import numpy as np
+
 
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import DesignParameterError, OptimizationError
@@ -55,6 +57,40 @@ class Constraint:
     def needs_generic_path(self) -> bool:
         """Passive joint limits and indices of the passive joints need the generic path."""
         return self.index == PASSIVE_LIMITS or self.index in GENERIC_ONLY
+
+
+@dataclass(frozen=True)
+class DesignBox:
+    """The varied design parameters with their bounds [their units] and the unit box
+    [0, 1]^k that the optimizers see: ``z = (value - lower) / (upper - lower)``."""
+    vary: tuple[tuple[str, float, float], ...]
+
+    @property
+    def names(self) -> list[str]:
+        return [n for n, _, _ in self.vary]
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.array([lo for _, lo, _ in self.vary], dtype=float)
+
+    @property
+    def span(self) -> np.ndarray:
+        """``upper - lower`` per parameter: the derivative of a value by its unit coordinate."""
+        return np.array([hi - lo for _, lo, hi in self.vary], dtype=float)
+
+    def values(self, z: Any) -> np.ndarray:
+        """The parameter values of unit-box coordinates ``z``."""
+        return self.lower + self.span * np.asarray(z, dtype=float)
+
+    def design(self, z: Any, base: Mapping[str, float]) -> dict[str, float]:
+        """``base`` with the varied parameters at unit-box coordinates ``z``."""
+        d = dict(base)
+        d.update({n: float(v) for n, v in zip(self.names, self.values(z))})
+        return d
+
+    def unit(self, design: Mapping[str, float]) -> np.ndarray:
+        """The unit-box coordinates of a design's varied parameters."""
+        return (np.array([float(design[n]) for n in self.names]) - self.lower) / self.span
 
 
 @dataclass
@@ -108,6 +144,11 @@ class Problem:
             self.path = "generic" if generic_needed else choose_path(self.declaration, None, self.base_design)[0]
         elif self.path == "closed-form" and "closed-form" not in available_paths(self.declaration):
             raise OptimizationError(f"{self.declaration.name} has no closed-form inverse kinematics; it has the generic path only")
+
+    @property
+    def box(self) -> DesignBox:
+        """The varied parameters' box and its unit scaling."""
+        return DesignBox(tuple((n, float(lo), float(hi)) for n, lo, hi in self.vary))
 
     @property
     def sense(self) -> float:

@@ -138,7 +138,7 @@ def solve_multistart(problem: Problem, starts: int = 8, seed: int = 0, report: C
             report(f"start {number}/{starts}: {'failed (' + r.status + ')' if failed else r.status}, "
                    f"{problem.objective_label} {r.objective:.6g} at {where} ({r.evaluations} evaluations, "
                    f"{r.iterations} iterations{'' if r.feasible or failed else '; infeasible'})")
-        reports.append({"start": {n: float(lo + (hi - lo) * z) for (n, lo, hi), z in zip(problem.vary, z0)},
+        reports.append({"start": dict(zip(problem.box.names, problem.box.values(z0).tolist())),
                         "status": r.status, "feasible": r.feasible and not failed, "failed": failed,
                         "objective": r.objective if math.isfinite(r.objective) else None,
                         "design": {n: r.design[n] for n, _, _ in problem.vary}})

@@ -138,7 +138,7 @@ class TrajectoryFunctions:
 
     def __init__(self, model: Any, trajectory: Trajectory, native: bool, power: bool = True):
         from pardesign.analysis.dynamics_twin import DynamicsTwin
-        from pardesign.codegen import BufferedCall, compiled
+        from pardesign.codegen import mapped_call
         from pardesign.kinematics.grid_closure import GridClosure
 
         twin = model.twin
@@ -151,8 +151,7 @@ class TrajectoryFunctions:
         outs = ca.vertcat(tau, *[tau[i] * v[k] for i, k in enumerate(act_v)]) if power else tau
         per_sample = ca.Function("trajectory_sample", [model.x, xd, xdd, twin.p, twin.q], [outs, model.d_dp(outs)], {"cse": True})
         size = trajectory.size
-        mapped = per_sample.map(f"trajectory_{twin.declaration.name}_{size}", "serial", size, [3], [])
-        self.function = BufferedCall(compiled(mapped)[0] if native else mapped)
+        self.function, _ = mapped_call(per_sample, f"trajectory_{twin.declaration.name}_{size}", size, [3], native=native)
         self.closure = GridClosure(twin, size, native=native)
         self.trajectory = trajectory
         self.actuators = [j.name for j in model.actuated]

@@ -11,6 +11,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from pardesign.analysis.indices import index_unit  # noqa: E402
@@ -35,7 +36,7 @@ def plot_optimum(problem: Problem, result: Result, ds: xr.Dataset, path: str | o
     if ok:
         best = max(s["objective"] for s in ok) if problem.sense > 0 else min(s["objective"] for s in ok)
         at_best = [s for s in ok if abs(s["objective"] - best) <= 1e-6 * max(abs(best), 1e-12)]
-        spread = max((max(abs(a["design"][n] - b["design"][n]) / (hi - lo) for n, lo, hi in problem.vary)
+        spread = max((float(np.abs(problem.box.unit(a["design"]) - problem.box.unit(b["design"])).max())
                       for a in at_best for b in at_best), default=0.0)
         if spread > 0.02:
             notes.append(f"not unique: {len(at_best)} starts reach {best:.6g} at designs up to {spread:.0%} of the box apart (a ridge)")
