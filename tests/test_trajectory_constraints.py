@@ -102,7 +102,14 @@ def test_malformed_trajectory_constraints_and_objectives_are_refused(parse, text
         parse(text)
 
 
-def test_cli_names_the_bad_actuator_and_trajectory(tmp_path):
+def test_cli_names_the_bad_actuator_and_trajectory(tmp_path, monkeypatch):
+    """Refused before any trajectory function is built (compiling one took 20 s)."""
+    from pardesign.synthesis import trajectory_constraints
+
+    def never(*args, **kwargs):
+        raise AssertionError("a trajectory function was built before the bad name was refused")
+
+    monkeypatch.setattr(trajectory_constraints.TrajectoryFunctions, "__init__", never)
     base = ["optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--counts", "3", "--out", str(tmp_path)]
     out = run_main(*base, "--constraint", "peak_force[ankle_gait,R_foot]<=1")
     assert out.returncode == 2 and "'R_foot' is not an actuated joint; allowed: R_motor, P_slider" in out.stderr

@@ -159,6 +159,18 @@ class GridFunctions(ScaledProblem):
             return
         model = self.model if self.generic else index_model(problem.declaration, problem.base_design, problem.settings, "generic")
         actuators = [j.name for j in model.actuated]
+        # what the names refer to, checked before anything is compiled (a refusal costs no build)
+        if goal is not None:
+            if goal.actuator is not None and goal.actuator not in actuators:
+                raise OptimizationError(f"objective {goal}: {goal.actuator!r} is not an actuated joint; allowed: {', '.join(actuators)}")
+            kinds = {j.kind for j in model.actuated if goal.actuator in (None, j.name)}
+            if goal.kind != "peak_power" and len(kinds) > 1:  # a largest force over N and N m means nothing
+                raise OptimizationError(f"objective {goal}: the actuators are forces [N] and torques [N m]; name one: "
+                                        + ", ".join(f"{goal.kind}[{goal.trajectory},{a}]" for a in actuators))
+        for c in problem.trajectories:
+            if c.spec.actuator is not None and c.spec.actuator not in actuators:
+                raise OptimizationError(f"constraint {c.spec}: {c.spec.actuator!r} is not an actuated joint; allowed: "
+                                        f"{', '.join(actuators)}")
         motions = [(c.spec.kind, c.trajectory) for c in problem.trajectories] + ([(goal.kind, goal.motion)] if goal else [])
         keys = [trajectory_key(traj) for _, traj in motions]
         for (kind, traj), key in zip(motions, keys):
@@ -167,12 +179,7 @@ class GridFunctions(ScaledProblem):
                 # compiled from 50 samples: an optimizer calls it at every iterate
                 self.trajectory_functions[key] = TrajectoryFunctions(model, traj, native=traj.size >= 50, power=power)
         if goal is not None:
-            if goal.actuator is not None and goal.actuator not in actuators:
-                raise OptimizationError(f"objective {goal}: {goal.actuator!r} is not an actuated joint; allowed: {', '.join(actuators)}")
             kinds = {j.kind for j in model.actuated if goal.actuator in (None, j.name)}
-            if goal.kind != "peak_power" and len(kinds) > 1:  # a largest force over N and N m means nothing
-                raise OptimizationError(f"objective {goal}: the actuators are forces [N] and torques [N m]; name one: "
-                                        + ", ".join(f"{goal.kind}[{goal.trajectory},{a}]" for a in actuators))
             self.objective_unit = "W" if goal.kind == "peak_power" else ("N" if kinds == {"prismatic"} else "N m")
             fn = self.trajectory_functions[keys[-1]]
             for k, name in enumerate(actuators):
@@ -187,8 +194,6 @@ class GridFunctions(ScaledProblem):
             self.labels.append(f"{goal} samples close")
         for c, key in zip(problem.trajectories, keys):
             spec, traj = c.spec, c.trajectory
-            if spec.actuator is not None and spec.actuator not in actuators:
-                raise OptimizationError(f"constraint {spec}: {spec.actuator!r} is not an actuated joint; allowed: {', '.join(actuators)}")
             fn = self.trajectory_functions[key]
             for k, name in enumerate(actuators):
                 if spec.actuator not in (None, name):

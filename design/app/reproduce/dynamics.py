@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from pardesign import mechanisms
-from pardesign.app.benchmark import median_time
+from pardesign.app.bench_cases import median_time
 from pardesign.io.documents import write_json
 from pardesign.model.mechanism import Mechanism
 
