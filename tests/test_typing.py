@@ -28,8 +28,11 @@ def test_the_link_tree_mirrors_the_package_folders():
 
 @pytest.mark.skipif(shutil.which("mypy", path=str(Path(sys.executable).parent)) is None and shutil.which("mypy") is None,
                     reason="mypy is not installed (pip install -e '.[test]')")
-def test_mypy_from_the_repository_root_is_clean(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "cache")],
+def test_mypy_from_the_repository_root_is_clean(tmp_path, request):
+    # mypy's incremental cache in pytest's cache directory (as the compiled code's): a file
+    # is checked again when it or what it imports changed
+    cache = request.config.cache.mkdir("mypy") if getattr(request.config, "cache", None) is not None else tmp_path / "cache"
+    res = subprocess.run([sys.executable, "-m", "mypy", "--cache-dir", str(cache)],
                          cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout[-5000:] + res.stderr[-2000:]
     assert "Success" in res.stdout and "source files" in res.stdout, res.stdout  # it checked something
