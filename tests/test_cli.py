@@ -123,3 +123,24 @@ def test_a_negative_first_number_is_read_as_users_write_it(args, shown):
     res = run(*args)
     assert res.returncode == 0, res.stderr
     assert shown in res.stdout
+
+
+@pytest.mark.parametrize("argv, heavy", [
+    (["--help"], ("numpy", "casadi", "pinocchio", "matplotlib", "xarray")),
+    (["list"], ("casadi", "pinocchio", "matplotlib", "xarray", "dask")),
+])
+def test_help_and_list_do_not_load_the_numerical_libraries(argv, heavy, tmp_path):
+    """What makes ``--help`` start in 0.05 s and ``list`` without CasADi: the command line
+    imports only the command it runs, the package's API names load when used, and
+    ``pardesign.model.symbolic`` imports CasADi at its first symbolic use."""
+    code = ("import contextlib, io, sys\n"
+            "from pardesign.app.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    try:\n"
+            f"        status = main({argv!r})\n"
+            "    except SystemExit as e:\n"
+            "        status = e.code\n"
+            f"print(status, [m for m in {heavy!r} if m in sys.modules])\n")
+    res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "0 []", res.stdout

@@ -38,10 +38,10 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-import casadi as ca
 import numpy as np
 
 from pardesign.model import symbolic as sm
+from pardesign.model.symbolic import ca  # imported at first use
 from pardesign.model.symbolic import Matrix, Scalar, Vector
 
 

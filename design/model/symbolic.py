@@ -9,12 +9,33 @@ or CasADi 3x1), rotations 3x3 matrices.
 
 from __future__ import annotations
 
+import importlib
+import sys
 from contextlib import contextmanager
 from contextvars import ContextVar
-from typing import Any, Iterator
+from typing import TYPE_CHECKING, Any, Iterator
 
-import casadi as ca
 import numpy as np
+
+
+class _LazyModule:
+    """A module imported at its first use: declarations are read (``list``, ``--help``)
+    without loading CasADi, which only symbolic builds need."""
+
+    def __init__(self, name: str):
+        self._name = name
+        self._module: Any = None
+
+    def __getattr__(self, attr: str) -> Any:
+        if self._module is None:
+            self._module = importlib.import_module(self._name)
+        return getattr(self._module, attr)
+
+
+if TYPE_CHECKING:
+    import casadi as ca
+else:
+    ca = _LazyModule("casadi")
 
 # A float or a CasADi expression. Typed as Any: CasADi's stubs give no arithmetic between
 # its SX/MX/DM types and floats that a type checker could follow through a union.
@@ -22,13 +43,23 @@ Scalar = Any
 Vector = Any  # np.ndarray of shape (3,) or a CasADi 3x1 expression
 Matrix = Any  # np.ndarray of shape (3, 3) or a CasADi 3x3 expression
 
-_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+_TYPES: tuple[type, ...] = ()
+
+
+def _casadi_types() -> tuple[type, ...]:
+    """CasADi's expression types, or none while CasADi is not loaded (nothing is symbolic then)."""
+    global _TYPES
+    if not _TYPES and "casadi" in sys.modules:
+        casadi = sys.modules["casadi"]
+        _TYPES = (casadi.SX, casadi.MX, casadi.DM)
+    return _TYPES
 
 
 def is_symbolic(*args: Any) -> bool:
     """True if any argument is (or contains) a CasADi expression."""
+    types = _casadi_types()
     for a in args:
-        if isinstance(a, _CASADI_TYPES):
+        if types and isinstance(a, types):
             return True
         if isinstance(a, (list, tuple)) and is_symbolic(*a):
             return True
@@ -126,7 +157,8 @@ def vec3(x: Scalar, y: Scalar, z: Scalar) -> Vector:
 
 def as_vector(v: Any) -> Vector:
     """Normalise a 3-vector given as list/array/CasADi into the backend's vector type."""
-    if isinstance(v, _CASADI_TYPES):
+    types = _casadi_types()
+    if types and isinstance(v, types):
         return v
     if is_symbolic(v):
         return ca.vertcat(*[v[i] for i in range(3)])
