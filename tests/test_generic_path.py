@@ -154,3 +154,41 @@ def test_a_declaration_without_a_closed_form_is_mapped_on_the_generic_path():
     assert np.all(ds["coverage"].values == pytest.approx(1.0)) and np.all(ds["index_path"].values == 1)
     res = run_main("map", "ups3s", "--index", "gci", "--counts", "2", "--path", "nonsense", "--out", "x.nc")
     assert res.returncode == 2 and "invalid choice" in res.stderr
+
+
+def test_the_twins_home_check_decides_as_the_closure_does(closed_form_name, rng):
+    """The per-design branch check of maps and sweeps runs on the twin (declared home,
+    closure residual, closed form) instead of a Pinocchio model and a closure; at random
+    designs it decides exactly as the full check from the closure does."""
+    from pardesign.analysis.paths import home_disagreement
+
+    decl = mechanisms.get(closed_form_name)
+    for _ in range(3 if reduced() else 8):
+        design = random_mechanism(decl, rng, 0.9).design
+        decided, found = home_disagreement(decl, design)
+        assert decided
+        # with the home pose given as a sample pose, the full check runs (model, closure)
+        full = closed_form_disagreement(decl, design, [decl.home_pose(design)])
+        assert (found is None) == (full is None), (design, found, full)
+
+
+def test_the_twins_home_check_sees_another_branch_and_leaves_what_it_cannot_decide():
+    from pardesign.analysis.paths import home_disagreement
+
+    decl = _OtherRoot()
+    design = decl.resolve_design(ISSUE_DESIGN)
+    decided, found = home_disagreement(decl, design)
+    full = closed_form_disagreement(decl, design, [decl.home_pose(design)])
+    assert decided and found is not None and "another branch" in found and found == full
+    # a home that does not close: left to the full check (which refuses it with the residual)
+    assert home_disagreement(_UnclosedHome(), _UnclosedHome().resolve_design()) == (False, None)
+
+
+class _UnclosedHome(type(mechanisms.get("agile_eye"))):
+    """The Agile Eye with its home values of the first distal joints moved: its declared home does not close."""
+
+    def build(self, b, p):
+        from dataclasses import replace
+
+        super().build(b, p)
+        b.joints[:] = [replace(j, home=j.home + 0.1) if not j.actuated and j.kind == "revolute" else j for j in b.joints]

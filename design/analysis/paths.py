@@ -24,6 +24,41 @@ AGREEMENT_TOL = 1e-7
 coordinates that counts as agreement."""
 
 
+def _disagreement(declaration: MechanismDeclaration, x: np.ndarray, qa_closed_form: np.ndarray, qa_closure: np.ndarray) -> str | None:
+    if qa_closed_form.shape != qa_closure.shape or not np.all(np.abs(qa_closed_form - qa_closure) <= AGREEMENT_TOL):
+        return (f"the closed form of {declaration.name} gives actuators {np.round(qa_closed_form, 6).tolist()} at pose "
+                f"{np.round(x, 6).tolist()}, the closure from home {np.round(qa_closure, 6).tolist()} (another branch)")
+    return None
+
+
+def home_disagreement(declaration: MechanismDeclaration, design: Mapping[str, float]) -> tuple[bool, str | None]:
+    """The check of ``closed_form_disagreement`` at the home pose alone, on the CasADi twin
+    (no model is built: a map checks every design this way). The declared home closes
+    (residual at most ``closure.HOME_TOL``), so the closure from home stays there and its
+    actuated coordinates are the declared home values. ``(decided, disagreement)``:
+    undecided where a home does not close or is not finite, or an import gives its own home
+    configuration; the caller then runs the full check, which says why."""
+    from pardesign.kinematics.closure import HOME_TOL
+    from pardesign.model.casadi_twin import twin_of
+
+    twin = twin_of(declaration, declaration.structural_design(design))
+    home, closed_form = twin.home_configuration, twin.explicit_actuated_ik
+    if home is None or closed_form is None:
+        return False, None
+    p = twin.parameter_vector(design)
+    with np.errstate(all="ignore"):
+        q = np.asarray(home(p), dtype=float).ravel()
+        r = np.asarray(twin.residual(q, p), dtype=float).ravel()
+        x = np.asarray(declaration.home_pose(design), dtype=float).ravel()
+        qa = np.asarray(closed_form(x, p), dtype=float).ravel()
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(x)) and np.all(np.isfinite(r)) and np.all(np.isfinite(qa))):
+        return False, None
+    if r.size and not np.abs(r).max() <= HOME_TOL:
+        return False, None
+    act = [twin.idx_q[j.name] for j in twin.record.joints if j.actuated]
+    return True, _disagreement(declaration, x, qa, q[act])
+
+
 def closed_form_disagreement(declaration: MechanismDeclaration, design: Mapping[str, float],
                              poses: Sequence[Sequence[float]] | np.ndarray = ()) -> str | None:
     """``None`` when the closed form gives the closure's actuated coordinates at the home
@@ -31,6 +66,11 @@ def closed_form_disagreement(declaration: MechanismDeclaration, design: Mapping[
     or an unreachable sample pose is not a disagreement: it is reported elsewhere)."""
     from pardesign.kinematics import closure
     from pardesign.model.mechanism import Mechanism
+
+    if len(poses) == 0:  # the home pose only: on the twin, where it can decide
+        decided, found = home_disagreement(declaration, design)
+        if decided:
+            return found
 
     try:
         mech = Mechanism(declaration, design)
@@ -46,10 +86,9 @@ def closed_form_disagreement(declaration: MechanismDeclaration, design: Mapping[
     act = mech.model.actuated_q
     for x, q in checks:
         qa_closed_form = np.asarray(declaration.explicit_actuated_ik(list(x), mech.design), dtype=float).ravel()
-        qa_closure = q[act]
-        if qa_closed_form.shape != qa_closure.shape or not np.all(np.abs(qa_closed_form - qa_closure) <= AGREEMENT_TOL):
-            return (f"the closed form of {declaration.name} gives actuators {np.round(qa_closed_form, 6).tolist()} at pose "
-                    f"{np.round(x, 6).tolist()}, the closure from home {np.round(qa_closure, 6).tolist()} (another branch)")
+        found = _disagreement(declaration, x, qa_closed_form, q[act])
+        if found:
+            return found
     return None
 
 

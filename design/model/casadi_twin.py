@@ -246,6 +246,23 @@ class CasadiTwin:
         return ca.Function("explicit_actuated_ik", [x, self.p], [ca.vertcat(*qa)], ["x", "p"], ["qa"])
 
     @cached_property
+    def home_configuration(self) -> ca.Function | None:
+        """``p -> q_home``: the declared home configuration (1-DoF joints at their ``home``
+        values, the others neutral: Pinocchio's ``q_home``), or None when the declaration
+        gives its own ``home_configuration`` (an import)."""
+        if type(self.declaration).home_configuration is not MechanismDeclaration.home_configuration:
+            return None
+        q: list = []
+        for j in self.record.joints:
+            if j.kind == "spherical":
+                q += [0.0, 0.0, 0.0, 1.0]  # the identity quaternion (x, y, z, w)
+            elif JOINT_KINDS[j.kind] == 1:
+                q.append(j.home)
+            else:
+                q += [0.0] * JOINT_KINDS[j.kind]
+        return ca.Function("home_configuration", [self.p], [ca.vertcat(*q)])
+
+    @cached_property
     def integrate(self) -> ca.Function:
         """``(q, dv) -> q'``: the retraction used by the symbolic closure."""
         dv = ca.SX.sym("dv", self.nv)
