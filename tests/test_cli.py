@@ -144,3 +144,11 @@ def test_help_and_list_do_not_load_the_numerical_libraries(argv, heavy, tmp_path
     res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "0 []", res.stdout
+
+
+def test_a_mistyped_command_is_named_with_the_nearest_one():
+    from pardesign.testing import run_main
+
+    res = run_main("anlyze", "ankle_uprs")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert "unknown command 'anlyze' (did you mean 'analyze'?); allowed: list, analyze" in res.stderr

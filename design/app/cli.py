@@ -18,7 +18,7 @@ from typing import Sequence
 from pardesign.app.commands import COMMANDS
 from pardesign.app.parser import Parser
 from pardesign.version import __version__
-from pardesign.errors import MechanismError, OutputWriteError
+from pardesign.errors import MechanismError, OutputWriteError, UsageError, did_you_mean
 
 
 def command_module(name: str) -> ModuleType:
@@ -37,6 +37,8 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"pardesign {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     chosen = next((a for a in argv if not a.startswith("-")), None)  # the command: the first positional argument
+    if chosen is not None and chosen not in COMMANDS:
+        raise UsageError(f"{prog}: unknown command {chosen!r}{did_you_mean(chosen, list(COMMANDS))}; allowed: {', '.join(COMMANDS)}")
     for name, (_, text) in COMMANDS.items():
         command = sub.add_parser(name, help=text)
         if name == chosen:
