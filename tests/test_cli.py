@@ -104,7 +104,7 @@ def test_default_text_output_of_the_readme_command():
         (("analyze", "ankle_uprs", "--pose", "1.5,0"), "violates joint limits"),
         (("analyze", "ankle_uprs", "--rotvec", "0,0,0.3"), "not an orientation"),
         (("analyze", "puu3", "--rotvec", "0,0,0.3"), "translation mechanism"),
-        (("frobnicate",), "invalid choice"),
+        (("frobnicate",), "unknown command 'frobnicate'; allowed: list"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args, words):
