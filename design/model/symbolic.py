@@ -29,6 +29,7 @@ class _LazyModule:
     def __getattr__(self, attr: str) -> Any:
         if self._module is None:
             self._module = importlib.import_module(self._name)
+            globals()["ca"] = self._module  # this module's calls then go to CasADi directly, not through the proxy
         return getattr(self._module, attr)
 
 
