@@ -68,6 +68,15 @@ class SingularPoseError(MechanismError):
     """A computation that needs a non-singular pose was asked at a singular one."""
 
 
+class SignatureError(MechanismError, ValueError):
+    """A malformed assembly-mode signature, or one a mechanism cannot have."""
+
+
+class ModeChangeError(InfeasibleDesignError):
+    """A design whose home assembly is in another assembly or working mode than the
+    reference design's (the base of a map, sweep or optimization)."""
+
+
 class NonFiniteResultError(MechanismError, ArithmeticError):
     """A result that is not finite because the model's numbers overflow (a mass of 1e308
     kg, say): refused, never written as NaN."""

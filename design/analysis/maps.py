@@ -16,6 +16,7 @@ Writing them is ``pardesign.io.stores``.
 
 from __future__ import annotations
 
+import collections
 import itertools
 from typing import Any, Callable, Mapping, Protocol, Sequence
 
@@ -23,7 +24,7 @@ import numpy as np
 import xarray as xr
 
 from pardesign.model.declaration import MechanismDeclaration
-from pardesign.errors import DesignParameterError, InfeasibleDesignError, MechanismError
+from pardesign.errors import ClosureError, DesignParameterError, InfeasibleDesignError, MechanismError, ModeChangeError
 from pardesign.analysis.global_indices import GlobalIndex
 from pardesign.analysis.indices import (
     LOCAL_INDICES,
@@ -37,6 +38,7 @@ from pardesign.analysis.indices import (
 )
 from pardesign.analysis.paths import choose_path, path_for_indices, sample_poses
 from pardesign.errors import IndexSetupError
+from pardesign.kinematics import modes
 from pardesign.kinematics.grid_closure import GridClosure
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.workspace import TaskGrid, box_grid, numeric_feasibility
@@ -119,6 +121,9 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
     notes: list[str] = []
     evaluators: dict[tuple, GlobalIndex] = {}
     samples = sample_poses(grid.points)
+    # every design is kept in the base design's assembly and working mode
+    reference = modes.reference_mode(Mechanism(declaration, base_design))
+    mode_changes = 0
     if path != "generic" and "closed-form" in available_paths(declaration):
         base_path, note = choose_path(declaration, path, base_design, samples)  # the sample poses, once
         if note:
@@ -140,13 +145,27 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
             continue
         if note and len(notes) < 10:
             notes.append(note)
+        try:
+            home_agrees = bool(modes.agrees(modes.home_signs(declaration, design, reference.structure), reference.signs)[0])
+        except (InfeasibleDesignError, ClosureError):
+            home_agrees = True  # cannot be assembled: the evaluation says so
+        if not home_agrees:
+            status[idx] = 4
+            mode_changes += 1
+            bar.update(1)
+            continue
         model = index_model(declaration, design, settings, chosen)
         key = (tuple(sorted(model.structural_of().items())), chosen)
         if key not in evaluators:
             evaluators[key] = GlobalIndex(model, grid, names, gradient=False)
+            if evaluators[key].closure is not None:
+                evaluators[key].closure.reference = reference
         used[idx] = PATHS.index(chosen)
         try:
             res = evaluators[key].evaluate(design)
+        except ModeChangeError:
+            status[idx] = 4
+            mode_changes += 1
         except InfeasibleDesignError:
             status[idx] = 2
         else:
@@ -166,7 +185,8 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         ds[n] = xr.Variable(dims, data[n], {"long_name": f"workspace mean of {n}: {info.doc}",
                                             "units": index_unit(n, declaration.task), "better": info.better})
     ds["coverage"] = xr.Variable(dims, coverage, {"long_name": "feasible share of the workspace measure", "units": "1"})
-    ds["design_status"] = xr.Variable(dims, status, {"flag_values": [0, 2, 3], "flag_meanings": "evaluated no_feasible_pose closed_form_off_branch"})
+    ds["design_status"] = xr.Variable(dims, status, {"flag_values": [0, 2, 3, 4], "flag_meanings":
+                                                     "evaluated no_feasible_pose closed_form_off_branch assembly_mode_changes"})
     ds["index_path"] = xr.Variable(dims, used, {"long_name": "index path of the design", "flag_values": [-1, 0, 1],
                                                 "flag_meanings": "none closed_form generic"})
     ds.attrs.update(_provenance())
@@ -176,6 +196,8 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         "base_design": str({k: base_design[k] for k in base_design}),
         "indices": ", ".join(names),
         "path_notes": "; ".join(dict.fromkeys(notes)) or "none",
+        "assembly_mode": reference.text, "assembly_mode_signs": "; ".join(reference.structure.describe()),
+        "designs_in_another_mode": mode_changes,
     })
     return ds
 
@@ -197,8 +219,11 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     model = index_model(declaration, design, settings, chosen)
     f = model.local_function(names).map(grid.size)
     p = model.parameter_vector(design)
+    reference = modes.reference_mode(Mechanism(declaration, design))
     if chosen == "generic":
-        q, closed = GridClosure(model.twin, grid.size).solve_design(grid.points, grid.shape, declaration, design)
+        closure = GridClosure(model.twin, grid.size)
+        closure.reference = reference
+        q, closed = closure.solve_design(grid.points, grid.shape, declaration, design)
         values, reason = f(grid.points, p, q)
         reason = np.where(closed == Reason.FEASIBLE, np.asarray(reason).ravel(), closed)
     else:
@@ -222,6 +247,10 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
         reasons, _ = numeric_feasibility(Mechanism(declaration, design), grid, settings.singular_tolerance,
                                          settings.characteristic_length, measures)
         ds["reason_numeric"] = xr.Variable(dims, reasons.reshape(grid.shape), dict(ds["reason"].attrs, long_name="feasibility, numeric closure"))
+        differ = reason.ravel() != reasons
+        kinds = collections.Counter((REASONS[a], REASONS[b]) for a, b in zip(reason.ravel()[differ], reasons[differ]))
+        ds.attrs["path_disagreements"] = int(differ.sum())
+        ds.attrs["path_disagreement_kinds"] = "; ".join(f"{chosen} {a}, Pinocchio {b}: {n}" for (a, b), n in sorted(kinds.items())) or "none"
         for key, label in (("type1_inverse_condition", "type-I (inverse kinematic)"), ("type2_inverse_condition", "type-II (direct kinematic)")):
             ds[key] = xr.Variable(dims, measures[key].reshape(grid.shape), {
                 "long_name": f"{label} singularity measure: inverse condition number", "units": "1", "better": "higher",
@@ -232,7 +261,8 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     ds.attrs.update(_provenance())
     ds.attrs.update(_grid_attrs(grid, settings))
     ds.attrs.update({"kind": "workspace map", "mechanism": declaration.name, "source": declaration.source,
-                     "design": str(design), "indices": ", ".join(names), "index_path": chosen, "path_notes": note or "none"})
+                     "design": str(design), "indices": ", ".join(names), "index_path": chosen, "path_notes": note or "none",
+                     "assembly_mode": reference.text, "assembly_mode_signs": "; ".join(reference.structure.describe())})
     return ds
 
 

@@ -23,7 +23,7 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
-from pardesign.kinematics import closure
+from pardesign.kinematics import closure, modes
 from pardesign.analysis import dynamics
 from pardesign.kinematics import velocity as kinematics
 from pardesign.model.declaration import MechanismDeclaration, require_declaration
@@ -133,6 +133,7 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
     type1, type2 = np.full(grid.size, np.nan), np.full(grid.size, np.nan)
     inertia = np.full(grid.size, np.nan)
     solved: dict[int, np.ndarray] = {}
+    reference = modes.reference_mode(mech)  # every pose kept in the home's assembly and working mode
     strides = np.cumprod((grid.shape[1:] + (1,))[::-1])[::-1]
     for i in range(grid.size):
         x = grid.points[:, i]
@@ -145,10 +146,15 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
                 if back in solved else None
         except ClosureError:
             res = None
+        if res is not None and not modes.agrees(modes.signature(mech, reference.structure, res.q), reference.signs)[0]:
+            res = None  # from the neighbour into another mode: from home instead
         try:
             res = res or closure.inverse_kinematics(mech, x, check_limits=False)
         except ClosureError as exc:
             reasons[i] = {"unreachable": Reason.UNREACHABLE, "joint limit": Reason.JOINT_LIMIT}.get(exc.reason, Reason.NOT_CONVERGED)
+            continue
+        if not modes.agrees(modes.signature(mech, reference.structure, res.q), reference.signs)[0]:
+            reasons[i] = Reason.OTHER_ASSEMBLY_MODE  # closed, but not in the home's mode: no start for its neighbours
             continue
         solved[i] = res.q
         va = kinematics.velocity_analysis(mech, res.q)

@@ -28,6 +28,8 @@ import numpy as np
 from pardesign.codegen import BufferedCall, compiled, mapped_call
 from pardesign.kinematics.symbolic_closure import chord_closure_function
 from pardesign.model.casadi_twin import CasadiTwin
+from pardesign.errors import ModeChangeError
+from pardesign.kinematics.modes import ModeReference, agrees, mode_matrix_function, reference_mode, task_row_count, unvec
 from pardesign.model.kernel import Reason
 
 TOL = 1e-10
@@ -45,10 +47,17 @@ COMPILE_MIN_POSES = 1000
 compiling their large expressions (tens of seconds) would cost more than it saves."""
 CONTINUATION_STEP = 0.05
 """Largest task-space step [rad or m] of the continuation from home."""
+HALVINGS = 2
+"""Times a continuation step from a closed neighbour is halved where it does not close."""
+BRANCH_JUMP = 1.0
+"""Largest change of a coordinate [rad or m] in one continuation step
+(``closure.BRANCH_JUMP``): more is a jump to another branch, refused."""
 
 
 class GridClosure:
-    """Closes the loops of ``twin`` at the ``size`` poses of a grid in one compiled call."""
+    """Closes the loops of ``twin`` at the ``size`` poses of a grid in one compiled call,
+    keeping every pose in the reference design's assembly and working mode
+    (``pardesign.kinematics.modes``)."""
 
     def __init__(self, twin: CasadiTwin, size: int, steps: int = STEPS, native: bool = True):
         self.twin, self.size = twin, size
@@ -57,7 +66,20 @@ class GridClosure:
         single_f, _ = compiled(single) if native else (single, False)
         self.single = BufferedCall(single_f)
         self.mapped, self.native = mapped_call(single, f"grid_closure_{twin.declaration.name}_{size}", size, [2], native=native)
+        modes = mode_matrix_function(twin)
+        self.mode_single = BufferedCall(modes)
+        self.mode_mapped, _ = mapped_call(modes, f"mode_matrix_{twin.declaration.name}_{size}", size, [2], native=native)
+        self.reference: ModeReference | None = None
         self._local = threading.local()
+
+    def set_reference(self, declaration, design: Mapping[str, float]) -> ModeReference:
+        """Keep the mode of ``design``'s home assembly (the base of a map, sweep or
+        optimization; by default the first design solved)."""
+        from pardesign.model.mechanism import Mechanism
+
+        mech = Mechanism(declaration, declaration.resolve_design(design))
+        self.reference = reference_mode(mech, home_assembly(declaration, mech.design))
+        return self.reference
 
     # The warm start is per thread, so each thread's results depend only on its own calls:
     # a given sequence of designs gives the same values bit for bit in any thread, alone
@@ -71,6 +93,11 @@ class GridClosure:
     @last_q.setter
     def last_q(self, q: np.ndarray | None) -> None:
         self._local.q = q
+
+    @property
+    def last_other_mode(self) -> int:
+        """Poses of this thread's last solve that closed only in another mode."""
+        return getattr(self._local, "other_mode", 0)
 
     # ---- one call over the grid ------------------------------------------------
     def _solve_all(self, points: np.ndarray, p: np.ndarray, q_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -86,24 +113,83 @@ class GridClosure:
                 break
         return q, (res if np.isfinite(res) and np.all(np.isfinite(q)) else np.inf)
 
+    # ---- modes -----------------------------------------------------------------
+    def _mode_rows(self) -> int:
+        assert self.reference is not None
+        return self.reference.structure.closure_rows + task_row_count(self.twin.declaration)
+
+    def _in_mode(self, points: np.ndarray, p: np.ndarray, q: np.ndarray, closed: np.ndarray) -> np.ndarray:
+        """Per pose: closed and in the reference mode (poses not closed: False)."""
+        assert self.reference is not None
+        ok = closed.copy()
+        if not closed.any() or self.reference.structure.size == 0:
+            return ok
+        G = unvec(self.mode_mapped(np.where(closed, np.nan_to_num(q), 0.0), points, p)[0], self._mode_rows())
+        ok[closed] = agrees(self.reference.structure.signatures(G[closed]), self.reference.signs)
+        return ok
+
+    def _single_in_mode(self, q: np.ndarray, x: np.ndarray, p: np.ndarray) -> bool:
+        assert self.reference is not None
+        if self.reference.structure.size == 0:
+            return True
+        G = unvec(self.mode_single(q, x, p)[0], self._mode_rows())
+        return bool(agrees(self.reference.structure.signatures(G), self.reference.signs)[0])
+
     # ---- starts --------------------------------------------------------------
     def _continue(self, q_start: np.ndarray, x_start: np.ndarray, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
         """Continuation in task space from a closed ``q_start`` at ``x_start`` to ``x``, in
         steps of at most ``CONTINUATION_STEP`` (large steps can jump to another assembly
-        branch or working mode)."""
-        n = max(1, int(np.ceil(np.abs(x - x_start).max() / CONTINUATION_STEP)))
+        branch or working mode), each halved up to ``HALVINGS`` times where it does not
+        close (near a singularity the branch bends sharply)."""
         q, res = q_start, 0.0
-        for k in range(1, n + 1):
-            q, res = self._solve_one(q, x_start + (x - x_start) * k / n, p)
-            if not res < TOL:  # NaN included: a diverged solve
-                # the path broke before the pose: not reachable from there on this branch
-                return q, (res if k == n else np.inf)
+        n = max(1, int(np.ceil(np.abs(x - x_start).max() / CONTINUATION_STEP)))
+        done, step = 0.0, 1.0 / n
+        halvings = 0
+        while done < 1.0:
+            t = min(1.0, done + step)
+            qn, rn = self._solve_one(q, x_start + (x - x_start) * t, p)
+            if rn < TOL and float(np.abs(qn - q).max()) <= BRANCH_JUMP:
+                q, res, done = qn, rn, t
+                continue
+            if halvings == HALVINGS:  # the path broke before the pose: not reachable from there on this branch
+                return qn, (rn if t == 1.0 and np.isfinite(rn) else np.inf)
+            step, halvings = step / 2, halvings + 1
         return q, res
 
+    def _fan(self, points: np.ndarray, p: np.ndarray, q: np.ndarray, res: np.ndarray, todo: np.ndarray,
+             q_home: np.ndarray, x_home: np.ndarray) -> None:
+        """Continuation from home to every pose of ``todo`` at once (straight task-space
+        paths in steps of at most ``CONTINUATION_STEP``, one grid call per step, a pose
+        dropped where its path breaks or jumps), in place: the Pinocchio path's
+        continuation from home, for the poses no closed neighbour reaches."""
+        size = points.shape[1]
+        distance = np.abs(points - x_home[:, None]).max(axis=0)
+        n = np.where(todo, np.maximum(1, np.ceil(distance / CONTINUATION_STEP)), 0).astype(int)
+        alive = todo.copy()
+        current = np.repeat(q_home[:, None], size, axis=1)
+        for k in range(1, int(n.max(initial=0)) + 1):
+            frac = np.minimum(k, np.maximum(n, 1)) / np.maximum(n, 1)
+            targets = x_home[:, None] + (points - x_home[:, None]) * frac
+            qn, rn = self._solve_all(targets, p, current)
+            for _ in range(ROUNDS - 1):
+                again = alive & (rn >= TOL) & np.isfinite(rn)
+                if not again.any():
+                    break
+                q2, r2 = self._solve_all(targets, p, np.nan_to_num(qn))
+                qn[:, again], rn[again] = q2[:, again], r2[again]
+            step_ok = (rn < TOL) & np.isfinite(qn).all(axis=0) & (np.abs(np.nan_to_num(qn) - current).max(axis=0) <= BRANCH_JUMP)
+            alive &= step_ok
+            current = np.where(alive, qn, current)
+            if not alive.any():
+                break
+        reached = alive & todo
+        q[:, reached], res[reached] = current[:, reached], 0.0
+
     def _spread(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, q: np.ndarray, res: np.ndarray,
-                seeds: list[int]) -> None:
+                seeds: list[int], refused: np.ndarray) -> None:
         """Breadth-first over the grid from the closed ``seeds``: every pose not closed
-        yet is closed from a closed neighbour (in place)."""
+        yet is closed from a closed neighbour (in place); a closure in another mode is not
+        kept (``refused`` marks it) and does not spread."""
         strides = np.cumprod((1,) + tuple(shape[::-1]))[:-1][::-1]
         queue = deque(seeds)
         tried = set(seeds)
@@ -121,6 +207,9 @@ class GridClosure:
                     tried.add(j)
                     if not res[j] < TOL:
                         qj, rj = self._continue(q[:, i], points[:, i], points[:, j], p)
+                        if rj < TOL and not self._single_in_mode(qj, points[:, j], p):
+                            refused[j] = True
+                            continue
                         if rj < TOL:
                             q[:, j], res[j] = qj, rj
                         else:
@@ -131,15 +220,39 @@ class GridClosure:
     def solve(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, home: Callable[[], np.ndarray],
               x_home: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(q, reason)`` at every grid point (``q``: nq x size, ``filled`` where the
-        pose did not close) for design vector ``p``.
+        pose did not close) for design vector ``p``, every closed pose in the reference
+        mode (``set_reference``; poses that close only in another mode get the reason
+        ``other assembly mode``).
 
-        After a previous solve every pose starts from its last solution; where no pose
-        closes from there (or the first time), from home by continuation (``home()``: the
-        home assembly at this design, called only then)."""
+        After a previous solve every pose starts from its last solution; poses that do not
+        close from there in the reference mode are closed from closed neighbours, and those
+        no neighbour reaches by continuation from home (``home()``: the home assembly at
+        this design, called only then)."""
+        assert self.reference is not None, "set_reference first"
         size = points.shape[1]
         q = np.full((self.twin.nq, size), np.nan)
         res = np.full(size, np.inf)
-        if self.last_q is not None:
+        refused = np.zeros(size, dtype=bool)  # closed, but only in another mode
+
+        def keep_in_mode(new: np.ndarray) -> None:
+            kept = self._in_mode(points, p, q, new)
+            refused[new & ~kept] = True
+            res[new & ~kept] = np.inf
+
+        q_home: list[np.ndarray] = []
+
+        def fan(todo: np.ndarray) -> None:
+            if not q_home:
+                q_home.append(home())
+                if not self._single_in_mode(q_home[0], x_home, p):
+                    raise ModeChangeError(f"{self.twin.declaration.name}: assembly mode changes: the home assembly of this "
+                                          f"design is in another assembly or working mode than the reference design's "
+                                          f"({self.reference.text})")  # type: ignore[union-attr]
+            self._fan(points, p, q, res, todo, q_home[0], x_home)
+            keep_in_mode(todo & (res < TOL))
+
+        warm = self.last_q is not None
+        if warm:
             q, res = self._solve_all(points, p, self.last_q)
             finite = np.isfinite(q).all(axis=0)
             for _ in range(ROUNDS - 1):  # more steps where the first ones were not enough
@@ -150,18 +263,31 @@ class GridClosure:
                 q[:, open_], res[open_] = q2[:, open_], res2[open_]
                 finite = np.isfinite(q).all(axis=0)
             res[~(np.isfinite(res) & finite)] = np.inf
-        closed = res < TOL
-        if not closed.any():
-            start = int(np.argmin(np.abs(points - x_home[:, None]).max(axis=0)))
-            q[:, start], res[start] = self._continue(home(), x_home, points[:, start], p)
+            keep_in_mode(res < TOL)
+        fanned = False
+        if not warm or not (res < TOL).any():
+            fan(~(res < TOL))  # every pose from home, as the Pinocchio path's continuation
+            fanned = True
+        for _ in range(2):
             closed = res < TOL
-        if not closed.all():
-            self._spread(points, shape, p, q, res, list(np.flatnonzero(res < TOL)))
+            if closed.all() or not closed.any():
+                break
+            self._spread(points, shape, p, q, res, list(np.flatnonzero(closed)), refused)
             res[~np.isfinite(res)] = np.inf  # a diverged solve: unreachable
-            closed = res < TOL
+            open_ = ~(res < TOL)
+            if fanned or not open_.any():
+                break
+            fan(open_)  # poses no closed neighbour reached: from home, then spread from them
+            fanned = True
+            if not (open_ & (res < TOL)).any():
+                break
+        closed = res < TOL
+        refused &= ~closed
         reason = np.full(size, int(Reason.FEASIBLE), dtype=np.int8)
         if not closed.all():
             reason[~closed] = np.where(res[~closed] > UNREACHABLE, int(Reason.UNREACHABLE), int(Reason.NOT_CONVERGED))
+            reason[refused] = int(Reason.OTHER_ASSEMBLY_MODE)
+        self._local.other_mode = int(refused.sum())
         # the next design's start: this one's solutions (zeros where none: those poses
         # close from there or from a closed neighbour)
         self.last_q = q if closed.all() else np.where(closed, np.nan_to_num(q), 0.0)
@@ -169,9 +295,12 @@ class GridClosure:
 
     def solve_design(self, points: np.ndarray, shape: Sequence[int], declaration, design: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
         """``solve`` at a design given as values (its home assembly from the numeric model
-        when needed: ``InfeasibleDesignError`` if it cannot be assembled), with the poses
-        that did not close ``filled``."""
+        when needed: ``InfeasibleDesignError`` if it cannot be assembled, ``ModeChangeError``
+        if it is in another mode than the reference's), with the poses that did not close
+        ``filled``."""
         design = declaration.resolve_design(design)
+        if self.reference is None:
+            self.set_reference(declaration, design)
         x_home = np.asarray(declaration.home_pose(design), dtype=float)
         return self.solve(points, shape, self.twin.parameter_vector(design), lambda: home_assembly(declaration, design), x_home)
 

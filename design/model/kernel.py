@@ -34,6 +34,7 @@ class Reason(enum.IntEnum):
     JOINT_LIMIT = 2  # an actuated (or, on the numeric path, passive) coordinate out of range
     SINGULAR = 3  # inv_kappa below the singular tolerance
     NOT_CONVERGED = 4  # numeric path: Newton did not converge
+    OTHER_ASSEMBLY_MODE = 5  # closed, but in another assembly or working mode than home (pardesign.kinematics.modes)
 
     @property
     def label(self) -> str:

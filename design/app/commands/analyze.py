@@ -7,7 +7,7 @@ from typing import Any
 
 from pardesign.app.common import add_mechanism_arguments, declaration, emit, finite, matrix, parse_numbers, parse_sets
 from pardesign.errors import UsageError
-from pardesign.kinematics import closure
+from pardesign.kinematics import closure, modes
 from pardesign.kinematics import velocity as kinematics
 from pardesign.model import symbolic as sm
 from pardesign.model.declaration import MechanismDeclaration
@@ -31,6 +31,8 @@ def analyze(decl: MechanismDeclaration, sets: dict[str, str], pose: list[float] 
         x = mech.home_pose() if pose is None else mech.check_pose(pose)
     res = closure.inverse_kinematics(mech, x)
     va = kinematics.velocity_analysis(mech, res.q)
+    home = modes.reference_mode(mech)
+    signs = modes.signature(mech, home.structure, res.q)
     kg = kinematics.kutzbach_grubler(mech.model.record)
     pm = mech.model
     M = pm.platform_placement(res.q)
@@ -62,6 +64,8 @@ def analyze(decl: MechanismDeclaration, sets: dict[str, str], pose: list[float] 
         "condition_number_definition": "the kappa index: homogenised, with the task's physical-velocity metric (invariant)",
         "coordinate_condition_number": finite(va.condition_number),
         "singularity": {"singular": va.singular, "type_I": va.type1.as_dict(), "type_II": va.type2.as_dict()},
+        "assembly_mode": {"signature": home.structure.format(signs), "home_signature": home.text,
+                          "in_home_mode": bool(modes.agrees(signs, home.signs)[0]), "signs": home.structure.describe()},
         "platform": {
             "rotation": matrix(M.rotation),
             "translation": [float(v) for v in M.translation],
@@ -94,6 +98,9 @@ def print_analysis(a: dict[str, Any]) -> None:
           + ("  SINGULAR" if s["type_I"]["singular"] else ""))
     print(f"  type-II sigma_min {s['type_II']['sigma_min']:.4g} (inverse condition {s['type_II']['inverse_condition']:.3g})"
           + ("  SINGULAR" if s["type_II"]["singular"] else ""))
+    m = a["assembly_mode"]
+    print(f"  assembly mode {m['signature']} ({'; '.join(m['signs'])})" + ("" if m["in_home_mode"] else
+          f": NOT the home's mode {m['home_signature']} (the path from home crossed a singularity)"))
     if a["jacobian"] is None:
         print("  J is not defined at this singular pose")
     else:

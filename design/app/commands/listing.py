@@ -15,6 +15,8 @@ from pardesign.io.documents import dumps
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="one JSON document")
+    p.add_argument("--modes", action="store_true",
+                   help="also the assembly mode of each mechanism's home (builds every model: about a second more)")
 
 
 def describe(name: str) -> dict[str, Any]:
@@ -43,6 +45,17 @@ def describe(name: str) -> dict[str, Any]:
     }
 
 
+def home_mode(name: str) -> dict[str, Any]:
+    """The signature of a registered mechanism's home assembly at its default design and
+    what each sign is (``pardesign.kinematics.modes``)."""
+    from pardesign.kinematics.modes import reference_mode
+    from pardesign.model.mechanism import Mechanism
+
+    decl = mechanisms.get(name)
+    ref = reference_mode(Mechanism(decl, decl.resolve_design()))
+    return {"signature": ref.text, "signs": ref.structure.describe()}
+
+
 def _range_text(w: dict[str, Any]) -> str:
     """``name in [lo, hi] [unit]``, angles in degrees too."""
     import math
@@ -55,6 +68,9 @@ def _range_text(w: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     docs = [describe(n) for n in mechanisms.names()]
+    if args.modes:
+        for d in docs:
+            d["home_assembly_mode"] = home_mode(d["name"])
     if args.json:
         print(dumps(docs), end="")
         return 0
@@ -65,6 +81,9 @@ def run(args: argparse.Namespace) -> int:
         print("  workspace: " + ", ".join(_range_text(w) for w in d["workspace"])
               + f"; characteristic length {d['characteristic_length']:g} m")
         print("  trajectories: " + (", ".join(d["trajectories"]) or "none built in (a CSV file of t and the task coordinates)"))
+        if "home_assembly_mode" in d:
+            m = d["home_assembly_mode"]
+            print(f"  home assembly mode {m['signature']} ({'; '.join(m['signs'])})")
         for p in d["parameters"]:
             print(f"  {p['name']:>16} = {p['default']:<10.6g} in [{p['lower']:g}, {p['upper']:g}] [{p['unit']}]  {p['doc']}")
     return 0

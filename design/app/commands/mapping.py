@@ -25,6 +25,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--path", choices=["closed-form", "generic"], default=None,
                    help="index path (default: the closed form where it exists and agrees with the closure, else generic)")
     p.add_argument("--numeric", action="store_true", help="workspace map: add the Pinocchio path's reasons and type-I/II measures")
+    p.add_argument("--strict", action="store_true",
+                   help="with --numeric: exit with status 4 when the index path and the Pinocchio path give a pose different reasons")
     p.add_argument("--min-coverage", type=share, default=None, metavar="C",
                    help="design map: the best design among those reaching this share of the workspace (0..1, default 1: all of it)")
     p.add_argument("--out", required=True, metavar="FILE.zarr|FILE.nc", help="xarray store to write")
@@ -57,6 +59,8 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     min_coverage = 1.0 if args.min_coverage is None else args.min_coverage
     if args.vary and args.numeric:
         raise UsageError("--numeric applies to workspace maps (without --vary)")
+    if args.strict and not args.numeric:
+        raise UsageError("--strict compares the index path with the Pinocchio path: give --numeric too")
     if args.vary:
         vary = [parse_vary(v, decl) for v in args.vary]
         check_vary_against_set([n for n, _ in vary], sets)
@@ -81,8 +85,20 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     finally:
         staged.unlink(missing_ok=True)
     names = [n.strip() for n in ds.attrs["indices"].split(",")]
-    return {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": min_coverage,
-            "best": {n: best_point(ds, n, min_coverage) for n in names}}
+    summary: dict[str, Any] = {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": min_coverage,
+                               "best": {n: best_point(ds, n, min_coverage) for n in names},
+                               "assembly_mode": ds.attrs["assembly_mode"], "assembly_mode_signs": ds.attrs["assembly_mode_signs"]}
+    if "reason" in ds:
+        from pardesign.analysis.indices import REASONS
+
+        codes = ds["reason"].values.ravel()
+        summary["poses"] = {REASONS[k]: int((codes == k).sum()) for k in range(len(REASONS)) if (codes == k).any()}
+    else:
+        summary["designs_in_another_mode"] = int(ds.attrs["designs_in_another_mode"])
+    if "path_disagreements" in ds.attrs:
+        summary["path_disagreements"] = int(ds.attrs["path_disagreements"])
+        summary["path_disagreement_kinds"] = ds.attrs["path_disagreement_kinds"]
+    return summary
 
 
 NUMERIC_PANELS = ("type1_inverse_condition", "type2_inverse_condition", "inertia_condition")
@@ -98,4 +114,14 @@ def run(args: argparse.Namespace) -> int:
                                      f"none (no design covers {summary['min_coverage']:.0%} of the workspace; see --min-coverage)"))
         else:
             print(f"  best {n}: " + ", ".join(f"{k}={v:.6g}" for k, v in b.items()))
+    print(f"  assembly mode {summary['assembly_mode']} ({summary['assembly_mode_signs']})")
+    if "poses" in summary:
+        print("  poses: " + ", ".join(f"{k} {v}" for k, v in summary["poses"].items()))
+    elif summary["designs_in_another_mode"]:
+        print(f"  {summary['designs_in_another_mode']} designs left out: their home is in another assembly mode (design_status 4)")
+    if summary.get("path_disagreements"):
+        print(f"  the index path and the Pinocchio path disagree at {summary['path_disagreements']} poses "
+              f"({summary['path_disagreement_kinds']})")
+        if args.strict:
+            return 4
     return 0
