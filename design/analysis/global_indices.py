@@ -55,11 +55,12 @@ class GlobalIndex:
 
     On the generic path each evaluation first closes every pose of the grid
     (``GridClosure``: warm-started from the last design's solutions, cold from the home
-    assembly), then the masked sums and their total design gradients come from one
+    assembly, every pose in the mode of ``reference_design``'s home), then the masked sums and their total design gradients come from one
     compiled call; poses that do not close carry no weight (their reason is kept in
     ``last_reason``)."""
 
-    def __init__(self, model: IndexModel, grid: TaskGrid, names: Sequence[str], gradient: bool = True, native: bool = True):
+    def __init__(self, model: IndexModel, grid: TaskGrid, names: Sequence[str], gradient: bool = True, native: bool = True,
+                 reference_design: Mapping[str, float] | None = None):
         if not isinstance(model, IndexModel):
             raise IndexSetupError(f"GlobalIndex takes an index model (pardesign.index_model(declaration, design)), not "
                                   f"{type(model).__name__}")
@@ -77,7 +78,9 @@ class GlobalIndex:
         feasible = model.reason == int(Reason.FEASIBLE)
         num = ca.vertcat(*[ca.if_else(feasible, w * model.local_implicit(n), 0) for n in self.names])
         den = ca.if_else(feasible, w, 0)
-        count = ca.if_else(feasible, 1, 0)  # summed exactly: coverage is exactly 1 when every pose is feasible
+        # summed exactly: coverage is exactly 1 when every pose is feasible (a pose the generic
+        # path could not close comes with weight 0)
+        count = ca.if_else(ca.logic_and(feasible, w > 0), 1, 0)
         outs = [model.explicit(num), den] + ([model.d_dp(num)] if gradient else []) + [count]
         generic = model.path == "generic"
         inputs = [model.x, w, model.p] + ([model.q] if generic else [])
@@ -90,6 +93,10 @@ class GlobalIndex:
         self._weights = grid.weights.reshape(1, -1)
         self._total = float(grid.weights.sum())
         self.closure: GridClosure | None = GridClosure(model.twin, grid.size, native=native) if generic else None
+        if self.closure is not None and reference_design is not None:
+            # the poses of every design are kept in the mode of this design's home (by
+            # default: of the first design evaluated)
+            self.closure.set_reference(model.declaration, reference_design)
         self._local = threading.local()  # per thread: the last call's reasons (see GridClosure on warm starts)
 
     @property
@@ -178,7 +185,7 @@ class WorkspaceMean:
         self.wrt = tuple(wrt)
         self._columns = [names.index(n) for n in self.wrt]
         self.bounds = [(declaration.parameter(n).lower, declaration.parameter(n).upper) for n in self.wrt]
-        self.global_index = GlobalIndex(self.model, grid, [index])
+        self.global_index = GlobalIndex(self.model, grid, [index], reference_design=self.base)
         self.index = self.global_index.names[0]
         self._local = threading.local()
 

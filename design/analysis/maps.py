@@ -24,7 +24,7 @@ import numpy as np
 import xarray as xr
 
 from pardesign.model.declaration import MechanismDeclaration
-from pardesign.errors import ClosureError, DesignParameterError, InfeasibleDesignError, MechanismError, ModeChangeError
+from pardesign.errors import ClosureError, DesignParameterError, InfeasibleDesignError, ModeChangeError
 from pardesign.analysis.global_indices import GlobalIndex
 from pardesign.analysis.indices import (
     LOCAL_INDICES,
@@ -158,8 +158,9 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         key = (tuple(sorted(model.structural_of().items())), chosen)
         if key not in evaluators:
             evaluators[key] = GlobalIndex(model, grid, names, gradient=False)
-            if evaluators[key].closure is not None:
-                evaluators[key].closure.reference = reference
+            closure = evaluators[key].closure
+            if closure is not None:
+                closure.reference = reference
         used[idx] = PATHS.index(chosen)
         try:
             res = evaluators[key].evaluate(design)
@@ -204,26 +205,40 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
 
 def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], design: Mapping[str, Any] | None = None,
                   bounds: Sequence[tuple[float, float]] | None = None, counts: int | Sequence[int] = 40,
-                  settings: IndexSettings | None = None, numeric: bool = False, path: str | None = None) -> xr.Dataset:
-    """Local indices and feasibility reasons over a task grid of one design. With
-    ``numeric``, also the reasons of the Pinocchio path (passive joint limits included),
-    its type-I and type-II inverse condition numbers and the condition number of the
-    task-space inertia (slower: pose by pose). ``path`` as in ``design_map``."""
+                  settings: IndexSettings | None = None, numeric: bool = False, path: str | None = None,
+                  mode: str | None = None) -> xr.Dataset:
+    """Local indices and feasibility reasons over a task grid of one design, every pose in
+    the home's assembly mode (or in ``mode``, a signature: on the generic path, from a
+    configuration in that mode at the home pose). With ``numeric``, also the reasons of the
+    Pinocchio path (passive joint limits included), its type-I and type-II inverse
+    condition numbers and the condition number of the task-space inertia (slower: pose by
+    pose), and how many poses the two paths give different reasons (``path_disagreements``).
+    ``path`` as in ``design_map``."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = resolve_indices(indices)
     path = path_for_indices(path, names)
     design = declaration.resolve_design(design)
     grid = box_grid(declaration, bounds, counts, design)
     samples = sample_poses(grid.points)
+    mech = Mechanism(declaration, design)
+    reference = modes.reference_mode(mech)
+    home_q = None
+    if mode is not None:  # another mode than the home's: the closed form has the home's branch only
+        if path == "closed-form":
+            raise IndexSetupError(f"the closed form of {declaration.name} follows its home's branch; a workspace map in mode "
+                                  f"{mode} takes the generic path")
+        signs = reference.structure.parse(mode)
+        home_q = modes.configuration_in_mode(mech, reference, signs)
+        reference = modes.ModeReference(reference.structure, signs)
+        path = "generic"
     chosen, note = choose_path(declaration, path, design, samples)
     model = index_model(declaration, design, settings, chosen)
     f = model.local_function(names).map(grid.size)
     p = model.parameter_vector(design)
-    reference = modes.reference_mode(Mechanism(declaration, design))
     if chosen == "generic":
         closure = GridClosure(model.twin, grid.size)
         closure.reference = reference
-        q, closed = closure.solve_design(grid.points, grid.shape, declaration, design)
+        q, closed = closure.solve_design(grid.points, grid.shape, declaration, design, home_q)
         values, reason = f(grid.points, p, q)
         reason = np.where(closed == Reason.FEASIBLE, np.asarray(reason).ravel(), closed)
     else:
@@ -244,8 +259,8 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     ds["weight"] = xr.Variable(dims, grid.weights.reshape(grid.shape), {"long_name": "quadrature weight", "units": "task measure"})
     if numeric:
         measures: dict = {}
-        reasons, _ = numeric_feasibility(Mechanism(declaration, design), grid, settings.singular_tolerance,
-                                         settings.characteristic_length, measures)
+        reasons, _ = numeric_feasibility(mech, grid, settings.singular_tolerance, settings.characteristic_length, measures,
+                                         (reference, home_q) if home_q is not None else None)
         ds["reason_numeric"] = xr.Variable(dims, reasons.reshape(grid.shape), dict(ds["reason"].attrs, long_name="feasibility, numeric closure"))
         differ = reason.ravel() != reasons
         kinds = collections.Counter((REASONS[a], REASONS[b]) for a, b in zip(reason.ravel()[differ], reasons[differ]))

@@ -27,7 +27,7 @@ from pardesign.kinematics import closure, modes
 from pardesign.analysis import dynamics
 from pardesign.kinematics import velocity as kinematics
 from pardesign.model.declaration import MechanismDeclaration, require_declaration
-from pardesign.errors import ClosureError, MechanismError, WorkspaceError
+from pardesign.errors import ClosureError, WorkspaceError
 from pardesign.model.mechanism import Mechanism, task_rate_map_expr
 from pardesign.model.kernel import Reason, actuator_rate_scale
 
@@ -115,17 +115,21 @@ def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, fl
 
 
 def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: float = 1e-3,
-                        characteristic_length: float | None = None, measures: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+                        characteristic_length: float | None = None, measures: dict | None = None,
+                        mode: tuple[modes.ModeReference, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Reason codes (``pardesign.analysis.indices.REASONS``) and ``inv_kappa`` at every grid point,
     through Pinocchio and numeric closure, pose by pose. Each pose is warm-started from
-    its solved grid neighbour (one cell back along the last coordinate that is not at its
-    start), else solved by continuation from home, so the grid stays on the home branch.
+    a solved grid neighbour (one cell back along a coordinate), else solved by continuation
+    from home; a pose closed in another assembly or working mode than home's
+    (``pardesign.kinematics.modes``) gets the reason ``other assembly mode`` and starts no
+    neighbour, so the grid stays in the home's mode.
     ``inv_kappa`` comes from the SVD of ``E J D^-1`` with J from the constraint Jacobians
     (an independent path from the closed-form one of ``pardesign.analysis.indices``). If a dict is
     passed as ``measures``, it receives the type-I and type-II inverse condition numbers
     of ``pardesign.kinematics.velocity`` and the condition number of the task-space inertia
     (``pardesign.analysis.dynamics.inertia_condition``) at every closed pose, joint limits or not (NaN
-    where the pose is not closed)."""
+    where the pose is not closed). ``mode``: another mode to keep than the home's, with a
+    closed configuration at the home pose in it (continuation from home starts there)."""
     Lc = characteristic_length or mech.declaration.characteristic_length
     D_inv = np.diag([1.0 / s for s in actuator_rate_scale([j.kind for j in mech.model.record.joints if j.actuated], Lc)])
     reasons = np.zeros(grid.size, dtype=np.int8)
@@ -133,29 +137,39 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
     type1, type2 = np.full(grid.size, np.nan), np.full(grid.size, np.nan)
     inertia = np.full(grid.size, np.nan)
     solved: dict[int, np.ndarray] = {}
-    reference = modes.reference_mode(mech)  # every pose kept in the home's assembly and working mode
+    # every pose kept in the home's assembly and working mode (or in ``mode``)
+    reference, home_q = mode if mode is not None else (modes.reference_mode(mech), None)
+    x_home = mech.home_pose()
     strides = np.cumprod((grid.shape[1:] + (1,))[::-1])[::-1]
-    for i in range(grid.size):
-        x = grid.points[:, i]
+
+    def in_mode(q: np.ndarray) -> bool:
+        return bool(modes.agrees(modes.signature(mech, reference.structure, q), reference.signs)[0])
+
+    def neighbours(i: int, ahead: bool) -> list[int]:
+        """One cell back along each coordinate (the last coordinate's first), and with
+        ``ahead`` one cell forward too."""
         index = np.unravel_index(i, grid.shape)
-        back = next((i - int(strides[a]) for a in reversed(range(len(index))) if index[a] > 0), None)
-        try:
-            # continuation from the neighbour (steps of 0.05): a direct Newton jump of a
-            # whole cell could land on another working mode
-            res = closure.inverse_kinematics(mech, x, q_start=solved[back], x_start=grid.points[:, back], check_limits=False) \
-                if back in solved else None
-        except ClosureError:
-            res = None
-        if res is not None and not modes.agrees(modes.signature(mech, reference.structure, res.q), reference.signs)[0]:
-            res = None  # from the neighbour into another mode: from home instead
-        try:
-            res = res or closure.inverse_kinematics(mech, x, check_limits=False)
-        except ClosureError as exc:
-            reasons[i] = {"unreachable": Reason.UNREACHABLE, "joint limit": Reason.JOINT_LIMIT}.get(exc.reason, Reason.NOT_CONVERGED)
-            continue
-        if not modes.agrees(modes.signature(mech, reference.structure, res.q), reference.signs)[0]:
-            reasons[i] = Reason.OTHER_ASSEMBLY_MODE  # closed, but not in the home's mode: no start for its neighbours
-            continue
+        out = [i - int(strides[a]) for a in reversed(range(len(index))) if index[a] > 0]
+        if ahead:
+            out += [i + int(strides[a]) for a in reversed(range(len(index))) if index[a] < grid.shape[a] - 1]
+        return out
+
+    def from_neighbours(i: int, ahead: bool) -> closure.ClosureResult | None:
+        for back in (b for b in neighbours(i, ahead) if b in solved):
+            try:
+                # continuation from the neighbour (steps of 0.05): a direct Newton jump of a
+                # whole cell could land on another working mode
+                res = closure.inverse_kinematics(mech, grid.points[:, i], q_start=solved[back], x_start=grid.points[:, back],
+                                                 check_limits=False)
+            except ClosureError:
+                continue
+            if in_mode(res.q):
+                return res
+        return None  # none, or each into another mode
+
+    def accept(i: int, res: closure.ClosureResult) -> None:
+        x = grid.points[:, i]
+        reasons[i] = Reason.FEASIBLE
         solved[i] = res.q
         va = kinematics.velocity_analysis(mech, res.q)
         type1[i], type2[i] = va.type1.inverse_condition, va.type2.inverse_condition
@@ -163,14 +177,41 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
             inertia[i] = dynamics.inertia_condition(mech, res.q, x)
         if closure.limit_violations(mech, res.q):
             reasons[i] = Reason.JOINT_LIMIT
-            continue
+            return
         if va.J is None:
             reasons[i] = Reason.SINGULAR
-            continue
+            return
         s = np.linalg.svd(mech.task_rate_map(x, Lc) @ va.J @ D_inv, compute_uv=False)[: mech.task.dim]
         inv_kappa[i] = s[-1] / s[0]
         if inv_kappa[i] < singular_tolerance:
             reasons[i] = Reason.SINGULAR
+
+    for i in range(grid.size):
+        res = from_neighbours(i, ahead=False)
+        try:
+            res = res or closure.inverse_kinematics(mech, grid.points[:, i], q_start=home_q, check_limits=False,
+                                                    x_start=None if home_q is None else x_home)
+        except ClosureError as exc:
+            reasons[i] = {"unreachable": Reason.UNREACHABLE, "joint limit": Reason.JOINT_LIMIT}.get(exc.reason, Reason.NOT_CONVERGED)
+            continue
+        if not in_mode(res.q):
+            reasons[i] = Reason.OTHER_ASSEMBLY_MODE  # closed, but not in the home's mode: no start for its neighbours
+            continue
+        accept(i, res)
+    # poses that neither a neighbour before them nor home reached: from any solved
+    # neighbour, until no more close (a region the raster order enters from its far side)
+    for _ in range(grid.size):
+        found = False
+        for k in np.flatnonzero(np.isin(reasons, (Reason.NOT_CONVERGED, Reason.OTHER_ASSEMBLY_MODE, Reason.UNREACHABLE))):
+            j = int(k)
+            if j in solved or not any(b in solved for b in neighbours(j, ahead=True)):
+                continue
+            res = from_neighbours(j, ahead=True)
+            if res is not None:
+                accept(j, res)
+                found = True
+        if not found:
+            break
     if measures is not None:
         measures.update(type1_inverse_condition=type1, type2_inverse_condition=type2, inertia_condition=inertia)
     return reasons, inv_kappa

@@ -251,9 +251,10 @@ class GridClosure:
             self._fan(points, p, q, res, todo, q_home[0], x_home)
             keep_in_mode(todo & (res < TOL))
 
-        warm = self.last_q is not None
-        if warm:
-            q, res = self._solve_all(points, p, self.last_q)
+        last = self.last_q
+        warm = last is not None
+        if last is not None:
+            q, res = self._solve_all(points, p, last)
             finite = np.isfinite(q).all(axis=0)
             for _ in range(ROUNDS - 1):  # more steps where the first ones were not enough
                 open_ = (res >= TOL) & (res < UNREACHABLE) & finite
@@ -293,16 +294,18 @@ class GridClosure:
         self.last_q = q if closed.all() else np.where(closed, np.nan_to_num(q), 0.0)
         return filled(q, closed), reason
 
-    def solve_design(self, points: np.ndarray, shape: Sequence[int], declaration, design: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
+    def solve_design(self, points: np.ndarray, shape: Sequence[int], declaration, design: Mapping[str, float],
+                     home_q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """``solve`` at a design given as values (its home assembly from the numeric model
-        when needed: ``InfeasibleDesignError`` if it cannot be assembled, ``ModeChangeError``
-        if it is in another mode than the reference's), with the poses that did not close
-        ``filled``."""
+        when needed, or ``home_q``, a closed configuration at the home pose: another mode's;
+        ``InfeasibleDesignError`` if it cannot be assembled, ``ModeChangeError`` if it is in
+        another mode than the reference's), with the poses that did not close ``filled``."""
         design = declaration.resolve_design(design)
         if self.reference is None:
             self.set_reference(declaration, design)
         x_home = np.asarray(declaration.home_pose(design), dtype=float)
-        return self.solve(points, shape, self.twin.parameter_vector(design), lambda: home_assembly(declaration, design), x_home)
+        home = (lambda: np.asarray(home_q, dtype=float)) if home_q is not None else (lambda: home_assembly(declaration, design))
+        return self.solve(points, shape, self.twin.parameter_vector(design), home, x_home)
 
 
 def filled(q: np.ndarray, closed: np.ndarray) -> np.ndarray:

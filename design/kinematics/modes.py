@@ -119,7 +119,7 @@ class ModeStructure:
         lines += [f"assembly mode of {' '.join(b.joints)}" for b in self.assembly or ()]
         return lines
 
-    def format(self, signs: Sequence[int]) -> str:
+    def format(self, signs: Sequence[int] | np.ndarray) -> str:
         """``"+-/+"``: the working signs, a slash, the assembly signs (``0``: undefined)."""
         chars = {1: "+", -1: "-", 0: "0"}
         nw = len(self.working or ())
@@ -362,3 +362,74 @@ def home_signs(declaration: Any, design: Mapping[str, float], structure: ModeStr
         q = assemble(Mechanism(declaration, design)).q
     G = unvec(_mode_function(twin)(q, x, p)[0], structure.closure_rows + task_row_count(declaration))
     return structure.signatures(G)[0]
+
+
+@dataclass(frozen=True)
+class FoundMode:
+    """A closed configuration at a pose found by ``find_modes``, with its signature."""
+
+    q: np.ndarray
+    signs: np.ndarray
+    type1_inverse_condition: float
+    type2_inverse_condition: float
+    limits: tuple[str, ...]  # joint limits it violates (empty: none)
+    home: bool  # the configuration the continuation from home reaches
+
+
+MODE_STARTS = 64
+"""Random starts of ``find_modes`` (Newton from random configurations; a seeded generator)."""
+
+
+def find_modes(mech: Mechanism, x: np.ndarray, reference: ModeReference, starts: int = MODE_STARTS, seed: int = 0) -> list[FoundMode]:
+    """The distinct closed configurations at task coordinates ``x`` that Newton finds from
+    the continuation from home and from ``starts`` random configurations (not a proof that
+    there are no others: a search), one per signature and configuration, the home's first."""
+    from pardesign.errors import ClosureError
+    from pardesign.kinematics import closure
+    from pardesign.kinematics.velocity import velocity_analysis
+
+    pm = mech.model
+    rng = np.random.default_rng(seed)
+    found: list[FoundMode] = []
+
+    turning = [j for j in pm.record.joints if j.kind in ("revolute", "universal")]
+    angles_q = np.array([k for j in turning for k in range(pm.joints[j.name].idx_q, pm.joints[j.name].idx_q + pm.joints[j.name].nq)], dtype=int)
+    angles_v = np.array([k for j in turning for k in range(pm.joints[j.name].idx_v, pm.joints[j.name].idx_v + pm.joints[j.name].nv)], dtype=int)
+
+    def add(q: np.ndarray, home: bool) -> None:
+        q = q.copy()
+        if not home:  # angles whole turns apart are one configuration: keep the turn nearest zero
+            q[angles_q] = np.remainder(q[angles_q] + np.pi, 2 * np.pi) - np.pi
+        for f in found:
+            d = pm.difference(f.q, q)
+            d[angles_v] = np.remainder(d[angles_v] + np.pi, 2 * np.pi) - np.pi
+            if float(np.abs(d).max()) < 1e-6:
+                return
+        va = velocity_analysis(mech, q)
+        found.append(FoundMode(q, signature(mech, reference.structure, q), va.type1.inverse_condition,
+                               va.type2.inverse_condition, tuple(closure.limit_violations(mech, q)), home))
+
+    try:
+        add(closure.inverse_kinematics(mech, x, check_limits=False).q, True)
+    except ClosureError:
+        pass
+    for _ in range(starts):
+        try:
+            res = closure.solve(mech, pm.random_configuration(rng), x_target=np.asarray(x, dtype=float), max_iter=60)
+        except ClosureError:
+            continue
+        add(res.q, False)
+    return found
+
+
+def configuration_in_mode(mech: Mechanism, reference: ModeReference, signs: np.ndarray, starts: int = MODE_STARTS) -> np.ndarray:
+    """A closed configuration at the home pose with ``signs`` (``SignatureError`` naming
+    the modes found if there is none): the home of a computation asked in that mode."""
+    found = find_modes(mech, mech.home_pose(), reference, starts)
+    for f in found:
+        if agrees(f.signs[None, :], signs)[0] and not f.limits:
+            return f.q
+    listed = ", ".join(dict.fromkeys(reference.structure.format(f.signs) for f in found)) or "none"
+    raise SignatureError(f"no configuration of {mech.name} in mode {reference.structure.format(signs)} at its home pose "
+                         f"within the joint limits ({starts} starts); modes found there: {listed} (pardesign modes "
+                         f"{mech.name} lists them)")

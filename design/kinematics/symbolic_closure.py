@@ -24,6 +24,10 @@ from pardesign.model.pinocchio_model import PinocchioModel
 from pardesign.model.kernel import NormalEquations, cholesky, cholesky_solve, spd_solve
 
 
+MAX_STEP = 0.25
+"""Longest step [rad or m, max-norm over the joints] of one chord closure step."""
+
+
 def task_residual(twin: CasadiTwin, q: ca.SX, x: ca.SX) -> ca.SX:
     """Task residual of the twin at ``q`` for task coordinates ``x``: rotation error [rad] or position error [m]."""
     R, t = twin.platform_placement(q, twin.p)
@@ -155,5 +159,10 @@ def chord_closure_function(twin: CasadiTwin, chord_steps: int = 3) -> ca.Functio
     normal = NormalEquations(closure_and_task_jacobian(twin, x))
     q = twin.q
     for _ in range(1 + chord_steps):
-        q = twin.integrate_expr(q, -normal.solve(residual(q), refine=False))
+        step = -normal.solve(residual(q), refine=False)
+        # a step longer than MAX_STEP (near a type-I singularity, where the Jacobian is
+        # nearly singular and the step huge) is shortened to it: the closure then walks to
+        # the solution on its branch instead of jumping turns away; steps below it (every
+        # step of a converging closure) are taken as they are
+        q = twin.integrate_expr(q, step * ca.fmin(1, MAX_STEP / ca.fmax(ca.mmax(ca.fabs(step)), 1e-300)))
     return ca.Function("chord_closure", [twin.q, x, twin.p], [q, ca.mmax(ca.fabs(residual(q)))], {"cse": True})

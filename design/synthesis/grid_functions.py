@@ -141,6 +141,11 @@ class GridFunctions(ScaledProblem):
         native = not self.generic or grid.size >= COMPILE_MIN_POSES  # small generic grids: compiling costs more than it saves
         self.function, _ = mapped_call(per_pose, f"nlp_{tag}", grid.size, [1], native=native)
         self.closure = GridClosure(model.twin, grid.size, native=native) if self.generic else None
+        if self.closure is not None:
+            try:  # every design's poses in the base design's mode: the optimizer never crosses modes
+                self.closure.set_reference(decl, problem.base_design)
+            except MechanismError:
+                pass  # the base cannot be assembled: the first design evaluated sets the mode
         self.nz = len(problem.vary)
         self._cache: tuple[bytes, Evaluation] | None = None
         self._trajectory_families(problem)

@@ -45,7 +45,8 @@ def _evaluator(decl: MechanismDeclaration, base_design: dict, model, indices: li
     from pardesign.analysis.workspace import box_grid
 
     key = (decl.cache_key(model.structural_of()), model.path, tuple(sorted(base_design.items())), tuple(indices), counts)
-    return _EVALUATORS.get(key, lambda: GlobalIndex(model, box_grid(decl, counts=counts, design=base_design), indices, gradient=False))
+    return _EVALUATORS.get(key, lambda: GlobalIndex(model, box_grid(decl, counts=counts, design=base_design), indices, gradient=False,
+                                                     reference_design=base_design))
 
 
 # Fault injection for the resume tests, so that a kill lands at a known moment:

@@ -155,11 +155,14 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
             if workspace:
                 assert reason is not None
                 r = reason.transpose(ys, xs).values
-                ax.pcolormesh(x, y, np.where(r == Reason.SINGULAR, 1.0, np.where(r != Reason.FEASIBLE, 0.5, np.nan)),
+                other = r == Reason.OTHER_ASSEMBLY_MODE
+                ax.pcolormesh(x, y, np.where(r == Reason.SINGULAR, 1.0, np.where(other, 0.25, np.where(r != Reason.FEASIBLE, 0.5, np.nan))),
                               cmap="gray_r", vmin=0, vmax=1, shading="nearest")
                 shown = ~np.isfinite(Z)  # where the grey and black layer is not covered by values
-                if ((r != Reason.FEASIBLE) & (r != Reason.SINGULAR) & shown).any():
+                if ((r != Reason.FEASIBLE) & (r != Reason.SINGULAR) & ~other & shown).any():
                     masks.append(Patch(facecolor="0.5", label="not feasible (unreachable, joint limit, not converged)"))
+                if (other & shown).any():
+                    masks.append(Patch(facecolor="0.75", label="only in another assembly mode (beyond a singularity)"))
                 if ((r == Reason.SINGULAR) & shown).any():
                     masks.append(Patch(facecolor="black", label="singular (inverse condition below the tolerance)"))
                 if (r == Reason.SINGULAR).all():

@@ -6,6 +6,7 @@ start without loading the numerical libraries)."""
 COMMANDS: dict[str, tuple[str, str]] = {
     "list": ("listing", "mechanisms, their design parameters and task coordinates"),
     "analyze": ("analyze", "loop closure, mobility, Jacobian and singularities at a pose"),
+    "modes": ("modes", "the assembly and working modes found at a pose, with their signatures"),
     "check": ("check", "consistency checks of a declaration: home closed, mobility, twin = Pinocchio, closed form, Jacobians"),
     "map": ("mapping", "design map (global indices over design parameters) or workspace map (local indices)"),
     "show": ("show", "3-D drawing of the mechanism at a pose"),

@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from pardesign.app.common import add_mechanism_arguments, declaration, emit, finite, matrix, parse_numbers, parse_sets
-from pardesign.errors import UsageError
+from pardesign.errors import SignatureError, UsageError
 from pardesign.kinematics import closure, modes
 from pardesign.kinematics import velocity as kinematics
 from pardesign.model import symbolic as sm
@@ -17,11 +17,15 @@ from pardesign.model.mechanism import Mechanism
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_mechanism_arguments(p)
+    p.add_argument("--mode", default=None, metavar="SIGNATURE",
+                   help="close the pose in this assembly mode (as 'modes' lists them, e.g. +-/+) instead of the home's")
     p.add_argument("--json", action="store_true", help="one JSON object")
 
 
-def analyze(decl: MechanismDeclaration, sets: dict[str, str], pose: list[float] | None, rotvec: list[float] | None) -> dict[str, Any]:
-    """Close the mechanism at a pose and report its kinematic analysis as a dict."""
+def analyze(decl: MechanismDeclaration, sets: dict[str, str], pose: list[float] | None, rotvec: list[float] | None,
+            mode: str | None = None) -> dict[str, Any]:
+    """Close the mechanism at a pose and report its kinematic analysis as a dict (in the
+    home's assembly mode, or in ``mode``: a signature)."""
     mech = Mechanism(decl, sets)
     if pose is not None and rotvec is not None:
         raise UsageError("give either --pose or --rotvec, not both")
@@ -29,9 +33,17 @@ def analyze(decl: MechanismDeclaration, sets: dict[str, str], pose: list[float] 
         x = mech.pose_from_rotvec(rotvec)
     else:
         x = mech.home_pose() if pose is None else mech.check_pose(pose)
-    res = closure.inverse_kinematics(mech, x)
-    va = kinematics.velocity_analysis(mech, res.q)
     home = modes.reference_mode(mech)
+    if mode is None:
+        res = closure.inverse_kinematics(mech, x)
+    else:  # from a configuration in that mode at the home pose, by continuation
+        wanted = home.structure.parse(mode)
+        start = modes.configuration_in_mode(mech, home, wanted)
+        res = closure.inverse_kinematics(mech, x, q_start=start, x_start=mech.home_pose())
+        if not modes.agrees(modes.signature(mech, home.structure, res.q)[None, :], wanted)[0]:
+            raise SignatureError(f"pose {list(map(float, x))} of {decl.name} is not reached in mode {mode} from its configuration "
+                                 "at the home pose (the path crosses a singularity)")
+    va = kinematics.velocity_analysis(mech, res.q)
     signs = modes.signature(mech, home.structure, res.q)
     kg = kinematics.kutzbach_grubler(mech.model.record)
     pm = mech.model
@@ -65,7 +77,8 @@ def analyze(decl: MechanismDeclaration, sets: dict[str, str], pose: list[float] 
         "coordinate_condition_number": finite(va.condition_number),
         "singularity": {"singular": va.singular, "type_I": va.type1.as_dict(), "type_II": va.type2.as_dict()},
         "assembly_mode": {"signature": home.structure.format(signs), "home_signature": home.text,
-                          "in_home_mode": bool(modes.agrees(signs, home.signs)[0]), "signs": home.structure.describe()},
+                          "in_home_mode": bool(modes.agrees(signs, home.signs)[0]), "signs": home.structure.describe(),
+                          "requested": mode},
         "platform": {
             "rotation": matrix(M.rotation),
             "translation": [float(v) for v in M.translation],
@@ -99,8 +112,11 @@ def print_analysis(a: dict[str, Any]) -> None:
     print(f"  type-II sigma_min {s['type_II']['sigma_min']:.4g} (inverse condition {s['type_II']['inverse_condition']:.3g})"
           + ("  SINGULAR" if s["type_II"]["singular"] else ""))
     m = a["assembly_mode"]
-    print(f"  assembly mode {m['signature']} ({'; '.join(m['signs'])})" + ("" if m["in_home_mode"] else
-          f": NOT the home's mode {m['home_signature']} (the path from home crossed a singularity)"))
+    if m["requested"] is not None:
+        print(f"  assembly mode {m['signature']} ({'; '.join(m['signs'])}): as asked with --mode (the home's is {m['home_signature']})")
+    else:
+        print(f"  assembly mode {m['signature']} ({'; '.join(m['signs'])})" + ("" if m["in_home_mode"] else
+              f": NOT the home's mode {m['home_signature']} (the path from home crossed a singularity)"))
     if a["jacobian"] is None:
         print("  J is not defined at this singular pose")
     else:
@@ -116,4 +132,4 @@ def print_analysis(a: dict[str, Any]) -> None:
 def run(args: argparse.Namespace) -> int:
     pose = parse_numbers(args.pose, "--pose") if args.pose is not None else None
     rotvec = parse_numbers(args.rotvec, "--rotvec") if args.rotvec is not None else None
-    return emit(analyze(declaration(args), parse_sets(args.set), pose, rotvec), args.json, print_analysis)
+    return emit(analyze(declaration(args), parse_sets(args.set), pose, rotvec, args.mode), args.json, print_analysis)

@@ -25,6 +25,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--path", choices=["closed-form", "generic"], default=None,
                    help="index path (default: the closed form where it exists and agrees with the closure, else generic)")
     p.add_argument("--numeric", action="store_true", help="workspace map: add the Pinocchio path's reasons and type-I/II measures")
+    p.add_argument("--mode", default=None, metavar="SIGNATURE",
+                   help="workspace map: keep this assembly mode (as 'modes' lists them, e.g. +-/+) instead of the home's")
     p.add_argument("--strict", action="store_true",
                    help="with --numeric: exit with status 4 when the index path and the Pinocchio path give a pose different reasons")
     p.add_argument("--min-coverage", type=share, default=None, metavar="C",
@@ -59,6 +61,8 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     min_coverage = 1.0 if args.min_coverage is None else args.min_coverage
     if args.vary and args.numeric:
         raise UsageError("--numeric applies to workspace maps (without --vary)")
+    if args.mode is not None and args.vary:
+        raise UsageError("--mode applies to workspace maps (one design, without --vary); a design map keeps the base design's mode")
     if args.strict and not args.numeric:
         raise UsageError("--strict compares the index path with the Pinocchio path: give --numeric too")
     if args.vary:
@@ -70,7 +74,7 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     else:
         counts = parse_counts(args.counts, 40)
         check_work(decl, counts)
-        ds = workspace_map(decl, args.index, sets, bounds, counts, settings, numeric=args.numeric, path=args.path)
+        ds = workspace_map(decl, args.index, sets, bounds, counts, settings, numeric=args.numeric, path=args.path, mode=args.mode)
     # the figure first, under a temporary name: renamed over the old one only once the
     # store is written, so a failure of either leaves the earlier pair as it was
     from pardesign.io.atomic import temporary_sibling
