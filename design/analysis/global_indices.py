@@ -26,9 +26,10 @@ import numpy as np
 
 from pardesign.codegen import mapped_call
 from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
+from pardesign.kinematics.modes import ModeReference, agrees, block_expressions, layout_key, reference_mode
 from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_indices
 from pardesign.analysis.workspace import TaskGrid, box_grid
-from pardesign.errors import DesignParameterError, IndexSetupError, InfeasibleDesignError
+from pardesign.errors import DesignParameterError, IndexSetupError, InfeasibleDesignError, MechanismError
 from pardesign.model.declaration import MechanismDeclaration, require_declaration
 from pardesign.model.kernel import Reason
 
@@ -60,7 +61,7 @@ class GlobalIndex:
     ``last_reason``)."""
 
     def __init__(self, model: IndexModel, grid: TaskGrid, names: Sequence[str], gradient: bool = True, native: bool = True,
-                 reference_design: Mapping[str, float] | None = None):
+                 reference_design: Mapping[str, float] | None = None, reference: ModeReference | None = None):
         if not isinstance(model, IndexModel):
             raise IndexSetupError(f"GlobalIndex takes an index model (pardesign.index_model(declaration, design)), not "
                                   f"{type(model).__name__}")
@@ -82,21 +83,37 @@ class GlobalIndex:
         # path could not close comes with weight 0)
         count = ca.if_else(ca.logic_and(feasible, w > 0), 1, 0)
         outs = [model.explicit(num), den] + ([model.d_dp(num)] if gradient else []) + [count]
+        summed = list(range(len(outs)))
         generic = model.path == "generic"
-        inputs = [model.x, w, model.p] + ([model.q] if generic else [])
-        per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})
-        tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, grid.size)).encode()).hexdigest()[:10]
         native = native and (not generic or grid.size >= COMPILE_MIN_POSES)  # see grid_closure.COMPILE_MIN_POSES
-        self.function, self.native = mapped_call(per_pose, f"global_{model.declaration.name}_{tag}", grid.size, [2],
-                                                 list(range(len(outs))), native)
+        self.closure: GridClosure | None = GridClosure(model.twin, grid.size, native=native) if generic else None
+        inputs = [model.x, w, model.p]
+        self._layout: tuple | None = None
+        if self.closure is not None:
+            # the poses of every design are kept in the mode of ``reference`` (or of this
+            # design's home; by default of the first design evaluated); the signs of the
+            # poses warm-started from the last design come from this function, where the
+            # Jacobians are computed anyway (GridClosure.solve's check_warm)
+            if reference is not None:
+                self.closure.reference = reference
+            elif reference_design is not None:
+                self.closure.set_reference(model.declaration, reference_design)
+            layout = self.closure.reference or _layout_reference(model)
+            inputs.append(model.q)
+            if layout is not None:
+                U = ca.SX.sym("U", *layout.structure.reduction.shape)
+                inputs.append(U)
+                outs += list(block_expressions(model.twin, layout.structure, model.x, U))
+                self._layout = layout_key(layout.structure)
+                self._u_shape = layout.structure.reduction.shape
+        per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})
+        tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, grid.size, self._layout)).encode()).hexdigest()[:10]
+        self.function, self.native = mapped_call(per_pose, f"global_{model.declaration.name}_{tag}", grid.size, [2] + ([4] if self._layout else []),
+                                                 summed, native)
+        self._n_summed = len(summed)
         self._points = grid.points
         self._weights = grid.weights.reshape(1, -1)
         self._total = float(grid.weights.sum())
-        self.closure: GridClosure | None = GridClosure(model.twin, grid.size, native=native) if generic else None
-        if self.closure is not None and reference_design is not None:
-            # the poses of every design are kept in the mode of this design's home (by
-            # default: of the first design evaluated)
-            self.closure.set_reference(model.declaration, reference_design)
         self._local = threading.local()  # per thread: the last call's reasons (see GridClosure on warm starts)
 
     @property
@@ -109,13 +126,31 @@ class GlobalIndex:
         design.update(self.model.structural_of())
         return design
 
-    def _closed(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Weights masked by the closure and the closed configurations (generic path)."""
-        assert self.closure is not None
-        q, reason = self.closure.solve_design(self.grid.points, self.grid.shape, self.model.declaration, self._design_of(p))
+    def _generic_call(self, p: np.ndarray) -> list[np.ndarray]:
+        """The compiled call on the closed grid (generic path): every pose in the reference
+        mode, the signs of the warm-started ones read from the call itself, which is
+        repeated without the poses in another mode (closed again from their neighbours)
+        where there are any."""
+        closure = self.closure
+        assert closure is not None
+        fused = self._layout is not None and closure.reference is not None and layout_key(closure.reference.structure) == self._layout
+        q, reason = closure.solve_design(self.grid.points, self.grid.shape, self.model.declaration, self._design_of(p),
+                                         check_warm=not fused)
+        if self._layout is None:
+            extra = []
+        else:  # the reduction U of the reference (zeros of the compiled layout's shape where it has another)
+            extra = [closure.reference.structure.reduction if fused else np.zeros(self._u_shape)]  # type: ignore[union-attr]
+        out = self.function(self._points, self._weights * (reason == int(Reason.FEASIBLE)), p, q, *extra)
+        if fused:
+            assert closure.reference is not None
+            closed = reason == int(Reason.FEASIBLE)
+            signs = closure.reference.structure.signatures_from_dets(out[-2], out[-1])
+            wrong = closed & ~agrees(signs, closure.reference.signs)
+            if wrong.any():
+                q, reason = closure.reject(wrong)
+                out = self.function(self._points, self._weights * (reason == int(Reason.FEASIBLE)), p, q, *extra)
         self._local.reason = reason
-        ok = reason == int(Reason.FEASIBLE)
-        return self._weights * ok, q
+        return out
 
     def evaluate_vector(self, p: np.ndarray) -> GlobalValues:
         """Global values at a vector of the model's continuous parameters."""
@@ -130,10 +165,9 @@ class GlobalIndex:
         if self.closure is None:
             out = self.function(self._points, self._weights, p)
         else:
-            weights, q = self._closed(np.asarray(p, dtype=float))
-            out = self.function(self._points, weights, p, q)
+            out = self._generic_call(np.asarray(p, dtype=float))
         den = float(out[1][0, 0])
-        feasible_poses = int(round(float(out[-1][0, 0])))
+        feasible_poses = int(round(float(out[self._n_summed - 1][0, 0])))
         coverage = 1.0 if feasible_poses == self.grid.size else min(den / self._total, 1.0)
         params = tuple(prm.name for prm in self.model.parameters)
         if den <= 0:
@@ -151,6 +185,17 @@ class GlobalIndex:
         if res.coverage == 0:
             raise InfeasibleDesignError(f"no pose of the workspace is feasible for {self.model.declaration.name} at this design")
         return res
+
+
+def _layout_reference(model: IndexModel) -> ModeReference | None:
+    """A mode at the default design of the model's structural parameters: the layout of
+    the signs the compiled function computes (None if that design cannot be assembled)."""
+    from pardesign.model.mechanism import Mechanism
+
+    try:
+        return reference_mode(Mechanism(model.declaration, model.declaration.resolve_design(model.structural_of())))
+    except MechanismError:
+        return None
 
 
 class WorkspaceMean:

@@ -157,10 +157,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         model = index_model(declaration, design, settings, chosen)
         key = (tuple(sorted(model.structural_of().items())), chosen)
         if key not in evaluators:
-            evaluators[key] = GlobalIndex(model, grid, names, gradient=False)
-            closure = evaluators[key].closure
-            if closure is not None:
-                closure.reference = reference
+            evaluators[key] = GlobalIndex(model, grid, names, gradient=False, reference=reference)
         used[idx] = PATHS.index(chosen)
         try:
             res = evaluators[key].evaluate(design)

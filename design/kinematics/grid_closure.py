@@ -20,6 +20,7 @@ solution) is ``unreachable``; one in between is ``not converged``.
 from __future__ import annotations
 
 import threading
+from dataclasses import dataclass
 from collections import deque
 from typing import Callable, Mapping, Sequence
 
@@ -29,7 +30,7 @@ from pardesign.codegen import BufferedCall, compiled, mapped_call
 from pardesign.kinematics.symbolic_closure import chord_closure_function
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.errors import ModeChangeError
-from pardesign.kinematics.modes import ModeReference, agrees, mode_matrix_function, reference_mode, task_row_count, unvec
+from pardesign.kinematics.modes import ModeReference, agrees, block_function, layout_key, reference_mode
 from pardesign.model.kernel import Reason
 
 TOL = 1e-10
@@ -66,11 +67,27 @@ class GridClosure:
         single_f, _ = compiled(single) if native else (single, False)
         self.single = BufferedCall(single_f)
         self.mapped, self.native = mapped_call(single, f"grid_closure_{twin.declaration.name}_{size}", size, [2], native=native)
-        modes = mode_matrix_function(twin)
-        self.mode_single = BufferedCall(modes)
-        self.mode_mapped, _ = mapped_call(modes, f"mode_matrix_{twin.declaration.name}_{size}", size, [2], native=native)
-        self.reference: ModeReference | None = None
+        self._native_wanted = native
+        self._reference: ModeReference | None = None
+        self._layout: tuple | None = None
         self._local = threading.local()
+
+    @property
+    def reference(self) -> ModeReference | None:
+        """The mode every pose is kept in (``set_reference``)."""
+        return self._reference
+
+    @reference.setter
+    def reference(self, reference: ModeReference | None) -> None:
+        self._reference = reference
+        if reference is None or layout_key(reference.structure) == self._layout:
+            return
+        # the blocks' entries at one pose and over the grid (compiled with the closure)
+        blocks = block_function(self.twin, reference.structure)
+        self.mode_single = BufferedCall(blocks)
+        self.mode_mapped, _ = mapped_call(blocks, f"mode_blocks_{self.twin.declaration.name}_{self.size}", self.size, [2, 3],
+                                          native=self._native_wanted)
+        self._layout = layout_key(reference.structure)
 
     def set_reference(self, declaration, design: Mapping[str, float]) -> ModeReference:
         """Keep the mode of ``design``'s home assembly (the base of a map, sweep or
@@ -114,26 +131,24 @@ class GridClosure:
         return q, (res if np.isfinite(res) and np.all(np.isfinite(q)) else np.inf)
 
     # ---- modes -----------------------------------------------------------------
-    def _mode_rows(self) -> int:
-        assert self.reference is not None
-        return self.reference.structure.closure_rows + task_row_count(self.twin.declaration)
-
     def _in_mode(self, points: np.ndarray, p: np.ndarray, q: np.ndarray, closed: np.ndarray) -> np.ndarray:
         """Per pose: closed and in the reference mode (poses not closed: False)."""
-        assert self.reference is not None
+        ref = self.reference
+        assert ref is not None
         ok = closed.copy()
-        if not closed.any() or self.reference.structure.size == 0:
+        if not closed.any() or ref.structure.size == 0:
             return ok
-        G = unvec(self.mode_mapped(np.where(closed, np.nan_to_num(q), 0.0), points, p)[0], self._mode_rows())
-        ok[closed] = agrees(self.reference.structure.signatures(G[closed]), self.reference.signs)
+        dets, scales = self.mode_mapped(np.where(closed, np.nan_to_num(q), 0.0), points, p, ref.structure.reduction)
+        ok[closed] = agrees(ref.structure.signatures_from_dets(dets[:, closed], scales[:, closed]), ref.signs)
         return ok
 
     def _single_in_mode(self, q: np.ndarray, x: np.ndarray, p: np.ndarray) -> bool:
-        assert self.reference is not None
-        if self.reference.structure.size == 0:
+        ref = self.reference
+        assert ref is not None
+        if ref.structure.size == 0:
             return True
-        G = unvec(self.mode_single(q, x, p)[0], self._mode_rows())
-        return bool(agrees(self.reference.structure.signatures(G), self.reference.signs)[0])
+        dets, scales = self.mode_single(q, x, p, ref.structure.reduction)
+        return bool(agrees(ref.structure.signatures_from_dets(dets, scales), ref.signs)[0])
 
     # ---- starts --------------------------------------------------------------
     def _continue(self, q_start: np.ndarray, x_start: np.ndarray, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float]:
@@ -218,7 +233,7 @@ class GridClosure:
                     queue.append(j)
 
     def solve(self, points: np.ndarray, shape: Sequence[int], p: np.ndarray, home: Callable[[], np.ndarray],
-              x_home: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+              x_home: np.ndarray, check_warm: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """``(q, reason)`` at every grid point (``q``: nq x size, ``filled`` where the
         pose did not close) for design vector ``p``, every closed pose in the reference
         mode (``set_reference``; poses that close only in another mode get the reason
@@ -227,32 +242,15 @@ class GridClosure:
         After a previous solve every pose starts from its last solution; poses that do not
         close from there in the reference mode are closed from closed neighbours, and those
         no neighbour reaches by continuation from home (``home()``: the home assembly at
-        this design, called only then)."""
+        this design, called only then). With ``check_warm`` False the poses closed from
+        their last solutions are not checked here: the caller reads their signs from its own
+        compiled per-pose function (``modes.block_expressions``: the Jacobians are computed
+        there anyway) and hands the poses in another mode to ``reject``, which must follow."""
         assert self.reference is not None, "set_reference first"
         size = points.shape[1]
-        q = np.full((self.twin.nq, size), np.nan)
-        res = np.full(size, np.inf)
-        refused = np.zeros(size, dtype=bool)  # closed, but only in another mode
-
-        def keep_in_mode(new: np.ndarray) -> None:
-            kept = self._in_mode(points, p, q, new)
-            refused[new & ~kept] = True
-            res[new & ~kept] = np.inf
-
-        q_home: list[np.ndarray] = []
-
-        def fan(todo: np.ndarray) -> None:
-            if not q_home:
-                q_home.append(home())
-                if not self._single_in_mode(q_home[0], x_home, p):
-                    raise ModeChangeError(f"{self.twin.declaration.name}: assembly mode changes: the home assembly of this "
-                                          f"design is in another assembly or working mode than the reference design's "
-                                          f"({self.reference.text})")  # type: ignore[union-attr]
-            self._fan(points, p, q, res, todo, q_home[0], x_home)
-            keep_in_mode(todo & (res < TOL))
-
+        run = _Run(points, shape, p, home, x_home, np.full((self.twin.nq, size), np.nan), np.full(size, np.inf),
+                   np.zeros(size, dtype=bool))
         last = self.last_q
-        warm = last is not None
         if last is not None:
             q, res = self._solve_all(points, p, last)
             finite = np.isfinite(q).all(axis=0)
@@ -264,38 +262,78 @@ class GridClosure:
                 q[:, open_], res[open_] = q2[:, open_], res2[open_]
                 finite = np.isfinite(q).all(axis=0)
             res[~(np.isfinite(res) & finite)] = np.inf
-            keep_in_mode(res < TOL)
-        fanned = False
-        if not warm or not (res < TOL).any():
-            fan(~(res < TOL))  # every pose from home, as the Pinocchio path's continuation
-            fanned = True
+            run.q, run.res = q, res
+            if check_warm:
+                self._keep_in_mode(run, res < TOL)
+        else:
+            run.fanned = True
+            self._fan_from_home(run, np.ones(size, dtype=bool))  # every pose from home, as the Pinocchio path's continuation
+        self._complete(run)
+        self._local.pending = None if check_warm else run
+        return self._finish(run)
+
+    def reject(self, wrong: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """After ``solve(..., check_warm=False)``: the poses ``wrong`` (closed, but in
+        another mode by the caller's signs) are refused and closed again from neighbours
+        and from home; the new ``(q, reason)``."""
+        run = getattr(self._local, "pending", None)
+        assert run is not None, "reject follows solve(..., check_warm=False)"
+        run.refused |= wrong
+        run.res[wrong] = np.inf
+        self._complete(run)
+        return self._finish(run)
+
+    # ---- the phases of a solve -----------------------------------------------------
+    def _keep_in_mode(self, run: "_Run", new: np.ndarray) -> None:
+        kept = self._in_mode(run.points, run.p, run.q, new)
+        run.refused[new & ~kept] = True
+        run.res[new & ~kept] = np.inf
+
+    def _fan_from_home(self, run: "_Run", todo: np.ndarray) -> None:
+        if run.q_home is None:
+            run.q_home = run.home()
+            if not self._single_in_mode(run.q_home, run.x_home, run.p):
+                raise ModeChangeError(f"{self.twin.declaration.name}: assembly mode changes: the home assembly of this "
+                                      f"design is in another assembly or working mode than the reference design's "
+                                      f"({self.reference.text})")  # type: ignore[union-attr]
+        self._fan(run.points, run.p, run.q, run.res, todo, run.q_home, run.x_home)
+        self._keep_in_mode(run, todo & (run.res < TOL))
+
+    def _complete(self, run: "_Run") -> None:
+        """Close what is still open: from home if nothing is closed, then from closed
+        neighbours, then from home once more (and from neighbours of what that closed)."""
+        if not (run.res < TOL).any() and not run.fanned:
+            run.fanned = True
+            self._fan_from_home(run, np.ones(run.res.size, dtype=bool))
         for _ in range(2):
-            closed = res < TOL
+            closed = run.res < TOL
             if closed.all() or not closed.any():
                 break
-            self._spread(points, shape, p, q, res, list(np.flatnonzero(closed)), refused)
-            res[~np.isfinite(res)] = np.inf  # a diverged solve: unreachable
-            open_ = ~(res < TOL)
-            if fanned or not open_.any():
+            self._spread(run.points, run.shape, run.p, run.q, run.res, list(np.flatnonzero(closed)), run.refused)
+            run.res[~np.isfinite(run.res)] = np.inf  # a diverged solve: unreachable
+            open_ = ~(run.res < TOL)
+            if run.fanned or not open_.any():
                 break
-            fan(open_)  # poses no closed neighbour reached: from home, then spread from them
-            fanned = True
-            if not (open_ & (res < TOL)).any():
+            run.fanned = True
+            self._fan_from_home(run, open_)  # poses no closed neighbour reached: from home, then spread from them
+            if not (open_ & (run.res < TOL)).any():
                 break
-        closed = res < TOL
-        refused &= ~closed
-        reason = np.full(size, int(Reason.FEASIBLE), dtype=np.int8)
+
+    def _finish(self, run: "_Run") -> tuple[np.ndarray, np.ndarray]:
+        closed = run.res < TOL
+        refused = run.refused & ~closed
+        reason = np.full(closed.size, int(Reason.FEASIBLE), dtype=np.int8)
         if not closed.all():
-            reason[~closed] = np.where(res[~closed] > UNREACHABLE, int(Reason.UNREACHABLE), int(Reason.NOT_CONVERGED))
+            reason[~closed] = np.where(run.res[~closed] > UNREACHABLE, int(Reason.UNREACHABLE), int(Reason.NOT_CONVERGED))
             reason[refused] = int(Reason.OTHER_ASSEMBLY_MODE)
         self._local.other_mode = int(refused.sum())
         # the next design's start: this one's solutions (zeros where none: those poses
         # close from there or from a closed neighbour)
-        self.last_q = q if closed.all() else np.where(closed, np.nan_to_num(q), 0.0)
-        return filled(q, closed), reason
+        self.last_q = run.q if closed.all() else np.where(closed, np.nan_to_num(run.q), 0.0)
+        return filled(run.q, closed), reason
 
     def solve_design(self, points: np.ndarray, shape: Sequence[int], declaration, design: Mapping[str, float],
-                     home_q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                     home_q: np.ndarray | None = None, check_warm: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """``solve`` at a design given as values (its home assembly from the numeric model
         when needed, or ``home_q``, a closed configuration at the home pose: another mode's;
         ``InfeasibleDesignError`` if it cannot be assembled, ``ModeChangeError`` if it is in
@@ -305,7 +343,23 @@ class GridClosure:
             self.set_reference(declaration, design)
         x_home = np.asarray(declaration.home_pose(design), dtype=float)
         home = (lambda: np.asarray(home_q, dtype=float)) if home_q is not None else (lambda: home_assembly(declaration, design))
-        return self.solve(points, shape, self.twin.parameter_vector(design), home, x_home)
+        return self.solve(points, shape, self.twin.parameter_vector(design), home, x_home, check_warm)
+
+
+@dataclass
+class _Run:
+    """The state of one grid solve (``GridClosure.solve``), kept until ``reject``."""
+
+    points: np.ndarray
+    shape: Sequence[int]
+    p: np.ndarray
+    home: Callable[[], np.ndarray]
+    x_home: np.ndarray
+    q: np.ndarray
+    res: np.ndarray
+    refused: np.ndarray  # closed, but only in another mode
+    q_home: np.ndarray | None = None
+    fanned: bool = False
 
 
 def filled(q: np.ndarray, closed: np.ndarray) -> np.ndarray:

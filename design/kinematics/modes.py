@@ -39,9 +39,9 @@ differs) and modes separated by an even number of crossings of one block. The gr
 closures keep poses on the home's branch by continuation from closed neighbours as well;
 the signature is the check that refuses what continuation alone would have mixed.
 
-A sign is undefined (``0``) where its block's inverse condition number is below
-``RANK_TOL`` (at a singularity, where the sign is rounding): an undefined sign agrees with
-either sign, and such poses are singular for the indices anyway.
+A sign is undefined (``0``) where its block is singular to rounding (Hadamard's ratio
+below ``DEFINED_RATIO``): an undefined sign agrees with either sign, and such poses are
+singular for the indices anyway.
 """
 
 from __future__ import annotations
@@ -61,6 +61,11 @@ from pardesign.errors import SignatureError
 from pardesign.model.kernel import RANK_TOL, rank
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.mechanism import Mechanism, task_rate_map_expr
+
+DEFINED_RATIO = 1e-9
+"""A block's sign is defined where Hadamard's ratio ``|det| / prod |row_i|`` exceeds this
+(at most a block's inverse condition number; rounding of a 1e-10 closure moves a
+determinant by far less)."""
 
 PATTERN_SAMPLES = 3
 """Random (unclosed) configurations whose Jacobian patterns are joined with the home's:
@@ -96,22 +101,44 @@ class ModeStructure:
         """Number of signs in a signature."""
         return len(self.working or ()) + len(self.assembly or ())
 
+    @property
+    def blocks(self) -> tuple[tuple[str, Block], ...]:
+        """Every block, ``("working", b)`` then ``("assembly", b)``: the order of the signs."""
+        return tuple(("working", b) for b in self.working or ()) + tuple(("assembly", b) for b in self.assembly or ())
+
+    def block_matrices(self, G: Any, reduction: Any = None) -> list[Any]:
+        """The square blocks whose determinants' signs are the signature, from one mode
+        matrix ``G`` (numpy or CasADi; ``reduction``: ``U`` as a CasADi symbol, default the
+        numbers): ``Kr = U K``, ``W = [Kr; T]``, ``A = Kr[:, passive]``."""
+        U = self.reduction if reduction is None else reduction
+        m = self.closure_rows
+        Kr = U @ G[:m, :]
+        out = []
+        for kind, b in self.blocks:
+            if kind == "working":
+                W_rows = [Kr[i, :] if i < Kr.shape[0] else G[m + i - Kr.shape[0], :] for i in b.rows]
+                rows = [r[:, list(b.columns)] if isinstance(r, (ca.SX, ca.MX)) else r[list(b.columns)] for r in W_rows]
+            else:
+                cols = [self.passive[c] for c in b.columns]
+                rows = [Kr[i, :][:, cols] if isinstance(Kr, (ca.SX, ca.MX)) else Kr[i, cols] for i in b.rows]
+            out.append(ca.vertcat(*rows) if isinstance(G, (ca.SX, ca.MX)) else np.array(rows))
+        return out
+
     def signatures(self, G: np.ndarray) -> np.ndarray:
         """The signs (int8: +1, -1, or 0 where undefined) of mode matrices ``G``
-        (poses x (closure rows + task rows) x nv), one row per pose."""
+        (poses x (closure rows + task rows) x nv), one row per pose (the Pinocchio path)."""
         G = np.asarray(G, dtype=float)
         if G.ndim == 2:
             G = G[None]
-        m = self.closure_rows
-        Kr = np.einsum("rm,pmv->prv", self.reduction, G[:, :m, :])
-        out = []
-        if self.working is not None:
-            W = np.concatenate([Kr, G[:, m:, :]], axis=1)
-            out += [_block_signs(W, b) for b in self.working]
-        if self.assembly is not None:
-            A = Kr[:, :, list(self.passive)]
-            out += [_block_signs(A, b) for b in self.assembly]
-        return np.stack(out, axis=1) if out else np.zeros((G.shape[0], 0), dtype=np.int8)
+        per_pose = [self.block_matrices(g) for g in G]
+        if not self.blocks:
+            return np.zeros((G.shape[0], 0), dtype=np.int8)
+        return np.stack([block_signs(np.array([blocks[k] for blocks in per_pose])) for k in range(len(self.blocks))], axis=1)
+
+    def signatures_from_dets(self, dets: np.ndarray, scales: np.ndarray) -> np.ndarray:
+        """The signs from ``block_function``'s outputs (blocks x poses each): the grids' path."""
+        dets, scales = np.atleast_2d(dets), np.atleast_2d(scales)
+        return defined_signs(dets, scales).T
 
     def describe(self) -> list[str]:
         """One line per sign: what it is and which joints it belongs to."""
@@ -143,11 +170,17 @@ def agrees(signs: np.ndarray, reference: np.ndarray) -> np.ndarray:
     return ~np.any((signs * reference[None, :]) < 0, axis=1)
 
 
-def _block_signs(M: np.ndarray, block: Block) -> np.ndarray:
-    sub = M[:, list(block.rows)][:, :, list(block.columns)]
-    s = np.linalg.svd(sub, compute_uv=False)
-    defined = s[:, -1] > RANK_TOL * s[:, 0]
-    return np.where(defined, np.sign(np.linalg.det(sub)), 0).astype(np.int8)
+def block_signs(B: np.ndarray) -> np.ndarray:
+    """Per pose, the sign of the determinant of ``B`` (poses x k x k), 0 where the block is
+    singular to rounding (``defined_signs``)."""
+    return defined_signs(np.linalg.det(B), np.prod(np.linalg.norm(B, axis=2), axis=1))
+
+
+def defined_signs(det: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """``sign(det)``, 0 where Hadamard's ratio ``|det| / prod |row_i|`` (``scale``: the
+    product of the block's row norms; the ratio is 1 for orthogonal rows, 0 at a
+    singularity) is at most ``DEFINED_RATIO``: there the sign is rounding."""
+    return np.where(np.abs(det) > DEFINED_RATIO * scale, np.sign(det), 0).astype(np.int8)
 
 
 # ---- the structure, from the Pinocchio model ----------------------------------------
@@ -330,13 +363,65 @@ def unvec(columns: np.ndarray, rows: int) -> np.ndarray:
     return columns.T.reshape(size, -1, rows).transpose(0, 2, 1)
 
 
-_MODE_FUNCTIONS: "weakref.WeakKeyDictionary[CasadiTwin, BufferedCall]" = weakref.WeakKeyDictionary()
+def householder_determinant(M: ca.SX) -> ca.SX:
+    """The determinant of a square CasADi matrix from its Householder QR factorisation:
+    ``det M = (-1)^(n-1) prod r_kk`` (each of the n-1 reflections has determinant -1).
+    Backward stable like the numeric determinant, without row exchanges (branches), and
+    O(n^3) operations, far fewer than a cofactor expansion (``casadi.det``)."""
+    n = M.shape[0]
+    A = ca.SX(M)
+    det: ca.SX = ca.SX(1)
+    for k in range(n - 1):
+        x = A[k:, k]
+        v = ca.vertcat(x[0] + ca.if_else(x[0] >= 0, 1, -1) * ca.norm_2(x), x[1:])  # no cancellation in v[0]
+        vv = ca.fmax(ca.dot(v, v), 1e-300)  # a zero column: r_kk = 0 and the determinant 0
+        sub = A[k:, k:]
+        A[k:, k:] = sub - 2 * ca.mtimes(v, ca.mtimes(v.T, sub)) / vv
+        det = -det * A[k, k]
+    return det * A[n - 1, n - 1]
 
 
-def _mode_function(twin: CasadiTwin) -> BufferedCall:
-    if twin not in _MODE_FUNCTIONS:
-        _MODE_FUNCTIONS[twin] = BufferedCall(mode_matrix_function(twin))
-    return _MODE_FUNCTIONS[twin]
+def block_expressions(twin: CasadiTwin, structure: ModeStructure, x: ca.SX, U: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """``(dets, scales)`` at ``twin.q`` (design ``twin.p``, task coordinates ``x``): for
+    every block of ``structure.block_matrices`` its determinant (``householder_determinant``)
+    and the product of its row norms (Hadamard's bound), the reduction ``U`` a symbol
+    (so that one compiled function serves every reference design of the same layout);
+    what ``signatures_from_dets`` reads. Inside a per-pose function that computes the
+    Jacobians anyway (the generic indices), they cost only the determinants."""
+    blocks = structure.block_matrices(mode_matrix_expr(twin, x), U)
+    dets = [b[0, 0] if b.shape[0] == 1 else householder_determinant(b) for b in blocks]
+    scales = []
+    for b in blocks:
+        scale: ca.SX = ca.SX(1)
+        for i in range(b.shape[0]):
+            scale = scale * ca.norm_2(b[i, :])
+        scales.append(scale)
+    return (ca.vertcat(*dets) if blocks else ca.SX(0, 1)), (ca.vertcat(*scales) if blocks else ca.SX(0, 1))
+
+
+def block_function(twin: CasadiTwin, structure: ModeStructure) -> ca.Function:
+    """``(q, x, p, U) -> (dets, scales)``: ``block_expressions`` as a function."""
+    x = ca.SX.sym("x", twin.declaration.task.dim)
+    U = ca.SX.sym("U", *structure.reduction.shape)
+    dets, scales = block_expressions(twin, structure, x, U)
+    return ca.Function("mode_blocks", [twin.q, x, twin.p, U], [dets, scales], {"cse": True})
+
+
+def layout_key(structure: ModeStructure) -> tuple:
+    """What a compiled ``block_function`` depends on besides the twin."""
+    return (structure.closure_rows, structure.reduction.shape, structure.passive,
+            tuple((kind, b.rows, b.columns) for kind, b in structure.blocks))
+
+
+_BLOCK_FUNCTIONS: "weakref.WeakKeyDictionary[CasadiTwin, dict[tuple, BufferedCall]]" = weakref.WeakKeyDictionary()
+
+
+def _block_call(twin: CasadiTwin, structure: ModeStructure) -> BufferedCall:
+    calls = _BLOCK_FUNCTIONS.setdefault(twin, {})
+    key = layout_key(structure)
+    if key not in calls:
+        calls[key] = BufferedCall(block_function(twin, structure))
+    return calls[key]
 
 
 def home_signs(declaration: Any, design: Mapping[str, float], structure: ModeStructure) -> np.ndarray:
@@ -360,8 +445,8 @@ def home_signs(declaration: Any, design: Mapping[str, float], structure: ModeStr
             q = None
     if q is None:
         q = assemble(Mechanism(declaration, design)).q
-    G = unvec(_mode_function(twin)(q, x, p)[0], structure.closure_rows + task_row_count(declaration))
-    return structure.signatures(G)[0]
+    dets, scales = _block_call(twin, structure)(q, x, p, structure.reduction)
+    return structure.signatures_from_dets(dets, scales)[0]
 
 
 @dataclass(frozen=True)
