@@ -58,7 +58,7 @@ from scipy.sparse.csgraph import connected_components, maximum_bipartite_matchin
 
 from pardesign.codegen import BufferedCall
 from pardesign.errors import SignatureError
-from pardesign.model.kernel import RANK_TOL, rank
+from pardesign.model.kernel import rank
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.mechanism import Mechanism, task_rate_map_expr
 
@@ -113,8 +113,9 @@ class ModeStructure:
         U = self.reduction if reduction is None else reduction
         m = self.closure_rows
         Kr = U @ G[:m, :]
-        out = []
+        out: list[Any] = []
         for kind, b in self.blocks:
+            rows: list[Any]
             if kind == "working":
                 W_rows = [Kr[i, :] if i < Kr.shape[0] else G[m + i - Kr.shape[0], :] for i in b.rows]
                 rows = [r[:, list(b.columns)] if isinstance(r, (ca.SX, ca.MX)) else r[list(b.columns)] for r in W_rows]
