@@ -27,7 +27,7 @@ import numpy as np
 from pardesign.codegen import mapped_call
 from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
 from pardesign.kinematics.modes import ModeReference, agrees, block_expressions, layout_key, reference_mode
-from pardesign.analysis.indices import IndexModel, IndexSettings, index_model, resolve_indices
+from pardesign.analysis.indices import ClosedFormModes, IndexModel, IndexSettings, index_model, resolve_indices
 from pardesign.analysis.workspace import TaskGrid, box_grid
 from pardesign.errors import DesignParameterError, IndexSetupError, InfeasibleDesignError, MechanismError
 from pardesign.model.declaration import MechanismDeclaration, require_declaration
@@ -111,6 +111,8 @@ class GlobalIndex:
         self.function, self.native = mapped_call(per_pose, f"global_{model.declaration.name}_{tag}", grid.size, [2] + ([4] if self._layout else []),
                                                  summed, native)
         self._n_summed = len(summed)
+        # the closed form's poses beyond a type-II singularity (another assembly mode) carry no weight
+        self.closed_form_modes = ClosedFormModes(model, grid.size, native) if not generic else None
         self._points = grid.points
         self._weights = grid.weights.reshape(1, -1)
         self._total = float(grid.weights.sum())
@@ -163,7 +165,9 @@ class GlobalIndex:
             raise DesignParameterError(f"parameter vector of shape {p.shape} must hold {len(names)} finite numbers, one per "
                                        f"{', '.join(names)}")
         if self.closure is None:
-            out = self.function(self._points, self._weights, p)
+            assert self.closed_form_modes is not None
+            in_mode = self.closed_form_modes.in_mode(self._points, p, self._design_of(p))
+            out = self.function(self._points, self._weights * in_mode, p)
         else:
             out = self._generic_call(np.asarray(p, dtype=float))
         den = float(out[1][0, 0])

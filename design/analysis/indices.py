@@ -599,6 +599,16 @@ class IndexModel:
         return ca.if_else(ca.logic_not(reach), int(Reason.UNREACHABLE),
                           ca.if_else(ca.logic_not(stroke), int(Reason.JOINT_LIMIT), ca.if_else(singular, int(Reason.SINGULAR), int(Reason.FEASIBLE))))
 
+    @cached_property
+    def branch_determinant(self) -> ca.SX | None:
+        """Closed-form path: ``det(dqa/dx)``, or None (generic path, or as many actuators as
+        task coordinates not). The closed form follows one working mode, so within it this
+        determinant changes sign exactly across a type-II singularity: its sign is the
+        assembly sign of the closed-form path (``ClosedFormModes``)."""
+        if self.path != "closed-form" or self.na != self.n:
+            return None
+        return ca.det(self._Jinv)
+
     @property
     def pose_inputs(self) -> list[ca.SX]:
         """What the per-pose expressions depend on: ``[x, p]``, and ``q`` (the closed
@@ -619,6 +629,36 @@ class IndexModel:
     def structural_of(self) -> dict[str, float]:
         """The structural (integer) parameters the model was built with."""
         return dict(self.twin.structural)
+
+
+class ClosedFormModes:
+    """The closed-form path's assembly mode over a grid: a pose is in the home's mode when
+    ``det(dqa/dx)`` (``IndexModel.branch_determinant``) has the sign it has at the home
+    pose of the same design (a pose where it is zero to rounding is singular: kept, the
+    indices mask it). One compiled call over the grid, and one at home."""
+
+    def __init__(self, model: IndexModel, size: int, native: bool = True):
+        from pardesign.codegen import BufferedCall, mapped_call
+
+        self.model = model
+        det = model.branch_determinant
+        self.active = det is not None
+        if det is None:
+            return
+        f = ca.Function("branch_determinant", [model.x, model.p], [det], {"cse": True})
+        self.single = BufferedCall(f)
+        self.mapped, _ = mapped_call(f, f"branch_determinant_{model.declaration.name}_{size}", size, [1], native=native)
+
+    def in_mode(self, points: np.ndarray, p: np.ndarray, design: Mapping[str, float]) -> np.ndarray:
+        """Per grid point: in the mode of ``design``'s home (all True when not active)."""
+        if not self.active:
+            return np.ones(points.shape[1], dtype=bool)
+        x_home = np.asarray(self.model.declaration.home_pose(design), dtype=float)
+        home = float(self.single(x_home, p)[0].ravel()[0])
+        dets = self.mapped(points, p)[0].ravel()
+        if not home != 0 or not np.isfinite(home):
+            return np.ones(points.shape[1], dtype=bool)  # a singular home: no sign to keep
+        return ~(np.sign(dets) == -np.sign(home))  # zero or NaN (unreachable) decided by the reasons
 
 
 def available_paths(declaration: MechanismDeclaration) -> tuple[str, ...]:

@@ -28,6 +28,7 @@ from pardesign.errors import ClosureError, DesignParameterError, InfeasibleDesig
 from pardesign.analysis.global_indices import GlobalIndex
 from pardesign.analysis.indices import (
     LOCAL_INDICES,
+    ClosedFormModes,
     PATHS,
     REASONS,
     IndexSettings,
@@ -240,6 +241,8 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
         reason = np.where(closed == Reason.FEASIBLE, np.asarray(reason).ravel(), closed)
     else:
         values, reason = f(grid.points, p)
+        in_mode = ClosedFormModes(model, grid.size).in_mode(grid.points, p, design)
+        reason = np.where(in_mode, np.asarray(reason).ravel(), int(Reason.OTHER_ASSEMBLY_MODE))
     values = np.asarray(values).reshape(len(names), *grid.shape)
     reason = np.asarray(reason).reshape(grid.shape).astype(np.int8)
     coords = {n: xr.Variable(n, a, {"units": u}) for n, a, u in zip(grid.names, grid.axes, grid.units)}

@@ -13,7 +13,7 @@ import casadi as ca
 import numpy as np
 
 from pardesign.errors import MechanismError, OptimizationError
-from pardesign.analysis.indices import index_model, resolve_index
+from pardesign.analysis.indices import ClosedFormModes, index_model, resolve_index
 from pardesign.analysis.workspace import box_grid
 from pardesign.synthesis.trajectory_constraints import trajectory_key
 from pardesign.synthesis.problem import PASSIVE_LIMITS, Problem
@@ -141,6 +141,7 @@ class GridFunctions(ScaledProblem):
         native = not self.generic or grid.size >= COMPILE_MIN_POSES  # small generic grids: compiling costs more than it saves
         self.function, _ = mapped_call(per_pose, f"nlp_{tag}", grid.size, [1], native=native)
         self.closure = GridClosure(model.twin, grid.size, native=native) if self.generic else None
+        self.closed_form_modes = ClosedFormModes(model, grid.size, native) if not self.generic else None
         if self.closure is not None:
             try:  # every design's poses in the base design's mode: the optimizer never crosses modes
                 self.closure.set_reference(decl, problem.base_design)
@@ -294,8 +295,9 @@ class GridFunctions(ScaledProblem):
                 reason, q = np.full(grid.size, 1), np.zeros((self.model.twin.nq, grid.size))
             closed = reason == 0
             outs, jac = self.function(grid.points, p, q)
-        else:
-            closed = np.ones(grid.size, dtype=bool)
+        else:  # the closed form's poses in another assembly mode than the design's home: no weight
+            assert self.closed_form_modes is not None
+            closed = self.closed_form_modes.in_mode(grid.points, p, self.design_of(zv))
             outs, jac = self.function(grid.points, p)
         jac = jac.reshape(outs.shape[0], grid.size, n_p)[:, :, self.var_index] * dz  # pose blocks side by side
         m = self.n_grid_means
