@@ -309,3 +309,18 @@ def test_an_exported_five_bar_reaches_a_box_away_from_its_home(fivebar, tmp_path
     assert expected.any() and (found == expected).all()
     cf = fivebar_closed_form(np.vstack([X.ravel(), Y.ravel()]), design["d"], design["l1"], design["l2"])
     assert np.allclose(values[found], cf["inv_kappa"][found], rtol=0, atol=1e-9)
+
+
+def test_the_closed_form_path_leaves_out_the_same_other_mode_poses_as_pinocchio():
+    """The 3-UPS/S section of the singularity study crosses its type-II surface: the closed
+    form (det(dqa/dx) against its sign at home) and the Pinocchio path (the signature) name
+    the same poses ``other assembly mode``, and agree on every other reason."""
+    from pardesign.app.reproduce.singularities import SINGULARITY_SECTIONS
+
+    box, counts = SINGULARITY_SECTIONS["ups3s"]
+    ds = workspace_map(pardesign.load("ups3s"), ["inv_kappa"], None, box, [c // 4 for c in counts[:2]] + [1], numeric=True)
+    assert ds.attrs["index_path"] == "closed-form"
+    fast, numeric = ds["reason"].values, ds["reason_numeric"].values
+    assert (fast == Reason.OTHER_ASSEMBLY_MODE).any()
+    assert (fast == numeric).all()
+    assert ds.attrs["path_disagreements"] == 0
