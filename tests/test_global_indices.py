@@ -87,8 +87,19 @@ def test_infeasible_poses_are_masked_not_averaged():
     res = GlobalIndex(model, grid, ["inv_kappa"], native=False).evaluate(design)
     vals, reason = model.local_function(["inv_kappa"]).map(grid.size)(grid.points, model.parameter_vector(design))
     vals, reason = np.asarray(vals).ravel(), np.asarray(reason).ravel()
-    ok = reason == 0
-    assert 0 < ok.sum() < grid.size and {1, 2} <= set(np.unique(reason)) <= {0, 1, 2, 3}
+    # poses where det(d qa / dx) (central differences of the closed form) has the other sign
+    # than at home are beyond a type-II singularity: another assembly mode, no weight
+    def det_sign(x: np.ndarray) -> float:
+        h = 1e-6
+        J = np.column_stack([(np.asarray(decl.explicit_actuated_ik(list(x + h * e), design), dtype=float)
+                              - np.asarray(decl.explicit_actuated_ik(list(x - h * e), design), dtype=float)) / (2 * h)
+                             for e in np.eye(x.size)])
+        return float(np.sign(np.linalg.det(J)))
+
+    home = det_sign(np.asarray(decl.home_pose(design), dtype=float))
+    other = np.array([reason[i] == 0 and det_sign(grid.points[:, i]) == -home for i in range(grid.size)])
+    ok = (reason == 0) & ~other
+    assert other.any() and 0 < ok.sum() < grid.size and {1, 2} <= set(np.unique(reason)) <= {0, 1, 2, 3}
     assert res.coverage == pytest.approx(grid.weights[ok].sum() / grid.weights.sum(), rel=1e-12)
     assert res.values[0] == pytest.approx(np.average(vals[ok], weights=grid.weights[ok]), rel=1e-12)
 
