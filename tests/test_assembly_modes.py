@@ -120,7 +120,7 @@ def test_signature_text_round_trips_and_malformed_text_is_refused(fivebar):
     ref = modes.reference_mode(pardesign.Mechanism(decl, design))
     assert (ref.structure.parse(ref.text) == ref.signs).all()
     for bad in ("+-", "+-/+/-", "+x/-", "+-+/-", ""):
-        with pytest.raises(SignatureError, match="working signs"):
+        with pytest.raises(SignatureError, match="working sign"):
             ref.structure.parse(bad)
 
 
@@ -286,7 +286,7 @@ def test_a_mode_the_design_does_not_have_is_refused_with_the_modes_found(tmp_pat
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert "no configuration of fivebar in mode ++/+" in run.stderr and "modes found there:" in run.stderr
     run = run_main("analyze", "fivebar", "--mode", "+-", cwd=tmp_path)
-    assert run.returncode == 2 and "must be 2 working signs, a slash and 1 assembly signs" in run.stderr
+    assert run.returncode == 2 and "must be 2 working signs, a slash and 1 assembly sign," in run.stderr
     assert not (tmp_path / "m.nc").exists()
 
 

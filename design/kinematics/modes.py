@@ -160,8 +160,8 @@ class ModeStructure:
         parts = str(text).strip().split("/")
         values = {"+": 1, "-": -1}
         if len(parts) != 2 or len(parts[0]) != nw or len(parts[1]) != na or any(c not in values for c in "".join(parts)):
-            raise SignatureError(f"mode {text!r} of {self.mechanism} must be {nw} working signs, a slash and {na} assembly "
-                                 f"signs, each + or - (e.g. {'+' * nw}/{'+' * na})")
+            raise SignatureError(f"mode {text!r} of {self.mechanism} must be {nw} working sign{'s' * (nw != 1)}, a slash and "
+                                 f"{na} assembly sign{'s' * (na != 1)}, each + or - (e.g. {'+' * nw}/{'+' * na})")
         return np.array([values[c] for c in parts[0] + parts[1]], dtype=np.int8)
 
 
