@@ -324,3 +324,28 @@ def test_the_closed_form_path_leaves_out_the_same_other_mode_poses_as_pinocchio(
     assert (fast == Reason.OTHER_ASSEMBLY_MODE).any()
     assert (fast == numeric).all()
     assert ds.attrs["path_disagreements"] == 0
+
+
+def test_the_optimizers_numeric_check_counts_path_disagreements(tmp_path):
+    import json
+
+    from pardesign.synthesis.problem import Problem
+    from pardesign.synthesis.verification import path_disagreements
+
+    out = tmp_path / "opt"
+    run = run_main("optimize", "fivebar", "--objective", "gci", "--vary", "l1=0.22:0.28", "--counts", "4", "--starts", "1",
+                   "--strict", "--out", str(out), cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    doc = json.loads((out / "optimum.json").read_text())
+    check = doc["result"]["numeric_check"]
+    assert check["path_disagreements"] == 0 and check["path_disagreement_kinds"] == "none"
+    design = doc["result"]["design"]
+    assert check["assembly_mode"] == modes.reference_mode(pardesign.Mechanism(pardesign.load("fivebar"), design)).text
+    # the count itself: Pinocchio's reasons with three poses changed are three disagreements
+    problem = Problem(pardesign.load("fivebar"), "gci", [("l1", 0.22, 0.28)], counts=4)
+    grid = pardesign.box_grid(problem.declaration, counts=5, design=design)
+    ds = workspace_map(problem.declaration, ["inv_kappa"], design, grid.bounds, 5, path=problem.path)
+    numeric = ds["reason"].values.ravel().copy()
+    numeric[[0, 7, 11]] = Reason.NOT_CONVERGED
+    count, kinds = path_disagreements(problem, design, grid, numeric)
+    assert count == 3 and kinds.endswith("feasible, Pinocchio not converged: 3")

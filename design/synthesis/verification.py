@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from pardesign.analysis.workspace import box_grid
+from pardesign.kinematics import modes
 from pardesign.synthesis.trajectory_constraints import trajectory_key
 from pardesign.synthesis.problem import Problem, Result
 
@@ -42,6 +43,12 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
         "min_type1_inverse_condition": float(np.nanmin(measures["type1_inverse_condition"])),
         "min_type2_inverse_condition": float(np.nanmin(measures["type2_inverse_condition"])),
     }
+    # the index path's reasons at the same poses: where they differ from Pinocchio's the
+    # optimum's indices and the numeric check disagree (counted, never averaged)
+    differ, kinds = path_disagreements(problem, result.design, grid, reasons)
+    result.numeric_check["path_disagreements"] = differ
+    result.numeric_check["path_disagreement_kinds"] = kinds
+    result.numeric_check["assembly_mode"] = modes.reference_mode(mech).text
     bad = {k: v for k, v in counts_by_reason.items() if k != "feasible"}
     if bad:
         result.feasible, result.status = False, "infeasible"
@@ -59,6 +66,23 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
         result.feasible, result.status = False, "infeasible"
         result.violated.append(f"numeric check: {off_branch}")
     return result
+
+
+def path_disagreements(problem: Problem, design: dict, grid: Any, numeric_reasons: np.ndarray) -> tuple[int, str]:
+    """How many poses of ``grid`` the problem's index path gives another reason than the
+    Pinocchio path (``numeric_reasons``), and which pairs of reasons."""
+    import collections
+
+    from pardesign.analysis.indices import REASONS
+    from pardesign.analysis.maps import workspace_map
+
+    ds = workspace_map(problem.declaration, ["inv_kappa"], design, grid.bounds, list(grid.shape), problem.settings,
+                       path=problem.path)
+    fast = ds["reason"].values.ravel()
+    differ = fast != numeric_reasons
+    pairs = collections.Counter((REASONS[a], REASONS[b]) for a, b in zip(fast[differ], numeric_reasons[differ]))
+    text = "; ".join(f"{ds.attrs['index_path']} {a}, Pinocchio {b}: {n}" for (a, b), n in sorted(pairs.items())) or "none"
+    return int(differ.sum()), text
 
 
 TRAJECTORY_CHECK_TOL = 1e-6

@@ -39,6 +39,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--pareto", metavar="INDEX:N", help="also an epsilon-constraint Pareto front against INDEX with N levels")
     p.add_argument("--path", choices=["closed-form", "generic"], default=None,
                    help="index path (default: the closed form where it exists, agrees with the closure and suffices)")
+    p.add_argument("--strict", action="store_true",
+                   help="exit with status 4 when the numeric check's Pinocchio path and the index path give a pose different reasons")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing, in an existing directory)")
 
 
@@ -177,5 +179,11 @@ def run(args: argparse.Namespace) -> int:
     failed = [s for s in r.get("start_reports", []) if s["failed"]]
     if failed:
         print(f"  {len(failed)} of {r['starts']} starts failed (listed in optimum.json) and were not considered")
+    check = r.get("numeric_check") or {}
+    if check.get("path_disagreements"):
+        print(f"  the index path and the Pinocchio path disagree at {check['path_disagreements']} of {check['poses']} poses of the "
+              f"numeric check ({check['path_disagreement_kinds']})")
     print(f"  wrote {args.out}/optimum.json and optimum.png" + (" and pareto.png" if "pareto" in doc else ""))
-    return 0 if r["feasible"] else 3
+    if not r["feasible"]:
+        return 3
+    return 4 if args.strict and check.get("path_disagreements") else 0
