@@ -184,6 +184,10 @@ class GridFunctions(ScaledProblem):
                 power = any(k2 == "peak_power" for (k2, _), other in zip(motions, keys) if other == key)
                 # compiled from 50 samples: an optimizer calls it at every iterate
                 self.trajectory_functions[key] = TrajectoryFunctions(model, traj, native=traj.size >= 50, power=power)
+                try:  # the motion's samples in the base design's mode too
+                    self.trajectory_functions[key].closure.set_reference(problem.declaration, problem.base_design)
+                except MechanismError:
+                    pass  # the base cannot be assembled: the first design evaluated sets the mode
         if goal is not None:
             kinds = {j.kind for j in model.actuated if goal.actuator in (None, j.name)}
             self.objective_unit = "W" if goal.kind == "peak_power" else ("N" if kinds == {"prismatic"} else "N m")
