@@ -349,3 +349,18 @@ def test_the_optimizers_numeric_check_counts_path_disagreements(tmp_path):
     numeric[[0, 7, 11]] = Reason.NOT_CONVERGED
     count, kinds = path_disagreements(problem, design, grid, numeric)
     assert count == 3 and kinds.endswith("feasible, Pinocchio not converged: 3")
+
+
+def test_list_modes_gives_each_shipped_mechanism_its_home_signature(tmp_path):
+    import json
+
+    run = run_main("list", "--modes", "--json", cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    docs = {d["name"]: d for d in json.loads(run.stdout)}
+    assert set(docs) == set(pardesign.mechanisms.names())
+    for name, d in docs.items():
+        decl = pardesign.load(name)
+        ref = modes.reference_mode(pardesign.Mechanism(decl, decl.resolve_design()))
+        assert d["home_assembly_mode"]["signature"] == ref.text
+        assert len(d["home_assembly_mode"]["signs"]) == ref.structure.size
+    assert "home_assembly_mode" not in json.loads(run_main("list", "--json", cwd=tmp_path).stdout)[0]
