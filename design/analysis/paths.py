@@ -38,22 +38,19 @@ def home_disagreement(declaration: MechanismDeclaration, design: Mapping[str, fl
     actuated coordinates are the declared home values. ``(decided, disagreement)``:
     undecided where a home does not close or is not finite, or an import gives its own home
     configuration; the caller then runs the full check, which says why."""
-    from pardesign.kinematics.closure import HOME_TOL
+    from pardesign.kinematics.symbolic_closure import closed_home
     from pardesign.model.casadi_twin import twin_of
 
     twin = twin_of(declaration, declaration.structural_design(design))
-    home, closed_form = twin.home_configuration, twin.explicit_actuated_ik
-    if home is None or closed_form is None:
-        return False, None
+    closed_form = twin.explicit_actuated_ik
     p = twin.parameter_vector(design)
+    q = closed_home(twin, p) if closed_form is not None else None
+    if q is None or closed_form is None:
+        return False, None
     with np.errstate(all="ignore"):
-        q = np.asarray(home(p), dtype=float).ravel()
-        r = np.asarray(twin.residual(q, p), dtype=float).ravel()
         x = np.asarray(declaration.home_pose(design), dtype=float).ravel()
         qa = np.asarray(closed_form(x, p), dtype=float).ravel()
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(x)) and np.all(np.isfinite(r)) and np.all(np.isfinite(qa))):
-        return False, None
-    if r.size and not np.abs(r).max() <= HOME_TOL:
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(qa))):
         return False, None
     act = [twin.idx_q[j.name] for j in twin.record.joints if j.actuated]
     return True, _disagreement(declaration, x, qa, q[act])

@@ -154,8 +154,11 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
             out += [i + int(strides[a]) for a in reversed(range(len(index))) if index[a] < grid.shape[a] - 1]
         return out
 
+    tried: set[tuple[int, int]] = set()  # (pose, neighbour) continuations already run: none twice
+
     def from_neighbours(i: int, ahead: bool) -> closure.ClosureResult | None:
-        for back in (b for b in neighbours(i, ahead) if b in solved):
+        for back in (b for b in neighbours(i, ahead) if b in solved and (i, b) not in tried):
+            tried.add((i, back))
             try:
                 # continuation from the neighbour (steps of 0.05): a direct Newton jump of a
                 # whole cell could land on another working mode
@@ -204,7 +207,7 @@ def numeric_feasibility(mech: Mechanism, grid: TaskGrid, singular_tolerance: flo
         found = False
         for k in np.flatnonzero(np.isin(reasons, (Reason.NOT_CONVERGED, Reason.OTHER_ASSEMBLY_MODE, Reason.UNREACHABLE))):
             j = int(k)
-            if j in solved or not any(b in solved for b in neighbours(j, ahead=True)):
+            if j in solved or not any(b in solved and (j, b) not in tried for b in neighbours(j, ahead=True)):
                 continue
             res = from_neighbours(j, ahead=True)
             if res is not None:

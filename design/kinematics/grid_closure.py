@@ -30,6 +30,7 @@ from pardesign.codegen import BufferedCall, compiled, mapped_call
 from pardesign.kinematics.symbolic_closure import chord_closure_function
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.errors import ModeChangeError
+from pardesign.kinematics.closure import BRANCH_JUMP  # one definition with the Pinocchio path's continuation
 from pardesign.kinematics.modes import ModeReference, agrees, block_function, layout_key, reference_mode
 from pardesign.model.kernel import Reason
 
@@ -50,9 +51,7 @@ CONTINUATION_STEP = 0.05
 """Largest task-space step [rad or m] of the continuation from home."""
 HALVINGS = 2
 """Times a continuation step from a closed neighbour is halved where it does not close."""
-BRANCH_JUMP = 1.0
-"""Largest change of a coordinate [rad or m] in one continuation step
-(``closure.BRANCH_JUMP``): more is a jump to another branch, refused."""
+
 
 
 class GridClosure:

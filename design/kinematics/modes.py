@@ -430,20 +430,15 @@ def home_signs(declaration: Any, design: Mapping[str, float], structure: ModeStr
     design's): on the twin where the declared home closes as written (no model is built;
     a map checks every design), else from the numeric assembly (``InfeasibleDesignError``
     or ``ClosureError`` if it cannot be assembled)."""
-    from pardesign.kinematics.closure import HOME_TOL, assemble
+    from pardesign.kinematics.closure import assemble
+    from pardesign.kinematics.symbolic_closure import closed_home
     from pardesign.model.casadi_twin import twin_of
 
     design = declaration.resolve_design(design)
     twin = twin_of(declaration, declaration.structural_design(design))
     p = twin.parameter_vector(design)
     x = np.asarray(declaration.home_pose(design), dtype=float).ravel()
-    q = None
-    if twin.home_configuration is not None:
-        with np.errstate(all="ignore"):
-            q = np.asarray(twin.home_configuration(p), dtype=float).ravel()
-            r = np.asarray(twin.residual(q, p), dtype=float).ravel()
-        if not (np.all(np.isfinite(q)) and (r.size == 0 or np.abs(r).max() <= HOME_TOL)):
-            q = None
+    q = closed_home(twin, p)
     if q is None:
         q = assemble(Mechanism(declaration, design)).q
     dets, scales = _block_call(twin, structure)(q, x, p, structure.reduction)

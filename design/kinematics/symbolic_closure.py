@@ -106,6 +106,25 @@ def actuated_ik_function(twin: CasadiTwin, model: PinocchioModel) -> ca.Function
     return ca.Function("actuated_ik", [x, p, q0], [ca.vertcat(*[q[int(i)] for i in model.actuated_q])], ["x", "p", "q0"], ["qa"])
 
 
+def closed_home(twin: CasadiTwin, p: np.ndarray) -> np.ndarray | None:
+    """The declared home configuration at design vector ``p`` on the twin, if it is finite
+    and closes (residual at most ``closure.HOME_TOL``); None where it does not, or where
+    the declaration gives its own home configuration (an import): the callers then build
+    the numeric model, which assembles it or says why not. No model is built here, so a
+    map can look at every design's home this way."""
+    from pardesign.kinematics.closure import HOME_TOL
+
+    home = twin.home_configuration
+    if home is None:
+        return None
+    with np.errstate(all="ignore"):
+        q = np.asarray(home(p), dtype=float).ravel()
+        r = np.asarray(twin.residual(q, p), dtype=float).ravel()
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(r)) and (r.size == 0 or np.abs(r).max() <= HOME_TOL)):
+        return None
+    return q
+
+
 def as_array(x) -> np.ndarray:
     return np.asarray(ca.DM(x)).reshape(-1)
 
