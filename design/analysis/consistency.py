@@ -103,21 +103,28 @@ def run_checks(declaration: MechanismDeclaration, design: dict | None = None, se
                             off or f"actuated coordinates at home and {len(poses) - 1} sample poses [m or rad]"))
     else:
         checks.append(Check("closed form agrees with the closure", None, None, None, "no closed form declared: the generic path only"))
-    # inverse Jacobian against central differences of the closure
+    # inverse Jacobian against central differences of the closure, Richardson-extrapolated
+    # (steps h and h/2: error O(h^4)), so that a pose near a singularity, where the
+    # second-order error of one step grows as (h / distance)^2, is measured too
     h = 1e-6
     worst_fd, scale = 0.0, 1e-300
     act = pm.actuated_q
+
+    def central(x: np.ndarray, q: np.ndarray, i: int, step: float) -> np.ndarray:
+        dx = np.zeros(mech.task.dim)
+        dx[i] = step
+        qp = closure.inverse_kinematics(mech, x + dx, q_start=q, check_limits=False).q[act]
+        qm = closure.inverse_kinematics(mech, x - dx, q_start=q, check_limits=False).q[act]
+        return (qp - qm) / (2 * step)
+
     for x, q in zip(poses, closed):
         Jinv = np.asarray(velocity_analysis(mech, q).Jinv)
         for i in range(mech.task.dim):
-            dx = np.zeros(mech.task.dim)
-            dx[i] = h
-            qp = closure.inverse_kinematics(mech, x + dx, q_start=q, check_limits=False).q[act]
-            qm = closure.inverse_kinematics(mech, x - dx, q_start=q, check_limits=False).q[act]
-            fd = (qp - qm) / (2 * h)
+            fd = (4 * central(x, q, i, h / 2) - central(x, q, i, h)) / 3
             worst_fd = max(worst_fd, float(np.abs(Jinv[:, i] - fd).max()))
             scale = max(scale, float(np.abs(fd).max()))
     rel = worst_fd / scale
     checks.append(Check("inverse Jacobian equals finite differences", rel <= 1e-6, rel, 1e-6,
-                        f"relative to the largest entry, central differences (h = {h:g}) at {len(poses)} poses"))
+                        f"relative to the largest entry, central differences (h = {h:g} and {h / 2:g}, Richardson) at "
+                        f"{len(poses)} poses"))
     return checks

@@ -32,7 +32,7 @@ import casadi as ca
 from pardesign.kinematics.symbolic_closure import gauss_newton_step_function, inverse_kinematics_function, task_residual
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.mechanism import task_rate_map_expr
-from pardesign.model.kernel import GRAVITY, angular_jacobian, cholesky, cholesky_solve, spd_solve
+from pardesign.model.kernel import angular_jacobian, cholesky, cholesky_solve, spd_solve
 
 CLOSURE_TOLERANCE = 1e-11  # [m or rad]: stop Newton once the residual is below this
 GAUSS_NEWTON_STEPS = 4  # closure steps of over-constrained mechanisms (quadratic: zero residual)
@@ -76,7 +76,7 @@ class DynamicsTwin:
     @cached_property
     def generalized_force_expr(self) -> ca.SX:
         """``M a + C v + G`` by Kane's equations (nv)."""
-        g = ca.DM(GRAVITY)
+        g = ca.DM(self.decl.gravity)
         h = ca.SX.zeros(self.twin.nv)
         for m, _, Jv, Jw, I_w in self._bodies:
             acc = ca.mtimes(Jv, self.a) + self._rate(ca.mtimes(Jv, self.v))
@@ -92,7 +92,7 @@ class DynamicsTwin:
         for m, c_w, Jv, Jw, I_w in self._bodies:
             vel, w = ca.mtimes(Jv, self.v), ca.mtimes(Jw, self.v)
             T += 0.5 * m * ca.dot(vel, vel) + 0.5 * ca.dot(w, ca.mtimes(I_w, w))
-            V += -m * ca.dot(ca.DM(GRAVITY), c_w)
+            V += -m * ca.dot(ca.DM(self.decl.gravity), c_w)
         return T, V
 
     @cached_property

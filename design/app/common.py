@@ -41,15 +41,25 @@ def non_negative_int(text: str) -> int:
 
 
 def mechanism_help() -> str:
-    return f"one of: {', '.join(mechanisms.names())}; or an MJCF file FILE.xml (see the import options)"
+    return (f"one of: {', '.join(mechanisms.names())}; or an MJCF file FILE.xml, or a URDF file FILE.urdf with its "
+            "closures (see the import options)")
 
 
 def add_import_arguments(p: argparse.ArgumentParser) -> None:
-    """The options of an MJCF mechanism file (``pardesign.io.mjcf_import``); a file
-    written by ``export`` needs none of them."""
-    g = p.add_argument_group("MJCF import (when the mechanism is FILE.xml)")
-    g.add_argument("--actuated", metavar="J1,J2,...", help="actuated joints (default: the file's actuators)")
-    g.add_argument("--platform", metavar="SITE", help="the site the task coordinates describe (default: platform)")
+    """The options of a mechanism file (``pardesign.io.mjcf_import``, ``pardesign.io.urdf_import``);
+    a file written by ``export`` needs none of them."""
+    g = p.add_argument_group("file import (when the mechanism is FILE.xml or FILE.urdf)")
+    g.add_argument("--closures", metavar="FILE.yaml", help="URDF: the closures file in the Gepetto convention "
+                   "(closed_loop, type, name_mot; default: robot.yaml beside the URDF)")
+    g.add_argument("--actuated", metavar="J1,J2,...", help="actuated joints (default: the file's actuators, a URDF's name_mot)")
+    g.add_argument("--platform", metavar="SITE", help="the site (MJCF) or link/frame (URDF) the task coordinates describe "
+                   "(default: platform; a URDF also effector)")
+    g.add_argument("--plane", choices=("xy", "yz", "zx"), help="point and planar tasks: the plane of the file's axes the "
+                   "coordinates lie in (default: found from a planar mechanism's joint axes)")
+    g.add_argument("--task-frame", metavar="SITE", help="express the task in a site or link fixed to the base (its axes "
+                   "and origin) instead of the file's world")
+    g.add_argument("--home-q", metavar="JOINT=VALUE,...", help="joint values [rad or m] replacing the file's before its "
+                   "configuration is closed (a file stored unassembled, or another assembly mode)")
     g.add_argument("--task", metavar="KIND", help="orientation (roll, pitch, yaw from home), translation or point "
                    "(x, y, z), planar (x, y, phi)")
     g.add_argument("--like", metavar="MECH", help="use a registered mechanism's task coordinates, workspace and "
@@ -120,18 +130,32 @@ def declaration(args: argparse.Namespace) -> MechanismDeclaration:
     """The declaration ``args.mechanism`` names: a registered one (an ``UnknownMechanismError``
     naming the allowed), or an MJCF file read with the import options."""
     from pardesign.io.mjcf_import import from_mjcf, is_mjcf_path
+    from pardesign.io.urdf_import import from_urdf, is_urdf_path
 
     name = args.mechanism
-    if not is_mjcf_path(name):
-        used = [f"--{k}" for k in ("actuated", "platform", "task", "like", "length", "offset", "box") if getattr(args, k, None)]
+    flags = ("actuated", "platform", "task", "like", "length", "offset", "box", "closures", "plane", "task_frame", "home_q")
+    if not is_mjcf_path(name) and not is_urdf_path(name):
+        used = [f"--{k.replace('_', '-')}" for k in flags if getattr(args, k, None)]
         if used:
-            raise UsageError(f"{', '.join(used)}: import options apply to an MJCF file (FILE.xml), not to the registered {name}")
+            raise UsageError(f"{', '.join(used)}: import options apply to a mechanism file (FILE.xml, FILE.urdf), not to "
+                             f"the registered {name}")
         return mechanisms.get(name)
     actuated = getattr(args, "actuated", None)
     options: dict[str, Any] = dict(actuated=[a.strip() for a in actuated.split(",") if a.strip()] if actuated else None,
                    platform=getattr(args, "platform", None), task=getattr(args, "task", None),
-                   like=getattr(args, "like", None), parameters=_placement_parameters(args))
-    decl = from_mjcf(name, **options)
+                   parameters=_placement_parameters(args), plane=getattr(args, "plane", None),
+                   task_frame=getattr(args, "task_frame", None), home_q=_home_values(getattr(args, "home_q", None)))
+    if is_urdf_path(name):
+        if getattr(args, "like", None):
+            raise UsageError("--like applies to an MJCF file; a URDF names its task (--task)")
+        options["closures"] = getattr(args, "closures", None)
+        reader: Callable[..., MechanismDeclaration] = from_urdf
+    else:
+        if getattr(args, "closures", None):
+            raise UsageError("--closures applies to a URDF file; an MJCF file holds its closures (connect, weld)")
+        options["like"] = getattr(args, "like", None)
+        reader = from_mjcf
+    decl = reader(name, **options)
     boxes = getattr(args, "box", None)
     if not boxes:
         return decl
@@ -148,7 +172,20 @@ def declaration(args: argparse.Namespace) -> MechanismDeclaration:
     missing = [c for c in decl.task.names if c not in ranges]
     if missing:
         raise UsageError(f"--box gives no range for {', '.join(missing)}: give one per task coordinate")
-    return from_mjcf(name, workspace=[ranges[c] for c in decl.task.names], **options)
+    return reader(name, workspace=[ranges[c] for c in decl.task.names], **options)
+
+
+def _home_values(text: str | None) -> dict[str, float] | None:
+    """``--home-q JOINT=VALUE,...`` as joint values [rad or m]."""
+    if not text:
+        return None
+    out: dict[str, float] = {}
+    for item in text.split(","):
+        joint, sep, value = item.partition("=")
+        if not sep or not joint.strip() or joint.strip() in out:
+            raise UsageError(f"--home-q {text!r} must be JOINT=VALUE,... with each joint once")
+        out[joint.strip()] = parse_numbers(value, f"--home-q {joint.strip()}")[0]
+    return out
 
 
 def parse_sets(items: Sequence[str] | None) -> dict[str, str]:
@@ -220,7 +257,44 @@ def task_bounds(decl: MechanismDeclaration, items: Sequence[str] | None) -> list
         if len(values) != 2:
             raise UsageError(f"--workspace {item!r} must be COORD=LO:HI")
         bounds[name] = (values[0], values[1])
+    missing = [n for n in decl.task.names if n not in bounds]
+    if missing:
+        raise UsageError(f"--workspace gives no range for {', '.join(missing)} and {decl.name} prescribes none; give one "
+                         "per task coordinate")
     return [bounds[n] for n in decl.task.names]
+
+
+def run_declaration(args: argparse.Namespace) -> MechanismDeclaration:
+    """The declaration with this run's task box (``--workspace``) and characteristic
+    length (``--characteristic-length``) as its prescribed ones (``optimize``, ``sweep``:
+    every worker process sees them). A file is imported again with them."""
+    import dataclasses
+
+    decl = declaration(args)
+    bounds = task_bounds(decl, getattr(args, "workspace", None))
+    length = getattr(args, "characteristic_length", None)
+    if bounds is None and length is None:
+        return decl
+    if length is not None and not (math.isfinite(length) and length > 0):
+        raise UsageError(f"--characteristic-length {length!r} must be a positive length [m]")
+    for n, (lo, hi) in zip(decl.task.names, bounds or []):
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise UsageError(f"--workspace {n}={lo:g}:{hi:g} must be finite with LO < HI")
+    imported = getattr(decl, "import_arguments", None)
+    if imported:
+        again = dict(imported)
+        fmt = again.pop("format", "mjcf")
+        if bounds is not None:
+            again["workspace"] = bounds
+        if length is not None:
+            again["characteristic_length"] = length
+        if fmt == "urdf":
+            from pardesign.io.urdf_import import from_urdf as reader
+        else:
+            from pardesign.io.mjcf_import import from_mjcf as reader
+        return reader(**again)
+    return dataclasses.replace(decl, prescribed_workspace=tuple(bounds) if bounds is not None else decl.prescribed_workspace,
+                               characteristic_length=length if length is not None else decl.characteristic_length)
 
 
 MAX_DESIGNS = 1_000_000

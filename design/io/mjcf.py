@@ -50,7 +50,7 @@ def mjcf_document(mech: Mechanism, q: np.ndarray) -> str:
     record = pm.record
     root = ET.Element("mujoco", model=mech.name)
     ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true")
-    ET.SubElement(root, "option", gravity="0 0 -9.81")
+    ET.SubElement(root, "option", gravity=" ".join(repr(float(g)) for g in mech.declaration.gravity))
     custom = ET.SubElement(root, "custom")  # what ``from_mjcf`` needs to read the file back as this mechanism
     decl = mech.declaration
     # an imported mechanism names the registered one whose task coordinates it borrows, if any

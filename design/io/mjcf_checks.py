@@ -91,6 +91,16 @@ def checked_options(actuated: Any, parameters: Any, characteristic_length: Any, 
     return actuated, parameters, characteristic_length, tuple(float(k) for k in actuator_stiffness), tuple(boxes)
 
 
+def refuse_doctype(data: bytes, path: Path) -> None:
+    """A document type declaration (``DOCTYPE``, ``ENTITY``) is refused: an entity is
+    expanded by Python's XML reader but read raw by Pinocchio's and MuJoCo's, so the file
+    would mean two things."""
+    for word in (b"<!DOCTYPE", b"<!ENTITY"):
+        if word.lower() in data.lower():
+            raise MechanismFileError(f"{path}: the file has a {word[2:].decode()} declaration; model files are read "
+                                     "without document types or entities (write the values in place)")
+
+
 def check_structure(root: ET.Element, path: Path) -> None:
     """What Pinocchio 4.1's parser would drop without a word: every body tree but the
     first under ``<worldbody>``, and included files (parsed relative to an unknown place)."""

@@ -97,15 +97,18 @@ def _kind(jm: Any) -> str | None:
     return None
 
 
-def _limits(model: Any, jm: Any, kind: str, name: str, ref: np.ndarray) -> tuple[float, float]:
+def _limits(model: Any, jm: Any, kind: str, name: str, ref: np.ndarray, unset_range_turns: bool = False) -> tuple[float, float]:
     """The joint's range in its coordinate (MJCF ``range``, as MuJoCo reads it). Pinocchio
     4.1's parser returns ``range - ref`` while its coordinate is MuJoCo's ``qpos``
-    (``ref`` at ``qpos0``): the ``ref`` is added back."""
+    (``ref`` at ``qpos0``): the ``ref`` is added back. ``unset_range_turns``: a range of
+    zero width at zero is no range (URDF's default when ``lower``/``upper`` are not written)."""
     if kind == "spherical":
         return -math.pi, math.pi
     lo = model.lowerPositionLimit[jm.idx_q : jm.idx_q + jm.nq] + ref
     hi = model.upperPositionLimit[jm.idx_q : jm.idx_q + jm.nq] + ref
     lower, upper = float(np.max(lo)), float(np.min(hi))  # a universal joint: the tighter of its hinges' ranges
+    if unset_range_turns and lower == 0.0 and upper == 0.0:
+        lower, upper = -math.inf, math.inf
     if not (math.isfinite(lower) and math.isfinite(upper)) or abs(lower) > 1e10 or abs(upper) > 1e10:
         if kind == "prismatic":
             raise MechanismFileError(f"slide joint {name!r} has no range; give it one (range=\"LO HI\" [m]) so that "
@@ -134,9 +137,11 @@ def parse_file(path: Path) -> tuple[Any, Any, Any]:
         raise MechanismFileError(f"{path}: Pinocchio cannot read this MJCF file: {lines[-1] if lines else type(e).__name__}") from None
 
 
-def read_tree(model: Any, actuated: Sequence[str]) -> tuple[list[FileJoint], list[FileBody], dict[int, str], np.ndarray]:
+def read_tree(model: Any, actuated: Sequence[str], unset_range_turns: bool = False) -> tuple[
+        list[FileJoint], list[FileBody], dict[int, str], np.ndarray]:
     """Joints, bodies, the declaration's name of each parsed joint id, and the file's
-    configuration in the declaration's layout (1-DoF values, universal pairs, quaternions)."""
+    configuration in the declaration's layout (1-DoF values, universal pairs, quaternions).
+    ``unset_range_turns``: see ``_limits``."""
     qpos0 = np.asarray(model.referenceConfigurations["qpos0"], dtype=float) if "qpos0" in model.referenceConfigurations \
         else pin.neutral(model)
     joints: list[FileJoint] = []
@@ -183,7 +188,7 @@ def read_tree(model: Any, actuated: Sequence[str]) -> tuple[list[FileJoint], lis
             axes = (_axis(jm, raw),)
         ref = np.asarray(qpos0[jm.idx_q : jm.idx_q + jm.nq], dtype=float) if kind in ("revolute", "prismatic", "universal") \
             else np.zeros(jm.nq)
-        lower, upper = _limits(model, jm, kind, raw, ref)
+        lower, upper = _limits(model, jm, kind, raw, ref, unset_range_turns)
         joints.append(FileJoint(name, names[int(model.parents[jid])], kind, R, t, axes, lower, upper, name in actuated))
         names[jid] = name
         q_parts.append(np.asarray(qj, dtype=float))

@@ -29,6 +29,7 @@ else:
         return lambda cls: cls
 
 from pardesign.model import symbolic as sm
+from pardesign.model.kernel import GRAVITY
 from pardesign.model.tasks import KINDS, TaskKind, task_kind
 from pardesign.errors import DeclarationError, DesignParameterError, did_you_mean
 
@@ -352,6 +353,9 @@ class MechanismDeclaration(abc.ABC):
     actuator_stiffness: tuple[float, ...] = ()
     # Prescribed task workspace: (low, high) per task coordinate, in the task units.
     prescribed_workspace: tuple[tuple[float, float], ...] = ()
+    # Gravity [m/s^2] in the declaration's world axes (an imported file's, re-expressed in
+    # its task frame).
+    gravity: tuple[float, float, float] = GRAVITY
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

@@ -70,6 +70,7 @@ class PinocchioModel:
         self._check_finite()
         self.model = pin.Model()
         self.model.name = declaration.name
+        self.model.gravity = pin.Motion(np.array(declaration.gravity, dtype=float), np.zeros(3))
         self.joints: dict[str, JointIndex] = {}
         ids = {"universe": 0}
         for j in self.record.joints:

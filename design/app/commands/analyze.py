@@ -55,6 +55,7 @@ def analyze(decl: MechanismDeclaration, sets: dict[str, str], pose: list[float] 
         passive[jn] = [float(v) for v in res.q[ji.idx_q : ji.idx_q + ji.nq]]
     return {
         "mechanism": decl.name,
+        "import_notes": list(getattr(decl, "import_notes", ())),
         "design": mech.design,
         "pose": {n: float(v) for n, v in zip(mech.task.names, x)},
         "pose_units": dict(zip(mech.task.names, mech.task.units)),
@@ -100,6 +101,8 @@ def _index_kappa(mech: Mechanism, x, q) -> float:
 
 
 def print_analysis(a: dict[str, Any]) -> None:
+    for note in a.get("import_notes", []):
+        print(f"  import: {note}")
     print(f"{a['mechanism']} at pose " + ", ".join(f"{k}={v:.6g} [{a['pose_units'][k]}]" for k, v in a["pose"].items()))
     print("  actuated: " + ", ".join(f"{k}={v:.6g}" for k, v in a["actuated"].items()))
     print(f"  closure residual {a['residual']:.2e} after {a['iterations']} iterations")

@@ -15,6 +15,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def print_report(doc: dict) -> None:
+    for note in doc.get("import_notes", []):
+        print(f"  import: {note}")
     print(f"{doc['mechanism']}: {doc['passed']} of {doc['ran']} checks passed")
     for c in doc["checks"]:
         mark = {True: "ok  ", False: "FAIL", None: "n/a "}[c["passed"]]
@@ -29,6 +31,6 @@ def run(args: argparse.Namespace) -> int:
     decl = declaration(args)
     checks = run_checks(decl, parse_sets(args.set))
     ran = [c for c in checks if c.passed is not None]
-    doc = {"mechanism": decl.name, "checks": [c.as_dict() for c in checks], "ran": len(ran), "passed": sum(bool(c.passed) for c in ran)}
+    doc = {"mechanism": decl.name, "import_notes": list(getattr(decl, "import_notes", ())), "checks": [c.as_dict() for c in checks], "ran": len(ran), "passed": sum(bool(c.passed) for c in ran)}
     emit(doc, args.json, print_report)
     return 0 if doc["passed"] == doc["ran"] else 1

@@ -6,7 +6,7 @@ import argparse
 import sys
 from typing import Any, Sequence
 
-from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, declaration, index_help, non_negative_int,
+from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, index_help, non_negative_int, run_declaration,
                                   output_directory, parse_sets)
 from pardesign.errors import UsageError
 
@@ -32,6 +32,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--method", choices=["multistart", "ipopt", "grid"], default="multistart",
                    help="multistart (default: IPOPT from the box centre and seeded random starts), ipopt (one start), grid")
     p.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
+    p.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
+    p.add_argument("--characteristic-length", type=float, default=None, metavar="L",
+                   help="[m] homogenising length (default: the mechanism's)")
     p.add_argument("--stroke-margin", type=float, default=0.0, metavar="D", help="keep actuators D [m or rad] inside their strokes")
     p.add_argument("--starts", type=int, default=4, help="multistart: number of starts, the first at the box centre (default 4)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="multistart: random seed, a non-negative integer (default 0)")
@@ -108,7 +111,7 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     from pardesign.synthesis import optimization as opt
     from pardesign.viz.optimization_plots import plot_optimum, plot_pareto
 
-    decl = declaration(args)
+    decl = run_declaration(args)
     out = output_directory(args.out)
     for flag, value, lo, hi in (("--counts", args.counts, 2, 200), ("--starts", args.starts, 1, MAX_STARTS), ("--grid-points", args.grid_points, 2, 1000)):
         if not lo <= value <= hi:

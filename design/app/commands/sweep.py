@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from pardesign.app.common import add_mechanism_argument, check_vary_against_set, check_work, declaration, index_help, output_file, parse_sets
+from pardesign.app.common import add_mechanism_argument, check_vary_against_set, check_work, index_help, output_file, parse_sets, run_declaration
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
@@ -17,6 +17,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--index", nargs="+", required=True, metavar="NAME", help=index_help("local indices (their workspace means)"))
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
     p.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
+    p.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
+    p.add_argument("--characteristic-length", type=float, default=None, metavar="L",
+                   help="[m] homogenising length (default: the mechanism's)")
     p.add_argument("--chunk", type=int, default=1, help="designs of the first axis per task/chunk (default 1)")
     p.add_argument("--workers", type=int, default=2, help="local cluster workers (default 2)")
     p.add_argument("--threads", action="store_true", help="local cluster of threads in this process instead of processes")
@@ -30,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from pardesign.analysis.maps import parse_vary
     from pardesign.synthesis.sweeps import run_sweep
 
-    decl = declaration(args)
+    decl = run_declaration(args)
     vary = [parse_vary(v, decl) for v in args.vary]
     if not 2 <= args.counts <= 500:
         raise UsageError("--counts must be in 2..500")

@@ -1,0 +1,422 @@
+"""URDF + closures import (the Gepetto convention) on two robots of Gepetto's
+``example-parallel-robots`` (``tests/data/gepetto``), checked against references that do
+not go through the import:
+
+- a **raw Pinocchio model** of the same URDF (``pin.buildModelFromUrdf``) closed as the
+  convention's loader does (a 3-D or 6-D constraint between the named frames, nothing
+  reduced), evaluated at the import's configurations: its closure residual, its
+  effector and its velocity map;
+- the **five-bar's closed form** (two circle intersections in its plane), its geometry
+  read off the raw model at q = 0: direct kinematics, the Jacobian by central
+  differences, the conditioning index over a grid, its design mean over a link length
+  and the optimum of that mean.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+import pardesign
+from pardesign.errors import MechanismFileError
+from pardesign.io.urdf_import import from_urdf
+from pardesign.testing import run_main
+
+DATA = Path(__file__).parent / "data" / "gepetto"
+FIVEBAR = DATA / "5bar_linkage" / "robot.urdf"
+DELTA = DATA / "robot_delta" / "robot.urdf"
+BOX = ("--workspace", "y=-0.15:0.15", "--workspace", "z=-0.8:-0.6")
+BOX_LIMITS = ((-0.15, 0.15), (-0.8, -0.6))
+
+
+# ---- the raw Pinocchio model: the convention's reading, nothing reduced ----------------
+class Raw:
+    def __init__(self, urdf: Path):
+        self.model = pin.buildModelFromUrdf(str(urdf))
+        self.data = self.model.createData()
+        spec = yaml.safe_load(urdf.with_name("robot.yaml").read_text())
+        self.pairs = [(self.model.getFrameId(a), self.model.getFrameId(b), t) for (a, b), t in zip(spec["closed_loop"], spec["type"])]
+        self.motors = spec["name_mot"]
+        self.effector = self.model.getFrameId("effector")
+
+    def residual(self, q: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(self.model, self.data, q)
+        out = []
+        for a, b, t in self.pairs:
+            Ma, Mb = self.data.oMf[a], self.data.oMf[b]
+            out.append(Mb.translation - Ma.translation)
+            if t == "6d":
+                out.append(pin.log3(Ma.rotation.T @ Mb.rotation))
+        return np.concatenate(out)
+
+    def constraint_jacobian(self, q: np.ndarray, h: float = 1e-7) -> np.ndarray:
+        return np.column_stack([(self.residual(q + h * e) - self.residual(q - h * e)) / (2 * h) for e in np.eye(self.model.nq)])
+
+    def effector_position(self, q: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return np.array(self.data.oMf[self.effector].translation)
+
+    def from_import(self, mech: pardesign.Mechanism, q: np.ndarray) -> np.ndarray:
+        """The import's configuration in the raw layout (a joint the import made fixed at 0)."""
+        raw = np.zeros(self.model.nq)
+        for name, j in mech.model.joints.items():
+            raw[self.model.joints[self.model.getJointId(name)].idx_q] = q[j.idx_q]
+        return raw
+
+    def velocity_map(self, q: np.ndarray) -> np.ndarray:
+        """d(effector y, z)/d(motor angles): the minimum-norm passive rates of the raw
+        constraint (its free spins move nothing else)."""
+        Jc = self.constraint_jacobian(q)
+        motors = [self.model.joints[self.model.getJointId(m)].idx_q for m in self.motors]
+        passive = [k for k in range(self.model.nq) if k not in motors]
+        h = 1e-7
+        Jp = np.column_stack([(self.effector_position(q + h * e) - self.effector_position(q - h * e)) / (2 * h) for e in np.eye(self.model.nq)])
+        out = []
+        for m in motors:
+            dq = np.zeros(self.model.nq)
+            dq[m] = 1.0
+            dq[passive] = -np.linalg.lstsq(Jc[:, passive], Jc[:, m], rcond=1e-10)[0]
+            out.append(Jp @ dq)
+        return np.array(out).T[1:3]  # the plane's y, z
+
+
+def rank(A: np.ndarray) -> int:
+    s = np.linalg.svd(A, compute_uv=False)
+    return int((s > 1e-7 * s[0]).sum())
+
+
+# ---- the five-bar's closed form, geometry from the raw model at q = 0 ------------------
+def rot2(a: float) -> np.ndarray:
+    """A rotation of the (y, z) plane by a about +x (every axis of the five-bar is +x)."""
+    return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+
+
+class FiveBar:
+    def __init__(self, raw: Raw, l2: float | None = None):
+        m, d = raw.model, raw.data
+        pin.framesForwardKinematics(m, d, pin.neutral(m))
+        at = {n: np.array(d.oMi[m.getJointId(n)].translation)[1:] for n in ("mot1", "free1", "closedloop1_A", "mot2", "free2", "closedloop1_B")}
+        for n in at:  # every axis along the world's x: the mechanism moves in (y, z)
+            assert np.allclose(np.array(d.oMi[m.getJointId(n)].rotation)[:, 2], [1, 0, 0], atol=1e-12)
+        self.M1, self.M2, self.E1, self.E2 = at["mot1"], at["mot2"], at["free1"], at["free2"]
+        self.La, self.Lb = np.linalg.norm(self.E1 - self.M1), np.linalg.norm(self.E2 - self.M2)
+        self.Ca = np.linalg.norm(at["closedloop1_A"] - self.E1) if l2 is None else l2
+        self.Cb = np.linalg.norm(at["closedloop1_B"] - self.E2)
+        self.C0 = at["closedloop1_B"]
+        P0 = np.array(d.oMf[raw.effector].translation)[1:]
+        # the effector in the distal link's frame (origin free2, first axis towards the closure)
+        u = (self.C0 - self.E2) / self.Cb
+        self.local = np.array([u @ (P0 - self.E2), u[0] * (P0 - self.E2)[1] - u[1] * (P0 - self.E2)[0]])
+
+    def direct(self, qa: np.ndarray, branch: float) -> np.ndarray | None:
+        """The effector (y, z) at motor angles ``qa`` on the assembly branch (+1 or -1: the side of the
+        closure point from the line of the two elbows)."""
+        E1 = self.M1 + rot2(qa[0]) @ (self.E1 - self.M1)
+        E2 = self.M2 + rot2(qa[1]) @ (self.E2 - self.M2)
+        dvec = E1 - E2
+        dist = np.linalg.norm(dvec)
+        a = (self.Cb ** 2 - self.Ca ** 2 + dist ** 2) / (2 * dist)
+        h2 = self.Cb ** 2 - a ** 2
+        if h2 < 0:
+            return None
+        e = dvec / dist
+        C = E2 + a * e + branch * math.sqrt(h2) * np.array([-e[1], e[0]])
+        u = (C - E2) / self.Cb
+        return E2 + self.local[0] * u + self.local[1] * np.array([-u[1], u[0]])
+
+    def jacobian(self, qa: np.ndarray, branch: float, h: float = 1e-6) -> np.ndarray:
+        cols = []
+        for k in range(2):
+            e = np.zeros(2)
+            e[k] = h
+            cols.append((self.direct(qa + e, branch) - self.direct(qa - e, branch)) / (2 * h))
+        return np.array(cols).T
+
+
+def actuated(mech: pardesign.Mechanism, q: np.ndarray) -> np.ndarray:
+    return np.array([q[mech.model.joints[n].idx_q] for n in ("mot1", "mot2")])
+
+
+def branch_of(five: FiveBar, qa: np.ndarray, pose: np.ndarray) -> float:
+    """The closed-form branch that gives ``pose`` at ``qa`` (+1 or -1), or nan."""
+    for b in (1.0, -1.0):
+        P = five.direct(qa, b)
+        if P is not None and np.abs(P - pose).max() < 1e-9:
+            return b
+    return math.nan
+
+
+def grid(counts: int) -> list[np.ndarray]:
+    """The task grid of maps: cell centres of the box (the midpoint rule)."""
+    axes = [lo + (np.arange(counts) + 0.5) * (hi - lo) / counts for lo, hi in BOX_LIMITS]
+    return [np.array([y, z]) for y in axes[0] for z in axes[1]]
+
+
+@pytest.fixture(scope="module")
+def fivebar():
+    return from_urdf(FIVEBAR)
+
+
+@pytest.fixture(scope="module")
+def raw_fivebar():
+    return Raw(FIVEBAR)
+
+
+def test_the_five_bar_reads_as_the_file_means(fivebar, raw_fivebar):
+    decl, raw = fivebar, raw_fivebar
+    # the file's 6-D closure of two coaxial revolutes leaves a free spin: the raw mobility is 3
+    mech = pardesign.Mechanism(decl)
+    q_home = mech.model.q_home
+    raw_home = raw.from_import(mech, q_home)
+    assert np.abs(raw.residual(raw_home)).max() < 1e-9
+    assert raw.model.nv - rank(raw.constraint_jacobian(raw_home)) == 3
+    assert decl.expected_mobility == 2 and len(decl.joints_) == 5
+    assert any("closedloop1_B is made fixed" in n for n in decl.import_notes)
+    assert pardesign.velocity_analysis(mech, q_home).mobility == 2
+    # the plane is found from the axes (+x): the coordinates are the file's y, z, gravity turned with them
+    assert decl.task.names == ("y", "z")
+    assert np.allclose(decl.gravity, (0.0, -9.81, 0.0), atol=1e-15)
+    five = FiveBar(raw)
+    branches = set()
+    for pose in grid(4):
+        closed = pardesign.close(mech, pose)
+        raw_q = raw.from_import(mech, closed.q)
+        assert np.abs(raw.residual(raw_q)).max() < 1e-9  # the raw model closes at the import's configuration
+        assert np.abs(raw.effector_position(raw_q)[1:] - pose).max() < 1e-9
+        qa = actuated(mech, closed.q)
+        b = branch_of(five, qa, pose)
+        assert b in (1.0, -1.0), f"closed form disagrees at {pose}"
+        branches.add(b)
+        J = np.array(pardesign.velocity_analysis(mech, closed.q).J)
+        assert np.allclose(J, five.jacobian(qa, b), rtol=0, atol=1e-7 * np.abs(J).max())
+        assert np.allclose(J, raw.velocity_map(raw_q), rtol=0, atol=1e-6 * np.abs(J).max())
+    assert len(branches) == 1  # one assembly mode over the box
+
+
+def test_workspace_map_agrees_with_the_closed_form(fivebar, raw_fivebar, tmp_path):
+    store = tmp_path / "ws.nc"
+    done = run_main("map", str(FIVEBAR), "--index", "gci", *BOX, "--counts", "8", "--numeric", "--out", str(store))
+    assert done.returncode == 0, done.stderr
+    import xarray as xr
+
+    ds = xr.open_dataset(store)
+    assert int(ds.attrs["path_disagreements"]) == 0
+    five, mech = FiveBar(raw_fivebar), pardesign.Mechanism(fivebar)
+    values = ds["inv_kappa"].values
+    feasible = 0
+    for i, y in enumerate(ds["y"].values):
+        for k, z in enumerate(ds["z"].values):
+            if int(ds["reason"].values[i, k]) != 0:
+                continue
+            feasible += 1
+            closed = pardesign.close(mech, [y, z])
+            qa = actuated(mech, closed.q)
+            J = five.jacobian(qa, branch_of(five, qa, np.array([y, z])))
+            s = np.linalg.svd(J, compute_uv=False)
+            assert values[i, k] == pytest.approx(s[-1] / s[0], rel=1e-6)
+    assert feasible == 64  # the box is inside the workspace of the home's mode
+
+
+def closed_form_gci(raw: Raw, l2: float, counts: int, start_qa: np.ndarray, branch: float) -> float:
+    """The closed form's workspace mean of 1/kappa at distal length l2, every pose's motor angles by
+    Newton on the closed form from the last (continued from ``start_qa``)."""
+    five = FiveBar(raw, l2)
+    total = 0.0
+    qa = start_qa.copy()
+    for pose in grid(counts):
+        for _ in range(50):
+            r = five.direct(qa, branch) - pose
+            if np.abs(r).max() < 1e-13:
+                break
+            qa = qa - np.linalg.solve(five.jacobian(qa, branch), r)
+        s = np.linalg.svd(five.jacobian(qa, branch), compute_uv=False)
+        total += s[-1] / s[0]
+    return total / counts ** 2
+
+
+def test_design_map_and_optimum_over_a_link_length_agree_with_the_closed_form(fivebar, raw_fivebar, tmp_path):
+    length = ("--length", "l2=closedloop1_A:0.35:0.6")
+    store = tmp_path / "dm.nc"
+    done = run_main("map", str(FIVEBAR), *length, "--vary", "l2=0.40:0.52:3", "--index", "gci", *BOX, "--counts", "6",
+                    "--out", str(store))
+    assert done.returncode == 0, done.stderr
+    import xarray as xr
+
+    ds = xr.open_dataset(store)
+    mech = pardesign.Mechanism(fivebar)
+    closed = pardesign.close(mech, grid(6)[0])
+    qa0 = actuated(mech, closed.q)
+    branch = branch_of(FiveBar(raw_fivebar), qa0, grid(6)[0])
+    for l2, value in zip(ds["l2"].values, ds["inv_kappa"].values):
+        assert float(ds["coverage"].sel(l2=l2)) == 1.0
+        assert value == pytest.approx(closed_form_gci(raw_fivebar, float(l2), 6, qa0, branch), rel=1e-6)
+    out = tmp_path / "opt"
+    done = run_main("optimize", str(FIVEBAR), *length, "--objective", "gci", "--vary", "l2=0.40:0.52", *BOX, "--counts", "6",
+                    "--starts", "2", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    optimum = json.loads((out / "optimum.json").read_text())
+    best = optimum["result"]["design"]["l2"]
+    # the closed form's optimum by golden-section search over the same interval
+    lo, hi = 0.40, 0.52
+    g = (math.sqrt(5) - 1) / 2
+    f = lambda l: -closed_form_gci(raw_fivebar, l, 6, qa0, branch)  # noqa: E731
+    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+    fa, fb = f(a), f(b)
+    while hi - lo > 1e-6:
+        if fa < fb:
+            hi, b, fb = b, a, fa
+            a = hi - g * (hi - lo)
+            fa = f(a)
+        else:
+            lo, a, fa = a, b, fb
+            b = lo + g * (hi - lo)
+            fb = f(b)
+    assert best == pytest.approx((lo + hi) / 2, abs=1e-4)
+    assert optimum["result"]["objective"] == pytest.approx(-f((lo + hi) / 2), rel=1e-7)
+
+
+def test_home_values_choose_the_assembly_mode(fivebar, raw_fivebar):
+    """``home_q`` with the other elbow of leg A (from the closed form) closes the home in the mode of
+    that elbow: leg A's working sign flips, the rest stays."""
+    five, mech = FiveBar(raw_fivebar), pardesign.Mechanism(fivebar)
+    q = mech.model.q_home
+    home = mech.home_pose()
+    qa = actuated(mech, q)
+    b = branch_of(five, qa, home)
+    E2 = five.M2 + rot2(qa[1]) @ (five.E2 - five.M2)
+    assert abs(five.local[1]) < 1e-9  # the effector lies on the line of the distal link (the file's geometry)
+    C = E2 + five.Cb * (home - E2) / np.linalg.norm(home - E2)
+    # the two elbows of leg A: circle(M1, La) and circle(C, Ca)
+    dvec = C - five.M1
+    dist = np.linalg.norm(dvec)
+    a = (five.La ** 2 - five.Ca ** 2 + dist ** 2) / (2 * dist)
+    e = dvec / dist
+    n = np.array([-e[1], e[0]])
+    elbows = [five.M1 + a * e + s * math.sqrt(five.La ** 2 - a ** 2) * n for s in (1, -1)]
+    E1_now = five.M1 + rot2(qa[0]) @ (five.E1 - five.M1)
+    other = max(elbows, key=lambda E: np.linalg.norm(E - E1_now))
+    angle = lambda v: math.atan2(v[1], v[0])  # noqa: E731
+    mot1 = angle(other - five.M1) - angle(five.E1 - five.M1)
+    m, d = raw_fivebar.model, raw_fivebar.data
+    pin.framesForwardKinematics(m, d, pin.neutral(m))
+    A0 = np.array(d.oMi[m.getJointId("closedloop1_A")].translation)[1:]
+    free1 = angle(C - other) - angle(A0 - five.E1) - mot1
+    wrap = lambda x: (x + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    home_q = {"mot1": float(wrap(mot1)), "free1": float(wrap(free1)), "mot2": float(qa[1]),
+              "free2": float(q[mech.model.joints["free2"].idx_q]), "closedloop1_A": 0.0}
+    # the closing revolute turns the sphere onto the other's: the weld's rotation error at 0, undone
+    raw_q = np.zeros(m.nq)
+    for name, v in home_q.items():
+        raw_q[m.joints[m.getJointId(name)].idx_q] = v
+    spin = raw_fivebar.residual(raw_q)[3:6]
+    assert np.abs(spin[:2]).max() < 1e-9  # about the closing axis only (the loop is planar)
+    for sign in (1.0, -1.0):
+        raw_q[m.joints[m.getJointId("closedloop1_A")].idx_q] = sign * spin[2]
+        if np.abs(raw_fivebar.residual(raw_q)).max() < 1e-9:
+            home_q["closedloop1_A"] = float(wrap(sign * spin[2]))
+            break
+    assert np.abs(raw_fivebar.residual(raw_q)).max() < 1e-9  # an exactly closed configuration of the other elbow
+    flipped = from_urdf(FIVEBAR, home_q=home_q)
+    m2 = pardesign.Mechanism(flipped)
+    assert np.abs(m2.home_pose() - home).max() < 1e-9  # the same pose, the other elbow
+    assert actuated(m2, m2.model.q_home)[0] == pytest.approx(wrap(mot1), abs=1e-9)
+    first = run_main("analyze", str(FIVEBAR), "--json")
+    assert first.returncode == 0, first.stderr
+    second = run_main("analyze", str(FIVEBAR), "--home-q", ",".join(f"{k}={v!r}" for k, v in home_q.items()), "--json")
+    assert second.returncode == 0, second.stderr
+    s1, s2 = json.loads(first.stdout)["assembly_mode"]["signature"], json.loads(second.stdout)["assembly_mode"]["signature"]
+    assert s1[0] != s2[0] and s1[1:] == s2[1:]
+    assert b in (1.0, -1.0)
+
+
+def test_the_three_loop_linkage_reads_as_the_file_means(tmp_path):
+    """Gepetto's ``robot_delta``: two motors, three 6-D closures of coaxial revolutes, stored
+    unassembled; its home (the least-squares closure of the file's zero configuration) lies at the
+    edge of its workspace, so the checks run on a box inside it."""
+    decl, raw = from_urdf(DELTA), Raw(DELTA)
+    mech = pardesign.Mechanism(decl)
+    assert decl.expected_mobility == 2 and decl.task.names == ("y", "z")
+    assert sum("is made fixed" in n for n in decl.import_notes) == 3
+    assert any("not closed" in n for n in decl.import_notes)
+    raw_home = raw.from_import(mech, mech.model.q_home)
+    assert np.abs(raw.residual(raw_home)).max() < 1e-9  # every weld aligned, not turned by half a turn
+    assert raw.model.nv - rank(raw.constraint_jacobian(raw_home)) == 5  # two motions and three free spins
+    store = tmp_path / "ws.nc"
+    done = run_main("map", str(DELTA), "--index", "gci", "--workspace", "y=-0.005:0.015", "--workspace", "z=-0.044:-0.036",
+                    "--counts", "3", "--numeric", "--out", str(store))
+    assert done.returncode == 0, done.stderr
+    import xarray as xr
+
+    ds = xr.open_dataset(store)
+    assert int(ds.attrs["path_disagreements"]) == 0 and int((ds["reason"].values != 0).sum()) == 0
+    for i, y in enumerate(ds["y"].values):
+        for k, z in enumerate(ds["z"].values):
+            pose = np.array([y, z])
+            closed = pardesign.close(mech, pose)
+            raw_q = raw.from_import(mech, closed.q)
+            assert np.abs(raw.residual(raw_q)).max() < 1e-9
+            assert np.abs(raw.effector_position(raw_q)[1:] - pose).max() < 1e-9
+            J = np.array(pardesign.velocity_analysis(mech, closed.q).J)
+            J_raw = raw.velocity_map(raw_q)
+            assert np.allclose(J, J_raw, rtol=0, atol=1e-6 * np.abs(J).max())
+            s = np.linalg.svd(J_raw, compute_uv=False)
+            assert ds["inv_kappa"].values[i, k] == pytest.approx(s[-1] / s[0], rel=1e-5)
+    done = run_main("check", str(DELTA))
+    assert done.returncode == 0, done.stdout
+    assert "closedloop3_B is made fixed" in done.stdout
+
+
+# ---- bad input: one line naming the element ---------------------------------------------
+def _copy(tmp_path: Path, urdf_text: str | None = None, yaml_text: str | None = None) -> Path:
+    urdf = tmp_path / "robot.urdf"
+    urdf.write_text(urdf_text if urdf_text is not None else FIVEBAR.read_text())
+    (tmp_path / "robot.yaml").write_text(yaml_text if yaml_text is not None else FIVEBAR.with_name("robot.yaml").read_text())
+    return urdf
+
+
+@pytest.mark.parametrize("yaml_text, message", [
+    ("closed_loop: [['closedloop1_A', 'nowhere']]\ntype: ['6d']\nname_mot: ['mot1', 'mot2']\n", "frame 'nowhere' is not a link"),
+    ("closed_loop: [['closedloop1_A', 'closedloop1_B']]\ntype: ['7d']\nname_mot: ['mot1', 'mot2']\n", "type must give one of 3d, 6d"),
+    ("closed_loop: []\nname_mot: ['mot1']\n", "closed_loop must be a non-empty list"),
+    ("closed_loop: [['closedloop1_A', 'closedloop1_B']]\nname_mot: ['mot1', 'mot9']\n", "actuated joint 'mot9'"),
+    ("closed_loop: [['closedloop1_A', 'closedloop1_B']]\nname_mot: ['mot1', 'mot2']\nloops: 1\n", "unknown key"),
+    ("closed_loop: [['closedloop1_A', 'closedloop1_B']]\nname_mot: ['mot1', 'mot2']\njoint_name: ['free1']\n"
+     "joint_type: ['HELICAL']\n", "joint_type 'HELICAL'"),
+    ("closed_loop: [[", "not a YAML closures file"),
+    ("!!python/object/apply:os.system ['true']\n", "not a YAML closures file"),
+])
+def test_bad_closures_files_are_refused_by_name(tmp_path, yaml_text, message):
+    urdf = _copy(tmp_path, yaml_text=yaml_text)
+    with pytest.raises(MechanismFileError, match=message):
+        from_urdf(urdf)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda t: t.replace('<mass value="24.820995827500130559" />', '<mass value="-1" />', 1), "a mass is not negative"),
+    (lambda t: t.replace('<axis xyz="0 0 1" />', '<axis xyz="0 0 0" />', 1), "zero length"),
+    (lambda t: t.replace('<origin xyz="0.10000000000000000555', '<origin xyz="nan', 1), "finite number"),
+    (lambda t: t.replace('<axis xyz="0 0 1" />', '<axis xyz="0 1" />', 1), "must be 3 finite number"),
+    (lambda t: '<!DOCTYPE robot [<!ENTITY l "0.46">]>' + t, "DOCTYPE declaration"),
+    (lambda t: t.replace("<robot", "<rob", 1).replace("</robot>", "</rob>"), "not a URDF file"),
+    (lambda t: t[: len(t) // 2], "not well-formed XML"),
+])
+def test_bad_urdf_files_are_refused_by_name(tmp_path, edit, message):
+    urdf = _copy(tmp_path, urdf_text=edit(FIVEBAR.read_text()))
+    with pytest.raises(MechanismFileError, match=message):
+        from_urdf(urdf)
+
+
+def test_command_line_names_the_bad_file_without_a_traceback(tmp_path):
+    urdf = _copy(tmp_path, yaml_text="closed_loop: [['closedloop1_A', 'nowhere']]\nname_mot: ['mot1', 'mot2']\n")
+    done = run_main("analyze", str(urdf))
+    assert done.returncode == 2 and "Traceback" not in done.stderr and "'nowhere'" in done.stderr
+    done = run_main("analyze", str(FIVEBAR), "--closures", str(tmp_path / "missing.yaml"))
+    assert done.returncode == 2 and "missing.yaml" in done.stderr
+    done = run_main("analyze", str(FIVEBAR), "--home-q", "free9=0.1")
+    assert done.returncode == 2 and "'free9'" in done.stderr and "allowed: mot1" in done.stderr
