@@ -182,7 +182,7 @@ def test_bad_import_options_are_refused(tmp_path):
         out = run_main("analyze", str(path), *args)
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
     out = run_main("analyze", "fivebar", "--task", "point")
-    assert out.returncode == 2 and "apply to an MJCF file" in out.stderr
+    assert out.returncode == 2 and "apply to a mechanism file (FILE.xml, FILE.urdf)" in out.stderr
 
 
 def test_a_sweep_runs_on_an_imported_file(tmp_path):
@@ -270,3 +270,29 @@ def test_bad_import_arguments_raise_the_file_error(tmp_path, kwargs, message):
         from_mjcf(path, **kwargs)
     with pytest.raises(MechanismFileError, match="must be a path"):
         from_mjcf(3)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("name", mechanisms.names())
+def test_plain_mujoco_opens_every_export_with_the_models_masses(name, tmp_path):
+    """``mujoco.MjModel.from_xml_path`` (no project settings) compiles every export: the file's
+    ``boundmass``/``boundinertia`` lift the massless links to MuJoCo's bounds and leave every
+    other body's mass as the model's. Pinocchio's parser lifts them too; the import reads the
+    links the file lists as massless without mass again."""
+    import mujoco
+    import pinocchio as pin
+
+    from pardesign.analysis.mujoco_verdict import BOUND_MASS
+
+    mech = pardesign.Mechanism(mechanisms.get(name))
+    path = tmp_path / f"{name}.xml"
+    write_mjcf(mech, mech.model.q_home, path)
+    model = mujoco.MjModel.from_xml_path(str(path))
+    total = sum(float(b.mass) for b in mech.model.record.bodies)
+    heavy = model.body_mass[model.body_mass > 2 * BOUND_MASS]
+    light = model.body_mass[1:][model.body_mass[1:] <= 2 * BOUND_MASS]
+    assert float(heavy.sum()) == pytest.approx(total, rel=1e-12)  # the model's masses, untouched
+    assert all(m == BOUND_MASS or m == 0.0 for m in light)  # massless links at the bound (the fixed base at 0)
+    lifted = len(light)  # Pinocchio reads the massless links (and the fixed base) at the bound too
+    assert sum(float(i.mass) for i in pin.buildModelFromMJCF(str(path)).inertias) == pytest.approx(total + lifted * BOUND_MASS, rel=1e-15)
+    imported = pardesign.Mechanism(from_mjcf(path))
+    assert sum(float(b.mass) for b in imported.model.record.bodies) == pytest.approx(total, rel=1e-15)

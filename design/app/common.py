@@ -283,16 +283,12 @@ def run_declaration(args: argparse.Namespace) -> MechanismDeclaration:
     imported = getattr(decl, "import_arguments", None)
     if imported:
         again = dict(imported)
-        fmt = again.pop("format", "mjcf")
+        again.pop("format", None)
         if bounds is not None:
             again["workspace"] = bounds
         if length is not None:
             again["characteristic_length"] = length
-        if fmt == "urdf":
-            from pardesign.io.urdf_import import from_urdf as reader
-        else:
-            from pardesign.io.mjcf_import import from_mjcf as reader
-        return reader(**again)
+        return decl.reader(**again)  # type: ignore[attr-defined]
     return dataclasses.replace(decl, prescribed_workspace=tuple(bounds) if bounds is not None else decl.prescribed_workspace,
                                characteristic_length=length if length is not None else decl.characteristic_length)
 

@@ -30,7 +30,7 @@ from pardesign.model.kernel import rank
 from pardesign.model.tasks import KINDS
 from pardesign.io.mjcf_checks import PlacementParameter
 from pardesign.io.mjcf_parse import FileBody, FileFrame, FileJoint
-from pardesign.io import file_tree
+import pardesign.io.file_tree as file_tree
 
 
 TASK_KINDS = tuple(KINDS)
@@ -70,14 +70,16 @@ class FileDeclaration(MechanismDeclaration):
     home_rotation: np.ndarray = field(default_factory=lambda: np.eye(3), compare=False, repr=False)
     like: MechanismDeclaration | None = None
     like_design: Mapping[str, float] = field(default_factory=dict, compare=False)
-    # what the import was called with (and ``format``): a copy (a worker process's) is imported again
+    # the import function and what it was called with (and ``format``): a copy (a worker
+    # process's) is imported again
+    reader: Any = field(default=None, compare=False, repr=False)
     import_arguments: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
     _homes: ValueCache[np.ndarray] = field(init=False, default_factory=lambda: ValueCache(64), compare=False, repr=False)
 
     def __reduce__(self) -> tuple:
         """Pickled (for a sweep's worker processes) as the import to repeat, checked by the
         digest to read the same file."""
-        return (_import_again, (dict(self.import_arguments), self.digest))
+        return (_import_again, (self.reader, dict(self.import_arguments), self.digest))
 
     # ---- the declaration -------------------------------------------------------------
     def _translation(self, target: str, t0: np.ndarray, p: Mapping[str, Any]) -> Any:
@@ -264,14 +266,11 @@ def vec_text(v: Any) -> str:
     return "(" + ", ".join(f"{float(x):g}" for x in v) + ")"
 
 
-def _import_again(arguments: dict[str, Any], digest: str) -> FileDeclaration:
-    """Unpickling an imported declaration: the same import, checked to read the same file."""
+def _import_again(reader: Any, arguments: dict[str, Any], digest: str) -> FileDeclaration:
+    """Unpickling an imported declaration: the same import (``reader``: ``from_mjcf`` or
+    ``from_urdf``), checked to read the same file."""
     arguments = dict(arguments)
-    fmt = arguments.pop("format", "mjcf")
-    if fmt == "urdf":
-        from pardesign.io.urdf_import import from_urdf as reader
-    else:
-        from pardesign.io.mjcf_import import from_mjcf as reader
+    arguments.pop("format", None)
     decl = reader(**arguments)
     if decl.digest != digest:
         raise MechanismFileError(f"{arguments['path']} changed since it was imported; import it again")
@@ -440,7 +439,7 @@ def _planar_task(kind: str, platform: str, plane: str | None, dim: int) -> TaskS
     return TaskSpace((first, second, normal)[:dim], ("m", "m", "m")[:dim], "point", f"origin of frame {platform} [m] {where}")
 
 
-def declare(*, path: Path, data: bytes, fmt: str, arguments: dict[str, Any], joints: list[FileJoint],
+def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[str, Any], joints: list[FileJoint],
             bodies: list[FileBody], frames: list[FileFrame], closures: list[tuple[str, str, str, str]],
             q_file: np.ndarray, actuated: list[str], platform: str, kind: str | None,
             like: str | None, like_decl: MechanismDeclaration | None, like_design: dict[str, float],
@@ -511,6 +510,7 @@ def declare(*, path: Path, data: bytes, fmt: str, arguments: dict[str, Any], joi
         "prescribed_workspace": tuple(workspace) or tuple(stored_box) or (
             like_decl.prescribed_workspace if like_decl is not None else ()),
         "import_arguments": arguments,
+        "reader": reader,
         "import_notes": tuple(notes),
     }
     decl = FileDeclaration(**attrs)

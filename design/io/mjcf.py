@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from pardesign.analysis.mujoco_verdict import BOUND_INERTIA, BOUND_MASS
 from pardesign.io.atomic import write_text
 from pardesign.model.mechanism import Mechanism
 
@@ -49,7 +50,12 @@ def mjcf_document(mech: Mechanism, q: np.ndarray) -> str:
     pm.update(q, jacobians=False)
     record = pm.record
     root = ET.Element("mujoco", model=mech.name)
-    ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true")
+    # boundmass/boundinertia: MuJoCo refuses a moving body without mass (a massless link of the
+    # model); with these lower bounds it opens the file. Pinocchio's parser applies them too, so
+    # the massless links are listed in the metadata and the import reads them massless again
+    # (README, "export")
+    ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true",
+                  boundmass=repr(BOUND_MASS), boundinertia=repr(BOUND_INERTIA))
     ET.SubElement(root, "option", gravity=" ".join(repr(float(g)) for g in mech.declaration.gravity))
     custom = ET.SubElement(root, "custom")  # what ``from_mjcf`` needs to read the file back as this mechanism
     decl = mech.declaration
@@ -62,6 +68,10 @@ def mjcf_document(mech: Mechanism, q: np.ndarray) -> str:
         entries += [("like", like.name), ("design", json.dumps(dict(design), sort_keys=True))]
     if decl.prescribed_workspace:
         entries.append(("workspace", json.dumps([list(b) for b in decl.prescribed_workspace])))
+    heavy = {b.joint for b in record.bodies if float(b.mass) > 0 or np.any(np.asarray(b.inertia, float) != 0)}
+    massless = [j.name for j in record.joints if j.name not in heavy]
+    if massless:
+        entries.append(("massless", ",".join(massless)))
     for key, value in entries:
         ET.SubElement(custom, "text", name=f"{METADATA}{key}", data=value)
     world = ET.SubElement(root, "worldbody")

@@ -42,6 +42,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Mapping, Sequence
 
+from pardesign.analysis.mujoco_verdict import BOUND_MASS
 from pardesign.io.user_files import read_user_file
 from pardesign.errors import MechanismError, MechanismFileError
 from pardesign.io.file_model import TASK_KINDS, FileDeclaration, checked_actuated, declare
@@ -143,6 +144,9 @@ def from_mjcf(
 
     model, points, welds = parse_file(path)
     joints, bodies, names, q_file = read_tree(model, list(actuated))
+    # the links an export wrote massless, read back massless (Pinocchio's parser lifts them to boundmass)
+    massless = {j for j in meta.get("massless", "").split(",") if j}
+    bodies = [b for b in bodies if not (b.joint in massless and b.mass <= 2 * BOUND_MASS)]
     actuated = checked_actuated(actuated, joints, path, "the file has no actuators")
     frames = read_frames(model, names)
     closure_frames, closures = read_closures(points, welds, names, root, {f.name for f in frames})
@@ -151,7 +155,7 @@ def from_mjcf(
                                  f"{', '.join(f.name for f in frames) or 'none'}")
     check_equalities(root, path, points, welds)
     stored = stored_workspace(meta, path) if meta.get("workspace") and (like_decl is None or like == meta.get("like")) else ()
-    return declare(path=path, data=data, fmt="mjcf", arguments=arguments, joints=joints, bodies=bodies,
+    return declare(reader=from_mjcf, path=path, data=data, fmt="mjcf", arguments=arguments, joints=joints, bodies=bodies,
                    frames=frames + closure_frames, closures=closures, q_file=q_file, actuated=actuated, platform=platform,
                    kind=kind, like=like, like_decl=like_decl, like_design=like_design, parameters=parameters,
                    characteristic_length=characteristic_length, actuator_stiffness=actuator_stiffness,

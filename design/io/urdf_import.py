@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from pardesign.errors import MechanismFileError
-from pardesign.io import file_tree
+import pardesign.io.file_tree as file_tree
 from pardesign.io.file_model import TASK_KINDS, FileDeclaration, checked_actuated, declare
 from pardesign.io.mjcf_checks import PlacementParameter, checked_options, refuse_doctype
 from pardesign.io.mjcf_parse import FileFrame, read_tree
@@ -273,7 +273,7 @@ def from_urdf(
         platform = f"{_sanitized(platform)}_frame"
     if name is None and path.stem == "robot":  # the convention's robots/<name>/robot.urdf: named after the folder
         name = f"{path.parent.name}_{path.name}"
-    return declare(path=path, data=data + spec["data"], fmt="urdf", arguments=arguments, joints=joints,
+    return declare(reader=from_urdf, path=path, data=data + spec["data"], fmt="urdf", arguments=arguments, joints=joints,
                    bodies=bodies, frames=frames, closures=closure_records, q_file=q_file, actuated=actuated,
                    platform=platform, kind=task, like=None, like_decl=None, like_design={}, parameters=parameters,
                    characteristic_length=characteristic_length, actuator_stiffness=actuator_stiffness,
