@@ -1,11 +1,22 @@
-"""The registry of declared mechanisms: one module per mechanism, one entry per name."""
+"""The registry of declared mechanisms: one module per mechanism, one entry per name; the
+mechanisms installed packages register (entry-point group ``pardesign.mechanisms``); and
+declarations in a user's Python file (``path/to/file.py:NAME``)."""
 
 from __future__ import annotations
 
-from typing import Callable
+import hashlib
+import importlib.util
+import sys
+import warnings
+from pathlib import Path
+from typing import Any, Callable
 
 from pardesign.model.declaration import MechanismDeclaration
-from pardesign.errors import UnknownMechanismError, did_you_mean
+from pardesign.errors import DeclarationError, UnknownMechanismError, did_you_mean
+
+ENTRY_POINT_GROUP = "pardesign.mechanisms"
+"""The entry-point group of installed packages' mechanisms: ``NAME = "package.module:Declaration"``
+(a declaration class, an instance, or a function returning one; its ``name`` is ``NAME``)."""
 
 
 def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
@@ -16,7 +27,78 @@ def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
     from pardesign.mechanisms.planar import FiveBar, Rpr3
     from pardesign.mechanisms.ups3s import Ups3s
 
-    return {cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr, Rpr3, FiveBar, Delta)}
+    built_in: dict[str, Callable[[], MechanismDeclaration]] = {
+        cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr, Rpr3, FiveBar, Delta)}
+    return built_in | {name: factory for name, factory in _plugins().items() if name not in built_in}
+
+
+def _plugins() -> dict[str, Callable[[], MechanismDeclaration]]:
+    """The mechanisms of installed packages (entry points), loaded when asked for."""
+    from importlib.metadata import entry_points
+
+    built_in = {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar", "delta"}
+    out: dict[str, Callable[[], MechanismDeclaration]] = {}
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        if ep.name in built_in or ep.name in out:
+            warnings.warn(f"entry point {ep.name} = {ep.value} ({ENTRY_POINT_GROUP}) is ignored: the name is taken", stacklevel=2)
+            continue
+        out[ep.name] = lambda ep=ep: _declaration_of(ep.load, f"entry point {ep.name} = {ep.value}", ep.name)
+    return out
+
+
+def _declaration_of(load: Callable[[], Any], where: str, name: str | None) -> MechanismDeclaration:
+    """The declaration ``load()`` gives (a class, an instance or a function returning one)."""
+    try:
+        obj = load()
+        if isinstance(obj, type) and issubclass(obj, MechanismDeclaration):
+            obj = obj()
+        elif callable(obj) and not isinstance(obj, MechanismDeclaration):
+            obj = obj()
+    except Exception as e:  # the user's code: its error, named, in one line
+        raise DeclarationError(f"{where}: loading it raised {type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}") from None
+    if not isinstance(obj, MechanismDeclaration):
+        raise DeclarationError(f"{where} is a {type(obj).__name__}, not a mechanism declaration (a MechanismDeclaration "
+                               "subclass or instance)")
+    if name is not None and obj.name != name:
+        raise DeclarationError(f"{where}: the declaration is named {obj.name!r}, not {name!r}")
+    return obj
+
+
+def is_declaration_file(text: str) -> bool:
+    """Whether a mechanism argument names a declaration in a Python file (``file.py:NAME``)."""
+    path, sep, attr = text.rpartition(":")
+    return bool(sep) and path.lower().endswith(".py") and bool(attr)
+
+
+def from_file(text: str) -> MechanismDeclaration:
+    """The declaration ``NAME`` of the Python file in ``path/to/file.py:NAME``: a
+    ``MechanismDeclaration`` subclass or instance (or a function returning one). The file
+    is imported as a module (it is the user's code), once per content."""
+    path_text, _, attr = text.rpartition(":")
+    path = Path(path_text)
+    if not path.is_file():
+        raise UnknownMechanismError(f"declaration file {path_text!r} does not exist (or is not a file)")
+    data = path.read_bytes()
+    module_name = f"pardesign_user_{path.stem}_{hashlib.sha256(data).hexdigest()[:12]}"  # an edited file is a new module
+    module = sys.modules.get(module_name)
+    if module is None:
+        spec = importlib.util.spec_from_file_location(module_name, path)
+        if spec is None or spec.loader is None:
+            raise UnknownMechanismError(f"{path_text}: not a Python file that can be imported")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[module_name] = module  # dataclasses look their module up while the file runs
+        try:
+            spec.loader.exec_module(module)
+        except Exception as e:  # the user's code: its error, named, in one line
+            del sys.modules[module_name]
+            raise DeclarationError(f"{path_text}: importing it raised {type(e).__name__}: "
+                                   f"{str(e).splitlines()[0] if str(e) else ''}") from None
+    declared = sorted(n for n, v in vars(module).items() if isinstance(v, type) and issubclass(v, MechanismDeclaration)
+                      and v is not MechanismDeclaration and v.__module__ == module_name)
+    if not hasattr(module, attr):
+        raise UnknownMechanismError(f"{path_text} has no {attr!r}{did_you_mean(attr, declared)}; declarations there: "
+                                    f"{', '.join(declared) or 'none'}")
+    return _declaration_of(lambda: getattr(module, attr), text, None)
 
 
 DEFAULT_MECHANISM = "ankle_uprs"
@@ -29,6 +111,8 @@ def names() -> list[str]:
 
 def get(name: str) -> MechanismDeclaration:
     """A fresh declaration of the named mechanism."""
+    if isinstance(name, str) and is_declaration_file(name):
+        return from_file(name)
     factories = _factories()
     if not isinstance(name, str):
         raise UnknownMechanismError(f"a mechanism name is a str, not {type(name).__name__} {name!r}; allowed: {', '.join(factories)}")

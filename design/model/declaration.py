@@ -29,7 +29,6 @@ else:
         return lambda cls: cls
 
 from pardesign.model import symbolic as sm
-from pardesign.model.kernel import GRAVITY
 from pardesign.model.tasks import KINDS, TaskKind, task_kind
 from pardesign.errors import DeclarationError, DesignParameterError, did_you_mean
 
@@ -319,6 +318,10 @@ class Builder:
             raise DeclarationError("the declaration names no platform frame")
         if not any(j.actuated for j in self.joints):
             raise DeclarationError("the declaration has no actuated joint")
+
+
+GRAVITY = (0.0, 0.0, -9.81)
+"""Gravity [m/s^2] in world axes unless a declaration says otherwise (Pinocchio's default ``model.gravity``)."""
 
 
 DECLARATION_FIELDS = ("name", "task", "expected_mobility")

@@ -4,7 +4,7 @@ Each quantity that both paths need is defined here once, so the two cannot drift
 the vee map, angular velocity from a rotation's derivative (the rules of each task kind
 are in ``pardesign.model.tasks``), the design-value dict of a twin, the homogenising scale of actuator rates, the
 actuator spring constants, the rank tolerance and null space, the feasibility reason
-codes and gravity, and the symbolic Cholesky solve of small SPD systems.
+codes, and the symbolic Cholesky solve of small SPD systems.
 """
 
 from __future__ import annotations
@@ -18,8 +18,6 @@ import numpy as np
 
 from pardesign.errors import DeclarationError
 
-GRAVITY = (0.0, 0.0, -9.81)
-"""Gravity [m/s^2] in world axes (Pinocchio's default ``model.gravity``)."""
 
 RANK_TOL = 1e-9
 """Relative tolerance of every rank decision (mobility, null spaces): a singular value

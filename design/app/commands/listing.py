@@ -14,15 +14,18 @@ from pardesign.io.documents import dumps
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("names", nargs="*", metavar="MECH", help="only these (registered names, or declarations in a Python "
+                   "file: path/to/file.py:NAME); default: every registered mechanism, installed packages' included")
     p.add_argument("--json", action="store_true", help="one JSON document")
     p.add_argument("--modes", action="store_true",
                    help="also the assembly mode of each mechanism's home (builds every model: about a second more)")
 
 
 def describe(name: str) -> dict[str, Any]:
-    """A registered mechanism as a JSON-ready dict."""
+    """A registered mechanism (or ``file.py:NAME``) as a JSON-ready dict."""
     decl = mechanisms.get(name)
     return {
+        "argument": name,
         "name": decl.name,
         "summary": decl.summary,
         "source": decl.source,
@@ -51,7 +54,7 @@ def home_mode(name: str) -> dict[str, Any]:
     from pardesign.kinematics.modes import reference_mode
     from pardesign.model.mechanism import Mechanism
 
-    decl = mechanisms.get(name)
+    decl = mechanisms.get(name)  # a name or file.py:NAME
     ref = reference_mode(Mechanism(decl, decl.resolve_design()))
     return {"signature": ref.text, "signs": ref.structure.describe()}
 
@@ -67,10 +70,10 @@ def _range_text(w: dict[str, Any]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    docs = [describe(n) for n in mechanisms.names()]
+    docs = [describe(n) for n in (args.names or mechanisms.names())]
     if args.modes:
         for d in docs:
-            d["home_assembly_mode"] = home_mode(d["name"])
+            d["home_assembly_mode"] = home_mode(d["argument"])
     if args.json:
         print(dumps(docs), end="")
         return 0
