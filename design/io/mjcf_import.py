@@ -48,6 +48,7 @@ from pardesign.errors import MechanismError, MechanismFileError
 from pardesign.io.file_model import TASK_KINDS, FileDeclaration, checked_actuated, declare
 from pardesign.io.mjcf_checks import MAX_MJCF_BYTES, PlacementParameter, check_equalities, check_structure, checked_options, \
     refuse_doctype, stored_workspace
+from pardesign.io.mjcf_mujoco import cross_check, refuse_dropped_elements
 from pardesign.io.mjcf_parse import parse_file, read_actuators, read_closures, read_frames, read_metadata, read_tree
 
 
@@ -112,6 +113,7 @@ def from_mjcf(
     if root.tag != "mujoco":
         raise MechanismFileError(f"{path}: the root element is <{root.tag}>, not <mujoco>: not an MJCF file")
     check_structure(root, path)
+    refuse_dropped_elements(root, path)
     meta = read_metadata(root)
     if like is None and task is None:  # a task named by the user replaces the file's borrowed one
         like = meta.get("like") or None
@@ -150,6 +152,9 @@ def from_mjcf(
     actuated = checked_actuated(actuated, joints, path, "the file has no actuators")
     frames = read_frames(model, names)
     closure_frames, closures = read_closures(points, welds, names, root, {f.name for f in frames})
+    gravity = read_gravity(root, path)
+    joints, bodies, all_frames, mujoco_notes = cross_check(path, joints, bodies, frames + closure_frames, closures, q_file, gravity)
+    frames, closure_frames = all_frames[: len(frames)], all_frames[len(frames):]
     if platform not in {f.name for f in frames}:
         raise MechanismFileError(f"platform site {platform!r} is not in {path.name}; sites: "
                                  f"{', '.join(f.name for f in frames) or 'none'}")
@@ -159,8 +164,8 @@ def from_mjcf(
                    frames=frames + closure_frames, closures=closures, q_file=q_file, actuated=actuated, platform=platform,
                    kind=kind, like=like, like_decl=like_decl, like_design=like_design, parameters=parameters,
                    characteristic_length=characteristic_length, actuator_stiffness=actuator_stiffness,
-                   workspace=workspace, stored_box=stored, name=name, gravity=read_gravity(root, path), plane=plane,
-                   task_frame=task_frame, home_q=home_q)
+                   workspace=workspace, stored_box=stored, name=name, gravity=gravity, plane=plane,
+                   task_frame=task_frame, home_q=home_q, notes=mujoco_notes)
 
 
 def is_mjcf_path(text: str) -> bool:

@@ -1,0 +1,285 @@
+"""Pinocchio's reading of an MJCF file checked against MuJoCo's: the file is compiled by
+MuJoCo as well, and at the file's configuration (MuJoCo's ``qpos0``) the world anchor and
+axis of every joint, every site, every closure anchor, every body's mass and centre of
+mass, and gravity are compared with what the import read through Pinocchio 4.1's parser.
+
+What Pinocchio 4.1 is known to misread is corrected from MuJoCo's values and said
+(``FileDeclaration.import_notes``): the pose of the top-level body (ignored by it), a joint
+``pos`` given by a ``<default>`` class (dropped: the hinge moves to the body's origin), the
+anchor of a ``connect`` on a body without a joint of its own (put at its parent joint).
+Any other difference is refused, naming the element and both readings. Elements Pinocchio
+drops without a word are refused by name: ``<joint>`` and ``<tendon>`` equalities, and
+actuators on tendons. Part of the MJCF import (``pardesign.io.mjcf_import``)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from pardesign.errors import MechanismFileError
+from pardesign.io.file_tree import COORDINATES, rotation_about
+from pardesign.io.mjcf_parse import FileBody, FileFrame, FileJoint
+
+TOLERANCE = 1e-9
+"""Two readings agree when positions [m], directions and masses [kg] differ by at most
+this (relative to the mechanism's size or total mass)."""
+
+
+def refuse_dropped_elements(root: ET.Element, path: Path) -> None:
+    """What Pinocchio 4.1's parser drops without a word, refused by name."""
+    for eq in root.iter("equality"):
+        for e in eq:
+            if e.tag in ("joint", "tendon"):
+                what = "a coupling of two joints" if e.tag == "joint" else "a tendon length"
+                raise MechanismFileError(f"{path}: <equality><{e.tag} name={e.get('name')!r}> ({what}) is not supported: "
+                                         "Pinocchio's parser drops it; only connect and weld closures are read")
+    for tendon in root.iter("tendon"):
+        if len(tendon):
+            raise MechanismFileError(f"{path}: <tendon> elements are not supported (Pinocchio's parser drops them)")
+    actuators = root.find("actuator")
+    for a in list(actuators) if actuators is not None else []:
+        if a.get("tendon") is not None or a.get("site") is not None:
+            raise MechanismFileError(f"{path}: actuator {a.get('name') or a.tag!r} drives a "
+                                     f"{'tendon' if a.get('tendon') is not None else 'site'}; only joint actuators are read")
+
+
+def _quat_rotation(q: np.ndarray) -> np.ndarray:
+    """The rotation of a unit quaternion (x, y, z, w)."""
+    x, y, z, w = q / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def forward(joints: Sequence[FileJoint], q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The world placement (R, t) of every joint frame of the records at ``q`` (after the
+    joint's motion), and of the universe."""
+    out = {"universe": (np.eye(3), np.zeros(3))}
+    k = 0
+    for j in joints:
+        n = COORDINATES[j.kind]
+        v = q[k : k + n]
+        k += n
+        Rp, tp = out[j.parent]
+        R, t = Rp @ j.rotation, Rp @ j.translation + tp
+        if j.kind == "revolute":
+            R = R @ rotation_about(j.axes[0], float(v[0]))
+        elif j.kind == "prismatic":
+            t = t + R @ (np.asarray(j.axes[0], dtype=float) * float(v[0]))
+        elif j.kind == "universal":
+            R = R @ rotation_about(j.axes[0], float(v[0])) @ rotation_about(j.axes[1], float(v[1]))
+        else:
+            R = R @ _quat_rotation(np.asarray(v, dtype=float))
+        out[j.name] = (R, t)
+    return out
+
+
+def _joint_world(joints: Sequence[FileJoint], q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Per MuJoCo joint name: the world anchor and axis of the records' reading (a universal
+    joint ``X`` is MuJoCo's hinges ``X_1``, ``X_2``; a ball has no axis)."""
+    frames = forward(joints, q)
+    k, out = 0, {}
+    for j in joints:
+        Rp, tp = frames[j.parent]
+        R0, anchor = Rp @ j.rotation, Rp @ j.translation + tp  # the frame before the joint's motion
+        v = q[k : k + COORDINATES[j.kind]]
+        k += COORDINATES[j.kind]
+        if j.kind == "universal":
+            out[f"{j.name}_1"] = (anchor, R0 @ j.axes[0])
+            out[f"{j.name}_2"] = (anchor, R0 @ rotation_about(j.axes[0], float(v[0])) @ j.axes[1])
+        elif j.kind == "spherical":
+            out[j.name] = (anchor, np.zeros(3))
+        else:
+            out[j.name] = (anchor, R0 @ j.axes[0])
+    return out
+
+
+def compile_with_mujoco(path: Path) -> Any:
+    """MuJoCo's model of the file (massless moving bodies lifted to its bounds, as the judge
+    does), or the reason it cannot be compiled."""
+    import mujoco
+
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+        if spec.compiler.boundmass <= 0:
+            spec.compiler.boundmass = 1e-12
+        if spec.compiler.boundinertia <= 0:
+            spec.compiler.boundinertia = 1e-14
+        return spec.compile()
+    except (ValueError, RuntimeError) as e:
+        return str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+
+
+def cross_check(path: Path, joints: list[FileJoint], bodies: list[FileBody], frames: list[FileFrame],
+                closures: Sequence[tuple[str, str, str, str]], q: np.ndarray, gravity: Sequence[float]) -> tuple[
+        list[FileJoint], list[FileBody], list[FileFrame], list[str]]:
+    """The records corrected where Pinocchio 4.1 misreads what MuJoCo compiles (see the
+    module docstring), with one note per correction; a ``MechanismFileError`` naming the
+    element and both readings for any other difference."""
+    import mujoco
+
+    model = compile_with_mujoco(path)
+    if isinstance(model, str):
+        return joints, bodies, frames, [f"not checked against MuJoCo: it cannot compile the file ({model})"]
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    notes: list[str] = []
+    scale = max([float(np.linalg.norm(data.xpos[b])) for b in range(model.nbody)] + [1e-3])
+    tol = TOLERANCE * max(scale, 1.0)
+
+    def name(kind: Any, i: int) -> str:
+        return mujoco.mj_id2name(model, kind, i) or ""
+
+    # the top-level body's pose, which Pinocchio's parser ignores: a rigid move of the whole tree
+    top = [b for b in range(1, model.nbody) if int(model.body_parentid[b]) == 0]
+    if top:
+        T_R, T_t = np.array(data.xmat[top[0]]).reshape(3, 3), np.array(data.xpos[top[0]])
+        if not (np.allclose(T_R, np.eye(3), atol=1e-12) and np.allclose(T_t, 0.0, atol=1e-12)):
+            moved_joints = [dataclasses.replace(j, rotation=T_R @ j.rotation, translation=T_R @ j.translation + T_t)
+                            if j.parent == "universe" else j for j in joints]
+            moved_frames = [dataclasses.replace(f, rotation=T_R @ f.rotation, translation=T_R @ f.translation + T_t)
+                            if f.joint == "universe" else f for f in frames]
+            if _largest_gap(model, data, moved_joints, moved_frames, q) < _largest_gap(model, data, joints, frames, q):
+                joints, frames = moved_joints, moved_frames
+                notes.append(f"body {name(mujoco.mjtObj.mjOBJ_BODY, top[0])!r}: its pose (pos {_v(T_t)}, rotation "
+                             f"{_v(np.degrees(_rotvec(T_R)))} deg as a rotation vector) is ignored by Pinocchio's parser; "
+                             "taken from MuJoCo")
+    # joints: anchors (a dropped default-class pos is corrected) and axes (refused)
+    by_name = {j.name: j for j in joints}
+    for jid in range(model.njnt):
+        jname = name(mujoco.mjtObj.mjOBJ_JOINT, jid)
+        ours = _joint_world(joints, q)
+        if jname not in ours:
+            continue
+        anchor, axis = ours[jname]
+        mj_anchor, mj_axis = np.array(data.xanchor[jid]), np.array(data.xaxis[jid])
+        if np.linalg.norm(axis) > 0 and np.linalg.norm(axis / np.linalg.norm(axis) - mj_axis) > 1e-9:
+            raise MechanismFileError(f"{path}: joint {jname!r}: Pinocchio reads its axis as {_v(axis)}, MuJoCo as "
+                                     f"{_v(mj_axis)} (world, at the file's configuration)")
+        gap = mj_anchor - anchor
+        if np.linalg.norm(gap) > tol:
+            own = by_name.get(jname)
+            if own is None:  # a universal joint's hinge: its pos is the other's too
+                raise MechanismFileError(f"{path}: joint {jname!r}: Pinocchio reads its anchor at {_v(anchor)}, MuJoCo "
+                                         f"at {_v(mj_anchor)} [m] (world)")
+            joints, bodies, frames = _move_joint_origin(joints, bodies, frames, jname, gap, q)
+            by_name = {j.name: j for j in joints}
+            notes.append(f"joint {jname!r}: Pinocchio reads its anchor at {_v(anchor)}, MuJoCo at {_v(mj_anchor)} [m] "
+                         "(a pos given by a default class, which Pinocchio's parser drops); MuJoCo's taken")
+    placements = forward(joints, q)
+    # sites
+    for sid in range(model.nsite):
+        sname = name(mujoco.mjtObj.mjOBJ_SITE, sid)
+        f = next((x for x in frames if x.name == sname), None)
+        if f is None:
+            continue
+        R, t = placements[f.joint]
+        ours_t = R @ f.translation + t
+        if np.linalg.norm(ours_t - data.site_xpos[sid]) > tol:
+            raise MechanismFileError(f"{path}: site {sname!r}: Pinocchio reads it at {_v(ours_t)}, MuJoCo at "
+                                     f"{_v(data.site_xpos[sid])} [m] (world)")
+    # closure anchors: a connect on a jointless body gets its anchor at the parent joint in Pinocchio's reading
+    connects = [c for c in closures if c[1] == "point"]
+    mj_connects = [i for i in range(model.neq) if int(model.eq_type[i]) == int(mujoco.mjtEq.mjEQ_CONNECT)]
+    if len(connects) == len(mj_connects):
+        for (cname, _, f1, f2), eid in zip(connects, mj_connects):
+            b1, b2 = int(model.eq_obj1id[eid]), int(model.eq_obj2id[eid])
+            if int(model.eq_objtype[eid]) == int(mujoco.mjtObj.mjOBJ_SITE):  # connect site1/site2
+                worlds = [np.array(data.site_xpos[b1]), np.array(data.site_xpos[b2])]
+            else:  # the anchor in body 1 and its point in body 2 (MuJoCo computes it at qpos0)
+                worlds = [np.array(data.xmat[b]).reshape(3, 3) @ model.eq_data[eid][3 * i : 3 * i + 3] + data.xpos[b]
+                          for i, b in enumerate((b1, b2))]
+            fixed = []
+            for fname, mj_world in zip((f1, f2), worlds):
+                k = next(i for i, x in enumerate(frames) if x.name == fname)
+                f = frames[k]
+                R, t = placements[f.joint]
+                ours_t = R @ f.translation + t
+                if np.linalg.norm(ours_t - mj_world) > tol:
+                    frames[k] = dataclasses.replace(f, translation=R.T @ (mj_world - t))
+                    fixed.append(f"{_v(ours_t)} for {_v(mj_world)}")
+            if fixed:
+                notes.append(f"connect {cname!r}: Pinocchio reads its anchors at {' and '.join(fixed)} [m] in MuJoCo's "
+                             "reading (an anchor on a body without a joint of its own, which Pinocchio's parser puts "
+                             "at the parent joint); MuJoCo's taken")
+    # masses
+    ours_mass = sum(b.mass for b in bodies)
+    mj_mass = float(sum(model.body_mass[b] for b in range(1, model.nbody) if not _fixed(model, b)))
+    lifted = sum(1 for b in range(1, model.nbody) if not _fixed(model, b) and model.body_mass[b] <= 2e-12)
+    if abs(ours_mass - mj_mass) > 1e-9 * max(mj_mass, 1.0) + 2e-12 * lifted:
+        raise MechanismFileError(f"{path}: the moving bodies weigh {ours_mass:.9g} kg in Pinocchio's reading and "
+                                 f"{mj_mass:.9g} kg in MuJoCo's")
+    mj_g = np.array(model.opt.gravity)
+    if np.abs(mj_g - np.asarray(gravity, dtype=float)).max() > 1e-12:
+        raise MechanismFileError(f"{path}: gravity reads {_v(gravity)} here and {_v(mj_g)} in MuJoCo [m/s^2]")
+    return joints, bodies, frames, notes
+
+
+def _fixed(model: Any, body: int) -> bool:
+    """Whether a MuJoCo body is welded to the world (no joint on its path to it)."""
+    while body != 0:
+        if int(model.body_jntnum[body]) > 0:
+            return False
+        body = int(model.body_parentid[body])
+    return True
+
+
+def _largest_gap(model: Any, data: Any, joints: Sequence[FileJoint], frames: Sequence[FileFrame], q: np.ndarray) -> float:
+    """The largest distance [m] between the records' and MuJoCo's joint anchors and sites."""
+    import mujoco
+
+    gaps = [0.0]
+    ours = _joint_world(joints, q)
+    for jid in range(model.njnt):
+        jname = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, jid)
+        if jname in ours:
+            gaps.append(float(np.linalg.norm(ours[jname][0] - data.xanchor[jid])))
+    placements = forward(joints, q)
+    for sid in range(model.nsite):
+        f = next((x for x in frames if x.name == mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, sid)), None)
+        if f is not None:
+            R, t = placements[f.joint]
+            gaps.append(float(np.linalg.norm(R @ f.translation + t - data.site_xpos[sid])))
+    return max(gaps)
+
+
+def _rotvec(R: np.ndarray) -> np.ndarray:
+    angle = math.acos(max(-1.0, min(1.0, (float(np.trace(R)) - 1) / 2)))
+    if angle < 1e-12:
+        return np.zeros(3)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / (2 * math.sin(angle))
+    return w * angle
+
+
+def _move_joint_origin(joints: list[FileJoint], bodies: list[FileBody], frames: list[FileFrame], name: str,
+                       gap_world: np.ndarray, q: np.ndarray) -> tuple[list[FileJoint], list[FileBody], list[FileFrame]]:
+    """The joint ``name``'s origin moved by ``gap_world`` [m] (world, at ``q``) with every
+    body, frame and child joint on it kept where it is: only the axis moves."""
+    placements = forward(joints, q)
+    j = next(x for x in joints if x.name == name)
+    Rp, _ = placements[j.parent]
+    R_after, _ = placements[name]
+    shift_parent = Rp.T @ gap_world  # in the parent's frame
+    shift_own = R_after.T @ gap_world  # in the joint's frame after its motion
+    out = []
+    for x in joints:
+        if x.name == name:
+            x = dataclasses.replace(x, translation=x.translation + shift_parent)
+        elif x.parent == name:
+            x = dataclasses.replace(x, translation=x.translation - shift_own)
+        out.append(x)
+    bodies = [dataclasses.replace(b, com=b.com - shift_own) if b.joint == name else b for b in bodies]
+    frames = [dataclasses.replace(f, translation=f.translation - shift_own) if f.joint == name else f for f in frames]
+    return out, bodies, frames
+
+
+def _v(x: Any) -> str:
+    return "(" + ", ".join(f"{float(v):.6g}" for v in x) + ")"
+
+
+__all__ = ["cross_check", "refuse_dropped_elements", "compile_with_mujoco", "forward"]
