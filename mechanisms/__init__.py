@@ -42,16 +42,22 @@ def _plugins() -> dict[str, Callable[[], MechanismDeclaration]]:
         if ep.name in built_in or ep.name in out:
             warnings.warn(f"entry point {ep.name} = {ep.value} ({ENTRY_POINT_GROUP}) is ignored: the name is taken", stacklevel=2)
             continue
-        out[ep.name] = lambda ep=ep: _declaration_of(ep.load, f"entry point {ep.name} = {ep.value}", ep.name)
+        out[ep.name] = _entry_point_factory(ep)
     return out
+
+
+def _entry_point_factory(ep: Any) -> Callable[[], MechanismDeclaration]:
+    def factory() -> MechanismDeclaration:
+        return _declaration_of(ep.load, f"entry point {ep.name} = {ep.value}", ep.name)
+    return factory
 
 
 def _declaration_of(load: Callable[[], Any], where: str, name: str | None) -> MechanismDeclaration:
     """The declaration ``load()`` gives (a class, an instance or a function returning one)."""
     try:
-        obj = load()
+        obj: Any = load()
         if isinstance(obj, type) and issubclass(obj, MechanismDeclaration):
-            obj = obj()
+            obj = obj()  # type: ignore[call-arg]  # a concrete declaration's fields all have defaults
         elif callable(obj) and not isinstance(obj, MechanismDeclaration):
             obj = obj()
     except Exception as e:  # the user's code: its error, named, in one line

@@ -23,7 +23,8 @@ from pardesign.model import symbolic as sm
 from pardesign.model.declaration import Builder
 from pardesign.errors import DesignParameterError
 from pardesign.mechanisms.ankle_uprs import AnkleUprs
-from pardesign.model.kernel import GRAVITY, angular_jacobian
+from pardesign.model.declaration import GRAVITY
+from pardesign.model.kernel import angular_jacobian
 
 
 

@@ -458,8 +458,9 @@ def test_an_exported_box_is_the_box_the_file_reads_back_with(tmp_path):
     (r'(<body name="A1"[^>]*?) pos="[^"]*"', r'\1 pos="-0.1 0"', "holds 2 numbers; it takes 3"),
     (r'(<body name="A1"[^>]*?) pos="[^"]*"', r'\1 pos="-0.1 0 0 7 8"', "holds 5 numbers; it takes 3"),
     (r'(<joint name="A1"[^>]*?) axis="[^"]*"', r'\1 axis="0 0 0"', "has zero length"),
-    (r'mass="[^"]*"', 'mass="-0.78"', "a mass is not negative"),
-    (r'mass="[^"]*"', 'mass="1e308"', "at most 1e+09"),
+    (r'(?<!bound)mass="[^"]*"', 'mass="-0.78"', "a mass is not negative"),
+    (r'(?<!bound)mass="[^"]*"', 'mass="1e308"', "at most 1e+09"),
+    (r'boundmass="[^"]*"', 'boundmass="-1e-12"', "a mass is not negative"),
     (r'(fullinertia|diaginertia)="[^"]*"', 'fullinertia="-1 -1 -1 0 0 0"', "is not an inertia"),
 ])
 def test_mjcf_values_pinocchio_would_misread_are_refused(tmp_path, pattern, replacement, fragment):

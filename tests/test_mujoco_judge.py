@@ -85,7 +85,7 @@ def test_mujoco_inverse_dynamics_gives_the_same_actuator_forces(results, case):
     assert r.id_velocity_residual < 1e-12
 
 
-def test_the_export_stays_exact_and_the_bounds_live_in_the_loaded_model(tmp_path):
+def test_the_export_keeps_the_models_masses_with_mujocos_bounds_beside_them(tmp_path):
     import mujoco
 
     from pardesign import mechanisms
@@ -96,7 +96,9 @@ def test_the_export_stays_exact_and_the_bounds_live_in_the_loaded_model(tmp_path
     q = closure.assemble(mech).q
     model = mujoco_judge.load_model(mech, q, tmp_path / "ankle.xml", 5e-4)
     text = (tmp_path / "ankle.xml").read_text()
-    assert "boundmass" not in text and 'mass="0"' in text
+    # the model's masses as they are (massless links at 0, listed), MuJoCo's lower bounds in <compiler>
+    assert 'mass="0"' in text and f'boundmass="{mujoco_judge.BOUND_MASS!r}"' in text
+    assert "R_fork" in text.split('name="pardesign.massless" data="')[1].split('"')[0].split(",")
     for name in ("R_fork", "U_bottom"):  # the massless links
         b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
         assert model.body_mass[b] == mujoco_judge.BOUND_MASS

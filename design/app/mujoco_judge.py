@@ -31,9 +31,9 @@ and ``a`` re-indexed, with no conversion.
 
 Masses. The export writes massless links (e.g. the ankle's fork revolute and lower
 universal joint) with mass 0 and ``diaginertia="0 0 0"``; MuJoCo refuses moving bodies
-without mass, so the *loaded* spec (not the file, which Pinocchio's parser also reads
-and must stay exact) gets ``compiler.boundmass = BOUND_MASS`` (1e-12 kg) and
-``boundinertia = BOUND_INERTIA`` (1e-14 kg m^2). Negligible: their weight, 1e-11 N,
+without mass, so the file's ``<compiler>`` carries ``boundmass = BOUND_MASS`` (1e-12 kg)
+and ``boundinertia = BOUND_INERTIA`` (1e-14 kg m^2) (and the loaded spec gets them again,
+for a file written before). Negligible: their weight, 1e-11 N,
 dominates what they add (their accelerations here are below 10 m/s^2 and 30 rad/s^2),
 about 1e-11 of the ankle slider's 1.26 N and, through the 3.5 cm lever, of the ankle
 motor's 0.016 N m peak; the inverse-dynamics comparison measures 1.4e-11 (2e-13 with

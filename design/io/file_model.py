@@ -547,20 +547,21 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
         kind = "point" if mobility == 2 else "planar"
         notes.append(f"task: {kind} (the file names none; the mechanism is planar with mobility {mobility})")
     if like_decl is None and kind in ("point", "planar") and plane is None and task_frame is None and normal is not None:
-        found = file_tree.plane_of_normal(R_world.T @ normal)
-        if found is None:
+        plane_found = file_tree.plane_of_normal(R_world.T @ normal)
+        if plane_found is None:
             raise MechanismFileError(f"{path.name} is planar with its joint axes along ({vec_text(normal)}), not along a "
                                      "world axis; give a task frame fixed to the base whose z is that normal (--task-frame)")
-        if found != "xy":
-            plane = found
-            R_world = R_world @ file_tree.plane_rotation(found)
-            notes.append(f"plane: {found} (found from the joint axes)")
+        if plane_found != "xy":
+            plane = plane_found
+            R_world = R_world @ file_tree.plane_rotation(plane_found)
+            notes.append(f"plane: {plane_found} (found from the joint axes)")
     task = like_decl.task if like_decl is not None else _planar_task(
         str(kind), platform, plane, mobility if mobility in (2, 3) else 3) if kind in ("point", "planar") else task_space(str(kind), platform)
     g = R_world.T @ np.asarray(gravity, dtype=float)
     decl = dataclasses.replace(
         decl, world_rotation=tuple(tuple(float(v) for v in row) for row in R_world),
-        world_origin=tuple(float(v) for v in o_world), gravity=tuple(float(v) for v in g), task=task,
+        world_origin=(float(o_world[0]), float(o_world[1]), float(o_world[2])),
+        gravity=(float(g[0]), float(g[1]), float(g[2])), task=task,
         file_q=closed, file_closure_residual=float(np.abs(residual).max()) if residual.size else 0.0,
         expected_mobility=mobility, import_notes=tuple(notes))
     pm = Mechanism(decl).model

@@ -38,10 +38,10 @@ class PlacementParameter:
 
 
 NUMERIC_ATTRIBUTES = {"pos", "quat", "axis", "euler", "axisangle", "xyaxes", "zaxis", "range", "ref", "mass",
-                      "diaginertia", "fullinertia", "anchor", "relpose", "size", "fromto"}
+                      "diaginertia", "fullinertia", "anchor", "relpose", "size", "fromto", "boundmass", "boundinertia"}
 """MJCF attributes that hold numbers: checked finite before Pinocchio's parser reads them."""
 VALUE_COUNTS = {"pos": 3, "quat": 4, "axis": 3, "euler": 3, "axisangle": 4, "xyaxes": 6, "zaxis": 3, "range": 2, "ref": 1,
-                "mass": 1, "diaginertia": 3, "fullinertia": 6, "anchor": 3, "relpose": 7, "fromto": 6}
+                "mass": 1, "boundmass": 1, "boundinertia": 1, "diaginertia": 3, "fullinertia": 6, "anchor": 3, "relpose": 7, "fromto": 6}
 """How many numbers each attribute holds: Pinocchio 4.1 reads a short one past its end
 (``pos="-0.1 0"`` gave z = 2e243) and drops the extra ones of a long one."""
 NON_ZERO_VECTORS = ("axis", "quat", "zaxis")
@@ -122,9 +122,10 @@ def check_structure(root: ET.Element, path: Path) -> None:
                 raise MechanismFileError(f"{where} holds {len(values)} numbers; it takes {expected}")
             if attr in NON_ZERO_VECTORS and math.sqrt(sum(v * v for v in values)) < 1e-12:
                 raise MechanismFileError(f"{where} has zero length: it gives no direction")
-            if attr == "mass" and values[0] < 0:
+            if attr in ("mass", "boundmass", "boundinertia") and values[0] < 0:
                 raise MechanismFileError(f"{where}: a mass is not negative [kg]")
-            if attr in ("mass", "diaginertia", "fullinertia") and max(abs(v) for v in values) > MAX_MASS_OR_INERTIA:
+            if attr in ("mass", "diaginertia", "fullinertia", "boundmass", "boundinertia") and \
+                    max(abs(v) for v in values) > MAX_MASS_OR_INERTIA:
                 raise MechanismFileError(f"{where}: at most {MAX_MASS_OR_INERTIA:g} [kg or kg m^2] (beyond, the dynamics overflow)")
             if attr in ("diaginertia", "fullinertia") and not _inertia_is_physical(values):
                 raise MechanismFileError(f"{where} is not an inertia: its matrix must be positive semi-definite and "

@@ -169,7 +169,7 @@ def arc_compliance(radius: float, angle: float, section: Section, material: Mate
         [1 - c, s * s / 2, (a - s * c) / 2],
     ])
     D = _D(section, material)
-    C = sum(G[k, l] * coeffs[k].T @ D @ coeffs[l] for k in range(3) for l in range(3))
+    C: np.ndarray = sum((G[k, l] * coeffs[k].T @ D @ coeffs[l] for k in range(3) for l in range(3)), np.zeros((6, 6)))
     return radius * (C + C.T) / 2
 
 

@@ -44,7 +44,8 @@ def physical_rows(mech: Mechanism, poses: Sequence[Sequence[float] | np.ndarray]
 
 
 def _stiffness(rows: np.ndarray, k) -> cp.Expression:
-    return sum(k[i] * np.outer(rows[i], rows[i]) for i in range(rows.shape[0]))
+    total: cp.Expression = sum(k[i] * np.outer(rows[i], rows[i]) for i in range(rows.shape[0]))  # type: ignore[assignment]
+    return total
 
 
 def _basis(rows: np.ndarray) -> np.ndarray:
