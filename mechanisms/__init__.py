@@ -4,6 +4,8 @@ declarations in a user's Python file (``path/to/file.py:NAME``)."""
 
 from __future__ import annotations
 
+import copyreg
+import dataclasses
 import hashlib
 import importlib.util
 import sys
@@ -70,6 +72,23 @@ def _declaration_of(load: Callable[[], Any], where: str, name: str | None) -> Me
     return obj
 
 
+def _reducer(text: str) -> Callable[[MechanismDeclaration], tuple]:
+    def reduce(decl: MechanismDeclaration) -> tuple:
+        fields = {f.name: getattr(decl, f.name) for f in dataclasses.fields(decl) if f.init}
+        return (_from_file_again, (text, type(decl).__name__, fields))
+    return reduce
+
+
+def _from_file_again(text: str, cls_name: str, fields: dict[str, Any]) -> MechanismDeclaration:
+    """Unpickling a declaration of a user's file: the file imported again, the class's value
+    rebuilt with the same fields."""
+    path_text, _, _ = text.rpartition(":")
+    from_file(text)  # imports the module (once per content)
+    module = next(m for n, m in sys.modules.items() if n.startswith("pardesign_user_") and getattr(m, "__file__", None)
+                  and Path(m.__file__).resolve() == Path(path_text).resolve() and hasattr(m, cls_name))
+    return getattr(module, cls_name)(**fields)
+
+
 def is_declaration_file(text: str) -> bool:
     """Whether a mechanism argument names a declaration in a Python file (``file.py:NAME``)."""
     path, sep, attr = text.rpartition(":")
@@ -101,6 +120,8 @@ def from_file(text: str) -> MechanismDeclaration:
                                    f"{str(e).splitlines()[0] if str(e) else ''}") from None
     declared = sorted(n for n, v in vars(module).items() if isinstance(v, type) and issubclass(v, MechanismDeclaration)
                       and v is not MechanismDeclaration and v.__module__ == module_name)
+    for cls_name in declared:  # a copy for a worker process imports the file again there (its module is not importable)
+        copyreg.pickle(getattr(module, cls_name), _reducer(text))
     if not hasattr(module, attr):
         raise UnknownMechanismError(f"{path_text} has no {attr!r}{did_you_mean(attr, declared)}; declarations there: "
                                     f"{', '.join(declared) or 'none'}")

@@ -151,3 +151,10 @@ def test_gravity_is_the_files(tmp_path):
     assert np.allclose(torques[1], torques[0] * 1.62 / 9.81, rtol=1e-12, atol=1e-15)
     done = run_main("analyze", str(earth_path), "--task", "point", "--json")
     assert done.returncode == 0 and json.loads(done.stdout)["mobility"] == 2
+
+
+def test_a_workspace_box_out_of_bounds_is_refused(tmp_path):
+    path = tmp_path / "five.xml"
+    path.write_text(five_bar())
+    with pytest.raises(MechanismFileError, match=r"inside \+-1000"):
+        from_mjcf(path, task="point", workspace=[(-1e300, 1e300), (0.0, 1.0)])

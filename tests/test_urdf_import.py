@@ -370,6 +370,8 @@ def test_the_three_loop_linkage_reads_as_the_file_means(tmp_path):
     done = run_main("check", str(DELTA))
     assert done.returncode == 0, done.stdout
     assert "closedloop3_B is made fixed" in done.stdout
+    drawn = run_main("show", str(DELTA), "--out", str(tmp_path / "delta.png"))  # its base link is a frame of the base
+    assert drawn.returncode == 0, drawn.stderr
 
 
 # ---- bad input: one line naming the element ---------------------------------------------

@@ -121,3 +121,21 @@ def test_optimize_and_sweep_take_the_runs_workspace_and_characteristic_length(tm
     bad = run_main("sweep", "fivebar", "--vary", "l2=0.25:0.4:2", "--index", "gci", "--workspace", "x=0.1:0.05",
                    "--out", str(tmp_path / "s.zarr"))
     assert bad.returncode == 2 and "LO < HI" in bad.stderr
+
+
+def test_a_users_declaration_reaches_a_worker_process(tmp_path):
+    """A sweep's worker unpickles the declaration in a fresh interpreter, where the user's file
+    is no importable module: the copy imports the file again and keeps the variant's fields."""
+    import dataclasses
+    import pickle
+    import subprocess
+
+    path = tmp_path / "mine.py"
+    path.write_text(DECLARATION)
+    decl = dataclasses.replace(pardesign.load(f"{path}:LongFiveBar"), characteristic_length=0.25)
+    code = ("import pickle, sys\n"
+            "d = pickle.loads(sys.stdin.buffer.read())\n"
+            "print(d.name, d.parameters[2].default, d.characteristic_length, type(d).__name__)\n")
+    done = subprocess.run([sys.executable, "-c", code], input=pickle.dumps(decl), capture_output=True, timeout=120)
+    assert done.returncode == 0, done.stderr.decode()
+    assert done.stdout.decode().split() == ["long_fivebar", "0.4", "0.25", "LongFiveBar"]

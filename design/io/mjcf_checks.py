@@ -85,8 +85,9 @@ def checked_options(actuated: Any, parameters: Any, characteristic_length: Any, 
             lo, hi = (float(v) for v in item)
         except (TypeError, ValueError):
             raise MechanismFileError(f"workspace range {item!r} must be (low, high)") from None
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise MechanismFileError(f"workspace range {item!r} must be finite with low < high")
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and max(abs(lo), abs(hi)) <= MAX_WORKSPACE):
+            raise MechanismFileError(f"workspace range {item!r} must be finite with low < high, inside +-{MAX_WORKSPACE:g} "
+                                     "[m or rad]")
         boxes.append((lo, hi))
     return actuated, parameters, characteristic_length, tuple(float(k) for k in actuator_stiffness), tuple(boxes)
 
@@ -137,6 +138,9 @@ def check_structure(root: ET.Element, path: Path) -> None:
                                  "one top-level body (Pinocchio 4.1's parser reads only the first tree)")
 
 
+MAX_WORKSPACE = 1e3
+"""Largest magnitude of a workspace bound [m or rad] a file or an import option gives (a box
+of +-1e300 would overflow the grid's cell volumes)."""
 MAX_MASS_OR_INERTIA = 1e9
 """Largest mass [kg] or inertia entry [kg m^2] read from a file."""
 
@@ -175,8 +179,9 @@ def stored_workspace(meta: dict[str, str], path: Path) -> tuple[tuple[float, flo
     except (json.JSONDecodeError, TypeError, ValueError):
         raise MechanismFileError(f"{path}: metadata pardesign.workspace is not a list of (low, high) pairs") from None
     for lo, hi in pairs:
-        if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo and math.isfinite(hi - lo)):
-            raise MechanismFileError(f"{path}: metadata pardesign.workspace range [{lo:g}, {hi:g}] must be finite with high > low")
+        if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo and max(abs(lo), abs(hi)) <= MAX_WORKSPACE):
+            raise MechanismFileError(f"{path}: metadata pardesign.workspace range [{lo:g}, {hi:g}] must be finite with high > low, "
+                                     f"inside +-{MAX_WORKSPACE:g} [m or rad]")
     return pairs
 
 

@@ -128,6 +128,8 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
     frame_points, all_frames = [], []
     for f in record.frames:
         fp = pm.data.oMf[pm.frame_ids[f.name]].translation.copy()
+        if f.joint not in display:  # a frame of the base (an imported file's base link): a point, no link
+            continue
         all_frames.append(fp)
         ax.plot(*P(np.vstack([display[f.joint], fp])).T, color="tab:blue", lw=2.2)
         if f.name in closure_frames and f.name != record.platform_frame:
@@ -174,8 +176,10 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
     if planar:
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
+        # an imported file's plane: the model's x, y are the file's axes the task names (y, z for its y-z plane)
+        names = mech.task.names if mech.task.kind in ("point", "planar") else ("x", "y")
+        ax.set_xlabel(f"{names[0]} [m]")
+        ax.set_ylabel(f"{names[1]} [m]")
     else:
         ax.set_zlim(centre[2] - half, centre[2] + half)
         ax.set_box_aspect((1, 1, 1))
@@ -193,5 +197,6 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
                 for k in sorted(cut_kinds) if k in CUT_MARKERS]
     handles.append(plt.Line2D([], [], color="r", lw=2.5, label="platform frame x, y" + ("" if planar else ", z (r, g, b)")))
     ax.legend(handles=handles, loc="upper left", fontsize=8)
-    ax.set_title((title or mech.name) + (" (top view)" if planar else ""), fontsize=10)
+    in_plane = mech.task.kind in ("point", "planar") and tuple(mech.task.names[:2]) != ("x", "y")
+    ax.set_title((title or mech.name) + ((" (in its plane)" if in_plane else " (top view)") if planar else ""), fontsize=10)
     return save_figure(fig, path)
