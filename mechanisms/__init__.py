@@ -85,7 +85,7 @@ def _from_file_again(text: str, cls_name: str, fields: dict[str, Any]) -> Mechan
     path_text, _, _ = text.rpartition(":")
     from_file(text)  # imports the module (once per content)
     module = next(m for n, m in sys.modules.items() if n.startswith("pardesign_user_") and getattr(m, "__file__", None)
-                  and Path(m.__file__).resolve() == Path(path_text).resolve() and hasattr(m, cls_name))
+                  and Path(str(m.__file__)).resolve() == Path(path_text).resolve() and hasattr(m, cls_name))
     return getattr(module, cls_name)(**fields)
 
 
