@@ -25,6 +25,7 @@ import yaml
 
 import pardesign
 from pardesign.errors import MechanismFileError
+from pardesign.io.mjcf_checks import PlacementParameter
 from pardesign.io.urdf_import import from_urdf
 from pardesign.testing import run_main
 
@@ -422,3 +423,55 @@ def test_command_line_names_the_bad_file_without_a_traceback(tmp_path):
     assert done.returncode == 2 and "missing.yaml" in done.stderr
     done = run_main("analyze", str(FIVEBAR), "--home-q", "free9=0.1")
     assert done.returncode == 2 and "'free9'" in done.stderr and "allowed: mot1" in done.stderr
+
+
+def test_the_three_loop_linkages_design_map_and_optimum_agree_with_the_raw_model(tmp_path):
+    """A design map over the length of ``free2_rod1``'s placement (the connecting rod of motor 1):
+    each design's mean of 1/kappa over a box equals the raw model's, the raw model being the URDF
+    with that length written into it, its velocity map taken at the import's closed configurations."""
+    length = ("--length", "rod=free2_rod1:0.055:0.065")
+    box = ("--workspace", "y=-0.002:0.012", "--workspace", "z=-0.043:-0.037")
+    counts = 3
+    store = tmp_path / "dm.nc"
+    done = run_main("map", str(DELTA), *length, "--vary", "rod=0.058:0.062:2", "--index", "gci", *box, "--counts", str(counts),
+                    "--out", str(store))
+    assert done.returncode == 0, done.stderr
+    import xarray as xr
+
+    ds = xr.open_dataset(store)
+    text = DELTA.read_text()
+    original = 'name="free2_rod1" type="revolute">\n    <origin xyz="0 -0.059999999999999983902 0"'
+    assert original in text
+    base = from_urdf(DELTA, parameters=[PlacementParameter("rod", ("free2_rod1",), "length", 0.055, 0.065)])
+
+    def raw_mean(rod: float) -> float:
+        folder = tmp_path / f"rod_{rod:.4f}"
+        folder.mkdir(exist_ok=True)
+        (folder / "robot.urdf").write_text(text.replace(original, original.replace("-0.059999999999999983902", repr(-rod))))
+        (folder / "robot.yaml").write_text(DELTA.with_name("robot.yaml").read_text())
+        raw = Raw(folder / "robot.urdf")
+        mech = pardesign.Mechanism(base, {"rod": rod})
+        lows, highs = np.array([-0.002, -0.043]), np.array([0.012, -0.037])
+        values = []
+        for i in range(counts):
+            for k in range(counts):
+                pose = lows + (np.array([i, k]) + 0.5) * (highs - lows) / counts
+                raw_q = raw.from_import(mech, pardesign.close(mech, pose).q)
+                assert np.abs(raw.residual(raw_q)).max() < 1e-9 and np.abs(raw.effector_position(raw_q)[1:] - pose).max() < 1e-9
+                s = np.linalg.svd(raw.velocity_map(raw_q), compute_uv=False)
+                values.append(s[-1] / s[0])
+        return float(np.mean(values))
+
+    for rod, value in zip(ds["rod"].values, ds["inv_kappa"].values):
+        assert float(ds["coverage"].sel(rod=rod)) == 1.0
+        assert value == pytest.approx(raw_mean(float(rod)), rel=1e-5)
+    out = tmp_path / "opt"
+    done = run_main("optimize", str(DELTA), *length, "--objective", "gci", "--vary", "rod=0.058:0.062", *box, "--counts",
+                    str(counts), "--starts", "1", "--method", "ipopt", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    optimum = json.loads((out / "optimum.json").read_text())
+    rod = optimum["result"]["design"]["rod"]
+    assert optimum["result"]["objective"] == pytest.approx(raw_mean(rod), rel=1e-5)
+    # an interior optimum or a bound: no better design next to it
+    for other in (max(0.058, rod - 5e-4), min(0.062, rod + 5e-4)):
+        assert raw_mean(other) <= optimum["result"]["objective"] * (1 + 1e-6)

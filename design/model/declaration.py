@@ -475,8 +475,8 @@ class MechanismDeclaration(abc.ABC):
             if prm.name == name:
                 return prm
         if not self.parameters:
-            raise DesignParameterError(f"unknown parameter {name!r}: {self.name} has no design parameters (an MJCF file "
-                                       "declares them with --length or --offset)")
+            raise DesignParameterError(f"unknown parameter {name!r}: {self.name} has no design parameters (a mechanism "
+                                       "file declares them with --length or --offset)")
         names = [q.name for q in self.parameters]
         raise DesignParameterError(
             f"unknown parameter {name!r} for {self.name}{did_you_mean(name, names)}; allowed: {', '.join(names)}"
