@@ -158,3 +158,48 @@ def test_a_workspace_box_out_of_bounds_is_refused(tmp_path):
     path.write_text(five_bar())
     with pytest.raises(MechanismFileError, match=r"inside \+-1000"):
         from_mjcf(path, task="point", workspace=[(-1e300, 1e300), (0.0, 1.0)])
+
+
+def _closed_keyframe(text: str, motors: tuple[float, float]) -> np.ndarray:
+    """A closed configuration with the motors at ``motors``, found with MuJoCo's kinematics only:
+    Newton on the connect's two anchors over the elbow angles."""
+    model = mujoco.MjModel.from_xml_string(text)
+    data = mujoco.MjData(model)
+    b1, b2 = int(model.eq_obj1id[0]), int(model.eq_obj2id[0])
+
+    def gap(q: np.ndarray) -> np.ndarray:
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        a1 = data.xmat[b1].reshape(3, 3) @ model.eq_data[0][:3] + data.xpos[b1]
+        a2 = data.xmat[b2].reshape(3, 3) @ model.eq_data[0][3:6] + data.xpos[b2]
+        return (a1 - a2)[[0, 2]]
+
+    q = np.array([motors[0], 0.0, motors[1], 0.0])  # qpos: A1, B1, A2, B2
+    for _ in range(30):
+        r = gap(q)
+        if np.abs(r).max() < 1e-14:
+            break
+        J = np.column_stack([(gap(q + h) - gap(q - h)) / 2e-7 for h in (np.array([0, 1e-7, 0, 0]), np.array([0, 0, 0, 1e-7]))])
+        q[[1, 3]] -= np.linalg.solve(J, r)
+    return q
+
+
+def test_a_keyframe_is_a_home(tmp_path):
+    """``home_key``: the file's keyframe is the configuration closed; at a closed keyframe (found
+    with MuJoCo alone) the home is MuJoCo's platform position there."""
+    q = _closed_keyframe(five_bar(), (0.3, -0.2))
+    text = five_bar().replace("</equality>", '</equality><keyframe><key name="bent" qpos="' + " ".join(repr(float(v)) for v in q)
+                              + '"/></keyframe>')
+    path = tmp_path / "keyed.xml"
+    path.write_text(text)
+    decl = from_mjcf(path, task="point", home_key="bent")
+    model = mujoco.MjModel.from_xml_path(str(path))
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.key_qpos[0]
+    mujoco.mj_kinematics(model, data)
+    x, _, z = data.site_xpos[0]
+    home = pardesign.Mechanism(decl).home_pose()
+    assert home == pytest.approx([z, x], abs=1e-9)
+    assert abs(home[1]) > 1e-3  # not the written (symmetric) pose, x = 0
+    with pytest.raises(MechanismFileError, match="keyframe 'nowhere' is not in the file; keyframes: bent"):
+        from_mjcf(path, task="point", home_key="nowhere")

@@ -58,6 +58,7 @@ def add_import_arguments(p: argparse.ArgumentParser) -> None:
                    "coordinates lie in (default: found from a planar mechanism's joint axes)")
     g.add_argument("--task-frame", metavar="SITE", help="express the task in a site or link fixed to the base (its axes "
                    "and origin) instead of the file's world")
+    g.add_argument("--home-key", metavar="NAME", help="MJCF: close the file's <keyframe> NAME instead of its qpos0")
     g.add_argument("--home-q", metavar="JOINT=VALUE,...", help="joint values [rad or m] replacing the file's before its "
                    "configuration is closed (a file stored unassembled, or another assembly mode)")
     g.add_argument("--task", metavar="KIND", help="orientation (roll, pitch, yaw from home), translation or point "
@@ -133,7 +134,8 @@ def declaration(args: argparse.Namespace) -> MechanismDeclaration:
     from pardesign.io.urdf_import import from_urdf, is_urdf_path
 
     name = args.mechanism
-    flags = ("actuated", "platform", "task", "like", "length", "offset", "box", "closures", "plane", "task_frame", "home_q")
+    flags = ("actuated", "platform", "task", "like", "length", "offset", "box", "closures", "plane", "task_frame", "home_q",
+             "home_key")
     if not is_mjcf_path(name) and not is_urdf_path(name):
         used = [f"--{k.replace('_', '-')}" for k in flags if getattr(args, k, None)]
         if used:
@@ -146,14 +148,16 @@ def declaration(args: argparse.Namespace) -> MechanismDeclaration:
                    parameters=_placement_parameters(args), plane=getattr(args, "plane", None),
                    task_frame=getattr(args, "task_frame", None), home_q=_home_values(getattr(args, "home_q", None)))
     if is_urdf_path(name):
-        if getattr(args, "like", None):
-            raise UsageError("--like applies to an MJCF file; a URDF names its task (--task)")
+        if getattr(args, "like", None) or getattr(args, "home_key", None):
+            raise UsageError("--like and --home-key apply to an MJCF file; a URDF names its task (--task) and its home "
+                             "(--home-q)")
         options["closures"] = getattr(args, "closures", None)
         reader: Callable[..., MechanismDeclaration] = from_urdf
     else:
         if getattr(args, "closures", None):
             raise UsageError("--closures applies to a URDF file; an MJCF file holds its closures (connect, weld)")
         options["like"] = getattr(args, "like", None)
+        options["home_key"] = getattr(args, "home_key", None)
         reader = from_mjcf
     decl = reader(name, **options)
     boxes = getattr(args, "box", None)

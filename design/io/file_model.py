@@ -482,7 +482,8 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
     options = {"actuated": list(actuated), "platform": platform, "task": kind, "like": like,
                "parameters": [vars(p) for p in placements], "characteristic_length": characteristic_length,
                "actuator_stiffness": list(actuator_stiffness), "plane": plane, "task_frame": task_frame,
-               "home_q": {k: float(v) for k, v in (home_q or {}).items()}, "format": fmt}
+               "home_q": {k: float(v) for k, v in (home_q or {}).items()}, "home_key": arguments.get("home_key"),
+               "format": fmt}
     digest = hashlib.sha256(data + json.dumps(options, sort_keys=True, default=str).encode()).hexdigest()
     # FILE.xml -> FILE_xml: never a registered mechanism's name, and valid in CasADi function names
     stem = re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9]", "_", name or path.name)).strip("_")

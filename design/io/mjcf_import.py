@@ -81,6 +81,7 @@ def from_mjcf(
     plane: str | None = None,
     task_frame: str | None = None,
     home_q: Mapping[str, float] | None = None,
+    home_key: str | None = None,
 ) -> FileDeclaration:
     """The mechanism of the MJCF file ``path`` as a declaration (see the module docstring).
 
@@ -91,7 +92,8 @@ def from_mjcf(
     ``plane`` (``xy``, ``yz``, ``zx``) or ``task_frame`` (a site fixed to the base): the
     frame of the task coordinates (a planar mechanism's plane is found from its joint
     axes when the task is a point or planar one); ``home_q``: joint values [rad or m] that
-    replace the file's before its configuration is closed (a file stored unassembled).
+    replace the file's before its configuration is closed (a file stored unassembled);
+    ``home_key``: a ``<keyframe>`` of the file to close from instead of ``qpos0``.
     ``MechanismFileError`` names what is wrong."""
     from pardesign import mechanisms
 
@@ -100,7 +102,8 @@ def from_mjcf(
     arguments = {"path": str(path), "actuated": actuated, "platform": platform, "task": task, "like": like,
                  "parameters": parameters, "characteristic_length": characteristic_length,
                  "actuator_stiffness": actuator_stiffness, "name": name, "workspace": workspace, "plane": plane,
-                 "task_frame": task_frame, "home_q": dict(home_q) if home_q else None, "format": "mjcf"}
+                 "task_frame": task_frame, "home_q": dict(home_q) if home_q else None, "home_key": home_key,
+                 "format": "mjcf"}
     actuated, parameters, characteristic_length, actuator_stiffness, workspace = checked_options(
         actuated, parameters, characteristic_length, actuator_stiffness, workspace)
     path = Path(path)
@@ -145,7 +148,7 @@ def from_mjcf(
         raise MechanismFileError(f"task {task!r} differs from {like}'s ({like_decl.task.kind}); give one of them")
 
     model, points, welds = parse_file(path)
-    joints, bodies, names, q_file = read_tree(model, list(actuated))
+    joints, bodies, names, q_file = read_tree(model, list(actuated), key=home_key)
     # the links an export wrote massless, read back massless (Pinocchio's parser lifts them to boundmass)
     massless = {j for j in meta.get("massless", "").split(",") if j}
     bodies = [b for b in bodies if not (b.joint in massless and b.mass <= 2 * BOUND_MASS)]
@@ -153,7 +156,8 @@ def from_mjcf(
     frames = read_frames(model, names)
     closure_frames, closures = read_closures(points, welds, names, root, {f.name for f in frames})
     gravity = read_gravity(root, path)
-    joints, bodies, all_frames, mujoco_notes = cross_check(path, joints, bodies, frames + closure_frames, closures, q_file, gravity)
+    joints, bodies, all_frames, mujoco_notes = cross_check(path, joints, bodies, frames + closure_frames, closures, q_file, gravity,
+                                                          key=home_key)
     frames, closure_frames = all_frames[: len(frames)], all_frames[len(frames):]
     if platform not in {f.name for f in frames}:
         raise MechanismFileError(f"platform site {platform!r} is not in {path.name}; sites: "

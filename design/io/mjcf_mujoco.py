@@ -116,17 +116,20 @@ def compile_with_mujoco(path: Path) -> Any:
 
 
 def cross_check(path: Path, joints: list[FileJoint], bodies: list[FileBody], frames: list[FileFrame],
-                closures: Sequence[tuple[str, str, str, str]], q: np.ndarray, gravity: Sequence[float]) -> tuple[
-        list[FileJoint], list[FileBody], list[FileFrame], list[str]]:
+                closures: Sequence[tuple[str, str, str, str]], q: np.ndarray, gravity: Sequence[float],
+                key: str | None = None) -> tuple[list[FileJoint], list[FileBody], list[FileFrame], list[str]]:
     """The records corrected where Pinocchio 4.1 misreads what MuJoCo compiles (see the
     module docstring), with one note per correction; a ``MechanismFileError`` naming the
-    element and both readings for any other difference."""
+    element and both readings for any other difference. Compared at ``q``: the file's
+    ``qpos0``, or its keyframe ``key``."""
     import mujoco
 
     model = compile_with_mujoco(path)
     if isinstance(model, str):
         return joints, bodies, frames, [f"not checked against MuJoCo: it cannot compile the file ({model})"]
     data = mujoco.MjData(model)
+    if key is not None:
+        data.qpos[:] = model.key_qpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, key)]
     mujoco.mj_kinematics(model, data)
     notes: list[str] = []
     scale = max([float(np.linalg.norm(data.xpos[b])) for b in range(model.nbody)] + [1e-3])

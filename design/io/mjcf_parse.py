@@ -137,13 +137,20 @@ def parse_file(path: Path) -> tuple[Any, Any, Any]:
         raise MechanismFileError(f"{path}: Pinocchio cannot read this MJCF file: {lines[-1] if lines else type(e).__name__}") from None
 
 
-def read_tree(model: Any, actuated: Sequence[str], unset_range_turns: bool = False) -> tuple[
+def read_tree(model: Any, actuated: Sequence[str], unset_range_turns: bool = False, key: str | None = None) -> tuple[
         list[FileJoint], list[FileBody], dict[int, str], np.ndarray]:
     """Joints, bodies, the declaration's name of each parsed joint id, and the file's
-    configuration in the declaration's layout (1-DoF values, universal pairs, quaternions).
-    ``unset_range_turns``: see ``_limits``."""
+    configuration in the declaration's layout (1-DoF values, universal pairs, quaternions):
+    ``qpos0``, or the ``<keyframe>`` ``key`` (Pinocchio's parser keeps both, quaternions
+    reordered). ``unset_range_turns``: see ``_limits``."""
     qpos0 = np.asarray(model.referenceConfigurations["qpos0"], dtype=float) if "qpos0" in model.referenceConfigurations \
         else pin.neutral(model)
+    keys = [k.key() for k in model.referenceConfigurations if k.key() != "qpos0"]
+    if key is not None and key not in keys:
+        raise MechanismFileError(f"keyframe {key!r} is not in the file; keyframes: {', '.join(keys) or 'none'}")
+    configuration = qpos0 if key is None else np.asarray(model.referenceConfigurations[key], dtype=float)
+    if not np.all(np.isfinite(configuration)) or configuration.size != model.nq:
+        raise MechanismFileError(f"keyframe {key!r} must give {model.nq} finite joint values")
     joints: list[FileJoint] = []
     bodies: list[FileBody] = []
     names: dict[int, str] = {0: "universe"}
@@ -161,7 +168,7 @@ def read_tree(model: Any, actuated: Sequence[str], unset_range_turns: bool = Fal
         R, t = np.array(M.rotation), np.array(M.translation)
         if not (np.all(np.isfinite(R)) and np.all(np.isfinite(t))):
             raise MechanismFileError(f"joint {raw!r}: its body's placement is not finite (pos, quat or axis in the file)")
-        qj = qpos0[jm.idx_q : jm.idx_q + jm.nq]
+        qj = configuration[jm.idx_q : jm.idx_q + jm.nq]
         if kind == "composite":
             c = jm.extract()
             subs = list(c.joints)
