@@ -203,3 +203,35 @@ def test_a_keyframe_is_a_home(tmp_path):
     assert abs(home[1]) > 1e-3  # not the written (symmetric) pose, x = 0
     with pytest.raises(MechanismFileError, match="keyframe 'nowhere' is not in the file; keyframes: bent"):
         from_mjcf(path, task="point", home_key="nowhere")
+
+
+def test_a_task_frame_expresses_the_task_in_a_base_site(tmp_path):
+    """``task_frame``: the coordinates are the platform's in a site of the base (turned 30 deg about
+    the hinge axis and moved): MuJoCo's platform and site placements give them."""
+    angle = np.radians(30.0)
+    quat = f'{float(np.cos(angle / 2))!r} 0 {float(np.sin(angle / 2))!r} 0'
+    text = five_bar().replace('<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>',
+                              f'<inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/><site name="tf" pos="0.05 0 0.02" quat="{quat}"/>')
+    path = tmp_path / "framed.xml"
+    path.write_text(text)
+    decl = from_mjcf(path, task="point", task_frame="tf")
+    model = mujoco.MjModel.from_xml_path(str(path))
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    site = lambda n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, n)  # noqa: E731
+    R, o = data.site_xmat[site("tf")].reshape(3, 3), data.site_xpos[site("tf")]
+    local = R.T @ (data.site_xpos[site("platform")] - o)
+    assert decl.task.names == ("z", "x")  # the hinges are along the frame's y as well
+    assert pardesign.Mechanism(decl).home_pose() == pytest.approx([local[2], local[0]], abs=1e-12)
+    # gravity in the task frame: the site's axes, then its z, x, y as the task frame's x, y, z
+    assert np.allclose(decl.gravity, (R.T @ np.array([0.0, 0.0, -9.81]))[[2, 0, 1]], atol=1e-12)
+    with pytest.raises(MechanismFileError, match="not a frame fixed to the base"):
+        from_mjcf(path, task="point", task_frame="platform")
+
+
+def test_a_plane_the_mechanism_does_not_move_in_is_refused(tmp_path):
+    path = tmp_path / "five.xml"
+    path.write_text(five_bar())
+    with pytest.raises(MechanismFileError, match=r"moves in the plane across \(0, 1, 0\).*give --plane zx"):
+        from_mjcf(path, task="point", plane="xy")
+    assert from_mjcf(path, task="point", plane="zx").task.names == ("z", "x")

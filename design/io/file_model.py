@@ -547,15 +547,20 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
                                      f"{'not planar' if normal is None else 'planar'}, mobility {mobility})")
         kind = "point" if mobility == 2 else "planar"
         notes.append(f"task: {kind} (the file names none; the mechanism is planar with mobility {mobility})")
-    if like_decl is None and kind in ("point", "planar") and plane is None and task_frame is None and normal is not None:
+    if like_decl is None and kind in ("point", "planar") and plane is None and normal is not None:
         plane_found = file_tree.plane_of_normal(R_world.T @ normal)
         if plane_found is None:
-            raise MechanismFileError(f"{path.name} is planar with its joint axes along ({vec_text(normal)}), not along a "
+            raise MechanismFileError(f"{path.name} is planar with its joint axes along {vec_text(normal)}, not along a "
                                      "world axis; give a task frame fixed to the base whose z is that normal (--task-frame)")
         if plane_found != "xy":
             plane = plane_found
             R_world = R_world @ file_tree.plane_rotation(plane_found)
             notes.append(f"plane: {plane_found} (found from the joint axes)")
+    if like_decl is None and kind in ("point", "planar") and normal is not None and \
+            abs(abs(float((R_world.T @ normal)[2])) - 1.0) > 1e-9:
+        raise MechanismFileError(f"{path.name} moves in the plane across {vec_text(normal)} (file axes): the "
+                                 f"{'plane ' + plane if plane else 'task frame'} given is not that plane; "
+                                 f"{'give --plane ' + str(file_tree.plane_of_normal(normal)) if file_tree.plane_of_normal(normal) else 'give a task frame whose z is that direction'}")
     task = like_decl.task if like_decl is not None else _planar_task(
         str(kind), platform, plane, mobility if mobility in (2, 3) else 3) if kind in ("point", "planar") else task_space(str(kind), platform)
     g = R_world.T @ np.asarray(gravity, dtype=float)

@@ -175,10 +175,19 @@ def cross_check(path: Path, joints: list[FileJoint], bodies: list[FileBody], fra
             notes.append(f"joint {jname!r}: Pinocchio reads its anchor at {_v(anchor)}, MuJoCo at {_v(mj_anchor)} [m] "
                          "(a pos given by a default class, which Pinocchio's parser drops); MuJoCo's taken")
     placements = forward(joints, q)
-    # sites
+    # sites: one Pinocchio dropped (a site of the top-level body) is taken from MuJoCo
+    ours_joints = {j.name for j in joints}
     for sid in range(model.nsite):
         sname = name(mujoco.mjtObj.mjOBJ_SITE, sid)
         f = next((x for x in frames if x.name == sname), None)
+        if f is None and sname:
+            joint = _joint_of_body(model, int(model.site_bodyid[sid]), ours_joints)
+            R, t = placements[joint]
+            site_R = np.array(data.site_xmat[sid]).reshape(3, 3)
+            frames.append(FileFrame(sname, joint, R.T @ site_R, R.T @ (np.array(data.site_xpos[sid]) - t)))
+            notes.append(f"site {sname!r}: dropped by Pinocchio's parser (a site of body "
+                         f"{name(mujoco.mjtObj.mjOBJ_BODY, int(model.site_bodyid[sid]))!r}); taken from MuJoCo")
+            continue
         if f is None:
             continue
         R, t = placements[f.joint]
@@ -221,6 +230,24 @@ def cross_check(path: Path, joints: list[FileJoint], bodies: list[FileBody], fra
     if np.abs(mj_g - np.asarray(gravity, dtype=float)).max() > 1e-12:
         raise MechanismFileError(f"{path}: gravity reads {_v(gravity)} here and {_v(mj_g)} in MuJoCo [m/s^2]")
     return joints, bodies, frames, notes
+
+
+def _joint_of_body(model: Any, body: int, ours: set[str]) -> str:
+    """The records' joint that carries MuJoCo body ``body`` (its own last joint or the nearest
+    ancestor's; a universal joint's hinges ``X_1``, ``X_2`` are ``X``), or the universe."""
+    import mujoco
+
+    while body != 0:
+        n = int(model.body_jntnum[body])
+        if n > 0:
+            jname = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, int(model.body_jntadr[body]) + n - 1) or ""
+            for candidate in (jname, jname.rsplit("_", 1)[0]):
+                if candidate in ours:
+                    return candidate
+            raise MechanismFileError(f"body {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)!r}: its joint "
+                                     f"{jname!r} is not in Pinocchio's reading")
+        body = int(model.body_parentid[body])
+    return "universe"
 
 
 def _fixed(model: Any, body: int) -> bool:
