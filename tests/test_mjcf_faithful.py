@@ -122,6 +122,14 @@ def test_the_top_level_bodys_pose_is_read(tmp_path):
         '<inertial pos="-0.05 0 0.125" mass="0.3" diaginertia="1e-3 1e-3 1e-4"/>',
         '<geom type="sphere" size="0.02" pos="0 0 0.1"/>'),
      "weigh .* kg in Pinocchio's reading and .* in MuJoCo's"),
+    # eulerseq="XYZ" (intrinsic rotations): Pinocchio's parser composes the three turns otherwise
+    (lambda t: t.replace('<body name="D2" pos="0 0 0.25">', '<body name="D2" pos="0 0 0.25" euler="10 25 5">').replace(
+        '<compiler angle="radian"/>', '<compiler angle="degree" eulerseq="XYZ"/>').replace('range="-3 3"', 'range="-170 170"'),
+     r"joint 'B2': Pinocchio reads its axis as \(.*\), MuJoCo as \(.*\)"),
+    (lambda t: t.replace('<inertial pos="-0.05 0 0.125" mass="0.3" diaginertia="1e-3 1e-3 1e-4"/>',
+                         '<inertial pos="-0.05 0 0.125" euler="30 20 10" mass="0.3" diaginertia="1e-3 2e-3 3e-3"/>').replace(
+        '<compiler angle="radian"/>', '<compiler angle="degree" eulerseq="XYZ"/>').replace('range="-3 3"', 'range="-170 170"'),
+     r"the bodies on joint 'B2' have the inertia .* in Pinocchio's reading and .* in MuJoCo's"),
     (lambda t: t.replace('<compiler angle="radian"/>', '<!DOCTYPE mujoco><compiler angle="radian"/>'),
      "DOCTYPE declaration"),
     (lambda t: t.replace('<compiler angle="radian"/>', '<compiler angle="radian"/><option gravity="0 0 nan"/>'),

@@ -219,13 +219,34 @@ def cross_check(path: Path, joints: list[FileJoint], bodies: list[FileBody], fra
                 notes.append(f"connect {cname!r}: Pinocchio reads its anchors at {' and '.join(fixed)} [m] in MuJoCo's "
                              "reading (an anchor on a body without a joint of its own, which Pinocchio's parser puts "
                              "at the parent joint); MuJoCo's taken")
-    # masses
-    ours_mass = sum(b.mass for b in bodies)
-    mj_mass = float(sum(model.body_mass[b] for b in range(1, model.nbody) if not _fixed(model, b)))
-    lifted = sum(1 for b in range(1, model.nbody) if not _fixed(model, b) and model.body_mass[b] <= 2e-12)
-    if abs(ours_mass - mj_mass) > 1e-9 * max(mj_mass, 1.0) + 2e-12 * lifted:
-        raise MechanismFileError(f"{path}: the moving bodies weigh {ours_mass:.9g} kg in Pinocchio's reading and "
-                                 f"{mj_mass:.9g} kg in MuJoCo's")
+    # masses, centres of mass and inertias, per joint of the records (MuJoCo's bodies gathered on it)
+    ours_inertia: dict[str, list[tuple[float, np.ndarray, np.ndarray]]] = {}
+    for b in bodies:
+        R, t = placements[b.joint]
+        ours_inertia.setdefault(b.joint, []).append((b.mass, R @ b.com + t, R @ b.inertia @ R.T))
+    mj_inertia: dict[str, list[tuple[float, np.ndarray, np.ndarray]]] = {}
+    lifted: dict[str, int] = {}
+    for body in range(1, model.nbody):
+        joint = _joint_of_body(model, body, ours_joints)
+        if joint == "universe":
+            continue
+        Ri = np.array(data.ximat[body]).reshape(3, 3)
+        mj_inertia.setdefault(joint, []).append((float(model.body_mass[body]), np.array(data.xipos[body]),
+                                                  Ri @ np.diag(model.body_inertia[body]) @ Ri.T))
+        lifted[joint] = lifted.get(joint, 0) + int(model.body_mass[body] <= 2e-12)
+    for joint in sorted(set(ours_inertia) | set(mj_inertia)):
+        m1, c1, I1 = _gathered(ours_inertia.get(joint, []))
+        m2, c2, I2 = _gathered(mj_inertia.get(joint, []))
+        n = lifted.get(joint, 0)
+        what = f"the bodies on joint {joint!r}"
+        if abs(m1 - m2) > 1e-9 * max(m2, 1.0) + 2e-12 * n:
+            raise MechanismFileError(f"{path}: {what} weigh {m1:.9g} kg in Pinocchio's reading and {m2:.9g} kg in MuJoCo's")
+        if min(m1, m2) > 1e-9 and np.linalg.norm(c1 - c2) > tol:
+            raise MechanismFileError(f"{path}: {what} have their centre of mass at {_v(c1)} in Pinocchio's reading and "
+                                     f"{_v(c2)} in MuJoCo's [m] (world)")
+        if np.abs(I1 - I2).max() > 1e-9 * max(float(np.abs(I2).max()), 1e-9) + 1e-13 * n + 2e-12 * n * scale ** 2:
+            raise MechanismFileError(f"{path}: {what} have the inertia {_v(np.diag(I1))} (diagonal, world, about their "
+                                     f"centre of mass) in Pinocchio's reading and {_v(np.diag(I2))} in MuJoCo's [kg m^2]")
     mj_g = np.array(model.opt.gravity)
     if np.abs(mj_g - np.asarray(gravity, dtype=float)).max() > 1e-12:
         raise MechanismFileError(f"{path}: gravity reads {_v(gravity)} here and {_v(mj_g)} in MuJoCo [m/s^2]")
@@ -250,13 +271,18 @@ def _joint_of_body(model: Any, body: int, ours: set[str]) -> str:
     return "universe"
 
 
-def _fixed(model: Any, body: int) -> bool:
-    """Whether a MuJoCo body is welded to the world (no joint on its path to it)."""
-    while body != 0:
-        if int(model.body_jntnum[body]) > 0:
-            return False
-        body = int(model.body_parentid[body])
-    return True
+def _gathered(parts: Sequence[tuple[float, np.ndarray, np.ndarray]]) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass [kg], centre of mass [m] and inertia about it [kg m^2] of rigid parts (mass, centre,
+    inertia about their centre, one frame)."""
+    m = float(sum(p[0] for p in parts))
+    if m <= 0:
+        return 0.0, np.zeros(3), np.zeros((3, 3)) + sum((p[2] for p in parts), np.zeros((3, 3)))
+    c = sum((p[0] * p[1] for p in parts), np.zeros(3)) / m
+    I = np.zeros((3, 3))
+    for mi, ci, Ii in parts:
+        r = ci - c
+        I = I + Ii + mi * (float(r @ r) * np.eye(3) - np.outer(r, r))
+    return m, c, I
 
 
 def _largest_gap(model: Any, data: Any, joints: Sequence[FileJoint], frames: Sequence[FileFrame], q: np.ndarray) -> float:
