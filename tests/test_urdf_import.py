@@ -475,3 +475,69 @@ def test_the_three_loop_linkages_design_map_and_optimum_agree_with_the_raw_model
     # an interior optimum or a bound: no better design next to it
     for other in (max(0.058, rod - 5e-4), min(0.062, rod + 5e-4)):
         assert raw_mean(other) <= optimum["result"]["objective"] * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("joint_type", ["UJOINT_XY", "UJOINT_ZX", "SPHERICAL"])
+def test_joint_types_mean_what_the_conventions_loader_builds(joint_type, rng):
+    """``joint_type`` of the closures file replaces a joint as Gepetto's loader does
+    (``loader_tools.completeRobotLoader``: a universal joint is a revolute about the joint frame's
+    first axis, then one about the second, at the joint's placement; a spherical joint a ball there).
+    The replaced records' kinematics equal a Pinocchio model built that way."""
+    from pardesign.io import file_tree
+    from pardesign.io.mjcf_mujoco import forward
+    from pardesign.io.mjcf_parse import read_tree
+
+    urdf = pin.buildModelFromUrdf(str(FIVEBAR))
+    joints, _, _, q0 = read_tree(urdf, ["mot1", "mot2"], unset_range_turns=True)
+    values = file_tree.split_configuration(joints, q0)
+    joints, values = file_tree.replace_joint(joints, values, "free1", joint_type)
+    # the loader's model: the joints of the URDF, free1 replaced
+    gepetto = pin.Model()
+    kinds = {"X": pin.JointModelRX, "Y": pin.JointModelRY, "Z": pin.JointModelRZ}
+    ids = {0: 0}
+    for jid in range(1, urdf.njoints):
+        parent, place, name = ids[int(urdf.parents[jid])], urdf.jointPlacements[jid], urdf.names[jid]
+        if name == "free1" and joint_type.startswith("UJOINT"):
+            first = gepetto.addJoint(parent, kinds[joint_type[-2]](), place, name + "_" + joint_type[-2])
+            ids[jid] = gepetto.addJoint(first, kinds[joint_type[-1]](), pin.SE3.Identity(), name + "_" + joint_type[-1])
+        elif name == "free1":
+            ids[jid] = gepetto.addJoint(parent, pin.JointModelSpherical(), place, name)
+        else:
+            ids[jid] = gepetto.addJoint(parent, urdf.joints[jid], place, name)
+    data = gepetto.createData()
+    for _ in range(5):
+        q_gepetto = rng.uniform(-np.pi, np.pi, gepetto.nq)
+        for jm in gepetto.joints[1:]:
+            if jm.nq == 4:  # a ball: a random unit quaternion (x, y, z, w)
+                quat = rng.normal(size=4)
+                q_gepetto[jm.idx_q : jm.idx_q + 4] = quat / np.linalg.norm(quat)
+        pin.forwardKinematics(gepetto, data, q_gepetto)
+        ours = {}
+        for j in joints:  # the records' layout: one value per revolute, two for the universal, a quaternion
+            jid = gepetto.getJointId(j.name if j.kind != "universal" else j.name + "_" + joint_type[-2])
+            k = gepetto.joints[jid].idx_q
+            ours[j.name] = q_gepetto[k : k + (2 if j.kind == "universal" else 4 if j.kind == "spherical" else 1)]
+        placements = forward(joints, file_tree.join_configuration(joints, ours))
+        for name in ("free1", "closedloop1_A"):
+            jid = gepetto.getJointId(name if name != "free1" or joint_type == "SPHERICAL" else name + "_" + joint_type[-1])
+            R, t = placements[name]
+            assert np.allclose(R, data.oMi[jid].rotation, atol=1e-12) and np.allclose(t, data.oMi[jid].translation, atol=1e-12)
+
+
+def test_a_fixed_joint_type_is_the_other_half_of_the_coaxial_pair(tmp_path):
+    """``joint_type: FIXED`` on the closing revolute that the import would keep (closedloop1_A): the
+    weld's spin is then gone before the import looks for it, and the mechanism is the same."""
+    spec = yaml.safe_load(FIVEBAR.with_name("robot.yaml").read_text())
+    spec["joint_name"], spec["joint_type"] = ["closedloop1_A"], ["FIXED"]
+    closures = tmp_path / "fixed.yaml"
+    closures.write_text(yaml.safe_dump(spec))
+    fixed, default = from_urdf(FIVEBAR, closures=closures), from_urdf(FIVEBAR)
+    assert any("closedloop1_A: made fixed" in n for n in fixed.import_notes)
+    assert not any("free spin" in n for n in fixed.import_notes)
+    m1, m2 = pardesign.Mechanism(fixed), pardesign.Mechanism(default)
+    for pose in grid(3):
+        J1 = np.array(pardesign.velocity_analysis(m1, pardesign.close(m1, pose).q).J)
+        J2 = np.array(pardesign.velocity_analysis(m2, pardesign.close(m2, pose).q).J)
+        assert np.allclose(J1, J2, atol=1e-10)
+    done = run_main("check", str(FIVEBAR))
+    assert done.returncode == 0, done.stdout
