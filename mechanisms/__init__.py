@@ -114,6 +114,10 @@ def from_file(text: str) -> MechanismDeclaration:
         sys.modules[module_name] = module  # dataclasses look their module up while the file runs
         try:
             spec.loader.exec_module(module)
+        except SystemExit as e:
+            del sys.modules[module_name]
+            raise DeclarationError(f"{path_text}: importing it called sys.exit({e.code!r}); a declaration file defines "
+                                   "declarations and runs nothing") from None
         except Exception as e:  # the user's code: its error, named, in one line
             del sys.modules[module_name]
             raise DeclarationError(f"{path_text}: importing it raised {type(e).__name__}: "
@@ -125,7 +129,15 @@ def from_file(text: str) -> MechanismDeclaration:
     if not hasattr(module, attr):
         raise UnknownMechanismError(f"{path_text} has no {attr!r}{did_you_mean(attr, declared)}; declarations there: "
                                     f"{', '.join(declared) or 'none'}")
-    return _declaration_of(lambda: getattr(module, attr), text, None)
+    decl = _declaration_of(lambda: getattr(module, attr), text, None)
+    from pardesign.model.declaration import Builder
+
+    try:  # the user's build, tried once at the defaults: its error named here, not deep in a model
+        decl.build(Builder(), decl.defaults())
+    except Exception as e:  # the user's code: its error, named, in one line
+        raise DeclarationError(f"{text}: its build() raised {type(e).__name__}: "
+                               f"{str(e).splitlines()[0] if str(e) else ''}") from None
+    return decl
 
 
 DEFAULT_MECHANISM = "ankle_uprs"
@@ -143,6 +155,8 @@ def get(name: str) -> MechanismDeclaration:
     factories = _factories()
     if not isinstance(name, str):
         raise UnknownMechanismError(f"a mechanism name is a str, not {type(name).__name__} {name!r}; allowed: {', '.join(factories)}")
+    if name not in factories and name.lower().endswith(".py"):
+        raise UnknownMechanismError(f"{name!r} is a Python file: name the declaration in it, {name}:NAME")
     if name not in factories and name.lower().endswith(".xml"):
         raise UnknownMechanismError(f"{name!r} is a file name, not a registered mechanism: read an MJCF file with "
                                     f"pardesign.io.from_mjcf({name!r}); registered: {', '.join(factories)}")

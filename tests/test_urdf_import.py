@@ -393,6 +393,15 @@ def _copy(tmp_path: Path, urdf_text: str | None = None, yaml_text: str | None = 
      "joint_type: ['HELICAL']\n", "joint_type 'HELICAL'"),
     ("closed_loop: [[", "not a YAML closures file"),
     ("!!python/object/apply:os.system ['true']\n", "not a YAML closures file"),
+    ("closed_loop: [['closedloop1_A', 'closedloop1_A']]\nname_mot: ['mot1', 'mot2']\n", "names one frame twice"),
+    ("closed_loop: [['rod_2', 'closedloop1_A']]\ntype: ['3d']\nname_mot: ['mot1', 'mot2']\n".replace("closedloop1_A']]", "free1']]"),
+     "are on one body"),
+    ("closed_loop: [['closedloop1_A', 'closedloop1_B']]\nname_mot: ['mot1', 'mot2']\nname_mot: ['free1', 'free2']\n",
+     "key 'name_mot' is given twice"),
+    # an alias bomb: nine names standing for 9^9 (refused at once, not expanded)
+    ("closed_loop: [&a0 [a, a, a, a, a, a, a, a, a], &a1 [*a0, *a0, *a0, *a0, *a0, *a0, *a0, *a0, *a0]]\n"
+     "name_mot: [mot1, mot2]\n", r"aliases \(\*name\) are not read"),
+    ("closed_loop: " + "[" * 800 + "]" * 800 + "\nname_mot: [mot1, mot2]\n", "not a YAML closures file"),
 ])
 def test_bad_closures_files_are_refused_by_name(tmp_path, yaml_text, message):
     urdf = _copy(tmp_path, yaml_text=yaml_text)
@@ -408,11 +417,41 @@ def test_bad_closures_files_are_refused_by_name(tmp_path, yaml_text, message):
     (lambda t: '<!DOCTYPE robot [<!ENTITY l "0.46">]>' + t, "DOCTYPE declaration"),
     (lambda t: t.replace("<robot", "<rob", 1).replace("</robot>", "</rob>"), "not a URDF file"),
     (lambda t: t[: len(t) // 2], "not well-formed XML"),
+    (lambda t: t.replace('ixx="0.68085505004432478326"', 'ixx="-5"', 1), "is not an inertia"),
+    (lambda t: t.replace('<joint name="free2" type="revolute">', '<joint name="free2" type="revolute"><mimic joint="free1"/>'),
+     "mimic joint='free1'"),
+    (lambda t: t.replace('<link name="rod_3">', '<link name="built">'), "link 'built' is not unique"),
 ])
 def test_bad_urdf_files_are_refused_by_name(tmp_path, edit, message):
     urdf = _copy(tmp_path, urdf_text=edit(FIVEBAR.read_text()))
     with pytest.raises(MechanismFileError, match=message):
         from_urdf(urdf)
+
+
+def test_a_name_shared_by_a_link_and_a_joint_is_refused_where_it_is_used(tmp_path):
+    text = FIVEBAR.read_text().replace('<joint name="closedloop1_B" type="revolute">', '<joint name="sphere_2" type="revolute">')
+    urdf = _copy(tmp_path, urdf_text=text, yaml_text="closed_loop: [['closedloop1_A', 'sphere_2']]\nname_mot: ['mot1', 'mot2']\n")
+    with pytest.raises(MechanismFileError, match="'sphere_2' of robot.urdf names several frames .*rename one"):
+        from_urdf(urdf)
+
+
+def test_platforms_and_lengths_on_fixed_frames(tmp_path):
+    """A platform fixed to the base is refused; a length on a fixed joint moves its child link (the
+    platform ``effector`` hangs from the fixed joint ``effector_frame``)."""
+    with pytest.raises(MechanismFileError, match="platform frame 'built' is fixed to the base"):
+        from_urdf(FIVEBAR, platform="built")
+    decl = from_urdf(FIVEBAR, parameters=[PlacementParameter("E", ("effector_frame",), "length", 0.4, 0.7)])
+    short, long = (pardesign.Mechanism(decl, {"E": v}).home_pose() for v in (0.45, 0.6))
+    assert np.linalg.norm(long - short) > 0.1  # the effector moved with its joint
+
+
+def test_continuous_joints_turn_fully(tmp_path):
+    urdf = _copy(tmp_path, urdf_text=FIVEBAR.read_text().replace('<joint name="free1" type="revolute">',
+                                                                '<joint name="free1" type="continuous">'))
+    decl = from_urdf(urdf)
+    free1 = next(j for j in decl.joints_ if j.name == "free1")
+    assert (free1.lower, free1.upper) == (-math.pi, math.pi)
+    assert np.allclose(pardesign.Mechanism(decl).home_pose(), pardesign.Mechanism(from_urdf(FIVEBAR)).home_pose(), atol=1e-12)
 
 
 def test_command_line_names_the_bad_file_without_a_traceback(tmp_path):

@@ -62,6 +62,15 @@ def test_bad_declaration_files_are_named_in_one_line(tmp_path):
         pardesign.load(f"{tmp_path / 'other.py'}:NOT_A_MECHANISM")
     with pytest.raises(UnknownMechanismError, match="does not exist"):
         pardesign.load(f"{tmp_path / 'missing.py'}:X")
+    (tmp_path / "exits.py").write_text("import sys\nsys.exit(0)\n")
+    with pytest.raises(DeclarationError, match=r"called sys.exit\(0\)"):
+        pardesign.load(f"{tmp_path / 'exits.py'}:X")
+    (tmp_path / "builds.py").write_text(DECLARATION + "\n\nclass Raising(LongFiveBar):\n    name: str = 'raising'\n\n"
+                                        "    def build(self, b, p):\n        raise KeyError('inner')\n")
+    with pytest.raises(DeclarationError, match=r"its build\(\) raised KeyError: 'inner'"):
+        pardesign.load(f"{tmp_path / 'builds.py'}:Raising")
+    with pytest.raises(UnknownMechanismError, match=r"is a Python file: name the declaration in it, .*mine.py:NAME"):
+        pardesign.load(str(path))
     done = run_main("analyze", f"{tmp_path / 'broken.py'}:Anything")
     assert done.returncode == 2 and "Traceback" not in done.stderr and "no geometry yet" in done.stderr
 
@@ -139,3 +148,17 @@ def test_a_users_declaration_reaches_a_worker_process(tmp_path):
     done = subprocess.run([sys.executable, "-c", code], input=pickle.dumps(decl), capture_output=True, timeout=120)
     assert done.returncode == 0, done.stderr.decode()
     assert done.stdout.decode().split() == ["long_fivebar", "0.4", "0.25", "LongFiveBar"]
+
+
+def test_a_sweep_store_is_not_resumed_with_another_workspace(tmp_path):
+    """The store records the declaration it was made for (its workspace, characteristic length, a
+    file's contents): a run with another box would otherwise keep the first box's values."""
+    store = str(tmp_path / "s.zarr")
+    common = ("sweep", "fivebar", "--vary", "l1=0.2:0.3:2", "--index", "gci", "--counts", "3", "--threads", "--workers", "1",
+              "--out", store)
+    first = run_main(*common, "--workspace", "x=-0.05:0.05", "--workspace", "y=0.3:0.4")
+    assert first.returncode == 0, first.stderr
+    again = run_main(*common, "--workspace", "x=-0.05:0.05", "--workspace", "y=0.3:0.4")
+    assert again.returncode == 0 and "2 already done" in again.stdout
+    other = run_main(*common, "--workspace", "x=-0.02:0.02", "--workspace", "y=0.3:0.4")
+    assert other.returncode == 2 and "the declaration (its workspace" in other.stderr

@@ -143,7 +143,9 @@ def declaration(args: argparse.Namespace) -> MechanismDeclaration:
                              f"the registered {name}")
         return mechanisms.get(name)
     actuated = getattr(args, "actuated", None)
-    options: dict[str, Any] = dict(actuated=[a.strip() for a in actuated.split(",") if a.strip()] if actuated else None,
+    if actuated is not None and (not actuated.strip() or any(not a.strip() for a in actuated.split(","))):
+        raise UsageError(f"--actuated {actuated!r} must be comma-separated joint names, none empty")
+    options: dict[str, Any] = dict(actuated=[a.strip() for a in actuated.split(",")] if actuated else None,
                    platform=getattr(args, "platform", None), task=getattr(args, "task", None),
                    parameters=_placement_parameters(args), plane=getattr(args, "plane", None),
                    task_frame=getattr(args, "task_frame", None), home_q=_home_values(getattr(args, "home_q", None)))

@@ -103,7 +103,7 @@ class FileDeclaration(MechanismDeclaration):
         if parent != "universe" or self.world_is_file():
             return where
         R = np.array(self.world_rotation, dtype=float)
-        return placement(R.T.tolist(), (-R.T @ np.array(self.world_origin, dtype=float)).tolist()).compose(where)
+        return placement(R.T, -R.T @ np.array(self.world_origin, dtype=float)).compose(where)
 
     def world_is_file(self) -> bool:
         """Whether the task frame is the file's world."""
@@ -458,6 +458,14 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
     if platform not in {f.name for f in frames}:
         raise MechanismFileError(f"platform frame {platform!r} is not in {path.name}; frames: "
                                  f"{', '.join(f.name for f in frames) or 'none'}")
+    by_frame = {f.name: f for f in frames}
+    if by_frame[platform].joint == "universe":
+        raise MechanismFileError(f"platform frame {platform!r} is fixed to the base of {path.name}: it does not move; name a "
+                                 "frame of the moving platform (--platform)")
+    for cname, _, f1, f2 in closures:
+        if by_frame[f1].joint == by_frame[f2].joint:
+            raise MechanismFileError(f"closure {cname}: its frames {f1} and {f2} are on one body (joint "
+                                     f"{by_frame[f1].joint}); a closure joins two bodies")
     values = file_tree.split_configuration(joints, q_file)
     values = home_values(joints, values, home_q or {})
     for closure, fixed, other in file_tree.coaxial_weld_spins(joints, frames, closures, platform):

@@ -128,7 +128,7 @@ def check_structure(root: ET.Element, path: Path) -> None:
             if attr in ("mass", "diaginertia", "fullinertia", "boundmass", "boundinertia") and \
                     max(abs(v) for v in values) > MAX_MASS_OR_INERTIA:
                 raise MechanismFileError(f"{where}: at most {MAX_MASS_OR_INERTIA:g} [kg or kg m^2] (beyond, the dynamics overflow)")
-            if attr in ("diaginertia", "fullinertia") and not _inertia_is_physical(values):
+            if attr in ("diaginertia", "fullinertia") and not inertia_is_physical(values):
                 raise MechanismFileError(f"{where} is not an inertia: its matrix must be positive semi-definite and "
                                          "its principal moments obey the triangle inequality")
     world = root.find("worldbody")
@@ -145,7 +145,7 @@ MAX_MASS_OR_INERTIA = 1e9
 """Largest mass [kg] or inertia entry [kg m^2] read from a file."""
 
 
-def _inertia_is_physical(values: Sequence[float]) -> bool:
+def inertia_is_physical(values: Sequence[float]) -> bool:
     """``diaginertia`` (3) or ``fullinertia`` (6: ixx iyy izz ixy ixz iyz) of a rigid body:
     positive semi-definite with principal moments obeying the triangle inequality (to
     rounding), as MuJoCo checks."""

@@ -111,11 +111,12 @@ def _limits(model: Any, jm: Any, kind: str, name: str, ref: np.ndarray, unset_ra
         lower, upper = -math.inf, math.inf
     if not (math.isfinite(lower) and math.isfinite(upper)) or abs(lower) > 1e10 or abs(upper) > 1e10:
         if kind == "prismatic":
-            raise MechanismFileError(f"slide joint {name!r} has no range; give it one (range=\"LO HI\" [m]) so that "
+            raise MechanismFileError(f"prismatic (slide) joint {name!r} has no range; give it one (MJCF range=\"LO HI\", "
+                                     "URDF <limit lower= upper=> [m]) so that "
                                      "its limits can be checked")
         return -math.pi, math.pi
     if not lower < upper:
-        raise MechanismFileError(f"joint {name!r} has an empty range [{lower:g}, {upper:g}]")
+        raise MechanismFileError(f"joint {name!r} has an empty range [{lower:g}, {upper:g}]; give lower < upper")
     return lower, upper
 
 
@@ -195,7 +196,8 @@ def read_tree(model: Any, actuated: Sequence[str], unset_range_turns: bool = Fal
             axes = (_axis(jm, raw),)
         ref = np.asarray(qpos0[jm.idx_q : jm.idx_q + jm.nq], dtype=float) if kind in ("revolute", "prismatic", "universal") \
             else np.zeros(jm.nq)
-        lower, upper = _limits(model, jm, kind, raw, ref, unset_range_turns)
+        # a continuous joint (cos, sin in Pinocchio) turns fully; its limits are on (cos, sin), not an angle
+        lower, upper = (-math.pi, math.pi) if _kind(jm) == "unbounded" else _limits(model, jm, kind, raw, ref, unset_range_turns)
         joints.append(FileJoint(name, names[int(model.parents[jid])], kind, R, t, axes, lower, upper, name in actuated))
         names[jid] = name
         q_parts.append(np.asarray(qj, dtype=float))

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import reprlib
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -37,7 +38,7 @@ import pinocchio as pin
 from pardesign.errors import MechanismFileError
 import pardesign.io.file_tree as file_tree
 from pardesign.io.file_model import TASK_KINDS, FileDeclaration, checked_actuated, declare
-from pardesign.io.mjcf_checks import PlacementParameter, checked_options, refuse_doctype
+from pardesign.io.mjcf_checks import PlacementParameter, checked_options, inertia_is_physical, refuse_doctype
 from pardesign.io.mjcf_parse import FileFrame, read_tree
 from pardesign.io.user_files import read_user_file
 
@@ -81,14 +82,28 @@ def check_urdf(root: ET.Element, path: Path) -> None:
                 if tag == "mass" and values[0] < 0:
                     raise MechanismFileError(f"{where} <mass value={values[0]!r}>: a mass is not negative [kg]")
         if element.tag == "inertia":
+            entries = []
             for attr in INERTIA_ATTRIBUTES:
                 values = _numbers(element.get(attr, "0"))
                 if len(values) != 1 or not math.isfinite(values[0]):
                     raise MechanismFileError(f"{where} <inertia {attr}={element.get(attr)!r}> must be a finite number [kg m^2]")
+                entries.append(values[0])
+            ixx, ixy, ixz, iyy, iyz, izz = entries
+            if not inertia_is_physical([ixx, iyy, izz, ixy, ixz, iyz]):
+                raise MechanismFileError(f"{where} <inertia> is not an inertia: its matrix must be positive semi-definite "
+                                         "and its principal moments obey the triangle inequality")
+        if element.tag == "mimic":
+            raise MechanismFileError(f"{where} <mimic joint={element.get('joint')!r}> (a coupling of two joints) is not "
+                                     "supported: it would be dropped")
         if element.tag == "limit":
             for attr in ("lower", "upper"):
                 if attr in element.attrib and not all(math.isfinite(v) for v in _numbers(element.attrib[attr])):
                     raise MechanismFileError(f"{where} <limit {attr}={element.attrib[attr]!r}> must be a finite number")
+    for element in list(root.iter("joint")) + list(root.iter("link")):
+        label = element.get("name", "")
+        if not label or not label.isprintable():
+            raise MechanismFileError(f"{path}: a <{element.tag}> has the name {label[:40]!r}; give every link and joint a "
+                                     "name of printable characters")
     for joint in root.iter("joint"):
         kind = joint.get("type", "")
         axis = joint.find("axis")
@@ -102,22 +117,73 @@ def check_urdf(root: ET.Element, path: Path) -> None:
                                      "prismatic and fixed joints, with a fixed base")
 
 
+def _parse_urdf(data: bytes, path: Path) -> Any:
+    """Pinocchio's model of the URDF text. Its parser (urdfdom) writes the reason of a failure
+    to the process's standard error, not into the exception: that is captured and named."""
+    import tempfile
+
+    with tempfile.TemporaryFile() as captured:
+        saved = os.dup(2)
+        try:
+            os.dup2(captured.fileno(), 2)
+            try:
+                return pin.buildModelFromXML(data.decode("utf-8"))
+            except (RuntimeError, ValueError, UnicodeDecodeError) as e:
+                error = e
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        captured.seek(0)
+        said = [ln.strip() for ln in captured.read().decode("utf-8", "replace").splitlines()
+                if ln.strip().startswith("Error:")]
+    lines = [ln.strip() for ln in str(error).strip().splitlines() if ln.strip()]
+    reason = said[0].removeprefix("Error:").strip() if said else (lines[-1] if lines else type(error).__name__)
+    raise MechanismFileError(f"{path}: Pinocchio cannot read this URDF file: {reason[:200]}")
+
+
 def _strings(value: Any, what: str, path: Path) -> list[str]:
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise MechanismFileError(f"{path}: {what} must be a list of names, got {str(value)[:60]!r}")
+        raise MechanismFileError(f"{path}: {what} must be a list of names, got {reprlib.repr(value)}")
     return list(value)
+
+
+def _unique_key_loader() -> Any:
+    import yaml
+
+    class UniqueKeyLoader(yaml.SafeLoader):
+        """``yaml.SafeLoader`` that refuses a key given twice (the last would win silently) and
+        aliases (``*name``: a few hundred bytes of them can stand for gigabytes of names)."""
+
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            if self.check_event(yaml.events.AliasEvent):
+                event = self.peek_event()
+                raise yaml.composer.ComposerError(None, None, "aliases (*name) are not read in a closures file; write "
+                                                  "the names out", event.start_mark)
+            return super().compose_node(parent, index)
+
+        def construct_mapping(self, node: Any, deep: bool = False) -> Any:
+            seen = set()
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=deep)
+                if key in seen:
+                    raise yaml.constructor.ConstructorError(None, None, f"key {key!r} is given twice", key_node.start_mark)
+                seen.add(key)
+            return super().construct_mapping(node, deep=deep)
+
+    return UniqueKeyLoader
 
 
 def read_closures_file(path: Path) -> dict[str, Any]:
     """The closures file (YAML, parsed as data), its keys checked."""
     import yaml
 
+    _UniqueKeyLoader = _unique_key_loader()
     data = read_user_file(path, "closures file", MechanismFileError, MAX_CLOSURES_BYTES)
     try:
-        content = yaml.safe_load(data.decode("utf-8"))
-    except (yaml.YAMLError, UnicodeDecodeError) as e:
+        content = yaml.load(data.decode("utf-8"), Loader=_UniqueKeyLoader)  # a SafeLoader: data only
+    except (yaml.YAMLError, UnicodeDecodeError, RecursionError) as e:
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise MechanismFileError(f"{path}: not a YAML closures file ({first})") from None
+        raise MechanismFileError(f"{path}: not a YAML closures file ({first[:200]})") from None
     if not isinstance(content, dict):
         raise MechanismFileError(f"{path}: a closures file is a mapping with closed_loop, type, name_mot (the Gepetto "
                                  "convention)")
@@ -129,7 +195,10 @@ def read_closures_file(path: Path) -> dict[str, Any]:
     if not isinstance(pairs, list) or not pairs or not all(
             isinstance(p, list) and len(p) == 2 and all(isinstance(n, str) for n in p) for p in pairs):
         raise MechanismFileError(f"{path}: closed_loop must be a non-empty list of pairs of frame names, got "
-                                 f"{str(pairs)[:60]!r}")
+                                 f"{reprlib.repr(pairs)}")
+    for a, b in pairs:
+        if a == b:
+            raise MechanismFileError(f"{path}: closed_loop pair [{a}, {b}] names one frame twice; a closure joins two frames")
     types = content.get("type", ["6d"] * len(pairs))
     types = _strings(types, "type", path)
     if len(types) != len(pairs) or any(t not in CLOSURE_TYPES for t in types):
@@ -153,13 +222,41 @@ def _frame(model: Any, name: str, names: dict[int, str], path: Path) -> tuple[st
     """The joint (declaration name) and placement in it of the URDF frame ``name``."""
     if not model.existFrame(name):
         links = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
-        raise MechanismFileError(f"frame {name!r} is not a link or joint of {path.name}; links: {', '.join(links)}")
-    f = model.frames[model.getFrameId(name)]
+        raise MechanismFileError(f"frame {name!r} is not a link or joint of {path.name}; links: {', '.join(links)} (or a "
+                                 "joint's name)")
+    matches = [f for f in model.frames if f.name == name]
+    if len(matches) > 1:
+        kinds = ", ".join(sorted({str(f.type).rsplit(".", 1)[-1].lower() for f in matches}))
+        raise MechanismFileError(f"frame {name!r} of {path.name} names several frames ({kinds}: a link and a joint of one "
+                                 "name); rename one of them")
+    f = matches[0]
     return names[int(f.parentJoint)], np.array(f.placement.rotation), np.array(f.placement.translation)
 
 
 def _sanitized(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_]", "_", name)
+
+
+def _with_link_frames(parameters: Sequence[PlacementParameter], model: Any, frames: Sequence[FileFrame]) -> list[
+        PlacementParameter]:
+    """Parameters on a fixed joint move its child link's frame too (Pinocchio keeps both, one
+    placement: a platform is usually the link), and the other way round."""
+    import dataclasses
+
+    kept = {f.name for f in frames}
+    twins: dict[str, str] = {}
+    for i, f in enumerate(model.frames):
+        if f.type == pin.FrameType.FIXED_JOINT and i + 1 < len(model.frames):
+            child = model.frames[i + 1]  # the parser adds the fixed joint's frame, then its child link's
+            if child.type == pin.FrameType.BODY and child.parentJoint == f.parentJoint and \
+                    child.placement.isApprox(f.placement) and f.name in kept and child.name in kept:
+                twins[f.name], twins[child.name] = child.name, f.name
+    out = []
+    for prm in parameters:
+        targets = tuple(prm.targets)
+        extra = tuple(twins[t] for t in targets if t in twins and twins[t] not in targets)
+        out.append(dataclasses.replace(prm, targets=targets + extra) if extra else prm)
+    return out
 
 
 def is_urdf_path(text: str) -> bool:
@@ -212,11 +309,7 @@ def from_urdf(
     if closures is None and not closures_path.exists():
         raise MechanismFileError(f"{path}: name the closures file (--closures FILE.yaml; no robot.yaml beside the URDF)")
     spec = read_closures_file(closures_path)
-    try:
-        model = pin.buildModelFromXML(data.decode("utf-8"))
-    except (RuntimeError, ValueError, UnicodeDecodeError) as e:
-        lines = [ln.strip() for ln in str(e).strip().splitlines() if ln.strip()]
-        raise MechanismFileError(f"{path}: Pinocchio cannot read this URDF file: {lines[-1] if lines else type(e).__name__}") from None
+    model = _parse_urdf(data, path)
     if actuated is None:
         actuated = spec["actuated"]
     joints, bodies, names, q_file = read_tree(model, list(actuated), unset_range_turns=True)
@@ -271,6 +364,7 @@ def from_urdf(
         joint, R, tr = _frame(model, platform, names, path)
         frames.append(FileFrame(f"{_sanitized(platform)}_frame", joint, R, tr))
         platform = f"{_sanitized(platform)}_frame"
+    parameters = _with_link_frames(parameters, model, frames)
     if name is None and path.stem == "robot":  # the convention's robots/<name>/robot.urdf: named after the folder
         name = f"{path.parent.name}_{path.name}"
     return declare(reader=from_urdf, path=path, data=data + spec["data"], fmt="urdf", arguments=arguments, joints=joints,

@@ -18,6 +18,7 @@ workspace grid (``pardesign.analysis.global_indices``); compiled code is shared 
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import math
 import os
@@ -156,7 +157,10 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
     chunk = min(int(chunk), len(vary[0][1]))  # a chunk past the first axis holds no more designs (and no more memory)
     attrs = {"kind": "design sweep", "mechanism": name, "indices": ", ".join(indices), "workspace_counts": counts,
              "index_path": path or "auto",
-             "chunk": chunk, "base_design": str(base_design)}
+             "chunk": chunk, "base_design": str(base_design),
+             # every field of the declaration (a file's contents and import options, the prescribed
+             # workspace, the characteristic length): a resume with another is refused
+             "declaration": hashlib.sha256(repr(decl.cache_key({})).encode()).hexdigest()}
     client, cluster = _connect(scheduler, workers, processes)  # before the store: a bad address leaves nothing behind
     try:
         with _store_lock(store):
@@ -288,6 +292,8 @@ def _open_or_lay_out(decl: MechanismDeclaration, store: Path, vary: list[tuple[s
                              "give the same --vary axes in the same order, or another store")
         differs = [key for key in ("indices", "mechanism", "index_path", "chunk", "workspace_counts", "base_design")
                    if str(existing.attrs.get(key, "auto" if key == "index_path" else None)) != str(attrs[key])]
+        if "declaration" in existing.attrs and existing.attrs["declaration"] != attrs["declaration"]:  # earlier stores: unknown
+            differs.append("the declaration (its workspace, characteristic length, or the file it was read from)")
         differs += [f"{n} values" for n, v in vary if not np.array_equal(existing[n].values, v)]
         if differs:
             raise SweepError(f"{store} holds a different sweep ({', '.join(differs)} differ); remove it or choose another store")
