@@ -219,6 +219,29 @@ def cross_check(path: Path, joints: list[FileJoint], bodies: list[FileBody], fra
                 notes.append(f"connect {cname!r}: Pinocchio reads its anchors at {' and '.join(fixed)} [m] in MuJoCo's "
                              "reading (an anchor on a body without a joint of its own, which Pinocchio's parser puts "
                              "at the parent joint); MuJoCo's taken")
+    # welds: whether each holds at q, in both readings (their conventions differ; a weld one reads
+    # closed and the other open was read differently)
+    welds = [c for c in closures if c[1] == "weld"]
+    mj_welds = [i for i in range(model.neq) if int(model.eq_type[i]) == int(mujoco.mjtEq.mjEQ_WELD)]
+    if len(welds) == len(mj_welds) and welds:
+        mujoco.mj_forward(model, data)
+        rows = (np.asarray(data.efc_type) == int(mujoco.mjtConstraint.mjCNSTR_EQUALITY))
+        by_name_frames = {f.name: f for f in frames}
+        for (cname, _, f1, f2), eid in zip(welds, mj_welds):
+            mine = rows & (np.asarray(data.efc_id) == eid)
+            mj_gap = float(np.abs(np.asarray(data.efc_pos)[mine]).max()) if mine.any() else 0.0
+            ends = []
+            for fname in (f1, f2):
+                f = by_name_frames[fname]
+                R, t = placements[f.joint]
+                ends.append((R @ f.rotation, R @ f.translation + t))
+            (R1, t1), (R2, t2) = ends
+            angle = math.acos(max(-1.0, min(1.0, (float(np.trace(R1.T @ R2)) - 1) / 2)))
+            ours_gap = max(float(np.linalg.norm(t2 - t1)), angle)
+            if (ours_gap <= tol) != (mj_gap <= tol):
+                raise MechanismFileError(f"{path}: weld {cname!r} at the file's configuration: Pinocchio's reading "
+                                         f"{'holds' if ours_gap <= tol else f'is open by {ours_gap:.3g} m or rad'}, MuJoCo's "
+                                         f"{'holds' if mj_gap <= tol else f'is open by {mj_gap:.3g}'}")
     # masses, centres of mass and inertias, per joint of the records (MuJoCo's bodies gathered on it)
     ours_inertia: dict[str, list[tuple[float, np.ndarray, np.ndarray]]] = {}
     for b in bodies:
