@@ -34,8 +34,20 @@ def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
     return built_in | {name: factory for name, factory in _plugins().items() if name not in built_in}
 
 
+_PLUGINS: dict[tuple[str, ...], dict[str, Callable[[], MechanismDeclaration]]] = {}
+
+
 def _plugins() -> dict[str, Callable[[], MechanismDeclaration]]:
-    """The mechanisms of installed packages (entry points), loaded when asked for."""
+    """The mechanisms of installed packages (entry points), loaded when asked for. Found once
+    per ``sys.path`` (reading every distribution's metadata costs about 10 ms)."""
+    key = tuple(sys.path)
+    if key not in _PLUGINS:
+        _PLUGINS.clear()
+        _PLUGINS[key] = _discover_plugins()
+    return _PLUGINS[key]
+
+
+def _discover_plugins() -> dict[str, Callable[[], MechanismDeclaration]]:
     from importlib.metadata import entry_points
 
     built_in = {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar", "delta"}
