@@ -319,7 +319,7 @@ def _weld_angles(mech: Any, q: np.ndarray) -> dict[str, float]:
     for c in pm.record.closures:
         if c.kind == "weld":
             R = np.array(pm.frame_placement(c.frame1).rotation).T @ np.array(pm.frame_placement(c.frame2).rotation)
-            out[c.name] = math.acos(max(-1.0, min(1.0, (float(np.trace(R)) - 1.0) / 2.0)))
+            out[c.name] = file_tree.rotation_angle(R)
     return out
 
 
@@ -341,7 +341,7 @@ def _true_welds(mech: Any, q: np.ndarray, path: Path) -> np.ndarray:
             if joint in pm.joints and pm.joints[joint].kind == "revolute":
                 trial = q.copy()
                 k = pm.joints[joint].idx_q
-                trial[k] = (trial[k] + 2 * math.pi) % (2 * math.pi) - math.pi
+                trial[k] = file_tree.wrapped_angle(trial[k] + math.pi)  # half a turn
                 if np.abs(pm.closure_residual(trial)).max() < 1e-9 and _weld_angles(mech, trial)[name] < 1e-6:
                     q = solve(mech, trial, what=f"{path.name} assembly").q
                     break
@@ -362,7 +362,7 @@ def _wrapped(mech: Any, q: np.ndarray) -> np.ndarray:
     q = q.copy()
     for j in mech.model.joints.values():
         if j.kind == "revolute":
-            q[j.idx_q] = (q[j.idx_q] + math.pi) % (2 * math.pi) - math.pi
+            q[j.idx_q] = file_tree.wrapped_angle(q[j.idx_q])
     return q
 
 

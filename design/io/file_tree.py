@@ -15,6 +15,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from pardesign.errors import MechanismFileError
+from pardesign.model import symbolic as sm
 from pardesign.io.mjcf_parse import FileBody, FileFrame, FileJoint
 
 COORDINATES = {"revolute": 1, "prismatic": 1, "universal": 2, "spherical": 4}
@@ -40,10 +41,19 @@ def join_configuration(joints: Sequence[FileJoint], values: Mapping[str, np.ndar
 
 
 def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rodrigues' rotation by ``angle`` [rad] about the unit ``axis``."""
-    a = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * K @ K
+    """The rotation by ``angle`` [rad] about ``axis`` (normalised; the model's Rodrigues kernel)."""
+    a = np.asarray(axis, dtype=float)
+    return np.asarray(sm.rot_axis(a / np.linalg.norm(a), float(angle)), dtype=float)
+
+
+def rotation_angle(R: np.ndarray) -> float:
+    """The angle [rad] of a rotation matrix, in [0, pi]."""
+    return float(np.linalg.norm(sm.rot_to_rotvec(R)))
+
+
+def wrapped_angle(angle: float) -> float:
+    """``angle`` [rad] in [-pi, pi)."""
+    return (float(angle) + math.pi) % (2 * math.pi) - math.pi
 
 
 def freeze(joints: list[FileJoint], bodies: list[FileBody], frames: list[FileFrame], values: dict[str, np.ndarray],

@@ -14,7 +14,6 @@ actuators on tendons. Part of the MJCF import (``pardesign.io.mjcf_import``)."""
 from __future__ import annotations
 
 import dataclasses
-import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any, Sequence
@@ -22,7 +21,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from pardesign.errors import MechanismFileError
-from pardesign.io.file_tree import COORDINATES, rotation_about
+from pardesign.io.file_tree import COORDINATES, rotation_about, rotation_angle
+from pardesign.model import symbolic as sm
 from pardesign.io.mjcf_parse import FileBody, FileFrame, FileJoint
 
 TOLERANCE = 1e-9
@@ -48,14 +48,6 @@ def refuse_dropped_elements(root: ET.Element, path: Path) -> None:
                                      f"{'tendon' if a.get('tendon') is not None else 'site'}; only joint actuators are read")
 
 
-def _quat_rotation(q: np.ndarray) -> np.ndarray:
-    """The rotation of a unit quaternion (x, y, z, w)."""
-    x, y, z, w = q / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
 def forward(joints: Sequence[FileJoint], q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """The world placement (R, t) of every joint frame of the records at ``q`` (after the
     joint's motion), and of the universe."""
@@ -74,7 +66,8 @@ def forward(joints: Sequence[FileJoint], q: np.ndarray) -> dict[str, tuple[np.nd
         elif j.kind == "universal":
             R = R @ rotation_about(j.axes[0], float(v[0])) @ rotation_about(j.axes[1], float(v[1]))
         else:
-            R = R @ _quat_rotation(np.asarray(v, dtype=float))
+            quat = np.asarray(v, dtype=float) / np.linalg.norm(v)  # (x, y, z, w)
+            R = R @ np.asarray(sm.quat_to_rot(*quat), dtype=float)
         out[j.name] = (R, t)
     return out
 
@@ -150,7 +143,7 @@ def cross_check(path: Path, joints: list[FileJoint], bodies: list[FileBody], fra
             if _largest_gap(model, data, moved_joints, moved_frames, q) < _largest_gap(model, data, joints, frames, q):
                 joints, frames = moved_joints, moved_frames
                 notes.append(f"body {name(mujoco.mjtObj.mjOBJ_BODY, top[0])!r}: its pose (pos {_v(T_t)}, rotation "
-                             f"{_v(np.degrees(_rotvec(T_R)))} deg as a rotation vector) is ignored by Pinocchio's parser; "
+                             f"{_v(np.degrees(sm.rot_to_rotvec(T_R)))} deg as a rotation vector) is ignored by Pinocchio's parser; "
                              "taken from MuJoCo")
     # joints: anchors (a dropped default-class pos is corrected) and axes (refused)
     by_name = {j.name: j for j in joints}
@@ -236,7 +229,7 @@ def cross_check(path: Path, joints: list[FileJoint], bodies: list[FileBody], fra
                 R, t = placements[f.joint]
                 ends.append((R @ f.rotation, R @ f.translation + t))
             (R1, t1), (R2, t2) = ends
-            angle = math.acos(max(-1.0, min(1.0, (float(np.trace(R1.T @ R2)) - 1) / 2)))
+            angle = rotation_angle(R1.T @ R2)
             ours_gap = max(float(np.linalg.norm(t2 - t1)), angle)
             if (ours_gap <= tol) != (mj_gap <= tol):
                 raise MechanismFileError(f"{path}: weld {cname!r} at the file's configuration: Pinocchio's reading "
@@ -325,14 +318,6 @@ def _largest_gap(model: Any, data: Any, joints: Sequence[FileJoint], frames: Seq
             R, t = placements[f.joint]
             gaps.append(float(np.linalg.norm(R @ f.translation + t - data.site_xpos[sid])))
     return max(gaps)
-
-
-def _rotvec(R: np.ndarray) -> np.ndarray:
-    angle = math.acos(max(-1.0, min(1.0, (float(np.trace(R)) - 1) / 2)))
-    if angle < 1e-12:
-        return np.zeros(3)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / (2 * math.sin(angle))
-    return w * angle
 
 
 def _move_joint_origin(joints: list[FileJoint], bodies: list[FileBody], frames: list[FileFrame], name: str,
