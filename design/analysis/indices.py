@@ -71,7 +71,7 @@ from pardesign.model.casadi_twin import CasadiTwin, twin_of
 from pardesign.model.declaration import MechanismDeclaration, TaskSpace, require_declaration
 from pardesign.errors import IndexSetupError, did_you_mean
 from pardesign.model.mechanism import homogenised, task_rate_map_expr
-from pardesign.model.spectra import eigenvalues
+from pardesign.model.spectra import eigenvalues, product_eigenvalues
 from pardesign.model.kernel import REASONS, NormalEquations, Reason, actuator_rate_scale, actuator_stiffnesses, cholesky
 
 
@@ -153,9 +153,9 @@ LOCAL_INDICES: dict[str, IndexInfo] = dict(
                    lambda m: m.settings.threshold_deflection * m.stiffness_eigenvalues[0], _STIFF)) +
     _family("acceleration",
             _index("inv_kappa_acceleration", "-", "higher", "inverse condition number of [J, H]",
-                   lambda m: m._ratio(eigenvalues(ca.mtimes(m.M, m.acceleration_gram))), _SECOND, aliases=("acceleration",)),
+                   lambda m: m._ratio(m.acceleration_eigenvalues), _SECOND, aliases=("acceleration",)),
             _index("kappa_acceleration", "-", "lower", "condition number of the acceleration map [J, H]",
-                   lambda m: 1 / m._ratio(eigenvalues(ca.mtimes(m.M, m.acceleration_gram))), _SECOND)) +
+                   lambda m: 1 / m._ratio(m.acceleration_eigenvalues), _SECOND)) +
     _family("inertial",
             _index("inv_kappa_inertial", "-", "higher", "inverse of k_{J+H}", lambda m: m._ratio(m.inertial_eigenvalues),
                    _SECOND, aliases=("inertial_force",)),
@@ -489,7 +489,7 @@ class IndexModel:
     @cached_property
     def velocity_eigenvalues(self) -> list[ca.SX]:
         """Ascending eigenvalues ``nu`` of the velocity Gram."""
-        return eigenvalues(self.velocity_gram)
+        return product_eigenvalues(self.Minv, ca.mtimes(self._K.T, self._K))
 
     @cached_property
     def acceleration_gram(self) -> ca.SX:
@@ -500,14 +500,19 @@ class IndexModel:
         return AAt
 
     @cached_property
+    def acceleration_eigenvalues(self) -> list[ca.SX]:
+        """Eigenvalues of ``M A A^T`` (``kappa_acceleration``)."""
+        return product_eigenvalues(self.M, self.acceleration_gram)
+
+    @cached_property
     def inertial_eigenvalues(self) -> list[ca.SX]:
         """Eigenvalues of ``M A A^T M J J^T`` (``kappa_inertial``)."""
-        return eigenvalues(ca.mtimes([self.M, self.acceleration_gram, self.M, self._J, self._J.T]))
+        return product_eigenvalues(ca.mtimes([self.M, self.acceleration_gram, self.M]), ca.mtimes(self._J, self._J.T))
 
     @cached_property
     def stiffness_eigenvalues(self) -> list[ca.SX]:
         """Ascending principal stiffnesses: eigenvalues of ``M^-1 K_x``."""
-        return eigenvalues(ca.mtimes(self.Minv, self._K_task))
+        return product_eigenvalues(self.Minv, self._K_task)
 
     def _ratio(self, mu: list[ca.SX]) -> ca.SX:
         """sqrt(mu_min / mu_max): the inverse condition number of eigenvalues of a Gram."""

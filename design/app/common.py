@@ -305,6 +305,18 @@ MAX_POSE_EVALUATIONS = 10_000_000_000
 """Most designs x poses in one run (days of work at about a microsecond per pose)."""
 
 
+def default_counts(decl: MechanismDeclaration, per_coordinate: int) -> int:
+    """The default cells per task coordinate: ``per_coordinate``, or fewer for a task of
+    more than three coordinates, so its grid has at most ``per_coordinate ** 3`` poses
+    (the six-coordinate pose task: 6 instead of 40, 4 instead of 20)."""
+    dim = decl.task.dim
+    return per_coordinate if dim <= 3 else max(2, int(per_coordinate ** (3 / dim) + 1e-9))
+
+
+COUNTS_HELP = "(default {n}; fewer for tasks of more than 3 coordinates: at most {n}^3 poses)"
+"""How a command's ``--counts`` help states ``default_counts``."""
+
+
 def check_work(decl: MechanismDeclaration, counts: int | Sequence[int], designs: int = 1, what: str = "--counts") -> None:
     """Refuse, before starting, a task grid or a design grid too large to compute."""
     per = [int(counts)] * decl.task.dim if isinstance(counts, (int, np.integer)) else [int(c) for c in counts]
@@ -330,7 +342,8 @@ def check_vary_against_set(vary_names: Sequence[str], sets: dict[str, str]) -> N
 
 
 def parse_counts(text: str | None, default: int) -> int | list[int]:
-    """``--counts N[,N...]``: grid cells per task coordinate."""
+    """``--counts N[,N...]``: grid cells per task coordinate (``default``: already
+    ``default_counts`` of the mechanism)."""
     if text is None:
         return default
     try:

@@ -393,6 +393,9 @@ class MechanismDeclaration(abc.ABC):
 
     def task_from_rotation(self, R: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         """Task coordinates of a numeric platform rotation (inverse of task_rotation)."""
+        x = self.task.spec.default_from_rotation(R)
+        if x is not None:
+            return x
         raise NotImplementedError(f"{self.name}: a {self.task.kind} task declares task_from_rotation")
 
     # Translation tasks implement these two (planar and point tasks have them):

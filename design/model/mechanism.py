@@ -98,7 +98,8 @@ class Mechanism:
         return ", ".join(f"{n} [{u}]" for n, u in zip(self.task.names, self.task.units))
 
     def pose_from_rotvec(self, rotvec: Sequence[float]) -> np.ndarray:
-        """Native task coordinates of a platform rotation given as a rotation vector [rad]."""
+        """Native task coordinates of a platform rotation given as a rotation vector [rad]
+        (a pose task keeps the platform origin of its home pose)."""
         if not self.task.spec.takes_rotation_vector:
             raise PoseError(f"{self.name} is a {self.task.kind} mechanism: a rotation vector is not a pose of it")
         try:
@@ -114,7 +115,10 @@ class Mechanism:
                             "angle has lost the digits of a)")
         with np.errstate(all="ignore"):
             R = sm.rotvec_to_rot(w)
-            x = np.asarray(self.declaration.task_from_rotation(R, self.design), dtype=float)
+            if self.task.spec.uses_position:  # a pose task: the platform origin stays at home's
+                x = np.asarray(self.pose_from_placement(R, self.target_position(self.home_pose())), dtype=float)
+            else:
+                x = np.asarray(self.declaration.task_from_rotation(R, self.design), dtype=float)
         if not np.all(np.isfinite(x)):
             raise PoseError(f"rotation vector {numbers_text(w)} gives no finite task coordinates "
                             f"({', '.join(self.task.names)}) of {self.name}")

@@ -86,6 +86,10 @@ class TaskKind(abc.ABC):
         """Task coordinates of a numeric platform origin a declaration need not write, or ``None``."""
         return None
 
+    def default_from_rotation(self, R: np.ndarray) -> np.ndarray | None:
+        """Task coordinates of a numeric platform rotation a declaration need not write, or ``None``."""
+        return None
+
     @abc.abstractmethod
     def from_placement(self, declaration: TaskMaps, R: np.ndarray, t: np.ndarray,
                        p: Mapping[str, float]) -> np.ndarray:
@@ -292,6 +296,78 @@ class PlanarTask(TaskKind):
         return r, (jacobian("world_aligned")[[0, 1, 5]] if jacobian is not None else None)
 
 
+class PoseTask(TaskKind):
+    """Six coordinates: the platform origin (x, y, z) [m] and three angles of its
+    orientation. The default angles are roll-pitch-yaw about fixed world axes,
+    ``R = Rot(z, psi) Rot(y, theta) Rot(x, phi)`` (a declaration may write its own
+    ``task_rotation``/``task_from_rotation`` of ``x[3:]``); the residual is the position
+    error and the rotation error ``vee(Rs^T R)``, so nothing is held by the legs."""
+
+    name = "pose"
+    doc = "x, y, z [m] of the platform origin and 3 angles of its orientation (roll-pitch-yaw unless declared)"
+    uses_rotation, uses_position, takes_rotation_vector = True, True, True
+
+    def motion_rows(self, dim):
+        return [0, 1, 2, 3, 4, 5]
+
+    def linear_rows(self, dim):
+        return [0, 1, 2]
+
+    def default_rotation(self, x):
+        return sm.matmul(sm.rot_z(x[5]), sm.matmul(sm.rot_y(x[4]), sm.rot_x(x[3])))
+
+    def default_from_rotation(self, R):
+        return roll_pitch_yaw(R)
+
+    def default_position(self, x, dim):
+        return sm.vec3(x[0], x[1], x[2])
+
+    def default_from_position(self, t, dim):
+        return np.array(t, dtype=float)[:3]
+
+    def from_placement(self, declaration, R, t, p):
+        return np.concatenate([np.asarray(declaration.task_from_position(t, p), dtype=float).reshape(-1)[:3],
+                               np.asarray(declaration.task_from_rotation(R, p), dtype=float).reshape(-1)])
+
+    def rate_map(self, declaration, x, values):
+        import casadi as ca
+
+        from pardesign.model.kernel import angular_jacobian
+
+        xs = [x[i] for i in range(x.shape[0])]
+        t = _sx(declaration.task_position(xs, values))
+        return ca.vertcat(ca.jacobian(t, x), angular_jacobian(_sx(declaration.task_rotation(xs, values)), x))
+
+    def symbolic_residual(self, R, t, Rs, ts, dim):
+        import casadi as ca
+
+        from pardesign.model.kernel import vee
+
+        return ca.vertcat(t - ts, vee(ca.mtimes(Rs.T, R)))
+
+    def symbolic_jacobian(self, J, R, Rs, dim):
+        import casadi as ca
+
+        return ca.vertcat(J[:3, :], _rotation_error_jacobian(J, R, Rs))
+
+    def numeric_residual(self, R, t, Rs, ts, jacobian, dim):
+        import pinocchio as pin
+
+        E = Rs.T @ R
+        r = np.concatenate([t - ts, pin.log3(E)])
+        if jacobian is None:
+            return r, None
+        return r, np.vstack([jacobian("world_aligned")[:3], pin.Jlog3(E) @ jacobian("local")[3:]])
+
+
+def roll_pitch_yaw(R: np.ndarray) -> np.ndarray:
+    """``(phi, theta, psi)`` [rad] of ``R = Rot(z, psi) Rot(y, theta) Rot(x, phi)``, with
+    ``theta`` in [-pi/2, pi/2] (the pose task's default angles)."""
+    R = np.asarray(R, dtype=float)
+    theta = math.atan2(-R[2, 0], math.hypot(R[2, 1], R[2, 2]))
+    return np.array([math.atan2(R[2, 1], R[2, 2]), theta, math.atan2(R[1, 0], R[0, 0])])
+
+
 def _rotation_error_jacobian(J: Any, R: Any, Rs: Any) -> Any:
     """``d vee(Rs^T R) / dv`` from the platform's world-aligned Jacobian (``TaskKind.symbolic_jacobian``)."""
     import casadi as ca
@@ -300,7 +376,7 @@ def _rotation_error_jacobian(J: Any, R: Any, Rs: Any) -> Any:
     return ca.mtimes([(ca.trace(A) * ca.SX.eye(3) - A.T) / 2, R.T, J[3:, :]])
 
 
-KINDS: dict[str, TaskKind] = {k.name: k for k in (OrientationTask(), TranslationTask(), PointTask(), PlanarTask())}
+KINDS: dict[str, TaskKind] = {k.name: k for k in (OrientationTask(), TranslationTask(), PointTask(), PlanarTask(), PoseTask())}
 """Every task kind by name."""
 
 

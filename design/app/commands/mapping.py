@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, declaration, index_help, output_file, parse_counts,
+from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, declaration, default_counts, index_help, output_file, parse_counts,
                                   parse_sets, share, task_bounds)
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
@@ -20,7 +20,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--index", nargs="+", required=True, metavar="NAME", help=index_help("local indices (design maps show their workspace means)"))
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
     p.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
-    p.add_argument("--counts", default=None, metavar="N[,N...]", help="task grid cells per coordinate (default 20 design map, 40 workspace map)")
+    p.add_argument("--counts", default=None, metavar="N[,N...]", help="task grid cells per coordinate (default 20 design map, 40 workspace map; fewer for tasks of more than 3 coordinates: at most 20^3 or 40^3 poses)")
     p.add_argument("--characteristic-length", type=float, default=None, metavar="L", help="[m] homogenising length")
     p.add_argument("--path", choices=["closed-form", "generic"], default=None,
                    help="index path (default: the closed form where it exists and agrees with the closure, else generic)")
@@ -68,11 +68,11 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     if args.vary:
         vary = [parse_vary(v, decl) for v in args.vary]
         check_vary_against_set([n for n, _ in vary], sets)
-        counts = parse_counts(args.counts, 20)
+        counts = parse_counts(args.counts, default_counts(decl, 20))
         check_work(decl, counts, math.prod(len(v) for _, v in vary))
         ds = design_map(decl, vary, args.index, sets, bounds, counts, settings, progress=progress_bar, path=args.path)
     else:
-        counts = parse_counts(args.counts, 40)
+        counts = parse_counts(args.counts, default_counts(decl, 40))
         check_work(decl, counts)
         ds = workspace_map(decl, args.index, sets, bounds, counts, settings, numeric=args.numeric, path=args.path, mode=args.mode)
     # the figure first, under a temporary name: renamed over the old one only once the

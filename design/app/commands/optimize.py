@@ -6,7 +6,7 @@ import argparse
 import sys
 from typing import Any, Sequence
 
-from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, index_help, non_negative_int, run_declaration,
+from pardesign.app.common import (COUNTS_HELP, add_mechanism_argument, check_vary_against_set, check_work, default_counts, index_help, non_negative_int, run_declaration,
                                   output_directory, parse_sets)
 from pardesign.errors import UsageError
 
@@ -31,7 +31,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
     p.add_argument("--method", choices=["multistart", "ipopt", "grid"], default="multistart",
                    help="multistart (default: IPOPT from the box centre and seeded random starts), ipopt (one start), grid")
-    p.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
+    p.add_argument("--counts", type=int, default=None, help="workspace grid cells per coordinate " + COUNTS_HELP.format(n=20))
     p.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
     p.add_argument("--characteristic-length", type=float, default=None, metavar="L",
                    help="[m] homogenising length (default: the mechanism's)")
@@ -113,6 +113,8 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
 
     decl = run_declaration(args)
     out = output_directory(args.out)
+    if args.counts is None:
+        args.counts = default_counts(decl, 20)
     for flag, value, lo, hi in (("--counts", args.counts, 2, 200), ("--starts", args.starts, 1, MAX_STARTS), ("--grid-points", args.grid_points, 2, 1000)):
         if not lo <= value <= hi:
             raise UsageError(f"{flag} {value} must be in {lo}..{hi}")

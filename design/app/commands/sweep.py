@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
-from pardesign.app.common import add_mechanism_argument, check_vary_against_set, check_work, index_help, output_file, parse_sets, run_declaration
+from pardesign.app.common import (COUNTS_HELP, add_mechanism_argument, check_vary_against_set, check_work, default_counts, index_help,
+                                  output_file, parse_sets, run_declaration)
 from pardesign.errors import UsageError
 from pardesign.viz.progress import progress_bar
 
@@ -16,7 +17,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI:N", help="design grid axis; repeatable")
     p.add_argument("--index", nargs="+", required=True, metavar="NAME", help=index_help("local indices (their workspace means)"))
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed design parameter (SI units); repeatable")
-    p.add_argument("--counts", type=int, default=20, help="workspace grid cells per coordinate (default 20)")
+    p.add_argument("--counts", type=int, default=None, help="workspace grid cells per coordinate " + COUNTS_HELP.format(n=20))
     p.add_argument("--workspace", action="append", metavar="COORD=LO:HI", help="task box (default: the prescribed workspace)")
     p.add_argument("--characteristic-length", type=float, default=None, metavar="L",
                    help="[m] homogenising length (default: the mechanism's)")
@@ -35,6 +36,8 @@ def run(args: argparse.Namespace) -> int:
 
     decl = run_declaration(args)
     vary = [parse_vary(v, decl) for v in args.vary]
+    if args.counts is None:
+        args.counts = default_counts(decl, 20)
     if not 2 <= args.counts <= 500:
         raise UsageError("--counts must be in 2..500")
     check_vary_against_set([n for n, _ in vary], parse_sets(args.set))

@@ -1,0 +1,123 @@
+"""The 6-UPS Gough-Stewart platform: six prismatic legs between a base and a platform.
+
+Geometry (the symmetric 6-6 arrangement, joints in three pairs on two circles): the base
+U joints B_i lie on a circle of radius ``rb`` in pairs centred at 0, 120 and 240 deg, each
+pair spread by +-``alpha_b``; the platform S joints P_i (platform frame) lie on a circle of
+radius ``rp`` in pairs centred at 60, 180 and 300 deg, spread by +-``alpha_p``. Leg 2k
+joins the base joint at 120 k - alpha_b to the platform joint at 120 k - 60 + alpha_p,
+leg 2k+1 the base joint at 120 k + alpha_b to the platform joint at 120 k + 60 - alpha_p,
+so each platform pair is reached from two base pairs (Fichter 1986). At home the platform
+is centred at height ``h`` with the world's orientation.
+
+Each leg: a universal joint at B_i (its two axes normal to the leg at home; each angle
+limited to +-``u_limit``: a box, the cone it bounds from outside), an actuated prismatic
+joint whose coordinate is the leg length rho_i = |B_i P_i| [m] (limits ``leg_min``,
+``leg_max``: the stroke), a cylinder on the U joint and a piston on the slider (solid
+rods), and a spherical joint at P_i (no limit modelled). Leg 0 carries the platform;
+legs 1-5 are cut at their platform spherical joints (point closures).
+
+Task (x, y, z, phi, theta, psi): the platform centre [m] and its roll-pitch-yaw angles
+``R = Rot(z, psi) Rot(y, theta) Rot(x, phi)`` [rad] (the pose task's default). Closed-form
+inverse kinematics: rho_i = |t + R P_i - B_i|, an accelerator the tests hold equal to the
+closure.
+
+Reference: E. F. Fichter, "A Stewart platform-based manipulator: general theory and
+practical construction", Int. J. Robotics Research 5(2), 1986, 157-182 (this arrangement,
+and its singularity at a rotation of +-90 deg about the vertical axis).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from pardesign.model import inertia
+from pardesign.model import symbolic as sm
+from pardesign.model.declaration import Builder, MechanismDeclaration, Parameter, TaskSpace, placement
+
+LEGS = 6
+CYLINDER = (1.0, 0.4, 0.03)  # mass [kg], length [m], radius [m] of a cylinder (on the U joint; assumed)
+PISTON = (0.6, 0.4, 0.02)  # ... of a piston (on the slider, ending at the S joint; assumed)
+
+
+def leg_angles(p: Mapping[str, Any]) -> list[tuple[Any, Any]]:
+    """Per leg: the polar angles [rad] of its base joint and of its platform joint."""
+    out = []
+    for k in range(3):
+        centre = 2 * math.pi * k / 3
+        out.append((centre - p["alpha_b"], centre - math.pi / 3 + p["alpha_p"]))
+        out.append((centre + p["alpha_b"], centre + math.pi / 3 - p["alpha_p"]))
+    return out
+
+
+def joint_points(p: Mapping[str, Any]) -> list[tuple[Any, Any]]:
+    """Per leg: the base joint B_i (world) and the platform joint P_i (platform frame) [m]."""
+    return [(p["rb"] * sm.vec3(sm.cos(a), sm.sin(a), 0.0), p["rp"] * sm.vec3(sm.cos(c), sm.sin(c), 0.0))
+            for a, c in leg_angles(p)]
+
+
+class Stewart(MechanismDeclaration):
+    name: str = "stewart"
+    summary: str = "6-UPS Gough-Stewart platform (symmetric 6-6, prismatic legs), spatial pose task"
+    source: str = "Gough-Stewart platform in Fichter's (1986) symmetric 6-6 arrangement; closed-form leg lengths"
+    parameters: tuple[Parameter, ...] = (
+        Parameter("rb", 0.5, 0.2, 1.0, "m", "radius of the circle of the base U joints"),
+        Parameter("rp", 0.3, 0.1, 0.6, "m", "radius of the circle of the platform S joints"),
+        Parameter("alpha_b", 0.2618, 0.02, 0.9, "rad", "half-angle between the two base joints of a pair"),
+        Parameter("alpha_p", 0.2618, 0.02, 0.9, "rad", "half-angle between the two platform joints of a pair"),
+        Parameter("h", 0.6, 0.3, 1.2, "m", "height of the platform centre above the base at home"),
+        Parameter("m_platform", 5.0, 0.1, 50.0, "kg", "mass of the platform (a disc of radius rp)"),
+    )
+    task: TaskSpace = TaskSpace(
+        names=("x", "y", "z", "phi", "theta", "psi"),
+        units=("m", "m", "m", "rad", "rad", "rad"),
+        kind="pose",
+        convention="platform centre (x, y, z); R = Rot(z, psi) Rot(y, theta) Rot(x, phi) (roll-pitch-yaw, world axes)",
+    )
+    expected_mobility: int = 6
+    characteristic_length: float = 0.3  # [m]: the default platform radius, weighs rotation against translation
+    actuator_stiffness: tuple[float, ...] = (2.0e7,)  # each leg drive [N/m] (assumed)
+    # +-0.1 m in x and y, 0.5 to 0.7 m in z, +-10 deg about each axis (a requirement: the
+    # box stays where it is when the design changes)
+    prescribed_workspace: tuple[tuple[float, float], ...] = (
+        (-0.1, 0.1), (-0.1, 0.1), (0.5, 0.7), (-math.pi / 18, math.pi / 18), (-math.pi / 18, math.pi / 18),
+        (-math.pi / 18, math.pi / 18))
+    leg_min: float = 0.45  # [m]: shortest leg (stroke limit)
+    leg_max: float = 0.95  # [m]: longest leg
+    u_limit: float = 0.8  # [rad]: each angle of a base U joint
+
+    def build(self, b: Builder, p: Mapping[str, Any]) -> None:
+        centre = sm.vec3(0.0, 0.0, p["h"])
+        points = joint_points(p)
+        ez = sm.vec3(0.0, 0.0, 1.0)
+        P0 = centre + points[0][1]
+        for i, (B, P) in enumerate(points):
+            leg = centre + P - B
+            along = sm.normalize(leg)
+            R_leg = sm.frame_from_z(along, sm.cross(ez, along))
+            b.joint(f"U{i}", "universe", "universal", placement(R_leg, B), lower=-self.u_limit, upper=self.u_limit)
+            m, length, radius = CYLINDER
+            b.body(f"U{i}", m, sm.vec3(0.0, 0.0, length / 2), inertia.rod_z(m, length, radius), f"cylinder{i}")
+            b.joint(f"P{i}", f"U{i}", "prismatic", placement(), [(0.0, 0.0, 1.0)], actuated=True, home=sm.norm(leg),
+                    lower=self.leg_min, upper=self.leg_max)
+            m, length, radius = PISTON
+            b.body(f"P{i}", m, sm.vec3(0.0, 0.0, -length / 2), inertia.rod_z(m, length, radius), f"piston{i}")
+            if i == 0:  # the platform hangs on leg 0's spherical joint, its axes the world's at home
+                b.joint("S0", "P0", "spherical", placement(sm.transpose(R_leg)))
+                b.frame("platform", "S0", placement(translation=-1.0 * P))
+                b.body("S0", p["m_platform"], -1.0 * P, inertia.disc_z(p["m_platform"], p["rp"], 0.02), "platform")
+            else:
+                b.frame(f"tip{i}", f"P{i}", placement())
+                b.frame(f"S{i}_on_platform", "S0", placement(translation=centre + P - P0))
+                b.closure(f"S{i}", "point", f"tip{i}", f"S{i}_on_platform")
+        b.platform("platform")
+
+    def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
+        return np.array([0.0, 0.0, float(p["h"]), 0.0, 0.0, 0.0])
+
+    def explicit_actuated_ik(self, x: Sequence[Any], p: Mapping[str, Any]) -> list[Any]:
+        """Leg lengths rho_i = |t + R P_i - B_i| [m]."""
+        t, R = self.task_position(x, p), self.task_rotation(x, p)
+        return [sm.norm(t + sm.matmul(R, P) - B) for B, P in joint_points(p)]

@@ -1,0 +1,188 @@
+"""The Gough-Stewart platform (``stewart``) and the six-coordinate pose task against a model
+written here from the stated geometry alone (the screw model of the legs: actuator rate
+``rho_i_dot = u_i . v + ((R p_i) x u_i) . omega``), not from the declaration or its twin;
+and facts of the literature: Fichter's singularity, the Haar volume of SO(3)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import pardesign
+from pardesign.analysis.indices import index_model
+from pardesign.analysis.stiffness import msa_compliance, vjm_compliance
+from pardesign.testing import random_design
+
+N_POSES = 4
+
+
+def _joints(p: dict) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Base joint (world) and platform joint (platform frame) of each leg: pairs centred at
+    0, 120, 240 deg on the base and 60, 180, 300 deg on the platform, each leg joining a
+    base joint to the nearer joint of the neighbouring platform pair."""
+    out = []
+    for k in range(3):
+        c = 2 * math.pi * k / 3
+        for a, b in ((c - p["alpha_b"], c - math.pi / 3 + p["alpha_p"]), (c + p["alpha_b"], c + math.pi / 3 - p["alpha_p"])):
+            out.append((p["rb"] * np.array([math.cos(a), math.sin(a), 0.0]), p["rp"] * np.array([math.cos(b), math.sin(b), 0.0])))
+    return out
+
+
+def _rotation(phi: float, theta: float, psi: float) -> np.ndarray:
+    """Roll-pitch-yaw about fixed world axes: Rot(z, psi) Rot(y, theta) Rot(x, phi)."""
+    cx, sx, cy, sy, cz, sz = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def _angular_rates(phi: float, theta: float, psi: float) -> np.ndarray:
+    """omega = W (phi_dot, theta_dot, psi_dot) [world axes]: x turned by Rz Ry, y turned by Rz, z."""
+    cz, sz, cy, sy = math.cos(psi), math.sin(psi), math.cos(theta), math.sin(theta)
+    return np.column_stack([[cz * cy, sz * cy, -sy], [-sz, cz, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _screw(p: dict, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Leg lengths [m] and the rows ``[u_i, (R p_i) x u_i]`` (actuator rates per platform
+    twist (v, omega), world axes, at the platform centre)."""
+    R = _rotation(*x[3:])
+    lengths, rows = [], []
+    for B, P in _joints(p):
+        leg = x[:3] + R @ P - B
+        u = leg / np.linalg.norm(leg)
+        lengths.append(np.linalg.norm(leg))
+        rows.append(np.concatenate([u, np.cross(R @ P, u)]))
+    return np.array(lengths), np.array(rows)
+
+
+def _task_rates(x: np.ndarray) -> np.ndarray:
+    """Platform twist per task rate (6x6)."""
+    E = np.zeros((6, 6))
+    E[:3, :3] = np.eye(3)
+    E[3:, 3:] = _angular_rates(*x[3:])
+    return E
+
+
+@pytest.fixture(scope="module")
+def decl():
+    return pardesign.load("stewart")
+
+
+def _poses(decl, rng: np.random.Generator, n: int = N_POSES) -> np.ndarray:
+    lo, hi = np.array(decl.prescribed_workspace).T
+    return rng.uniform(lo, hi, (n, 6))
+
+
+def test_leg_lengths_and_inverse_jacobian_of_the_closure_match_the_screw_model(decl, rng):
+    """The generic (Pinocchio) closure at random designs and poses: actuated leg lengths
+    and ``J^-1`` in task coordinates against the screw model times the rate map (1e-9)."""
+    for design in [None] + [random_design(decl, rng) for _ in range(2)]:
+        mech = pardesign.Mechanism(decl, design)
+        for x in _poses(decl, rng):
+            res = pardesign.close(mech, x)
+            assert res.residual < 1e-10
+            lengths, A = _screw(mech.design, x)
+            assert np.abs(np.asarray(res.q)[mech.model.actuated_q] - lengths).max() < 1e-9
+            Jinv = np.asarray(pardesign.velocity_analysis(mech, res.q).Jinv)
+            ref = A @ _task_rates(x)
+            assert np.abs(Jinv - ref).max() < 1e-9 * np.abs(ref).max(), (x, Jinv - ref)
+
+
+@pytest.mark.parametrize("path", ["closed-form", "generic"])
+def test_compiled_condition_number_and_stiffness_are_those_of_the_homogenised_screw_model(decl, rng, path):
+    """``kappa`` (the 2-norm condition number of ``[L u_i, (R p_i) x u_i]``, the linear
+    columns times the characteristic length L) and ``stiffness_min`` (the smallest
+    eigenvalue of ``W A^T k A W``, ``W = diag(L, L, L, 1, 1, 1)``) from the compiled index
+    model on both paths: six-coordinate eigenvalues by Jacobi sweeps, against numpy's SVD
+    and symmetric eigensolver."""
+    design = random_design(decl, rng)
+    model = index_model(decl, design, path=path)
+    f = model.local_function(["kappa", "stiffness_min", "manipulability"])
+    mech = pardesign.Mechanism(decl, design)
+    L = decl.characteristic_length
+    W = np.diag([L, L, L, 1.0, 1.0, 1.0])
+    k = decl.actuator_stiffness[0]
+    for x in _poses(decl, rng, 3):
+        _, A = _screw(mech.design, x)
+        args = [x, model.parameter_vector(mech.design)]
+        if path == "generic":
+            args.append(pardesign.close(mech, x).q)
+        values = np.asarray(f(*args)[0]).ravel()
+        s = np.linalg.svd(A @ W, compute_uv=False)
+        assert abs(values[0] - s[0] / s[-1]) < 1e-9 * s[0] / s[-1]
+        stiffness = np.linalg.eigvalsh(W @ A.T @ (k * A) @ W)
+        assert abs(values[1] - stiffness[0]) < 1e-9 * stiffness[0]
+        # the product of the singular values of J (homogenised task rates per leg rate in
+        # characteristic lengths per second) is L^6 / |det(A W)|: every eigenvalue of the
+        # Jacobi sweeps, not only the extreme ones
+        assert abs(values[2] - L ** 6 / np.prod(s)) < 1e-9 * L ** 6 / np.prod(s)
+
+
+def test_a_platform_turned_by_a_quarter_turn_about_the_vertical_is_singular(decl, rng):
+    """Fichter (1986): with the joints of this arrangement, the platform centred above the
+    base and turned by +-90 deg about the vertical axis is singular at every height. The
+    screw model loses rank there, and the compiled index (closed form) sees it; 60 deg is
+    not singular."""
+    for design in [None] + [random_design(decl, rng, shrink=0.8) for _ in range(3)]:
+        mech = pardesign.Mechanism(decl, design)
+        model = index_model(decl, design, path="closed-form")
+        f = model.local_function(["inv_kappa"])
+        for h in rng.uniform(0.4, 1.0, 2):
+            for psi, singular in ((math.pi / 2, True), (-math.pi / 2, True), (math.pi / 3, False), (0.0, False)):
+                x = np.array([0.0, 0.0, h, 0.0, 0.0, psi])
+                s = np.linalg.svd(_screw(mech.design, x)[1], compute_uv=False)
+                inv_kappa = float(np.asarray(f(x, model.parameter_vector(mech.design))[0]).ravel()[0])
+                if singular:
+                    assert s[-1] / s[0] < 1e-12 and inv_kappa < 1e-7, (design, h, psi, inv_kappa)
+                else:
+                    assert s[-1] / s[0] > 1e-3 and inv_kappa > 1e-3, (design, h, psi, inv_kappa)
+
+
+def test_six_by_six_stiffness_of_the_leg_springs_is_the_screw_models(decl, rng):
+    """Both stiffness methods (virtual joints, matrix structural analysis) with rigid links:
+    ``K = A^T diag(k) A`` (world axes, at the platform centre), nothing held by the legs."""
+    mech = pardesign.Mechanism(decl, random_design(decl, rng))
+    k = decl.actuator_stiffness[0]
+    for x in _poses(decl, rng, 2):
+        q = pardesign.close(mech, x).q
+        _, A = _screw(mech.design, x)
+        K = A.T @ (k * A)
+        for compliance in (vjm_compliance, msa_compliance):
+            C = compliance(mech, q, rigid_links=True)
+            assert np.abs(C @ K - np.eye(6)).max() < 1e-8, compliance.__name__
+
+
+def test_pose_box_weights_integrate_to_the_haar_volume(decl):
+    """The weights of a pose box are Lebesgue in position times Haar on SO(3): for these
+    angles ``cos(theta) dphi dtheta dpsi``, so a box has ``dx dy dz dphi dpsi (sin theta_1 -
+    sin theta_0)`` and the whole of SO(3) 8 pi^2. The midpoint rule over n cells of theta
+    sums to that times ``(h/2) / sin(h/2)`` exactly (``2 sin(h/2) cos c = sin(c + h/2) -
+    sin(c - h/2)`` telescopes)."""
+    for box, counts in (
+            ([(0.0, 0.1), (0.0, 0.2), (0.5, 0.8), (-math.pi, math.pi), (-math.pi / 2, math.pi / 2), (-math.pi, math.pi)],
+             [1, 1, 1, 1, 40, 1]),
+            ([(-0.1, 0.1), (-0.1, 0.1), (0.5, 0.7), (-0.3, 0.2), (0.1, 1.2), (0.4, 0.9)], [2, 1, 1, 3, 7, 2])):
+        grid = pardesign.box_grid(decl, box, counts=counts)
+        (x0, x1), (y0, y1), (z0, z1), (a0, a1), (b0, b1), (c0, c1) = box
+        haar = (x1 - x0) * (y1 - y0) * (z1 - z0) * (a1 - a0) * (c1 - c0) * (math.sin(b1) - math.sin(b0))
+        h = (b1 - b0) / counts[4]
+        assert abs(grid.weights.sum() - haar * (h / 2) / math.sin(h / 2)) < 1e-12 * haar
+    so3 = [(-math.pi, math.pi), (-math.pi / 2, math.pi / 2), (-math.pi, math.pi)]
+    fine = pardesign.box_grid(decl, [(0.0, 0.1), (0.0, 0.2), (0.5, 0.8)] + so3, counts=[1, 1, 1, 1, 400, 1])
+    assert abs(fine.weights.sum() - 0.1 * 0.2 * 0.3 * 8 * math.pi ** 2) < 1e-5 * 0.1 * 0.2 * 0.3 * 8 * math.pi ** 2
+
+
+def test_rotation_vector_turns_the_platform_and_keeps_the_home_centre(decl):
+    """``--rotvec`` of a pose task: the orientation from the rotation vector, the centre at home."""
+    mech = pardesign.Mechanism(decl)
+    w = np.array([0.1, -0.2, 0.15])
+    x = mech.pose_from_rotvec(w)
+    angle = np.linalg.norm(w)
+    axis = w / angle
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    rodrigues = np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+    assert np.abs(_rotation(*x[3:]) - rodrigues).max() < 1e-12
+    assert np.abs(x[:3] - mech.home_pose()[:3]).max() == 0.0
