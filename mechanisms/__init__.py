@@ -28,10 +28,10 @@ def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
     from pardesign.mechanisms.delta import Delta
     from pardesign.mechanisms.planar import FiveBar, Rpr3
     from pardesign.mechanisms.ups3s import Ups3s
-    from pardesign.mechanisms.stewart import Stewart
+    from pardesign.mechanisms.stewart import HexapodRus, Stewart
 
     built_in: dict[str, Callable[[], MechanismDeclaration]] = {
-        cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr, Rpr3, FiveBar, Delta, Stewart)}
+        cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr, Rpr3, FiveBar, Delta, Stewart, HexapodRus)}
     return built_in | {name: factory for name, factory in _plugins().items() if name not in built_in}
 
 
@@ -51,7 +51,7 @@ def _plugins() -> dict[str, Callable[[], MechanismDeclaration]]:
 def _discover_plugins() -> dict[str, Callable[[], MechanismDeclaration]]:
     from importlib.metadata import entry_points
 
-    built_in = {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar", "delta", "stewart"}
+    built_in = {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar", "delta", "stewart", "hexapod_rus"}
     out: dict[str, Callable[[], MechanismDeclaration]] = {}
     for ep in entry_points(group=ENTRY_POINT_GROUP):
         if ep.name in built_in or ep.name in out:

@@ -121,3 +121,91 @@ class Stewart(MechanismDeclaration):
         """Leg lengths rho_i = |t + R P_i - B_i| [m]."""
         t, R = self.task_position(x, p), self.task_rotation(x, p)
         return [sm.norm(t + sm.matmul(R, P) - B) for B, P in joint_points(p)]
+
+
+class HexapodRus(MechanismDeclaration):
+    """A 6-RUS hexapod: six actuated base revolutes turning cranks, rods with a universal
+    joint at the crank and a spherical joint at the platform. Declared without a closed
+    form: every index goes through the generic closure.
+
+    Base revolute i at the base joint point of the Stewart arrangement (radius ``rb``, pairs
+    +-``alpha_b``), its axis tangent to the base circle (``e_z x r_i``, r_i radial); the
+    crank (length ``a``) turns in the vertical plane through r_i: crank tip
+    ``A_i + a (cos theta_i r_i - sin theta_i e_z)``, theta_i [rad] the actuated coordinate
+    (0: radially outward, negative: upward). Rod (length ``b``) from the crank tip to the
+    platform joint (radius ``rp``, pairs +-``alpha_p``, as the Stewart platform's). At home
+    the platform is centred at height ``h`` with the world's orientation and each crank is
+    in the branch with its tip outward of the base joint (the larger theta of the two).
+    Task: the pose task's default (centre and roll-pitch-yaw)."""
+
+    name: str = "hexapod_rus"
+    summary: str = "6-RUS hexapod (actuated base cranks, rods with U and S joints), spatial pose task"
+    source: str = "6-RUS hexapod in the Stewart platform's 6-6 arrangement; no closed form declared"
+    parameters: tuple[Parameter, ...] = (
+        Parameter("rb", 0.35, 0.15, 0.8, "m", "radius of the circle of the base revolutes"),
+        Parameter("rp", 0.25, 0.1, 0.6, "m", "radius of the circle of the platform S joints"),
+        Parameter("alpha_b", 0.2618, 0.02, 0.9, "rad", "half-angle between the two base revolutes of a pair"),
+        Parameter("alpha_p", 0.2618, 0.02, 0.9, "rad", "half-angle between the two platform joints of a pair"),
+        Parameter("a", 0.15, 0.05, 0.4, "m", "crank length"),
+        Parameter("b", 0.5, 0.2, 1.0, "m", "rod length"),
+        Parameter("h", 0.45, 0.2, 1.0, "m", "height of the platform centre above the base at home"),
+        Parameter("m_platform", 3.0, 0.1, 50.0, "kg", "mass of the platform (a disc of radius rp)"),
+    )
+    task: TaskSpace = TaskSpace(
+        names=("x", "y", "z", "phi", "theta", "psi"),
+        units=("m", "m", "m", "rad", "rad", "rad"),
+        kind="pose",
+        convention="platform centre (x, y, z); R = Rot(z, psi) Rot(y, theta) Rot(x, phi) (roll-pitch-yaw, world axes)",
+    )
+    expected_mobility: int = 6
+    characteristic_length: float = 0.25  # [m]: the default platform radius
+    actuator_stiffness: tuple[float, ...] = (2.0e3,)  # each crank drive [N m/rad] (assumed)
+    # +-0.05 m in x and y, 0.4 to 0.5 m in z, +-8 deg about each axis
+    prescribed_workspace: tuple[tuple[float, float], ...] = (
+        (-0.05, 0.05), (-0.05, 0.05), (0.4, 0.5), (-math.pi / 22.5, math.pi / 22.5), (-math.pi / 22.5, math.pi / 22.5),
+        (-math.pi / 22.5, math.pi / 22.5))
+    u_limit: float = 1.2  # [rad]: each angle of a rod's U joint
+
+    @staticmethod
+    def home_cranks(p: Mapping[str, Any]) -> list[Any]:
+        """theta_i at home [rad]: with d = P_i - A_i, ``(d . r_i) cos theta - d_z sin theta
+        = (|d|^2 + a^2 - b^2) / (2 a)``, the larger root."""
+        centre = sm.vec3(0.0, 0.0, p["h"])
+        out = []
+        for (A, P), (beta, _) in zip(joint_points(p), leg_angles(p)):
+            d = centre + P - A
+            r = sm.vec3(sm.cos(beta), sm.sin(beta), 0.0)
+            u, w = sm.dot(d, r), d[2]
+            k = (sm.dot(d, d) + p["a"] ** 2 - p["b"] ** 2) / (2 * p["a"])
+            out.append(-sm.atan2(w, u) + sm.arccos(k / sm.sqrt(u * u + w * w)))
+        return out
+
+    def build(self, b: Builder, p: Mapping[str, Any]) -> None:
+        centre = sm.vec3(0.0, 0.0, p["h"])
+        ez = sm.vec3(0.0, 0.0, 1.0)
+        points = joint_points(p)
+        P0 = centre + points[0][1]
+        for i, ((A, P), (beta, _), theta) in enumerate(zip(points, leg_angles(p), self.home_cranks(p))):
+            r = sm.vec3(sm.cos(beta), sm.sin(beta), 0.0)
+            R_base = sm.columns(r, -1.0 * ez, sm.cross(ez, r))  # x radial, z the axis: x turns to r cos - e_z sin
+            b.joint(f"R{i}", "universe", "revolute", placement(R_base, A), actuated=True, home=theta, lower=-math.pi, upper=math.pi)
+            b.body(f"R{i}", 0.3, sm.vec3(p["a"] / 2, 0.0, 0.0), inertia.box(0.3, p["a"], 0.03, 0.02), f"crank{i}")
+            tip = A + p["a"] * (sm.cos(theta) * r - sm.sin(theta) * ez)
+            rod = centre + P - tip
+            F = sm.frame_from_z(rod, sm.cross(ez, rod))  # the rod's frame at home (world)
+            R_crank = sm.matmul(R_base, sm.rot_z(theta))  # the crank's frame at home (world)
+            b.joint(f"U{i}", f"R{i}", "universal", placement(sm.matmul(sm.transpose(R_crank), F), sm.vec3(p["a"], 0.0, 0.0)),
+                    lower=-self.u_limit, upper=self.u_limit)
+            b.body(f"U{i}", 0.4, sm.vec3(0.0, 0.0, p["b"] / 2), inertia.rod_z(0.4, p["b"], 0.01), f"rod{i}")
+            if i == 0:
+                b.joint("S0", "U0", "spherical", placement(sm.transpose(F), sm.vec3(0.0, 0.0, p["b"])))
+                b.frame("platform", "S0", placement(translation=-1.0 * P))
+                b.body("S0", p["m_platform"], -1.0 * P, inertia.disc_z(p["m_platform"], p["rp"], 0.02), "platform")
+            else:
+                b.frame(f"tip{i}", f"U{i}", placement(translation=sm.vec3(0.0, 0.0, p["b"])))
+                b.frame(f"S{i}_on_platform", "S0", placement(translation=centre + P - P0))
+                b.closure(f"S{i}", "point", f"tip{i}", f"S{i}_on_platform")
+        b.platform("platform")
+
+    def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
+        return np.array([0.0, 0.0, float(p["h"]), 0.0, 0.0, 0.0])

@@ -1,4 +1,5 @@
-"""Closed-form eigenvalues against LAPACK, including repeated eigenvalues."""
+"""Closed-form eigenvalues (up to 3x3) and Jacobi sweeps (beyond) against LAPACK, including
+repeated eigenvalues, with derivatives against the first-order perturbation ``v^T dS v``."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from pardesign.model.spectra import eigenvalues
+from pardesign.model.spectra import eigenvalues, product_eigenvalues, symmetric_eigenvalues
 
 
 def _function(n: int) -> ca.Function:
@@ -39,3 +40,41 @@ def test_repeated_eigenvalues_stay_accurate_and_derivatives_finite(spectrum, rng
 def test_wrong_size_is_refused():
     with pytest.raises(ValueError, match="2x2 or 3x3"):
         eigenvalues(ca.SX.sym("B", 4, 4))
+
+
+@pytest.mark.parametrize("n", [4, 6])
+def test_jacobi_sweeps_give_the_eigenvalues_of_products_of_spd_matrices(n, rng):
+    """``P Q`` with ``P`` SPD and ``Q`` SPD of condition up to about 2e4: every eigenvalue
+    (LAPACK's of the unsymmetric product) to 1e-9 relative of the largest."""
+    P, Q = ca.SX.sym("P", n, n), ca.SX.sym("Q", n, n)
+    f = ca.Function("eig", [P, Q], [ca.vertcat(*product_eigenvalues(P, Q))])
+    for _ in range(40):
+        A, C = rng.normal(size=(n, n)), rng.normal(size=(n, n))
+        U, _ = np.linalg.qr(rng.normal(size=(n, n)))
+        Qn = U @ np.diag(np.exp(rng.uniform(-5, 5, n))) @ U.T
+        Pn = C @ C.T + 0.1 * np.eye(n)
+        ref = np.sort(np.linalg.eigvals(Pn @ Qn).real)
+        np.testing.assert_allclose(np.asarray(f(Pn, Qn)).ravel(), ref, rtol=1e-9, atol=1e-9 * ref.max())
+
+
+@pytest.mark.parametrize("spectrum", [(0.5, 1.0, 2.0, 3.0, 4.0, 5.0), (1.0, 1.0, 2.0, 2.0, 3.0, 3.0), (2.0,) * 6])
+def test_jacobi_derivatives_are_the_first_order_perturbation_and_finite_at_repeated_eigenvalues(spectrum, rng):
+    """The derivative of a simple eigenvalue is ``v v^T`` (its eigenvector); at repeated
+    eigenvalues the values stay exact and the derivatives finite. A diagonal matrix (no
+    rotation needed: every rotation skipped) is exact too."""
+    n = len(spectrum)
+    U, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    S = U @ np.diag(spectrum) @ U.T
+    Ss = ca.SX.sym("S", n, n)
+    mu = ca.vertcat(*symmetric_eigenvalues(Ss))
+    f = ca.Function("f", [Ss], [mu, ca.jacobian(mu, ca.vec(Ss))])
+    values, grad = (np.asarray(v) for v in f(S))
+    np.testing.assert_allclose(values.ravel(), spectrum, rtol=1e-12, atol=1e-12)
+    assert np.all(np.isfinite(grad))
+    for k in range(n):
+        if spectrum.count(spectrum[k]) == 1:  # upper triangle read: d/dS_ij for i < j counts twice
+            v = U[:, k]
+            ref = np.triu(2 * np.outer(v, v), 1) + np.diag(v * v)
+            np.testing.assert_allclose(grad[k].reshape(n, n, order="F"), ref, atol=1e-9)
+    diag = np.diag(spectrum[::-1])
+    np.testing.assert_allclose(np.asarray(f(diag)[0]).ravel(), sorted(spectrum), rtol=0, atol=0)

@@ -1,7 +1,8 @@
-"""The Gough-Stewart platform (``stewart``) and the six-coordinate pose task against a model
-written here from the stated geometry alone (the screw model of the legs: actuator rate
-``rho_i_dot = u_i . v + ((R p_i) x u_i) . omega``), not from the declaration or its twin;
-and facts of the literature: Fichter's singularity, the Haar volume of SO(3)."""
+"""The Gough-Stewart platform (``stewart``), the 6-RUS hexapod (``hexapod_rus``) and the
+six-coordinate pose task against models written here from the stated geometry alone (the
+screw model of the legs, ``rho_i_dot = u_i . v + ((R p_i) x u_i) . omega``; the crank angle
+from a sphere-circle intersection), not from the declarations or their twins; and facts of
+the literature: Fichter's singularity, the Haar volume of SO(3)."""
 
 from __future__ import annotations
 
@@ -186,3 +187,42 @@ def test_rotation_vector_turns_the_platform_and_keeps_the_home_centre(decl):
     rodrigues = np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
     assert np.abs(_rotation(*x[3:]) - rodrigues).max() < 1e-12
     assert np.abs(x[:3] - mech.home_pose()[:3]).max() == 0.0
+
+
+def _crank_angles(p: dict, x: np.ndarray) -> np.ndarray:
+    """The 6-RUS's crank angles by hand: the crank tip ``A + a (cos t r - sin t e_z)`` on the
+    circle of the revolute meets the sphere of radius b about the platform joint P:
+    ``(d . r) cos t - d_z sin t = (|d|^2 + a^2 - b^2) / (2a)``, d = P - A, i.e.
+    ``rho cos(t + phi) = k`` with ``rho = |(d . r, d_z)|``, ``phi = atan2(d_z, d . r)``;
+    the larger root ``t = -phi + arccos(k / rho)`` (the tip outward of the base joint)."""
+    R = _rotation(*x[3:])
+    out = []
+    for k, (A, P) in enumerate(_joints(p)):
+        pair, sign = divmod(k, 2)
+        beta = 2 * math.pi * pair / 3 + (1 if sign else -1) * p["alpha_b"]
+        r = np.array([math.cos(beta), math.sin(beta), 0.0])
+        d = x[:3] + R @ P - A
+        u, w = d @ r, d[2]
+        kk = (d @ d + p["a"] ** 2 - p["b"] ** 2) / (2 * p["a"])
+        out.append(-math.atan2(w, u) + math.acos(kk / math.hypot(u, w)))
+    return np.array(out)
+
+
+def test_hexapod_crank_angles_and_inverse_jacobian_match_the_sphere_circle_intersection(rng):
+    """``hexapod_rus`` (no closed form): the generic closure's crank angles against the
+    sphere-circle intersection at random designs and poses (1e-9), and its ``J^-1``
+    against central differences of that intersection (1e-6)."""
+    decl = pardesign.load("hexapod_rus")
+    for design in [None, random_design(decl, rng)]:
+        mech = pardesign.Mechanism(decl, design)
+        for x in _poses(decl, rng, 3):
+            res = pardesign.close(mech, x)
+            assert res.residual < 1e-10
+            ref = _crank_angles(mech.design, x)
+            qa = np.asarray(res.q)[mech.model.actuated_q]
+            assert np.abs((qa - ref + math.pi) % (2 * math.pi) - math.pi).max() < 1e-9, (x, qa, ref)
+            step = 1e-6
+            fd = np.column_stack([(_crank_angles(mech.design, x + step * e) - _crank_angles(mech.design, x - step * e))
+                                  / (2 * step) for e in np.eye(6)])
+            Jinv = np.asarray(pardesign.velocity_analysis(mech, res.q).Jinv)
+            assert np.abs(Jinv - fd).max() < 1e-6 * np.abs(fd).max()

@@ -96,8 +96,30 @@ def _norm(da: xr.DataArray, values: np.ndarray | None = None):
     return None
 
 
+def cut_map(ds: xr.Dataset, cuts: dict[str, float]) -> tuple[xr.Dataset, str]:
+    """The map cut at the cells nearest ``cuts`` (dimension -> value, in its SI unit), and
+    the cut as text for a title; a ``WorkspaceError`` names a dimension the map does not
+    have or a value outside its cells."""
+    from pardesign.errors import WorkspaceError
+
+    dims = [str(d) for d in ds.dims if d in ds.coords]
+    index: dict[str, int] = {}
+    for name, value in cuts.items():
+        if name not in dims:
+            raise WorkspaceError(f"--slice {name}: the map has no coordinate {name!r}; its coordinates: {', '.join(dims)}")
+        axis = np.asarray(ds[name].values, dtype=float)
+        half = (axis[1] - axis[0]) / 2 if axis.size > 1 else 0.0
+        if not np.isfinite(value) or not axis[0] - half - 1e-12 <= value <= axis[-1] + half + 1e-12:
+            raise WorkspaceError(f"--slice {name}={value!r} is outside the map: its cells span {axis[0] - half:.6g} to "
+                                 f"{axis[-1] + half:.6g} [{ds[name].attrs.get('units', '-')}]")
+        index[name] = int(np.argmin(np.abs(axis - value)))
+    text = ", ".join(f"{d} = {_fmt_coord(ds, d, i)}" for d, i in index.items())
+    return ds.isel(index), text
+
+
 def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, mark: dict | None = None,
-             min_coverage: float = 1.0, reason_variable: str = "reason", exclusions: str | None = None) -> Path:
+             min_coverage: float = 1.0, reason_variable: str = "reason", exclusions: str | None = None,
+             cuts: dict[str, float] | None = None) -> Path:
     """Figure of a design or workspace map (see the module docstring); ``mark`` (a
     coordinate -> value dict) draws an extra point, e.g. an optimizer's optimum. The first
     coordinate is horizontal; panels wrap into rows of ``PANELS_PER_ROW``; a third
@@ -113,8 +135,14 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
     values agree to ``FLAT_RELATIVE`` is said to be flat instead of coloured by rounding.
     ``exclusions`` names a variable of constraint codes (``optimization._with_exclusions``):
     its designs are hatched by the constraint that excludes them, each in the legend,
-    and the designs that lose part of the workspace apart."""
+    and the designs that lose part of the workspace apart. ``cuts`` (``--slice``: dimension
+    -> value) draws the map cut there (``cut_map``); its star is then the best of the cut,
+    said so in the legend and the title."""
     from matplotlib.patches import Patch
+
+    cut_text = ""
+    if cuts:
+        ds, cut_text = cut_map(ds, cuts)
 
     names = _index_vars(ds)
     workspace = ds.attrs.get("kind") == "workspace map"
@@ -205,7 +233,7 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
             ax.set_ylabel(_label(ds, ys))
         handles = []
         if best is not None:  # the best of the whole map, drawn in the slice that holds it (the one the command prints)
-            label = f"best {best[name]:.4g}" + (" (of every slice)" if sliced[name] else "")
+            label = f"best {best[name]:.4g}" + (" of this cut" if cut_text else "") + (" (of every slice)" if sliced[name] else "")
             if da.ndim == 1:
                 handles += ax.plot([_conv(ds, dims[0], best[dims[0]])], [best[name]], "r*", ms=14, label=label)
             else:
@@ -224,7 +252,7 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
     if figure_masks:
         fig.legend(handles=list(figure_masks.values()), loc="outside lower center", ncols=min(3, len(figure_masks)), fontsize=8)
     kind = ds.attrs.get("kind", "map")
-    fig.suptitle(title or f"{ds.attrs.get('mechanism', '')}: {kind}", fontsize=11)
+    fig.suptitle((title or f"{ds.attrs.get('mechanism', '')}: {kind}") + (f", cut at {cut_text}" if cut_text else ""), fontsize=11)
     return save_figure(fig, path)
 
 

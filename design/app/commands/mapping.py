@@ -33,6 +33,35 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="design map: the best design among those reaching this share of the workspace (0..1, default 1: all of it)")
     p.add_argument("--out", required=True, metavar="FILE.zarr|FILE.nc", help="xarray store to write")
     p.add_argument("--png", default=None, metavar="FILE.png", help="figure (default: next to --out)")
+    p.add_argument("--slice", action="append", metavar="COORD=VALUE",
+                   help="draw the map cut at the cell nearest VALUE of COORD (a task coordinate or a varied parameter, SI "
+                   "units: m, rad); repeatable. Without it, maps of more than two coordinates are drawn as slices of the "
+                   "third, the others held at the best pose")
+
+
+def parse_cuts(items: list[str] | None, spans: dict[str, tuple[float, float]], what: str) -> dict[str, float]:
+    """``--slice COORD=VALUE`` items, checked before the work: each names one of ``spans``
+    (the map's dimensions) once, with a finite value inside its span."""
+    cuts: dict[str, float] = {}
+    for item in items or []:
+        name, sep, text = (t.strip() for t in item.partition("="))
+        if not sep:
+            raise UsageError(f"--slice {item!r} must be COORD=VALUE")
+        if name not in spans:
+            raise UsageError(f"--slice {item!r}: {name!r} is not {what} of this map; allowed: {', '.join(spans)}")
+        if name in cuts:
+            raise UsageError(f"--slice {name} is given twice; cut each coordinate once")
+        try:
+            value = float(text)
+        except ValueError:
+            raise UsageError(f"--slice {item!r}: {text!r} is not a number (SI units: m, rad)") from None
+        lo, hi = spans[name]
+        if not (math.isfinite(value) and lo <= value <= hi):
+            raise UsageError(f"--slice {item!r}: the value must be a finite number in [{lo:.6g}, {hi:.6g}] (SI units: m, rad)")
+        cuts[name] = value
+    if len(cuts) > max(len(spans) - 1, 0):
+        raise UsageError(f"--slice cuts every coordinate of the map ({', '.join(spans)}); leave at least one to draw")
+    return cuts
 
 
 def run_map(args: argparse.Namespace) -> dict[str, Any]:
@@ -65,8 +94,13 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
         raise UsageError("--mode applies to workspace maps (one design, without --vary); a design map keeps the base design's mode")
     if args.strict and not args.numeric:
         raise UsageError("--strict compares the index path with the Pinocchio path: give --numeric too")
-    if args.vary:
-        vary = [parse_vary(v, decl) for v in args.vary]
+    vary = [parse_vary(v, decl) for v in args.vary] if args.vary else []
+    if vary:
+        spans = {n: (float(v.min()), float(v.max())) for n, v in vary}
+    else:
+        spans = dict(zip(decl.task.names, bounds if bounds is not None else decl.prescribed_workspace))
+    cuts = parse_cuts(args.slice, spans, "a varied design parameter" if vary else "a task coordinate")
+    if vary:
         check_vary_against_set([n for n, _ in vary], sets)
         counts = parse_counts(args.counts, default_counts(decl, 20))
         check_work(decl, counts, math.prod(len(v) for _, v in vary))
@@ -83,7 +117,7 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     try:
         # with --numeric the Pinocchio path's measures are drawn beside the indices (masked by its own reasons)
         shown = ds.assign_attrs(indices=ds.attrs["indices"] + ", " + ", ".join(NUMERIC_PANELS)) if args.numeric else ds
-        plot_map(shown, staged, min_coverage=min_coverage)
+        plot_map(shown, staged, min_coverage=min_coverage, cuts=cuts)
         write_store(ds, out)
         staged.replace(png)
     finally:
@@ -91,7 +125,8 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     names = [n.strip() for n in ds.attrs["indices"].split(",")]
     summary: dict[str, Any] = {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": min_coverage,
                                "best": {n: best_point(ds, n, min_coverage) for n in names},
-                               "assembly_mode": ds.attrs["assembly_mode"], "assembly_mode_signs": ds.attrs["assembly_mode_signs"]}
+                               "assembly_mode": ds.attrs["assembly_mode"], "assembly_mode_signs": ds.attrs["assembly_mode_signs"],
+                               "figure_cut": cuts}
     if "reason" in ds:
         from pardesign.analysis.indices import REASONS
 
