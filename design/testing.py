@@ -42,8 +42,14 @@ def random_mechanism(decl: MechanismDeclaration, rng: np.random.Generator, shrin
 
 
 def pose_span(mech: Mechanism) -> np.ndarray:
-    """Size of the random pose offsets from home: 0.3 rad or 0.1 m per coordinate."""
-    return pose_scale(mech, 0.3, 0.1)
+    """Size of the random pose offsets from home: 0.3 rad or 0.1 m per coordinate; for a
+    task of more than three coordinates at most the prescribed box's half-widths (turns of
+    0.3 rad about three axes at once with shifts of 0.1 m leave a hexapod's reach)."""
+    span = pose_scale(mech, 0.3, 0.1)
+    box = mech.declaration.prescribed_workspace
+    if mech.task.dim > 3 and box:
+        span = np.minimum(span, [(hi - lo) / 2 for lo, hi in box])
+    return span
 
 
 def random_closed(mech: Mechanism, rng: np.random.Generator) -> closure.ClosureResult:

@@ -84,8 +84,8 @@ class Stewart(MechanismDeclaration):
     prescribed_workspace: tuple[tuple[float, float], ...] = (
         (-0.1, 0.1), (-0.1, 0.1), (0.5, 0.7), (-math.pi / 18, math.pi / 18), (-math.pi / 18, math.pi / 18),
         (-math.pi / 18, math.pi / 18))
-    leg_min: float = 0.45  # [m]: shortest leg (stroke limit)
-    leg_max: float = 0.95  # [m]: longest leg
+    leg_min: float = 0.35  # [m]: shortest leg (stroke limit)
+    leg_max: float = 1.0  # [m]: longest leg
     u_limit: float = 0.8  # [rad]: each angle of a base U joint
 
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
@@ -142,13 +142,13 @@ class HexapodRus(MechanismDeclaration):
     summary: str = "6-RUS hexapod (actuated base cranks, rods with U and S joints), spatial pose task"
     source: str = "6-RUS hexapod in the Stewart platform's 6-6 arrangement; no closed form declared"
     parameters: tuple[Parameter, ...] = (
-        Parameter("rb", 0.35, 0.15, 0.8, "m", "radius of the circle of the base revolutes"),
-        Parameter("rp", 0.25, 0.1, 0.6, "m", "radius of the circle of the platform S joints"),
+        Parameter("rb", 0.5, 0.2, 1.0, "m", "radius of the circle of the base revolutes"),
+        Parameter("rp", 0.35, 0.1, 0.6, "m", "radius of the circle of the platform S joints"),
         Parameter("alpha_b", 0.2618, 0.02, 0.9, "rad", "half-angle between the two base revolutes of a pair"),
         Parameter("alpha_p", 0.2618, 0.02, 0.9, "rad", "half-angle between the two platform joints of a pair"),
-        Parameter("a", 0.15, 0.05, 0.4, "m", "crank length"),
-        Parameter("b", 0.5, 0.2, 1.0, "m", "rod length"),
-        Parameter("h", 0.45, 0.2, 1.0, "m", "height of the platform centre above the base at home"),
+        Parameter("a", 0.3, 0.05, 0.6, "m", "crank length"),
+        Parameter("b", 0.7, 0.3, 1.2, "m", "rod length"),
+        Parameter("h", 0.7, 0.3, 1.2, "m", "height of the platform centre above the base at home"),
         Parameter("m_platform", 3.0, 0.1, 50.0, "kg", "mass of the platform (a disc of radius rp)"),
     )
     task: TaskSpace = TaskSpace(
@@ -158,11 +158,11 @@ class HexapodRus(MechanismDeclaration):
         convention="platform centre (x, y, z); R = Rot(z, psi) Rot(y, theta) Rot(x, phi) (roll-pitch-yaw, world axes)",
     )
     expected_mobility: int = 6
-    characteristic_length: float = 0.25  # [m]: the default platform radius
+    characteristic_length: float = 0.35  # [m]: the default platform radius
     actuator_stiffness: tuple[float, ...] = (2.0e3,)  # each crank drive [N m/rad] (assumed)
-    # +-0.05 m in x and y, 0.4 to 0.5 m in z, +-8 deg about each axis
+    # +-0.05 m in x and y, 0.65 to 0.75 m in z, +-8 deg about each axis
     prescribed_workspace: tuple[tuple[float, float], ...] = (
-        (-0.05, 0.05), (-0.05, 0.05), (0.4, 0.5), (-math.pi / 22.5, math.pi / 22.5), (-math.pi / 22.5, math.pi / 22.5),
+        (-0.05, 0.05), (-0.05, 0.05), (0.65, 0.75), (-math.pi / 22.5, math.pi / 22.5), (-math.pi / 22.5, math.pi / 22.5),
         (-math.pi / 22.5, math.pi / 22.5))
     u_limit: float = 1.2  # [rad]: each angle of a rod's U joint
 

@@ -92,7 +92,7 @@ def test_default_text_output_of_the_readme_command():
 @pytest.mark.parametrize(
     "args, words",
     [
-        (("analyze", "stewart"), "unknown mechanism 'stewart'"),
+        (("analyze", "gough"), "unknown mechanism 'gough'"),
         (("analyze", "puu3", "--set", "R=9"), "R='9' is out of bounds"),
         (("analyze", "puu3", "--set", "Rfixed=0.4"), "unknown parameter 'Rfixed'"),
         (("analyze", "puu3", "--set", "R=wide"), "is not a number"),

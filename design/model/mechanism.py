@@ -161,8 +161,9 @@ def pose_scale(mech: Mechanism, angular: float, linear: float) -> np.ndarray:
 
 def pose_offset(mech: Mechanism, angular: Sequence[float] = (0.2, -0.15, 0.1), linear: Sequence[float] = (0.05, -0.04, -0.06)) -> np.ndarray:
     """A fixed offset from home (the pose the studies and tests use away from home),
-    coordinate i taken from ``angular`` [rad] or ``linear`` [m] by its unit."""
-    return np.array([angular[i] if u == "rad" else linear[i] for i, u in enumerate(mech.task.units)])
+    coordinate i taken from ``angular`` [rad] or ``linear`` [m] by its unit (entry i mod 3:
+    a pose task's angles take the three angular entries after its three lengths)."""
+    return np.array([angular[i % 3] if u == "rad" else linear[i % 3] for i, u in enumerate(mech.task.units)])
 
 
 def task_rate_map_expr(declaration: MechanismDeclaration, x: ca.SX, values: Mapping[str, Any]) -> ca.SX:

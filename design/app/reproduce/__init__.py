@@ -22,7 +22,9 @@ that ``results/VALIDATION.md`` compares with the source papers:
 - ``optimization``: optimal designs of the four source mechanisms for their papers'
   objectives (multistart IPOPT), compared with the papers' designs, and the ankle's Pareto
   front of conditioning against its smallest principal stiffness;
-- ``show``: a drawing of every mechanism.
+- ``show``: a drawing of every mechanism;
+- ``six_dof``: the Gough-Stewart platform's workspace slices, design map and constrained
+  optimum against an independent screw model, and the 6-RUS hexapod's maps.
 
 One module per task (study) here; ``compare`` compares two runs.
 """
@@ -32,7 +34,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Callable
 
-from pardesign.app.reproduce import ankle, dynamics, forces, generic, mujoco, optimization, puu3, show, singularities, spm, stiffness
+from pardesign.app.reproduce import ankle, dynamics, forces, generic, mujoco, optimization, puu3, show, singularities, six_dof, spm, stiffness
 from pardesign.app.reproduce.compare import TIMING_KEYS, compare_summaries
 from pardesign.app.reproduce.optimization import OPTIMIZATIONS
 from pardesign.app.reproduce.stiffness import PAPER_WRENCH, spm_link_section
@@ -40,7 +42,8 @@ from pardesign.app.reproduce.stiffness import PAPER_WRENCH, spm_link_section
 TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle.ankle, "puu3": puu3.puu3, "spm": spm.spm,
                                          "singularities": singularities.singularities, "dynamics": dynamics.dynamics_results,
                                          "stiffness": stiffness.stiffness_results, "optimization": optimization.optimization_results,
-                                         "show": show.show, "generic": generic.generic, "mujoco": mujoco.mujoco, "forces": forces.forces}
+                                         "show": show.show, "generic": generic.generic, "mujoco": mujoco.mujoco, "forces": forces.forces,
+                                         "six_dof": six_dof.six_dof}
 """Task name -> the function that writes its results into a directory and returns its summary."""
 
 
