@@ -180,7 +180,8 @@ def test_the_other_assembly_mode_is_named_where_the_closure_crosses_the_type2_cu
 
 def test_generic_and_pinocchio_paths_agree_pose_for_pose_on_every_shipped_default_workspace(name):
     decl = pardesign.load(name)
-    ds = workspace_map(decl, ["inv_kappa"], counts=4 if reduced() else 7, numeric=True, path="generic")
+    counts = (4 if reduced() else 7) if decl.task.dim <= 3 else (2 if reduced() else 3)  # six coordinates: 2^6 or 3^6 poses
+    ds = workspace_map(decl, ["inv_kappa"], counts=counts, numeric=True, path="generic")
     generic = ds["reason"].values == Reason.FEASIBLE
     numeric = ds["reason_numeric"].values == Reason.FEASIBLE
     assert (generic == numeric).all()

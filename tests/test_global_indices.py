@@ -33,7 +33,7 @@ def test_global_index_gradients_match_central_differences(name, rng):
     decl = mechanisms.get(name)
     if decl.task.dim == 1:
         pytest.skip(f"{name} has one task coordinate: every ratio index is 1 there, its gradient zero")
-    grid = box_grid(decl, counts=10 if decl.task.dim == 2 else 4)
+    grid = box_grid(decl, counts={2: 10, 3: 4}.get(decl.task.dim, 2))  # a six-coordinate box: 2^6 poses
     # the stiffness indices only where the declaration gives springs (a user's may not)
     indices = [i for i in INDICES if declares_stiffness(decl) or i not in STIFFNESS_INDICES]
     design, gi = _feasible_random_design(decl, rng, lambda d: GlobalIndex(index_model(decl, d), grid, indices, native=False))

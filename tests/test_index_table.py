@@ -64,5 +64,9 @@ def test_every_formula_evaluates_where_its_needs_are_met(path):
             with pytest.raises(IndexSetupError, match=f"index {name} needs the passive joints"):
                 model.local(name)
             continue
+        if name == "rotation_sensitivity":  # a translation task has no rotation coordinates
+            with pytest.raises(IndexSetupError, match="a translation task has no rotation coordinates"):
+                model.local(name)
+            continue
         value = float(ca.Function("f", inputs, [model.local(name)])(*values))
         assert np.isfinite(value) and (value > 0 or name == "moving_mass" and value >= 0), (name, value)

@@ -226,3 +226,69 @@ def test_hexapod_crank_angles_and_inverse_jacobian_match_the_sphere_circle_inter
                                   / (2 * step) for e in np.eye(6)])
             Jinv = np.asarray(pardesign.velocity_analysis(mech, res.q).Jinv)
             assert np.abs(Jinv - fd).max() < 1e-6 * np.abs(fd).max()
+
+
+class _StewartXYZ(pardesign.load("stewart").__class__):
+    """The same platform with its angles in another convention: Rot(x, a) Rot(y, b) Rot(z, c)."""
+
+    name: str = "stewart_xyz"
+
+    def task_rotation(self, x, p):
+        from pardesign.model import symbolic as sm
+
+        return sm.matmul(sm.rot_x(x[3]), sm.matmul(sm.rot_y(x[4]), sm.rot_z(x[5])))
+
+
+_TURN = _rotation(0.3, -0.5, 1.1)  # world from the turned frame W'
+
+
+class _StewartTurnedWorld(pardesign.load("stewart").__class__):
+    """The same platform with its pose written in a world frame W' turned by ``_TURN``."""
+
+    name: str = "stewart_turned_world"
+
+    def task_position(self, x, p):
+        from pardesign.model import symbolic as sm
+
+        return sm.matmul(sm.matrix3(_TURN.tolist()), sm.vec3(x[0], x[1], x[2]))
+
+    def task_rotation(self, x, p):
+        from pardesign.model import symbolic as sm
+
+        R = sm.matmul(sm.rot_z(x[5]), sm.matmul(sm.rot_y(x[4]), sm.rot_x(x[3])))
+        return sm.matmul(sm.matrix3(_TURN.tolist()), R)
+
+
+def _xyz_angles(R: np.ndarray) -> np.ndarray:
+    """(a, b, c) of R = Rot(x, a) Rot(y, b) Rot(z, c)."""
+    return np.array([math.atan2(-R[1, 2], R[2, 2]), math.asin(R[0, 2]), math.atan2(-R[0, 1], R[0, 0])])
+
+
+def _rpy(R: np.ndarray) -> np.ndarray:
+    return np.array([math.atan2(R[2, 1], R[2, 2]), math.atan2(-R[2, 0], math.hypot(R[2, 1], R[2, 2])), math.atan2(R[1, 0], R[0, 0])])
+
+
+def test_kinematic_sensitivities_are_the_screw_models_and_free_of_length_frame_and_convention(decl, rng):
+    """``translation_sensitivity`` and ``rotation_sensitivity`` are the largest singular values
+    of the rows of ``A^-1`` (the screw model's forward Jacobian: platform twist per leg rate),
+    the same for another characteristic length, for the angles in another Euler convention
+    and for the pose written in a turned world frame, while the homogenised ``kappa``
+    changes with the length."""
+    from pardesign.analysis.indices import IndexSettings
+
+    names = ["translation_sensitivity", "rotation_sensitivity", "kappa"]
+    design = random_design(decl, rng)
+    models = {"default": index_model(decl, design), "short": index_model(decl, design, IndexSettings(characteristic_length=0.05)),
+              "xyz": index_model(_StewartXYZ(), design), "turned": index_model(_StewartTurnedWorld(), design)}
+    functions = {k: m.local_function(names) for k, m in models.items()}
+    p = models["default"].parameter_vector(pardesign.Mechanism(decl, design).design)
+    for x in _poses(decl, rng, 3):
+        R, t = _rotation(*x[3:]), x[:3]
+        Ainv = np.linalg.inv(_screw(pardesign.Mechanism(decl, design).design, x)[1])
+        ref = [np.linalg.svd(Ainv[:3], compute_uv=False)[0], np.linalg.svd(Ainv[3:], compute_uv=False)[0]]
+        poses = {"default": x, "short": x, "xyz": np.concatenate([t, _xyz_angles(R)]),
+                 "turned": np.concatenate([_TURN.T @ t, _rpy(_TURN.T @ R)])}
+        values = {k: np.asarray(functions[k](poses[k], p)[0]).ravel() for k in functions}
+        for k, v in values.items():
+            assert np.abs(v[:2] - ref).max() < 1e-9 * max(ref), (k, v[:2], ref)
+        assert abs(values["short"][2] - values["default"][2]) > 0.1 * values["default"][2]

@@ -177,6 +177,14 @@ LOCAL_INDICES: dict[str, IndexInfo] = dict(
             _index("link_min_force", "N", "higher", "smallest force giving the threshold deflection with link compliance "
                    "(threshold x link_stiffness_min_translation; generic path only)",
                    lambda m: m._link_index("link_min_force"), _LINK)) +
+    _family("sensitivity",
+            _index("translation_sensitivity", "m per actuator unit", "lower", "kinematic sensitivity (Cardou, Bouchard and "
+                   "Gosselin 2010): the largest platform displacement [m] per unit 2-norm of actuator displacements, the "
+                   "largest singular value of the linear rows of the physical Jacobian; needs no characteristic length",
+                   lambda m: m._sensitivity("translation")),
+            _index("rotation_sensitivity", "rad per actuator unit", "lower", "kinematic sensitivity: the largest platform "
+                   "rotation [rad] per unit 2-norm of actuator displacements (angular rows; no characteristic length)",
+                   lambda m: m._sensitivity("rotation"))) +
     _family("mass",
             _index("moving_mass", "kg", "lower", "mass of every moving body: a design quantity, the same at every pose "
                    "(the inertia side of a stiffness-mass trade-off)",
@@ -513,6 +521,20 @@ class IndexModel:
     def stiffness_eigenvalues(self) -> list[ca.SX]:
         """Ascending principal stiffnesses: eigenvalues of ``M^-1 K_x``."""
         return product_eigenvalues(self.Minv, self._K_task)
+
+    def _sensitivity(self, block: str) -> ca.SX:
+        """``sigma_max`` of the translation or rotation rows of the physical (not homogenised)
+        forward Jacobian ``E(x) (J^-1)^+`` (platform velocity per actuator rate): unchanged
+        by the characteristic length, the Euler convention and a rotation of the world."""
+        task = self.declaration.task
+        rows = task.linear_rows() if block == "translation" else [r for r in range(self.n) if r not in task.linear_rows()]
+        if not rows:
+            raise IndexSetupError(f"index {block}_sensitivity: a {task.kind} task has no {block} coordinates")
+        E = task_rate_map_expr(self.declaration, self.x, self.values)
+        Jinv = self._Jinv
+        forward = ca.mtimes(_inv(ca.mtimes(Jinv.T, Jinv)), Jinv.T)  # task rates per actuator rate
+        Jb = ca.mtimes(E, forward)[rows, :]
+        return ca.sqrt(eigenvalues(ca.mtimes(Jb, Jb.T))[-1])
 
     def _ratio(self, mu: list[ca.SX]) -> ca.SX:
         """sqrt(mu_min / mu_max): the inverse condition number of eigenvalues of a Gram."""
