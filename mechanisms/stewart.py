@@ -135,20 +135,22 @@ class HexapodRus(MechanismDeclaration):
     (0: radially outward, negative: upward). Rod (length ``b``) from the crank tip to the
     platform joint (radius ``rp``, pairs +-``alpha_p``, as the Stewart platform's). At home
     the platform is centred at height ``h`` with the world's orientation and each crank is
-    in the branch with its tip outward of the base joint (the larger theta of the two).
+    in the branch with its tip outward of the base joint (the larger theta of the two). The
+    parameter bounds keep the home well inside the cranks' reach (a tall home with short
+    rods stretches the legs straight: the edge of the workspace).
     Task: the pose task's default (centre and roll-pitch-yaw)."""
 
     name: str = "hexapod_rus"
     summary: str = "6-RUS hexapod (actuated base cranks, rods with U and S joints), spatial pose task"
     source: str = "6-RUS hexapod in the Stewart platform's 6-6 arrangement; no closed form declared"
     parameters: tuple[Parameter, ...] = (
-        Parameter("rb", 0.5, 0.2, 1.0, "m", "radius of the circle of the base revolutes"),
-        Parameter("rp", 0.35, 0.1, 0.6, "m", "radius of the circle of the platform S joints"),
+        Parameter("rb", 0.5, 0.35, 0.65, "m", "radius of the circle of the base revolutes"),
+        Parameter("rp", 0.35, 0.25, 0.45, "m", "radius of the circle of the platform S joints"),
         Parameter("alpha_b", 0.2618, 0.02, 0.9, "rad", "half-angle between the two base revolutes of a pair"),
         Parameter("alpha_p", 0.2618, 0.02, 0.9, "rad", "half-angle between the two platform joints of a pair"),
-        Parameter("a", 0.3, 0.05, 0.6, "m", "crank length"),
-        Parameter("b", 0.7, 0.3, 1.2, "m", "rod length"),
-        Parameter("h", 0.7, 0.3, 1.2, "m", "height of the platform centre above the base at home"),
+        Parameter("a", 0.3, 0.2, 0.4, "m", "crank length"),
+        Parameter("b", 0.7, 0.55, 0.85, "m", "rod length"),
+        Parameter("h", 0.7, 0.6, 0.8, "m", "height of the platform centre above the base at home"),
         Parameter("m_platform", 3.0, 0.1, 50.0, "kg", "mass of the platform (a disc of radius rp)"),
     )
     task: TaskSpace = TaskSpace(

@@ -29,7 +29,7 @@ from pardesign.analysis.indices import (
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.workspace import box_grid, numeric_feasibility
 from pardesign.mechanisms.spm import AgileEye
-from pardesign.testing import pose_scale, random_mechanism
+from pardesign.testing import pose_scale, random_closed, random_mechanism
 
 
 class SkewCartesian(MechanismDeclaration):
@@ -236,7 +236,8 @@ def test_fast_path_feasibility_matches_numeric_closure(name):
     lows = [(lo + hi) / 2 - grow * (hi - lo) / 2 for lo, hi in decl.prescribed_workspace]
     highs = [(lo + hi) / 2 + grow * (hi - lo) / 2 for lo, hi in decl.prescribed_workspace]
     bounds = list(zip(lows, highs))
-    grid = box_grid(decl, bounds, 5)
+    counts = 5 if decl.task.dim <= 3 else 3  # six coordinates: 3^6 poses
+    grid = box_grid(decl, bounds, counts)
     mech = Mechanism(decl, design)
     numeric, ik = numeric_feasibility(mech, grid)
 
@@ -250,7 +251,7 @@ def test_fast_path_feasibility_matches_numeric_closure(name):
         return int(numeric[i]) if numeric[i] == 3 else 0
 
     for path in available_paths(decl):
-        ds = workspace_map(decl, ["inv_kappa"], design, bounds, 5, path=path)
+        ds = workspace_map(decl, ["inv_kappa"], design, bounds, counts, path=path)
         reason = ds["reason"].values.ravel().astype(int)
         vals = ds["inv_kappa"].values.ravel()
         # The closed form does not see passive joint limits: numeric may be stricter there.
@@ -268,3 +269,22 @@ def test_unknown_index_and_bad_settings_are_reported():
     with pytest.raises(IndexSetupError, match="characteristic length"):
         IndexModel(mechanisms.get("ankle_uprs"), settings=IndexSettings(characteristic_length=-1.0))
     assert resolve_index("gci") == "inv_kappa" and set(LOCAL_INDICES) >= {"kappa", "min_force"}
+
+
+@pytest.mark.parametrize("name", ["ankle_upr", "rpr3", "stewart"])
+def test_kinematic_sensitivities_are_the_largest_singular_values_of_the_physical_jacobian(name, rng):
+    """``translation_sensitivity`` and ``rotation_sensitivity`` against numpy on the Pinocchio
+    path's Jacobian: sigma_max of the linear or angular rows of ``E (J^-1)^+`` (the two-angle
+    ankle: all three angular rows of E, the legs turn it about the third axis too)."""
+    decl = mechanisms.get(name)
+    mech = Mechanism(decl)
+    model = index_model(decl, mech.design, path="generic")
+    f = model.local_function(["translation_sensitivity", "rotation_sensitivity"] if name != "ankle_upr" else ["rotation_sensitivity"])
+    for _ in range(2):
+        res = random_closed(mech, rng)
+        J = mech.task_rate_map(res.pose) @ np.linalg.pinv(np.asarray(kinematics.velocity_analysis(mech, res.q).Jinv))
+        linear = decl.task.linear_rows()
+        angular = [r for r in range(J.shape[0]) if r not in linear]
+        ref = ([np.linalg.svd(J[linear], compute_uv=False)[0]] if linear else []) + [np.linalg.svd(J[angular], compute_uv=False)[0]]
+        got = np.asarray(f(res.pose, model.parameter_vector(mech.design), res.q)[0]).ravel()
+        np.testing.assert_allclose(got, ref, rtol=1e-9)

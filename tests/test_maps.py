@@ -75,6 +75,31 @@ def test_map_command_rejects_bad_input_in_one_line(args, message, tmp_path):
     assert len(res.stderr.strip().splitlines()) == 1
 
 
+def test_slice_draws_a_six_coordinate_map_cut_at_the_nearest_cells(tmp_path):
+    """``--slice``: the figure of the Stewart platform's 2^6 map cut at z = 0.56 (cells 0.55
+    and 0.65) and psi = 0.1 (cells +-0.0873); the store keeps every pose."""
+    res = run("map", "stewart", "--index", "gci", "--counts", "2", "--slice", "z=0.56", "--slice", "psi=0.1",
+              "--out", str(tmp_path / "m.nc"))
+    assert res.returncode == 0, res.stderr
+    assert "figure cut at z=0.55, psi=0.0872665 (the nearest cells)" in res.stdout
+    assert read_store(tmp_path / "m.nc")["inv_kappa"].size == 64 and _png_ok(tmp_path / "m.png")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--slice", "q=0.6"], "'q' is not a task coordinate of this map; allowed: x, y, z, phi, theta, psi"),
+    (["--slice", "z=2"], "the value must be a finite number in [0.5, 0.7]"),
+    (["--slice", "z=nan"], "the value must be a finite number"),
+    (["--slice", "z=0.6", "--slice", "z=0.55"], "--slice z is given twice"),
+    (["--slice", "z"], "must be COORD=VALUE"),
+    (["--workspace", "z=0.7:0.5", "--slice", "z=0.6"], "must have LO < HI"),
+    ([arg for c in ("x=0", "y=0", "z=0.6", "phi=0", "theta=0", "psi=0") for arg in ("--slice", c)], "leave at least one"),
+])
+def test_bad_slices_are_refused_before_the_work(args, message, tmp_path):
+    res = run("map", "stewart", "--index", "gci", "--counts", "2", *args, "--out", str(tmp_path / "m.nc"))
+    assert res.returncode == 2 and message in res.stderr and "Traceback" not in res.stderr, res.stderr
+    assert not (tmp_path / "m.nc").exists()
+
+
 def test_a_failed_write_keeps_the_old_store_and_leaves_no_temporary(tmp_path, monkeypatch):
     decl = mechanisms.get("ankle_uprs")
     ds = workspace_map(decl, ["inv_kappa"], counts=4)

@@ -76,5 +76,14 @@ def test_jacobi_derivatives_are_the_first_order_perturbation_and_finite_at_repea
             v = U[:, k]
             ref = np.triu(2 * np.outer(v, v), 1) + np.diag(v * v)
             np.testing.assert_allclose(grad[k].reshape(n, n, order="F"), ref, atol=1e-9)
+    # two equal diagonal entries (the rotation of pi/4) with distinct eigenvalues: the same derivatives
+    T = U @ np.diag(spectrum) @ U.T
+    if len(set(spectrum)) == n:
+        T[1, 1] = T[0, 0]
+        lam, V = np.linalg.eigh(T)
+        g = np.asarray(f(T)[1])
+        for k in range(n):
+            ref = np.triu(2 * np.outer(V[:, k], V[:, k]), 1) + np.diag(V[:, k] ** 2)
+            np.testing.assert_allclose(g[k].reshape(n, n, order="F"), ref, atol=1e-9)
     diag = np.diag(spectrum[::-1])
     np.testing.assert_allclose(np.asarray(f(diag)[0]).ravel(), sorted(spectrum), rtol=0, atol=0)

@@ -58,7 +58,8 @@ def test_rigid_link_vjm_is_the_actuator_spring_model_of_the_indices(name, rng):
     if decl.task.kind == "point":  # the end frame turns freely: its rotations carry no load
         fixed = [i for i in fixed if i < 3]
     assert np.abs(C[np.ix_(free, free)] - ref).max() <= 1e-8 * np.abs(ref).max()
-    assert np.abs(C[fixed, :]).max() <= 1e-12 * np.abs(ref).max()
+    if fixed:  # a pose task describes all six rows: nothing is held by the legs
+        assert np.abs(C[fixed, :]).max() <= 1e-12 * np.abs(ref).max()
 
 
 def test_puu3_vjm_with_axial_struts_is_the_papers_series_model():

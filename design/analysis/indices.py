@@ -527,10 +527,11 @@ class IndexModel:
         forward Jacobian ``E(x) (J^-1)^+`` (platform velocity per actuator rate): unchanged
         by the characteristic length, the Euler convention and a rotation of the world."""
         task = self.declaration.task
-        rows = task.linear_rows() if block == "translation" else [r for r in range(self.n) if r not in task.linear_rows()]
+        E = task_rate_map_expr(self.declaration, self.x, self.values)  # rows: the platform's physical velocity
+        # (a two-angle orientation task has three angular rows: the legs' reaction turns it about the third axis)
+        rows = task.linear_rows() if block == "translation" else [r for r in range(E.shape[0]) if r not in task.linear_rows()]
         if not rows:
             raise IndexSetupError(f"index {block}_sensitivity: a {task.kind} task has no {block} coordinates")
-        E = task_rate_map_expr(self.declaration, self.x, self.values)
         Jinv = self._Jinv
         forward = ca.mtimes(_inv(ca.mtimes(Jinv.T, Jinv)), Jinv.T)  # task rates per actuator rate
         Jb = ca.mtimes(E, forward)[rows, :]

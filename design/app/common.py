@@ -124,7 +124,8 @@ def add_mechanism_arguments(p: argparse.ArgumentParser, pose: bool = True) -> No
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="design parameter (SI units); repeatable")
     if pose:
         p.add_argument("--pose", metavar="V1,V2,...", help="task coordinates (default: home pose)")
-        p.add_argument("--rotvec", metavar="X,Y,Z", help="platform rotation vector [rad], instead of --pose (orientation mechanisms)")
+        p.add_argument("--rotvec", metavar="X,Y,Z", help="platform rotation vector [rad], instead of --pose (orientation mechanisms; pose mechanisms: "
+                       "the centre stays at home's)")
 
 
 def declaration(args: argparse.Namespace) -> MechanismDeclaration:

@@ -96,8 +96,10 @@ def _rotate(a: list[list[ca.SX]], p: int, q: int) -> None:
     apq, app, aqq = a[p][q], a[p][p], a[q][q]
     rotate = ca.fabs(apq) > 1e-300 + NEGLIGIBLE * (ca.fabs(app) + ca.fabs(aqq))
     theta = (aqq - app) / (2 * ca.if_else(rotate, apq, 1.0))
-    # the smaller root of t^2 + 2 theta t - 1 = 0 (|angle| <= pi/4); theta = 0 turns by pi/4
-    t = ca.if_else(rotate, ca.if_else(theta >= 0, 1.0, -1.0) / (ca.fabs(theta) + ca.sqrt(theta * theta + 1)), 0.0)
+    # the smaller root of t^2 + 2 theta t - 1 = 0 (|angle| <= pi/4; theta = 0 turns by pi/4),
+    # one smooth branch per sign: dt/dtheta = -1 at theta = 0 (through |theta| it would read 0)
+    root = ca.sqrt(theta * theta + 1)
+    t = ca.if_else(rotate, ca.if_else(theta >= 0, 1 / (theta + root), 1 / (theta - root)), 0.0)
     c = 1 / ca.sqrt(t * t + 1)
     s = t * c
     for k in range(len(a)):

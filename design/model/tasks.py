@@ -350,6 +350,9 @@ class PoseTask(TaskKind):
 
         return ca.vertcat(J[:3, :], _rotation_error_jacobian(J, R, Rs))
 
+    def unit(self, translational, rotational):
+        return "homogenised"  # six rows, lengths and angles: weighed by the characteristic length
+
     def numeric_residual(self, R, t, Rs, ts, jacobian, dim):
         import pinocchio as pin
 

@@ -12,6 +12,7 @@ Figures are written to a temporary file and renamed.
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Any
 from pathlib import Path
@@ -108,7 +109,7 @@ def cut_map(ds: xr.Dataset, cuts: dict[str, float]) -> tuple[xr.Dataset, str]:
         if name not in dims:
             raise WorkspaceError(f"--slice {name}: the map has no coordinate {name!r}; its coordinates: {', '.join(dims)}")
         axis = np.asarray(ds[name].values, dtype=float)
-        half = (axis[1] - axis[0]) / 2 if axis.size > 1 else 0.0
+        half = (axis[1] - axis[0]) / 2 if axis.size > 1 else math.inf  # one cell: the whole box (its bounds are not stored)
         if not np.isfinite(value) or not axis[0] - half - 1e-12 <= value <= axis[-1] + half + 1e-12:
             raise WorkspaceError(f"--slice {name}={value!r} is outside the map: its cells span {axis[0] - half:.6g} to "
                                  f"{axis[-1] + half:.6g} [{ds[name].attrs.get('units', '-')}]")
@@ -233,7 +234,8 @@ def plot_map(ds: xr.Dataset, path: str | os.PathLike, title: str | None = None, 
             ax.set_ylabel(_label(ds, ys))
         handles = []
         if best is not None:  # the best of the whole map, drawn in the slice that holds it (the one the command prints)
-            label = f"best {best[name]:.4g}" + (" of this cut" if cut_text else "") + (" (of every slice)" if sliced[name] else "")
+            label = f"best {best[name]:.4g}" + (" of this cut" + (" and its slices" if sliced[name] else "") if cut_text
+                                                 else " (of every slice)" if sliced[name] else "")
             if da.ndim == 1:
                 handles += ax.plot([_conv(ds, dims[0], best[dims[0]])], [best[name]], "r*", ms=14, label=label)
             else:

@@ -56,6 +56,8 @@ def parse_cuts(items: list[str] | None, spans: dict[str, tuple[float, float]], w
         except ValueError:
             raise UsageError(f"--slice {item!r}: {text!r} is not a number (SI units: m, rad)") from None
         lo, hi = spans[name]
+        if not hi > lo:
+            raise UsageError(f"--workspace {name}={lo:g}:{hi:g} must have LO < HI (then --slice {name} inside it)")
         if not (math.isfinite(value) and lo <= value <= hi):
             raise UsageError(f"--slice {item!r}: the value must be a finite number in [{lo:.6g}, {hi:.6g}] (SI units: m, rad)")
         cuts[name] = value
@@ -126,7 +128,7 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     summary: dict[str, Any] = {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": min_coverage,
                                "best": {n: best_point(ds, n, min_coverage) for n in names},
                                "assembly_mode": ds.attrs["assembly_mode"], "assembly_mode_signs": ds.attrs["assembly_mode_signs"],
-                               "figure_cut": cuts}
+                               "figure_cut": {n: float(ds[n].values[int(abs(ds[n].values - v).argmin())]) for n, v in cuts.items()}}
     if "reason" in ds:
         from pardesign.analysis.indices import REASONS
 
@@ -154,6 +156,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             print(f"  best {n}: " + ", ".join(f"{k}={v:.6g}" for k, v in b.items()))
     print(f"  assembly mode {summary['assembly_mode']} ({summary['assembly_mode_signs']})")
+    if summary["figure_cut"]:
+        print("  figure cut at " + ", ".join(f"{k}={v:.6g}" for k, v in summary["figure_cut"].items()) + " (the nearest cells)")
     if "poses" in summary:
         print("  poses: " + ", ".join(f"{k} {v}" for k, v in summary["poses"].items()))
     elif summary["designs_in_another_mode"]:
