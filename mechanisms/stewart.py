@@ -40,6 +40,18 @@ from pardesign.model.declaration import Builder, MechanismDeclaration, Parameter
 LEGS = 6
 CYLINDER = (1.0, 0.4, 0.03)  # mass [kg], length [m], radius [m] of a cylinder (on the U joint; assumed)
 PISTON = (0.6, 0.4, 0.02)  # ... of a piston (on the slider, ending at the S joint; assumed)
+POSE_TASK = TaskSpace(
+    names=("x", "y", "z", "phi", "theta", "psi"),
+    units=("m", "m", "m", "rad", "rad", "rad"),
+    kind="pose",
+    convention="platform centre (x, y, z); R = Rot(z, psi) Rot(y, theta) Rot(x, phi) (roll-pitch-yaw, world axes)",
+)
+"""The task of both hexapods: the pose task with its default angles."""
+PAIR_ANGLES = (
+    Parameter("alpha_b", 0.2618, 0.02, 0.9, "rad", "half-angle between the two base joints of a pair"),
+    Parameter("alpha_p", 0.2618, 0.02, 0.9, "rad", "half-angle between the two platform joints of a pair"),
+)
+"""The spread of the joint pairs of both hexapods (``leg_angles``)."""
 
 
 def leg_angles(p: Mapping[str, Any]) -> list[tuple[Any, Any]]:
@@ -65,17 +77,11 @@ class Stewart(MechanismDeclaration):
     parameters: tuple[Parameter, ...] = (
         Parameter("rb", 0.5, 0.2, 1.0, "m", "radius of the circle of the base U joints"),
         Parameter("rp", 0.3, 0.1, 0.6, "m", "radius of the circle of the platform S joints"),
-        Parameter("alpha_b", 0.2618, 0.02, 0.9, "rad", "half-angle between the two base joints of a pair"),
-        Parameter("alpha_p", 0.2618, 0.02, 0.9, "rad", "half-angle between the two platform joints of a pair"),
+        *PAIR_ANGLES,
         Parameter("h", 0.6, 0.3, 1.2, "m", "height of the platform centre above the base at home"),
         Parameter("m_platform", 5.0, 0.1, 50.0, "kg", "mass of the platform (a disc of radius rp)"),
     )
-    task: TaskSpace = TaskSpace(
-        names=("x", "y", "z", "phi", "theta", "psi"),
-        units=("m", "m", "m", "rad", "rad", "rad"),
-        kind="pose",
-        convention="platform centre (x, y, z); R = Rot(z, psi) Rot(y, theta) Rot(x, phi) (roll-pitch-yaw, world axes)",
-    )
+    task: TaskSpace = POSE_TASK
     expected_mobility: int = 6
     characteristic_length: float = 0.3  # [m]: the default platform radius, weighs rotation against translation
     actuator_stiffness: tuple[float, ...] = (2.0e7,)  # each leg drive [N/m] (assumed)
@@ -146,19 +152,13 @@ class HexapodRus(MechanismDeclaration):
     parameters: tuple[Parameter, ...] = (
         Parameter("rb", 0.5, 0.35, 0.65, "m", "radius of the circle of the base revolutes"),
         Parameter("rp", 0.35, 0.25, 0.45, "m", "radius of the circle of the platform S joints"),
-        Parameter("alpha_b", 0.2618, 0.02, 0.9, "rad", "half-angle between the two base revolutes of a pair"),
-        Parameter("alpha_p", 0.2618, 0.02, 0.9, "rad", "half-angle between the two platform joints of a pair"),
+        *PAIR_ANGLES,
         Parameter("a", 0.3, 0.2, 0.4, "m", "crank length"),
         Parameter("b", 0.7, 0.55, 0.85, "m", "rod length"),
         Parameter("h", 0.7, 0.6, 0.8, "m", "height of the platform centre above the base at home"),
         Parameter("m_platform", 3.0, 0.1, 50.0, "kg", "mass of the platform (a disc of radius rp)"),
     )
-    task: TaskSpace = TaskSpace(
-        names=("x", "y", "z", "phi", "theta", "psi"),
-        units=("m", "m", "m", "rad", "rad", "rad"),
-        kind="pose",
-        convention="platform centre (x, y, z); R = Rot(z, psi) Rot(y, theta) Rot(x, phi) (roll-pitch-yaw, world axes)",
-    )
+    task: TaskSpace = POSE_TASK
     expected_mobility: int = 6
     characteristic_length: float = 0.35  # [m]: the default platform radius
     actuator_stiffness: tuple[float, ...] = (2.0e3,)  # each crank drive [N m/rad] (assumed)
