@@ -69,8 +69,11 @@ def six_dof(out: Path, reduced: bool = False) -> dict[str, Any]:
     from pardesign.viz.optimization_plots import plot_optimum
 
     summary: dict[str, Any] = {}
+    from pardesign.mechanisms.stewart import Stewart
+
     decl = mechanisms.get("stewart")
-    box = [tuple(b) for b in decl.prescribed_workspace]
+    assert isinstance(decl, Stewart)  # its stroke fields
+    box = [(float(lo), float(hi)) for lo, hi in decl.prescribed_workspace]
     L = decl.characteristic_length
     counts = 2 if reduced else 4
     ws = workspace_map(decl, ["inv_kappa", "type2_measure"], counts=counts)
@@ -82,7 +85,7 @@ def six_dof(out: Path, reduced: bool = False) -> dict[str, Any]:
     write_store(dm, out / "stewart_design_map.nc")
     plot_map(dm, out / "stewart_design_map.png", f"stewart: GCI over the radii ({design_counts}^6 poses per design)")
     best = best_point(dm, "inv_kappa")
-    best_design = {**decl.defaults(), "rb": best["rb"], "rp": best["rp"]}
+    best_design = {**decl.defaults(), **({"rb": best["rb"], "rp": best["rp"]} if best is not None else {})}
     bounds = [("rb", 0.35, 0.7), ("rp", 0.15, 0.45), ("alpha_b", 0.05, 0.5), ("alpha_p", 0.05, 0.5)]
     constraints = [opt.Constraint.parse("type2_measure>=0.3"), opt.Constraint.parse("passive_limits")]
     problem = opt.Problem(decl, "inv_kappa", bounds, constraints, counts=design_counts)
