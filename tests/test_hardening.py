@@ -144,7 +144,8 @@ def test_a_failed_store_write_leaves_the_earlier_map_and_figure(tmp_path, monkey
 
     monkeypatch.setattr(stores, "write_store", failing)
     args = argparse.Namespace(mechanism="ankle_uprs", vary=["r=0.04:0.08:2"], index=["gci"], set=None, workspace=None, counts="3",
-                              characteristic_length=None, path=None, numeric=False, strict=False, mode=None, min_coverage=1.0, out=str(out), png=None)
+                              characteristic_length=None, path=None, numeric=False, strict=False, mode=None, min_coverage=1.0, out=str(out), png=None,
+                              slice=None)
     with pytest.raises(StoreError, match="disk full"):
         mapping.run_map(args)
     assert out.read_text() == "earlier store" and png.read_bytes() == b"earlier figure"
