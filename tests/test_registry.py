@@ -23,7 +23,7 @@ def test_registry_holds_the_source_mechanisms_under_unique_names():
 
 def test_unknown_mechanism_names_the_allowed_ones():
     with pytest.raises(UnknownMechanismError, match="allowed: ankle_uprs"):
-        mechanisms.get("stewart")
+        mechanisms.get("gough")
 
 
 def test_every_parameter_documents_bounds_unit_and_meaning(name):
