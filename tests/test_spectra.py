@@ -49,7 +49,7 @@ def test_jacobi_sweeps_give_the_eigenvalues_of_products_of_spd_matrices(n, rng):
     P, Q = ca.SX.sym("P", n, n), ca.SX.sym("Q", n, n)
     f = ca.Function("eig", [P, Q], [ca.vertcat(*product_eigenvalues(P, Q))])
     for _ in range(40):
-        A, C = rng.normal(size=(n, n)), rng.normal(size=(n, n))
+        C = rng.normal(size=(n, n))
         U, _ = np.linalg.qr(rng.normal(size=(n, n)))
         Qn = U @ np.diag(np.exp(rng.uniform(-5, 5, n))) @ U.T
         Pn = C @ C.T + 0.1 * np.eye(n)
