@@ -292,3 +292,36 @@ def test_kinematic_sensitivities_are_the_screw_models_and_free_of_length_frame_a
         for k, v in values.items():
             assert np.abs(v[:2] - ref).max() < 1e-9 * max(ref), (k, v[:2], ref)
         assert abs(values["short"][2] - values["default"][2]) > 0.1 * values["default"][2]
+
+
+def _pinocchio_gci(decl, design: dict, grid) -> float:
+    """The GCI by the Pinocchio path alone: numeric closure and ``J^-1`` pose by pose, the
+    homogenised condition number of ``D J^-1 E_h^-1`` (leg rates in characteristic lengths,
+    linear task rows divided by it), the grid's Haar weights."""
+    mech = pardesign.Mechanism(decl, design)
+    L = decl.characteristic_length
+    total = 0.0
+    for x, w in zip(grid.points.T, grid.weights):
+        q = pardesign.close(mech, x).q
+        K = np.asarray(pardesign.velocity_analysis(mech, q).Jinv) / L
+        s = np.linalg.svd(K @ np.linalg.inv(mech.task_rate_map(x, L)), compute_uv=False)
+        total += w * s[-1] / s[0]
+    return total / grid.weights.sum()
+
+
+def test_global_index_and_its_design_gradient_against_central_differences_of_the_pinocchio_path(decl):
+    """The compiled GCI (closed form where it agrees with the closure) and its exact
+    gradient in rb and rp, against the Pinocchio path's GCI and its central differences on
+    the same 2^6 grid."""
+    z = np.array([0.55, 0.32])
+    gci = pardesign.WorkspaceMean(decl, "gci", wrt=["rb", "rp"], counts=2)
+    value, gradient = gci(z)
+    grid = pardesign.box_grid(decl, counts=2)
+    base = decl.defaults()
+    assert abs(value - _pinocchio_gci(decl, {**base, "rb": z[0], "rp": z[1]}, grid)) < 1e-9
+    h = 1e-4
+    for k, name in enumerate(("rb", "rp")):
+        up = _pinocchio_gci(decl, {**base, "rb": z[0], "rp": z[1], name: z[k] + h}, grid)
+        down = _pinocchio_gci(decl, {**base, "rb": z[0], "rp": z[1], name: z[k] - h}, grid)
+        fd = (up - down) / (2 * h)
+        assert abs(gradient[k] - fd) < 1e-6 * max(abs(fd), 1e-3), (name, gradient[k], fd)
