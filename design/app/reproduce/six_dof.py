@@ -65,12 +65,11 @@ def screw_gci(p: Mapping[str, float], counts: int, box: list[tuple[float, float]
 
 
 def six_dof(out: Path, reduced: bool = False) -> dict[str, Any]:
+    from pardesign.mechanisms.stewart import Stewart
     from pardesign.synthesis import optimization as opt
     from pardesign.viz.optimization_plots import plot_optimum
 
     summary: dict[str, Any] = {}
-    from pardesign.mechanisms.stewart import Stewart
-
     decl = mechanisms.get("stewart")
     assert isinstance(decl, Stewart)  # its stroke fields
     box = [(float(lo), float(hi)) for lo, hi in decl.prescribed_workspace]
