@@ -29,9 +29,11 @@ def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
     from pardesign.mechanisms.planar import FiveBar, Rpr3
     from pardesign.mechanisms.ups3s import Ups3s
     from pardesign.mechanisms.stewart import HexapodRus, Stewart
+    from pardesign.mechanisms.pentapod import PentapodUpu
 
     built_in: dict[str, Callable[[], MechanismDeclaration]] = {
-        cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr, Rpr3, FiveBar, Delta, Stewart, HexapodRus)}
+        cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr, Rpr3, FiveBar, Delta, Stewart, HexapodRus,
+                                                            PentapodUpu)}
     return built_in | {name: factory for name, factory in _plugins().items() if name not in built_in}
 
 
@@ -51,7 +53,8 @@ def _plugins() -> dict[str, Callable[[], MechanismDeclaration]]:
 def _discover_plugins() -> dict[str, Callable[[], MechanismDeclaration]]:
     from importlib.metadata import entry_points
 
-    built_in = {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar", "delta", "stewart", "hexapod_rus"}
+    built_in = {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar", "delta", "stewart", "hexapod_rus",
+                "pentapod_upu"}
     out: dict[str, Callable[[], MechanismDeclaration]] = {}
     for ep in entry_points(group=ENTRY_POINT_GROUP):
         if ep.name in built_in or ep.name in out:

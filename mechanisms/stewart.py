@@ -13,8 +13,10 @@ Each leg: a universal joint at B_i (its two axes normal to the leg at home; each
 limited to +-``u_limit``: a box, the cone it bounds from outside), an actuated prismatic
 joint whose coordinate is the leg length rho_i = |B_i P_i| [m] (limits ``leg_min``,
 ``leg_max``: the stroke), a cylinder on the U joint and a piston on the slider (solid
-rods), and a spherical joint at P_i (no limit modelled). Leg 0 carries the platform;
-legs 1-5 are cut at their platform spherical joints (point closures).
+rods), and a spherical joint at P_i whose stud (the leg) keeps within a cone of half-angle
+``s_limit`` about its direction at home, fixed in the platform (a ``ConeLimit``; the 0.7
+rad default leaves the default design's prescribed box inside, up to 0.66 rad there). Leg
+0 carries the platform; legs 1-5 are cut at their platform spherical joints (point closures).
 
 Task (x, y, z, phi, theta, psi): the platform centre [m] and its roll-pitch-yaw angles
 ``R = Rot(z, psi) Rot(y, theta) Rot(x, phi)`` [rad] (the pose task's default). Closed-form
@@ -93,6 +95,7 @@ class Stewart(MechanismDeclaration):
     leg_min: float = 0.35  # [m]: shortest leg (stroke limit)
     leg_max: float = 1.0  # [m]: longest leg
     u_limit: float = 0.8  # [rad]: each angle of a base U joint
+    s_limit: float = 0.7  # [rad]: half-angle of each S joint's cone about the leg's home direction
 
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
         centre = sm.vec3(0.0, 0.0, p["h"])
@@ -110,14 +113,15 @@ class Stewart(MechanismDeclaration):
                     lower=self.leg_min, upper=self.leg_max)
             m, length, radius = PISTON
             b.body(f"P{i}", m, sm.vec3(0.0, 0.0, -length / 2), inertia.rod_z(m, length, radius), f"piston{i}")
+            b.frame(f"tip{i}", f"P{i}", placement())  # the stud: z along the leg
             if i == 0:  # the platform hangs on leg 0's spherical joint, its axes the world's at home
                 b.joint("S0", "P0", "spherical", placement(sm.transpose(R_leg)))
                 b.frame("platform", "S0", placement(translation=-1.0 * P))
                 b.body("S0", p["m_platform"], -1.0 * P, inertia.disc_z(p["m_platform"], p["rp"], 0.02), "platform")
             else:
-                b.frame(f"tip{i}", f"P{i}", placement())
                 b.frame(f"S{i}_on_platform", "S0", placement(translation=centre + P - P0))
                 b.closure(f"S{i}", "point", f"tip{i}", f"S{i}_on_platform")
+            b.cone_limit(f"S{i} cone", f"tip{i}", "platform", self.s_limit, axis2=along)  # platform axes = world's at home
         b.platform("platform")
 
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:

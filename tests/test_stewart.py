@@ -325,3 +325,87 @@ def test_global_index_and_its_design_gradient_against_central_differences_of_the
         down = _pinocchio_gci(decl, {**base, "rb": z[0], "rp": z[1], name: z[k] - h}, grid)
         fd = (up - down) / (2 * h)
         assert abs(gradient[k] - fd) < 1e-6 * max(abs(fd), 1e-3), (name, gradient[k], fd)
+
+
+def test_spherical_joint_cones_are_the_angles_of_the_legs_to_their_home_directions(decl, rng):
+    """``s_limit``: each S joint's stud (the leg) keeps within a cone about its home direction
+    fixed in the platform. By hand: the angle between ``u_i`` and ``R n_i``, ``n_i`` the unit
+    leg at home. With a 0.3 rad cone, the numeric path names exactly the legs beyond it (the
+    angles it prints to 4 digits), and the generic path's workspace map marks exactly the
+    poses with a leg beyond it as out of a joint limit (the U boxes hold over this box)."""
+    import dataclasses
+
+    from pardesign.analysis.maps import workspace_map
+    from pardesign.kinematics.closure import limit_violations
+    from pardesign.model.kernel import Reason
+
+    narrow = dataclasses.replace(decl, s_limit=0.3)
+    mech, free = pardesign.Mechanism(narrow), pardesign.Mechanism(decl)
+    p = mech.design
+    homes = [(np.array([0.0, 0.0, p["h"]]) + P - B) / np.linalg.norm(np.array([0.0, 0.0, p["h"]]) + P - B) for B, P in _joints(p)]
+
+    def angles(x):
+        R = _rotation(*x[3:])
+        out = []
+        for (B, P), n in zip(_joints(p), homes):
+            leg = x[:3] + R @ P - B
+            out.append(math.acos(np.clip(leg @ (R @ n) / np.linalg.norm(leg), -1, 1)))
+        return np.array(out)
+
+    beyond_seen = within_seen = 0
+    for x in _poses(decl, rng, 8):
+        q = pardesign.close(free, x).q  # the 0.7 rad default holds over the box
+        a = angles(x)
+        bad = limit_violations(mech, q)
+        assert [s.split(" ")[0] for s in bad] == [f"S{i}" for i in range(6) if a[i] > 0.3]
+        for s, i in zip(bad, [i for i in range(6) if a[i] > 0.3]):
+            assert f"at {a[i]:.4g} rad" in s
+        beyond_seen += bool(bad)
+        within_seen += not bad
+    assert beyond_seen and within_seen  # both cases met
+    box = [(-0.1, 0.1), (-0.1, 0.1), (0.55, 0.65), (-0.15, 0.15), (-0.15, 0.15), (-0.15, 0.15)]
+    grid = pardesign.box_grid(decl, box, counts=2)
+    largest = np.sort([angles(x).max() for x in grid.points.T])
+    k = int(np.argmax(np.diff(largest[16:48]))) + 16  # a cone half-way across a gap near the median
+    limit = float(largest[k] + largest[k + 1]) / 2
+    ws = workspace_map(dataclasses.replace(decl, s_limit=limit), ["inv_kappa"], bounds=box, counts=2, path="generic")
+    expected = np.array([Reason.JOINT_LIMIT if angles(x).max() > limit else Reason.FEASIBLE for x in grid.points.T])
+    assert np.array_equal(ws["reason"].values.reshape(-1), expected)
+
+
+def test_the_mjcf_export_says_it_does_not_carry_the_cones(decl, tmp_path):
+    """MuJoCo has no cone on the tilt of one axis: the export lists the cones it leaves out,
+    and the import of that file says so in its notes."""
+    from pardesign.io.mjcf import write_mjcf
+    from pardesign.io.mjcf_import import from_mjcf
+
+    mech = pardesign.Mechanism(decl)
+    path = tmp_path / "stewart.xml"
+    write_mjcf(mech, mech.model.q_home, path)
+    assert 'name="pardesign.unexported" data="cone limits S0 cone, S1 cone' in path.read_text()
+    notes = from_mjcf(path).import_notes
+    assert any("did not carry its cone limits S0 cone" in n for n in notes), notes
+
+
+def test_passive_limits_of_an_optimization_include_the_cones(decl):
+    """``--constraint passive_limits`` on the generic path: per pose, each S joint's margin is
+    ``cos(angle) - cos(s_limit)`` of the hand angle between the leg and its home direction
+    in the platform (1e-9), at a design away from the base."""
+    import dataclasses
+
+    from pardesign.synthesis import optimization as opt
+
+    narrow = dataclasses.replace(decl, s_limit=0.3)
+    problem = opt.Problem(narrow, "inv_kappa", [("rb", 0.45, 0.55)], [opt.Constraint.parse("passive_limits")], counts=2)
+    fn = opt.grid_functions(problem)
+    zv = np.array([0.7])
+    g = fn.margins(zv)
+    p = {**decl.defaults(), "rb": 0.45 + 0.7 * 0.1}
+    homes = [(np.array([0.0, 0.0, p["h"]]) + P - B) / np.linalg.norm(np.array([0.0, 0.0, p["h"]]) + P - B) for B, P in _joints(p)]
+    rows = [k for k, label in enumerate(fn.labels) if label.endswith(" cone")]
+    assert [fn.labels[k] for k in rows] == [f"passive S{i} cone" for i in range(6)]
+    for j, x in enumerate(fn.grid.points.T):
+        R = _rotation(*x[3:])
+        for k, ((B, P), n) in zip(rows, zip(_joints(p), homes)):
+            leg = x[:3] + R @ P - B
+            assert abs(g[k, j] - (leg @ (R @ n) / np.linalg.norm(leg) - math.cos(0.3))) < 1e-9

@@ -85,8 +85,8 @@ def reaction_labels(closures: list[tuple[str, str]]) -> list[str]:
 
 
 def _platform_rows(mech: Mechanism) -> np.ndarray:
-    Jp = mech.model.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)
-    return Jp[mech.task.motion_rows()]
+    pm = mech.model
+    return mech.task.motion_jacobian(pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED), pm.data.oMf[pm.platform_frame_id].rotation)
 
 
 def _jacobians(mech: Mechanism, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -97,8 +97,8 @@ class DynamicsTwin:
 
     @cached_property
     def _platform_rows(self) -> ca.SX:
-        J = self.twin.frame_jacobian_expr(self.twin.record.platform_frame)
-        return J[self.decl.task.motion_rows(), :]
+        frame = self.twin.record.platform_frame
+        return self.decl.task.motion_jacobian(self.twin.frame_jacobian_expr(frame), self.twin.oMf[frame][0])
 
     def _E(self) -> ca.SX:
         values = self.twin.design_values

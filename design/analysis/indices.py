@@ -68,7 +68,7 @@ import numpy as np
 from pardesign.caching import ValueCache
 from pardesign.model import symbolic as sm
 from pardesign.model.casadi_twin import CasadiTwin, twin_of
-from pardesign.model.declaration import MechanismDeclaration, TaskSpace, require_declaration
+from pardesign.model.declaration import MechanismDeclaration, TaskSpace, cone_margin, require_declaration
 from pardesign.errors import IndexSetupError, did_you_mean
 from pardesign.model.mechanism import homogenised, task_rate_map_expr
 from pardesign.model.spectra import eigenvalues, product_eigenvalues
@@ -623,6 +623,8 @@ class IndexModel:
                 for k in range(j.limited_coordinates):
                     v = self.q[i + k]
                     stroke = ca.logic_and(stroke, ca.logic_and(v >= j.lower - 1e-12, v <= j.upper + 1e-12))
+            for c in self.twin.record.cones:
+                stroke = ca.logic_and(stroke, cone_margin(self.twin.oMf[c.frame1][0], self.twin.oMf[c.frame2][0], c) >= -1e-12)
         singular = self.local("inv_kappa") < self.settings.singular_tolerance
         return ca.if_else(ca.logic_not(reach), int(Reason.UNREACHABLE),
                           ca.if_else(ca.logic_not(stroke), int(Reason.JOINT_LIMIT), ca.if_else(singular, int(Reason.SINGULAR), int(Reason.FEASIBLE))))

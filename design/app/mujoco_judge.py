@@ -97,6 +97,7 @@ from pardesign.analysis import dynamics, trajectories  # noqa: E402
 from pardesign.io.documents import write_json  # noqa: E402
 from pardesign.io.mjcf import write_mjcf  # noqa: E402
 from pardesign.model.mechanism import Mechanism  # noqa: E402
+from pardesign.model.declaration import TaskSpace  # noqa: E402
 from pardesign.analysis.mujoco_verdict import BOUND_INERTIA, BOUND_MASS, DAMPING_RATIO, PERTURBATION, JudgeResult  # noqa: E402
 from pardesign.viz.judge_plot import plot_judge  # noqa: E402
 
@@ -229,12 +230,12 @@ def simulate(mech: Mechanism, model: mujoco.MjModel, jmap: JointMap, traj: traje
     return x_sim, error, violation
 
 
-def _site_rows(model: mujoco.MjModel, data: mujoco.MjData, site: int, rows: list[int]) -> np.ndarray:
-    """The ``rows`` (of linear; angular, world axes) of MuJoCo's velocity Jacobian of a site
-    (the task's motion rows: len(rows) x nv)."""
+def _site_rows(model: mujoco.MjModel, data: mujoco.MjData, site: int, task: TaskSpace) -> np.ndarray:
+    """The task's motion rows (``TaskSpace.motion_jacobian``) of MuJoCo's velocity
+    Jacobian of a site (linear; angular, world axes)."""
     jac_p, jac_r = np.zeros((3, model.nv)), np.zeros((3, model.nv))
     mujoco.mj_jacSite(model, data, jac_p, jac_r, site)
-    return np.vstack([jac_p, jac_r])[rows]
+    return task.motion_jacobian(np.vstack([jac_p, jac_r]), data.site_xmat[site].reshape(3, 3))
 
 
 def mujoco_actuator_forces(model: mujoco.MjModel, jmap: JointMap, q: np.ndarray, v: np.ndarray,
@@ -276,7 +277,7 @@ def platform_velocity_residual(mech: Mechanism, model: mujoco.MjModel, jmap: Joi
     mujoco.mj_kinematics(model, data)
     mujoco.mj_comPos(model, data)  # what mj_jacSite needs
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mech.model.record.platform_frame)
-    rows = _site_rows(model, data, site, mech.task.motion_rows())
+    rows = _site_rows(model, data, site, mech.task)
     return float(np.abs(rows @ jmap.qvel(v) - mech.task_rate_map(x) @ xd).max())
 
 
@@ -292,7 +293,7 @@ def initial_perturbed_acceleration(mech: Mechanism, model: mujoco.MjModel, jmap:
         mujoco.mj_forward(model, data)
         acc.append(data.qacc.copy())
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, mech.model.record.platform_frame)
-    rows = _site_rows(model, data, site, mech.task.motion_rows())
+    rows = _site_rows(model, data, site, mech.task)
     return float(np.linalg.norm(rows @ (acc[1] - acc[0])))  # same (q, v): the velocity-product terms cancel
 
 

@@ -72,6 +72,8 @@ def mjcf_document(mech: Mechanism, q: np.ndarray) -> str:
     massless = [j.name for j in record.joints if j.name not in heavy]
     if massless:
         entries.append(("massless", ",".join(massless)))
+    if record.cones:  # MuJoCo's ball-joint range bounds the whole rotation angle, not the tilt of one axis
+        entries.append(("unexported", "cone limits " + ", ".join(c.name for c in record.cones)))
     for key, value in entries:
         ET.SubElement(custom, "text", name=f"{METADATA}{key}", data=value)
     world = ET.SubElement(root, "worldbody")

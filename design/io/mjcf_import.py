@@ -169,7 +169,9 @@ def from_mjcf(
                    kind=kind, like=like, like_decl=like_decl, like_design=like_design, parameters=parameters,
                    characteristic_length=characteristic_length, actuator_stiffness=actuator_stiffness,
                    workspace=workspace, stored_box=stored, name=name, gravity=gravity, plane=plane,
-                   task_frame=task_frame, home_q=home_q, notes=mujoco_notes)
+                   task_frame=task_frame, home_q=home_q,
+                   notes=mujoco_notes + ([f"the export this file came from did not carry its {meta['unexported']}"]
+                                         if meta.get("unexported") else []))
 
 
 def is_mjcf_path(text: str) -> bool:

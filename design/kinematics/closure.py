@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from pardesign.errors import ClosureError, DeclarationError, PoseError
+from pardesign.model.declaration import cone_margin
 from pardesign.model.mechanism import Mechanism
 
 TOL = 1e-10
@@ -145,7 +146,8 @@ def assemble(mech: Mechanism, q0: np.ndarray | None = None) -> ClosureResult:
 
 
 def limit_violations(mech: Mechanism, q: np.ndarray) -> list[str]:
-    """Joints outside their declared bounds at ``q`` (their ``limited_coordinates``)."""
+    """Joints outside their declared bounds at ``q`` (their ``limited_coordinates``) and
+    spherical joints outside their cones (``ConeLimit``)."""
     pm = mech.model
     out = []
     for j in pm.record.joints:
@@ -155,6 +157,13 @@ def limit_violations(mech: Mechanism, q: np.ndarray) -> list[str]:
         vals = q[ji.idx_q : ji.idx_q + j.limited_coordinates]
         if np.any(vals < float(j.lower) - 1e-12) or np.any(vals > float(j.upper) + 1e-12):
             out.append(f"{j.name}={_fmt(vals)} outside [{float(j.lower):.4g}, {float(j.upper):.4g}]")
+    if pm.record.cones:
+        pm.update(q, jacobians=False)
+        for c in pm.record.cones:
+            R1, R2 = (pm.data.oMf[pm.frame_ids[f]].rotation for f in (c.frame1, c.frame2))
+            if cone_margin(R1, R2, c) < -1e-12:
+                cosine = float(np.clip(np.dot(R1 @ np.asarray(c.axis1, dtype=float), R2 @ np.asarray(c.axis2, dtype=float)), -1, 1))
+                out.append(f"{c.name} at {math.acos(cosine):.4g} rad from its axis, beyond its cone of {float(c.half_angle):.4g} rad")
     return out
 
 

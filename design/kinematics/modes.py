@@ -207,8 +207,8 @@ def mode_matrix(mech: Mechanism, q: np.ndarray) -> np.ndarray:
     pm = mech.model
     pm.update(q)
     K = pm.constraint_jacobian()
-    motion = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)[mech.task.motion_rows()]
     M = pm.data.oMf[pm.platform_frame_id]
+    motion = mech.task.motion_jacobian(pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED), M.rotation)
     E = mech.task_rate_map(mech.pose_from_placement(M.rotation, M.translation))
     return np.vstack([K, task_rows(motion, E)])
 
@@ -344,7 +344,8 @@ def mode_matrix_expr(twin: CasadiTwin, x: ca.SX) -> ca.SX:
     """``G = [K; T]`` of ``mode_matrix`` on the twin, at ``twin.q`` for task coordinates
     ``x`` (those of the closed pose) and design ``twin.p``."""
     decl = twin.declaration
-    motion = twin.frame_jacobian_expr(twin.record.platform_frame)[decl.task.motion_rows(), :]
+    frame = twin.record.platform_frame
+    motion = decl.task.motion_jacobian(twin.frame_jacobian_expr(frame), twin.oMf[frame][0])
     E = task_rate_map_expr(decl, x, twin.design_values)
     return ca.vertcat(twin.constraint_jacobian_expr, task_rows(motion, E))
 

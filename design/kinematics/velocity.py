@@ -95,9 +95,8 @@ def numeric_rank(A: np.ndarray, tol: float = RANK_TOL) -> int:
 def task_jacobian(mech: Mechanism, q: np.ndarray) -> np.ndarray:
     """``Jt`` (n x nv): task-coordinate rates per joint velocity at ``q`` (model updated)."""
     pm = mech.model
-    Jp = pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED)
-    part = Jp[mech.task.motion_rows()]
     M = pm.data.oMf[pm.platform_frame_id]
+    part = mech.task.motion_jacobian(pm.platform_jacobian(pin.LOCAL_WORLD_ALIGNED), M.rotation)
     x = mech.pose_from_placement(M.rotation, M.translation)
     return np.linalg.pinv(mech.task_rate_map(x)) @ part
 

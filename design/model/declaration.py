@@ -132,6 +132,11 @@ class TaskSpace:
         """Rows of the platform's frame Jacobian (linear; angular) the task describes."""
         return self.spec.motion_rows(self.dim)
 
+    def motion_jacobian(self, J: Any, R: Any) -> Any:
+        """The task's platform velocity rows of a 6 x n world-aligned Jacobian at platform
+        rotation ``R`` (``TaskKind.motion_jacobian``: rows or, for 3T2R, a projection)."""
+        return self.spec.motion_jacobian(J, R, self.dim)
+
     def linear_rows(self) -> list[int]:
         """Which task velocity rows are linear [m/s] (the characteristic length weighs them)."""
         return self.spec.linear_rows(self.dim)
@@ -230,13 +235,35 @@ class ClosureSpec:
 
 
 @dataclass
+class ConeLimit:
+    """A cone limit of a spherical joint, in the tree or cut by a closure: the angle between
+    ``axis1`` of frame ``frame1`` and ``axis2`` of frame ``frame2`` (unit vectors, each in its
+    frame) stays at most ``half_angle`` [rad]. A passive joint limit as a U joint's box is:
+    the numeric closure and the generic path check it (``cone_margin``), the closed form does not."""
+    name: str
+    frame1: str
+    axis1: Any
+    frame2: str
+    axis2: Any
+    half_angle: Any
+
+
+def cone_margin(R1: Any, R2: Any, cone: ConeLimit) -> Any:
+    """``cos(angle) - cos(half_angle)`` of ``cone`` for its frames' world rotations ``R1``,
+    ``R2`` (numeric or CasADi): non-negative inside the cone. The cosine, not the angle,
+    so that the margin stays smooth where the axes agree (the home of a joint)."""
+    return sm.dot(sm.matmul(R1, cone.axis1), sm.matmul(R2, cone.axis2)) - sm.cos(cone.half_angle)
+
+
+@dataclass
 class Builder:
-    """Records a declaration: joints, bodies, frames, closures and the platform frame."""
+    """Records a declaration: joints, bodies, frames, closures, cone limits and the platform frame."""
 
     joints: list[JointSpec] = field(default_factory=list)
     bodies: list[BodySpec] = field(default_factory=list)
     frames: list[FrameSpec] = field(default_factory=list)
     closures: list[ClosureSpec] = field(default_factory=list)
+    cones: list[ConeLimit] = field(default_factory=list)
     platform_frame: str = ""
 
     def _joint_names(self) -> set[str]:
@@ -305,6 +332,23 @@ class Builder:
             if f not in names:
                 raise DeclarationError(f"closure {name}: frame {f!r} is not declared")
         self.closures.append(ClosureSpec(name, kind, frame1, frame2))
+
+    def cone_limit(self, name: str, frame1: str, frame2: str, half_angle: Any, axis1: Any = (0.0, 0.0, 1.0),
+                   axis2: Any = (0.0, 0.0, 1.0)) -> None:
+        """Limit a spherical joint to a cone: the angle between ``axis1`` of ``frame1`` and
+        ``axis2`` of ``frame2`` (default: their z axes) at most ``half_angle`` [rad]
+        (``ConeLimit``). Typically ``frame1`` on the stud, ``frame2`` on the socket, both
+        axes along the stud at home."""
+        names = {f.name for f in self.frames}
+        for f in (frame1, frame2):
+            if f not in names:
+                raise DeclarationError(f"cone limit {name}: frame {f!r} is not declared")
+        if name in {c.name for c in self.cones}:
+            raise DeclarationError(f"cone limit name {name!r} used twice")
+        if not sm.is_symbolic(half_angle) and not 0.0 < float(half_angle) < math.pi:
+            raise DeclarationError(f"cone limit {name}: half-angle {half_angle!r} must be in (0, pi) [rad]")
+        self.cones.append(ConeLimit(name, frame1, sm.normalize(sm.as_vector(axis1)), frame2,
+                                    sm.normalize(sm.as_vector(axis2)), half_angle))
 
     def platform(self, frame: str) -> None:
         """Name the frame whose placement the task coordinates describe."""

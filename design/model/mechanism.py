@@ -122,7 +122,7 @@ class Mechanism:
         if not np.all(np.isfinite(x)):
             raise PoseError(f"rotation vector {numbers_text(w)} gives no finite task coordinates "
                             f"({', '.join(self.task.names)}) of {self.name}")
-        if np.abs(self.target_rotation(x) - R).max() > 1e-9:
+        if self.task.spec.orientation_mismatch(self.target_rotation(x), R) > 1e-9:
             raise PoseError(
                 f"rotation vector {numbers_text(w)} is not an orientation {self.name} can take "
                 f"(its orientations are {self.task.convention})"

@@ -19,6 +19,13 @@ what differs between kinds, for both backends where both need it:
 The measure of a task box (``pardesign.analysis.workspace``) follows from ``rate_map``:
 ``sqrt(det(E^T E))`` per cell, the Haar measure for three angles.
 
+Reduced pose tasks (mechanisms of lower mobility, named as the dimensional-synthesis
+literature names them): ``3T2R`` (the position and the direction of the platform's z
+axis, the tool axis; the rotation about it is left to the mechanism) and ``3T1R``
+(Schoenflies: the position and the rotation about the vertical; the tilts are held by
+the legs). ``planar`` is the 2T1R task of the xy-plane, ``translation`` the 3T0R and
+``orientation`` the 0T3R task. What a kind leaves out is stated (``unprescribed``).
+
 Adding a kind is one class here, registered in ``KINDS``.
 """
 
@@ -60,6 +67,9 @@ class TaskKind(abc.ABC):
     takes_rotation_vector: ClassVar[bool] = False  # --rotvec gives a pose of it
     in_plane: ClassVar[bool] = False  # the platform moves in the world xy-plane
     error_unit: ClassVar[str] = "task_units"  # of placement_error ("task_units" where it has none)
+    # what of the platform's placement the task coordinates leave out, and who fixes it
+    # (``list`` and ``analyze`` state it); ``None`` for a task of every coordinate it moves in
+    unprescribed: ClassVar[str | None] = None
 
     @abc.abstractmethod
     def motion_rows(self, dim: int) -> list[int]:
@@ -68,6 +78,18 @@ class TaskKind(abc.ABC):
     @abc.abstractmethod
     def linear_rows(self, dim: int) -> list[int]:
         """Which of the task's physical velocity rows are linear [m/s] (the others angular)."""
+
+    def motion_jacobian(self, J: Any, R: Any, dim: int) -> Any:
+        """The platform velocity rows the task describes, from a 6 x n ``LOCAL_WORLD_ALIGNED``
+        Jacobian ``J`` (numpy or CasADi) of a platform at rotation ``R``: the rows
+        ``motion_rows`` for every kind whose rows are world axes (``E(x)`` maps the task
+        rates to these rows)."""
+        return J[self.motion_rows(dim), :]
+
+    def orientation_mismatch(self, target_R: np.ndarray, R: np.ndarray) -> float:
+        """How far a platform rotation ``R`` is from the rotation of task coordinates
+        (largest entry difference; a kind that leaves a rotation out compares what it prescribes)."""
+        return float(np.abs(np.asarray(target_R) - np.asarray(R)).max())
 
     def mixes_units(self, dim: int) -> bool:
         """True when the task has both linear and angular rows (the characteristic length weighs them)."""
@@ -148,6 +170,7 @@ class OrientationTask(TaskKind):
     doc = "3 angles; the platform turns about a fixed point (the residual is the rotation error)"
     uses_rotation, uses_position, takes_rotation_vector = True, False, True
     error_unit = "rad"
+    unprescribed = "the platform position (held about the centre of rotation) and any rotation beyond the task's angles (held by the legs)"
 
     def motion_rows(self, dim: int) -> list[int]:
         return [3, 4, 5]
@@ -194,6 +217,7 @@ class PointTask(TaskKind):
     doc = "the first 1, 2 or 3 coordinates of the platform origin; the platform frame may turn"
     uses_rotation, uses_position = False, True
     error_unit = "m"
+    unprescribed = "the platform orientation (and any position coordinate beyond the task's; free)"
 
     def motion_rows(self, dim):
         return list(range(dim))
@@ -237,6 +261,7 @@ class TranslationTask(PointTask):
 
     name = "translation"
     doc = "3 coordinates of the platform origin; constant orientation (the residual is the position error)"
+    unprescribed = "the platform orientation (held constant by the legs)"
 
     def default_position(self, x, dim):
         return None
@@ -252,6 +277,7 @@ class PlanarTask(TaskKind):
     name = "planar"
     doc = "x, y of the platform origin in the world xy-plane and its rotation phi about z"
     uses_rotation, uses_position, in_plane = True, True, True
+    unprescribed = "the height and the tilts (held in the plane by the joints)"
 
     def motion_rows(self, dim):
         return [0, 1, 5]
@@ -363,6 +389,162 @@ class PoseTask(TaskKind):
         return r, np.vstack([jacobian("world_aligned")[:3], pin.Jlog3(E) @ jacobian("local")[3:]])
 
 
+class ToolAxisTask(TaskKind):
+    """3T2R, five coordinates: the platform origin (x, y, z) [m] and the direction of the
+    platform's z axis (the tool axis) ``a = Rot(y, theta) Rot(x, phi) e_z`` [rad]. The
+    rotation about the tool axis is not a task coordinate: the mechanism's own constraint
+    fixes it (a five-DOF mechanism), and no residual, index or rate sees it.
+
+    The residual is the position error and the first two components of ``Rs^T a``
+    (zero exactly when the axes agree; blind to the rotation about ``a``). The task's
+    angular velocity rows are the platform's angular velocity on the two axes
+    ``u = normalize(e_y x a)`` and ``a x u`` normal to the tool axis (``motion_jacobian``):
+    for the default angles they are ``(phi_dot, cos(phi) theta_dot)``, so the rate map is
+    square and ``sqrt(det E^T E) = cos(phi)`` is the area measure of the unit sphere of
+    directions. The chart is singular where the tool axis lies along the world y axis
+    (phi = +-90 deg)."""
+
+    name = "3T2R"
+    doc = ("x, y, z [m] of the platform origin and the tilt (phi, theta) [rad] of its z axis, "
+           "a = Rot(y, theta) Rot(x, phi) e_z; the rotation about that axis is the mechanism's")
+    uses_rotation, uses_position, takes_rotation_vector = True, True, True
+    unprescribed = "the rotation about the platform's z axis (the tool axis): the mechanism's constraint fixes it"
+
+    def motion_rows(self, dim):
+        return [0, 1, 2, 3, 4, 5]  # the rows it reads; motion_jacobian projects the angular ones
+
+    def linear_rows(self, dim):
+        return [0, 1, 2]
+
+    def motion_jacobian(self, J, R, dim):
+        a = [R[0, 2], R[1, 2], R[2, 2]]  # the tool axis (world)
+        s = (a[0] * a[0] + a[2] * a[2]) ** 0.5
+        u = (a[2] / s, 0.0, -a[0] / s)  # normalize(e_y x a)
+        v = (a[1] * u[2], a[2] * u[0] - a[0] * u[2], -a[1] * u[0])  # a x u
+        along_u = u[0] * J[3, :] + u[2] * J[5, :]
+        along_v = v[0] * J[3, :] + v[1] * J[4, :] + v[2] * J[5, :]
+        if isinstance(J, np.ndarray):
+            return np.vstack([J[:3], along_u, along_v])
+        import casadi as ca
+
+        return ca.vertcat(J[:3, :], along_u, along_v)
+
+    def orientation_mismatch(self, target_R, R):
+        return float(np.abs(np.asarray(target_R)[:, 2] - np.asarray(R)[:, 2]).max())
+
+    def default_rotation(self, x):
+        return sm.matmul(sm.rot_y(x[4]), sm.rot_x(x[3]))
+
+    def default_from_rotation(self, R):
+        a = np.asarray(R, dtype=float)[:, 2]
+        return np.array([math.atan2(-a[1], math.hypot(a[0], a[2])), math.atan2(a[0], a[2])])
+
+    def default_position(self, x, dim):
+        return sm.vec3(x[0], x[1], x[2])
+
+    def default_from_position(self, t, dim):
+        return np.array(t, dtype=float)[:3]
+
+    def from_placement(self, declaration, R, t, p):
+        return np.concatenate([np.asarray(declaration.task_from_position(t, p), dtype=float).reshape(-1)[:3],
+                               np.asarray(declaration.task_from_rotation(R, p), dtype=float).reshape(-1)])
+
+    def rate_map(self, declaration, x, values):
+        import casadi as ca
+
+        from pardesign.model.kernel import angular_jacobian
+
+        xs = [x[i] for i in range(x.shape[0])]
+        t, T = _sx(declaration.task_position(xs, values)), _sx(declaration.task_rotation(xs, values))
+        return self.motion_jacobian(ca.vertcat(ca.jacobian(t, x), angular_jacobian(T, x)), T, int(x.shape[0]))
+
+    def symbolic_residual(self, R, t, Rs, ts, dim):
+        import casadi as ca
+
+        return ca.vertcat(t - ts, ca.mtimes(Rs.T, R[:, 2])[:2])
+
+    def symbolic_jacobian(self, J, R, Rs, dim):
+        import casadi as ca
+
+        # d a = w x a = -[a]x w
+        return ca.vertcat(J[:3, :], -ca.mtimes([Rs.T, ca.skew(R[:, 2]), J[3:, :]])[:2, :])
+
+    def unit(self, translational, rotational):
+        return "homogenised"
+
+    def numeric_residual(self, R, t, Rs, ts, jacobian, dim):
+        a = R[:, 2]
+        r = np.concatenate([t - ts, (Rs.T @ a)[:2]])
+        if jacobian is None:
+            return r, None
+        Jw = jacobian("world_aligned")
+        skew = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        return r, np.vstack([Jw[:3], (-(Rs.T @ skew) @ Jw[3:])[:2]])
+
+
+class SchoenfliesTask(TaskKind):
+    """3T1R (Schoenflies motion), four coordinates: the platform origin (x, y, z) [m] and
+    its rotation psi [rad] about the vertical, ``R = Rot(z, psi)``. The tilts are held by
+    the legs (the mechanism's constraint), as the rotation is by a translational
+    mechanism's: the residual is the position error and the rotation error about z."""
+
+    name = "3T1R"
+    doc = "x, y, z [m] of the platform origin and its rotation psi [rad] about z; the tilts are held by the legs"
+    uses_rotation, uses_position = True, True
+    unprescribed = "the tilts about x and y (held by the legs)"
+
+    def motion_rows(self, dim):
+        return [0, 1, 2, 5]
+
+    def linear_rows(self, dim):
+        return [0, 1, 2]
+
+    def default_rotation(self, x):
+        return sm.rot_z(x[3])
+
+    def default_from_rotation(self, R):
+        return np.array([math.atan2(R[1, 0], R[0, 0])])
+
+    def default_position(self, x, dim):
+        return sm.vec3(x[0], x[1], x[2])
+
+    def default_from_position(self, t, dim):
+        return np.array(t, dtype=float)[:3]
+
+    def from_placement(self, declaration, R, t, p):
+        return np.concatenate([np.asarray(declaration.task_from_position(t, p), dtype=float).reshape(-1)[:3],
+                               np.asarray(declaration.task_from_rotation(R, p), dtype=float).reshape(-1)])
+
+    def rate_map(self, declaration, x, values):
+        import casadi as ca
+
+        from pardesign.model.kernel import angular_jacobian
+
+        xs = [x[i] for i in range(x.shape[0])]
+        t = _sx(declaration.task_position(xs, values))
+        return ca.vertcat(ca.jacobian(t, x), angular_jacobian(_sx(declaration.task_rotation(xs, values)), x)[2, :])
+
+    def symbolic_residual(self, R, t, Rs, ts, dim):
+        import casadi as ca
+
+        from pardesign.model.kernel import vee
+
+        return ca.vertcat(t - ts, vee(ca.mtimes(Rs.T, R))[2])
+
+    def symbolic_jacobian(self, J, R, Rs, dim):
+        import casadi as ca
+
+        return ca.vertcat(J[:3, :], _rotation_error_jacobian(J, R, Rs)[2, :])
+
+    def unit(self, translational, rotational):
+        return "homogenised"
+
+    def numeric_residual(self, R, t, Rs, ts, jacobian, dim):
+        E = Rs.T @ R
+        r = np.concatenate([t - ts, [math.atan2(E[1, 0], E[0, 0])]])
+        return r, (jacobian("world_aligned")[[0, 1, 2, 5]] if jacobian is not None else None)
+
+
 def roll_pitch_yaw(R: np.ndarray) -> np.ndarray:
     """``(phi, theta, psi)`` [rad] of ``R = Rot(z, psi) Rot(y, theta) Rot(x, phi)``, with
     ``theta`` in [-pi/2, pi/2] (the pose task's default angles)."""
@@ -379,7 +561,8 @@ def _rotation_error_jacobian(J: Any, R: Any, Rs: Any) -> Any:
     return ca.mtimes([(ca.trace(A) * ca.SX.eye(3) - A.T) / 2, R.T, J[3:, :]])
 
 
-KINDS: dict[str, TaskKind] = {k.name: k for k in (OrientationTask(), TranslationTask(), PointTask(), PlanarTask(), PoseTask())}
+KINDS: dict[str, TaskKind] = {k.name: k for k in (OrientationTask(), TranslationTask(), PointTask(), PlanarTask(), PoseTask(),
+                                                    ToolAxisTask(), SchoenfliesTask())}
 """Every task kind by name."""
 
 

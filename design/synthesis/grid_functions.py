@@ -15,6 +15,7 @@ import numpy as np
 from pardesign.errors import MechanismError, OptimizationError
 from pardesign.analysis.indices import ClosedFormModes, index_model, resolve_index
 from pardesign.analysis.workspace import box_grid
+from pardesign.model.declaration import cone_margin
 from pardesign.synthesis.trajectory_constraints import trajectory_key
 from pardesign.synthesis.problem import PASSIVE_LIMITS, Problem
 from pardesign.synthesis.screening import finite_abs_max, near_violation
@@ -62,6 +63,9 @@ class ScaledProblem:
                     v = model.q[twin.idx_q[j.name] + k]
                     margins += [v - j.lower, j.upper - v]
                     labels += [f"passive {j.name}", f"passive {j.name}"]
+            for cone in twin.record.cones:  # cos(angle) - cos(half-angle): smooth where the axes agree
+                margins.append(cone_margin(twin.oMf[cone.frame1][0], twin.oMf[cone.frame2][0], cone))
+                labels.append(f"passive {cone.name}")
         for c in problem.constraints:
             if c.index == PASSIVE_LIMITS:
                 continue

@@ -36,6 +36,7 @@ def describe(name: str) -> dict[str, Any]:
             "units": list(decl.task.units),
             "kind": decl.task.kind,
             "convention": decl.task.convention,
+            "unprescribed": decl.task.spec.unprescribed,  # what the task coordinates leave out, and who fixes it
         },
         "workspace": [{"name": n, "unit": u, "lower": float(lo), "upper": float(hi)}
                       for n, u, (lo, hi) in zip(decl.task.names, decl.task.units, decl.prescribed_workspace)],
@@ -81,6 +82,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{d['name']}: {d['summary']} (mobility {d['expected_mobility']}; index paths {', '.join(d['index_paths'])}; source {d['source']})")
         t = d["task"]
         print(f"  task ({t['kind']}): " + ", ".join(f"{n} [{u}]" for n, u in zip(t["names"], t["units"])) + f"; {t['convention']}")
+        if t["unprescribed"]:
+            print(f"  not a task coordinate: {t['unprescribed']}")
         print("  workspace: " + ", ".join(_range_text(w) for w in d["workspace"])
               + f"; characteristic length {d['characteristic_length']:g} m")
         print("  trajectories: " + (", ".join(d["trajectories"]) or "none built in (a CSV file of t and the task coordinates)"))

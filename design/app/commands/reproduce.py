@@ -10,7 +10,7 @@ from pardesign.app.common import output_directory
 from pardesign.errors import UsageError
 from pardesign.io.documents import dumps
 
-TASKS = ["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show", "generic", "mujoco", "forces", "six_dof"]
+TASKS = ["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show", "generic", "mujoco", "forces", "six_dof", "reduced_pose"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
