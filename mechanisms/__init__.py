@@ -25,7 +25,7 @@ def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
     from pardesign.mechanisms.ankle_uprs import AnkleUpr, AnkleUprs
     from pardesign.mechanisms.puu3 import Puu3
     from pardesign.mechanisms.spm import AgileEye, SpmCoaxial
-    from pardesign.mechanisms.delta import Delta
+    from pardesign.mechanisms.delta import Delta, Delta4
     from pardesign.mechanisms.planar import FiveBar, Rpr3
     from pardesign.mechanisms.ups3s import Ups3s
     from pardesign.mechanisms.stewart import HexapodRus, Stewart
@@ -33,7 +33,7 @@ def _factories() -> dict[str, Callable[[], MechanismDeclaration]]:
 
     built_in: dict[str, Callable[[], MechanismDeclaration]] = {
         cls.name: cls for cls in (AnkleUprs, Puu3, Ups3s, SpmCoaxial, AgileEye, AnkleUpr, Rpr3, FiveBar, Delta, Stewart, HexapodRus,
-                                                            PentapodUpu)}
+                                                            PentapodUpu, Delta4)}
     return built_in | {name: factory for name, factory in _plugins().items() if name not in built_in}
 
 
@@ -54,7 +54,7 @@ def _discover_plugins() -> dict[str, Callable[[], MechanismDeclaration]]:
     from importlib.metadata import entry_points
 
     built_in = {"ankle_uprs", "puu3", "ups3s", "spm_coaxial", "agile_eye", "ankle_upr", "rpr3", "fivebar", "delta", "stewart", "hexapod_rus",
-                "pentapod_upu"}
+                "pentapod_upu", "delta4"}
     out: dict[str, Callable[[], MechanismDeclaration]] = {}
     for ep in entry_points(group=ENTRY_POINT_GROUP):
         if ep.name in built_in or ep.name in out:

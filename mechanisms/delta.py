@@ -11,6 +11,15 @@ on it by welds. Home: theta_i = 30 deg, P on the axis.
 
 Masses (assumed): aluminium arms of 2 cm square section (1.08 kg/m), carbon forearms of
 0.2 kg/m, a 0.2 kg platform disc.
+
+``Delta4`` adds the fourth axis of the pick-and-place Deltas (ABB's FlexPicker): a tool on
+a revolute about the platform's vertical axis, turned by a base motor at the centre through
+a telescopic shaft between two universal joints (input, intermediate and output shafts: a
+double Cardan joint whose inner yokes are in phase). Its task is 3T1R, (x, y, z, psi): the
+tool frame at the platform centre, turned by psi about the vertical. Base and platform stay
+parallel, so the shaft makes equal angles with both and transmits the motor's angle
+exactly (the double Cardan joint's constant-velocity condition): psi equals the fourth
+motor's angle, a fact the tests hold the closure to.
 """
 
 from __future__ import annotations
@@ -53,6 +62,11 @@ class Delta(MechanismDeclaration):
         return p["arm"] * math.sin(HOME_ANGLE) + sm.sqrt(p["forearm"] ** 2 - reach * reach)
 
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
+        self.build_legs(b, p)
+        b.platform("platform")
+
+    def build_legs(self, b: Builder, p: Mapping[str, Any]) -> None:
+        """The three legs; the frame ``platform`` (at the centre, world axes) on leg 1's last joint."""
         h = self.home_depth(p)
         P_home = sm.vec3(0.0, 0.0, -1.0 * h)
         ez = sm.vec3(0.0, 0.0, 1.0)
@@ -85,7 +99,6 @@ class Delta(MechanismDeclaration):
             else:
                 b.frame(f"platform_from_leg{i}", f"U{i}_bottom", to_platform)
                 b.closure(f"leg{i}_weld", "weld", f"platform_from_leg{i}", "platform")
-        b.platform("platform")
 
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         return np.array([0.0, 0.0, -float(self.home_depth(p))])
@@ -95,3 +108,44 @@ class Delta(MechanismDeclaration):
 
     def task_from_position(self, t: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
         return np.array(t, dtype=float)[:3]
+
+
+class Delta4(Delta):
+    name: str = "delta4"
+    summary: str = "Delta robot with the fourth axis (a tool turned by a telescopic double-Cardan shaft), 3T1R task"
+    source: str = "Clavel's Delta with the FlexPicker's fourth axis; no closed form declared"
+    task: TaskSpace = TaskSpace(("x", "y", "z", "psi"), ("m", "m", "m", "rad"), "3T1R",
+                                "tool frame at the platform centre P = (x, y, z), turned by psi about the vertical")
+    expected_mobility: int = 4
+    characteristic_length: float = 0.05  # [m]: the default platform radius
+    actuator_stiffness: tuple[float, ...] = (2000.0,)  # each motor [N m/rad] (assumed)
+    prescribed_workspace: tuple[tuple[float, float], ...] = (
+        (-0.08, 0.08), (-0.08, 0.08), (-0.5, -0.35), (-math.pi / 2, math.pi / 2))
+    shaft_mass: float = 0.1  # [kg]: each half of the telescopic shaft (assumed)
+    tool_mass: float = 0.1  # [kg] (assumed)
+
+    def build(self, b: Builder, p: Mapping[str, Any]) -> None:
+        self.build_legs(b, p)
+        h = self.home_depth(p)
+        b.joint("tool", "U1_bottom", "revolute", self._platform_placement(b), [(0.0, 0.0, 1.0)],
+                lower=-2 * math.pi, upper=2 * math.pi)
+        b.body("tool", self.tool_mass, sm.vec3(0.0, 0.0, -0.02), inertia.rod_z(self.tool_mass, 0.04, 0.01), "tool")
+        b.frame("tool_frame", "tool", placement())
+        down = sm.rot_x(math.pi)  # the shaft's frames: z down along the shaft at home
+        b.joint("R4", "universe", "revolute", placement(), [(0.0, 0.0, 1.0)], actuated=True, lower=-2 * math.pi, upper=2 * math.pi)
+        b.body("R4", 0.05, sm.vec3(0.0, 0.0, 0.0), inertia.disc_z(0.05, 0.02, 0.01), "shaft_input")
+        b.joint("U4_top", "R4", "universal", placement(down), [(1, 0, 0), (0, 1, 0)], lower=-1.4, upper=1.4)
+        b.body("U4_top", self.shaft_mass, sm.vec3(0.0, 0.0, 0.1), inertia.rod_z(self.shaft_mass, 0.2, 0.006), "shaft_outer")
+        b.joint("S4", "U4_top", "prismatic", placement(), [(0.0, 0.0, 1.0)], home=h, lower=0.05, upper=2.0)
+        b.body("S4", self.shaft_mass, sm.vec3(0.0, 0.0, -0.1), inertia.rod_z(self.shaft_mass, 0.2, 0.004), "shaft_inner")
+        b.joint("U4_bottom", "S4", "universal", placement(), [(0, 1, 0), (1, 0, 0)], lower=-1.4, upper=1.4)
+        b.frame("shaft_output", "U4_bottom", placement(sm.transpose(down)))  # back to world axes at home
+        b.closure("shaft_weld", "weld", "shaft_output", "tool_frame")
+        b.platform("tool_frame")
+
+    @staticmethod
+    def _platform_placement(b: Builder) -> Any:
+        return next(f.placement for f in b.frames if f.name == "platform")
+
+    def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
+        return np.array([0.0, 0.0, -float(self.home_depth(p)), 0.0])

@@ -10,7 +10,9 @@ so each platform pair is reached from two base pairs (Fichter 1986). At home the
 is centred at height ``h`` with the world's orientation.
 
 Each leg: a universal joint at B_i (its two axes normal to the leg at home; each angle
-limited to +-``u_limit``: a box, the cone it bounds from outside), an actuated prismatic
+limited to +-``u_limit``, a box, and the leg to a cone of half-angle ``u_cone`` about its
+home direction, the yokes' reach; the defaults 0.8 rad leave the default design's box far
+inside, up to 0.40 rad), an actuated prismatic
 joint whose coordinate is the leg length rho_i = |B_i P_i| [m] (limits ``leg_min``,
 ``leg_max``: the stroke), a cylinder on the U joint and a piston on the slider (solid
 rods), and a spherical joint at P_i whose stud (the leg) keeps within a cone of half-angle
@@ -95,6 +97,7 @@ class Stewart(MechanismDeclaration):
     leg_min: float = 0.35  # [m]: shortest leg (stroke limit)
     leg_max: float = 1.0  # [m]: longest leg
     u_limit: float = 0.8  # [rad]: each angle of a base U joint
+    u_cone: float = 0.8  # [rad]: half-angle of each U joint's cone about the leg's home direction
     s_limit: float = 0.7  # [rad]: half-angle of each S joint's cone about the leg's home direction
 
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
@@ -121,6 +124,8 @@ class Stewart(MechanismDeclaration):
             else:
                 b.frame(f"S{i}_on_platform", "S0", placement(translation=centre + P - P0))
                 b.closure(f"S{i}", "point", f"tip{i}", f"S{i}_on_platform")
+            b.frame(f"base{i}", "universe", placement(R_leg, B))  # z along the leg at home
+            b.cone_limit(f"U{i} cone", f"tip{i}", f"base{i}", self.u_cone)
             b.cone_limit(f"S{i} cone", f"tip{i}", "platform", self.s_limit, axis2=along)  # platform axes = world's at home
         b.platform("platform")
 

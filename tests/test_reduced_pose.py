@@ -294,3 +294,26 @@ def test_schoenflies_closure_holds_the_tilts_and_its_jacobians_are_the_screw_mod
             args = [x, model.parameter_vector(mech.design)] + ([res.q] if path == "generic" else [])
             kappa = float(np.asarray(model.local_function(["kappa"])(*args)[0]).ravel()[0])
             assert abs(kappa - s[0] / s[-1]) < 1e-9 * s[0] / s[-1], path
+
+
+def test_delta4_turns_its_tool_by_the_fourth_motors_angle(rng):
+    """``delta4`` (3T1R): base and platform stay parallel, so the telescopic double-Cardan
+    shaft makes equal angles at both ends and transmits the motor's angle exactly: the
+    closure gives R4 = psi and a tool turned by Rot(z, psi) alone (1e-9), and the fourth
+    row of ``J^-1`` is (0, 0, 0, 1). The arms are the plain Delta's at the same centre:
+    their angles and ``J^-1`` rows (with a zero psi column) equal ``delta``'s (1e-9)."""
+    decl = pardesign.load("delta4")
+    mech, plain = pardesign.Mechanism(decl), pardesign.Mechanism(pardesign.load("delta"))
+    for x in _poses(decl, rng, 4):
+        res = pardesign.close(mech, x)
+        q = np.asarray(res.q)
+        arms = [mech.model.joints[f"R{i}"].idx_q for i in (1, 2, 3, 4)]
+        assert abs(q[arms[3]] - x[3]) < 1e-9
+        mech.model.update(q)
+        assert np.abs(mech.model.data.oMf[mech.model.platform_frame_id].rotation - _rz(x[3])).max() < 1e-9
+        ref = pardesign.close(plain, x[:3])
+        assert np.abs(q[arms[:3]] - np.asarray(ref.q)[[plain.model.joints[f"R{i}"].idx_q for i in (1, 2, 3)]]).max() < 1e-9
+        Jinv = np.asarray(pardesign.velocity_analysis(mech, q).Jinv)
+        Jref = np.asarray(pardesign.velocity_analysis(plain, ref.q).Jinv)
+        assert np.abs(Jinv[:3, :3] - Jref).max() < 1e-9 * np.abs(Jref).max()
+        assert np.abs(Jinv[:3, 3]).max() < 1e-9 and np.abs(Jinv[3] - [0.0, 0.0, 0.0, 1.0]).max() < 1e-9

@@ -353,8 +353,10 @@ def test_spherical_joint_cones_are_the_angles_of_the_legs_to_their_home_directio
         return np.array(out)
 
     beyond_seen = within_seen = 0
+    u_narrow = pardesign.Mechanism(dataclasses.replace(decl, u_cone=0.15))
+    u_seen: set[bool] = set()
     for x in _poses(decl, rng, 8):
-        q = pardesign.close(free, x).q  # the 0.7 rad default holds over the box
+        q = pardesign.close(free, x).q  # the defaults hold over the box
         a = angles(x)
         bad = limit_violations(mech, q)
         assert [s.split(" ")[0] for s in bad] == [f"S{i}" for i in range(6) if a[i] > 0.3]
@@ -362,7 +364,15 @@ def test_spherical_joint_cones_are_the_angles_of_the_legs_to_their_home_directio
             assert f"at {a[i]:.4g} rad" in s
         beyond_seen += bool(bad)
         within_seen += not bad
-    assert beyond_seen and within_seen  # both cases met
+        # the U cone: the leg against its home direction in the base
+        tilt = [math.acos(np.clip((x[:3] + _rotation(*x[3:]) @ P - B) @ n / np.linalg.norm(x[:3] + _rotation(*x[3:]) @ P - B), -1, 1))
+                for (B, P), n in zip(_joints(p), homes)]
+        bad = limit_violations(u_narrow, q)
+        u_seen.add(bool(bad))
+        assert [s.split(" ")[0] for s in bad] == [f"U{i}" for i in range(6) if tilt[i] > 0.15]
+        for s, i in zip(bad, [i for i in range(6) if tilt[i] > 0.15]):
+            assert f"at {tilt[i]:.4g} rad" in s
+    assert beyond_seen and within_seen and u_seen == {True, False}  # both cases met, for both cones
     box = [(-0.1, 0.1), (-0.1, 0.1), (0.55, 0.65), (-0.15, 0.15), (-0.15, 0.15), (-0.15, 0.15)]
     grid = pardesign.box_grid(decl, box, counts=2)
     largest = np.sort([angles(x).max() for x in grid.points.T])
@@ -382,9 +392,9 @@ def test_the_mjcf_export_says_it_does_not_carry_the_cones(decl, tmp_path):
     mech = pardesign.Mechanism(decl)
     path = tmp_path / "stewart.xml"
     write_mjcf(mech, mech.model.q_home, path)
-    assert 'name="pardesign.unexported" data="cone limits S0 cone, S1 cone' in path.read_text()
+    assert 'name="pardesign.unexported" data="cone limits U0 cone, S0 cone, U1 cone' in path.read_text()
     notes = from_mjcf(path).import_notes
-    assert any("did not carry its cone limits S0 cone" in n for n in notes), notes
+    assert any("did not carry its cone limits U0 cone, S0 cone" in n for n in notes), notes
 
 
 def test_passive_limits_of_an_optimization_include_the_cones(decl):
@@ -402,7 +412,7 @@ def test_passive_limits_of_an_optimization_include_the_cones(decl):
     g = fn.margins(zv)
     p = {**decl.defaults(), "rb": 0.45 + 0.7 * 0.1}
     homes = [(np.array([0.0, 0.0, p["h"]]) + P - B) / np.linalg.norm(np.array([0.0, 0.0, p["h"]]) + P - B) for B, P in _joints(p)]
-    rows = [k for k, label in enumerate(fn.labels) if label.endswith(" cone")]
+    rows = [k for k, label in enumerate(fn.labels) if label.endswith(" cone") and label.startswith("passive S")]
     assert [fn.labels[k] for k in rows] == [f"passive S{i} cone" for i in range(6)]
     for j, x in enumerate(fn.grid.points.T):
         R = _rotation(*x[3:])

@@ -53,11 +53,17 @@ def test_rigid_link_vjm_is_the_actuator_spring_model_of_the_indices(name, rng):
     k = np.array(decl.actuator_stiffness * (Jinv.shape[0] if len(decl.actuator_stiffness) == 1 else 1))
     E = mech.task_rate_map(res.pose)
     ref = E @ np.linalg.inv(Jinv.T @ np.diag(k) @ Jinv) @ E.T
+    mech.model.update(res.q)
+    S = decl.task.motion_jacobian(np.eye(6), mech.model.data.oMf[mech.model.platform_frame_id].rotation)  # task rows
+    assert np.abs(S @ C @ S.T - ref).max() <= 1e-8 * np.abs(ref).max()
+    if decl.task.kind == "3T2R":  # the mechanism holds one couple: the compliance has rank 5
+        s = np.linalg.svd(C, compute_uv=False)
+        assert s[4] > 1e-6 * s[0] and s[5] <= 1e-12 * s[0]
+        return
     free = decl.task.motion_rows()
     fixed = [i for i in range(6) if i not in free]
     if decl.task.kind == "point":  # the end frame turns freely: its rotations carry no load
         fixed = [i for i in fixed if i < 3]
-    assert np.abs(C[np.ix_(free, free)] - ref).max() <= 1e-8 * np.abs(ref).max()
     if fixed:  # a pose task describes all six rows: nothing is held by the legs
         assert np.abs(C[fixed, :]).max() <= 1e-12 * np.abs(ref).max()
 

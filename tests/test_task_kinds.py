@@ -1,8 +1,8 @@
 """Task kinds as objects (``pardesign.model.tasks``): each kind's residuals, rows and units.
 
-Every shipped mechanism together covers the four kinds (orientation: the SPMs, the ankles
-and the 3-UPS/S; translation: the 3-PUU and the Delta; planar: the 3-RPR; point: the
-five-bar). The numeric (Pinocchio) closure writes the rotation error as ``log3`` and the
+Every shipped mechanism together covers the kinds (orientation: the SPMs, the ankles and
+the 3-UPS/S; translation: the 3-PUU and the Delta; planar: the 3-RPR; point: the five-bar;
+pose: the Stewart platform and the 6-RUS; 3T2R: the 5-UPS/UPU; 3T1R: the four-axis Delta). The numeric (Pinocchio) closure writes the rotation error as ``log3`` and the
 symbolic one as ``vee(Rs^T R)``: two formulations that must vanish together and have the
 same derivative at a solution.
 """

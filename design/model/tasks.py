@@ -542,7 +542,14 @@ class SchoenfliesTask(TaskKind):
     def numeric_residual(self, R, t, Rs, ts, jacobian, dim):
         E = Rs.T @ R
         r = np.concatenate([t - ts, [math.atan2(E[1, 0], E[0, 0])]])
-        return r, (jacobian("world_aligned")[[0, 1, 2, 5]] if jacobian is not None else None)
+        if jacobian is None:
+            return r, None
+        # d E_i0 = w . (R e_0 x Rs e_i) (dR = [w] R): the exact row, also where the platform
+        # tilts (an open configuration; closed, the legs hold the tilts and it is w_z)
+        Jw = jacobian("world_aligned")
+        d10, d00 = np.cross(R[:, 0], Rs[:, 1]), np.cross(R[:, 0], Rs[:, 0])
+        row = (E[0, 0] * d10 - E[1, 0] * d00) / (E[0, 0] ** 2 + E[1, 0] ** 2) @ Jw[3:]
+        return r, np.vstack([Jw[:3], row])
 
 
 def roll_pitch_yaw(R: np.ndarray) -> np.ndarray:
