@@ -139,6 +139,7 @@ class Delta4(Delta):
         b.joint("S4", "U4_top", "prismatic", placement(), [(0.0, 0.0, 1.0)], home=h, lower=0.05, upper=2.0)
         b.body("S4", self.shaft_mass, sm.vec3(0.0, 0.0, -0.1), inertia.rod_z(self.shaft_mass, 0.2, 0.004), "shaft_inner")
         b.joint("U4_bottom", "S4", "universal", placement(), [(0, 1, 0), (1, 0, 0)], lower=-1.4, upper=1.4)
+        b.body("U4_bottom", 0.02, sm.vec3(0.0, 0.0, 0.0), inertia.disc_z(0.02, 0.015, 0.01), "shaft_output_yoke")
         b.frame("shaft_output", "U4_bottom", placement(sm.transpose(down)))  # back to world axes at home
         b.closure("shaft_weld", "weld", "shaft_output", "tool_frame")
         b.platform("tool_frame")

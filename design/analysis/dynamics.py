@@ -33,7 +33,7 @@ import pinocchio as pin
 from pardesign.kinematics import closure
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.trajectories import Trajectory
-from pardesign.model.kernel import null_space
+from pardesign.model.kernel import null_space, rank
 
 DRIFT_STEP = 1e-6  # [s]: central-difference step of the Jacobians along the motion
 
@@ -158,13 +158,28 @@ def inverse_dynamics(mech: Mechanism, traj: Trajectory, motion: Motion | None = 
 
 
 def forward_accelerations(mech: Mechanism, q: np.ndarray, v: np.ndarray, tau_a: np.ndarray) -> np.ndarray:
-    """``pin.constraintDynamics`` with the actuator forces ``tau_a`` (no stabilisation)."""
+    """Joint accelerations under the actuator forces ``tau_a`` (no stabilisation), by
+    Pinocchio: ``pin.constraintDynamics`` (proximal), and where the constraint Jacobian
+    has full row rank its KKT solve ``pin.forwardDynamics`` with the constraint drift of
+    the first. Why both: on some loop topologies Pinocchio 4.1's ``constraintDynamics``
+    meets the constraints (``Jc a + gamma = 0`` with the exact drift) but not the balance of
+    forces (the four-axis Delta, a weld between two closed branches: 0.18 rad/s^2 off at
+    rest, whatever its proximal settings), while the KKT solve agrees with a dense solve of
+    ``[M Jc^T; Jc 0]`` to 1e-10. Redundant constraints (a singular KKT matrix) keep the
+    proximal solution."""
     pm = mech.model
     tau = np.zeros(pm.nv)
     tau[pm.actuated_v] = tau_a
     pin.initConstraintDynamics(pm.model, pm.data, pm.constraint_models, pm.constraint_datas)
     settings = pin.ProximalSettings(1e-13, 1e-10, 200)
-    return pin.constraintDynamics(pm.model, pm.data, q, v, tau, pm.constraint_models, pm.constraint_datas, settings).copy()
+    a = pin.constraintDynamics(pm.model, pm.data, q, v, tau, pm.constraint_models, pm.constraint_datas, settings).copy()
+    if not pm.constraint_dim:
+        return a
+    pm.update(q)
+    Jc = pm.constraint_jacobian()
+    if rank(Jc) < Jc.shape[0]:
+        return a
+    return pin.forwardDynamics(pm.model, pm.data, q, v, tau, Jc, -Jc @ a, 0.0).copy()
 
 
 def body_velocities(mech: Mechanism, motion: Motion) -> dict[str, np.ndarray]:

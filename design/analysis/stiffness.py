@@ -275,7 +275,10 @@ def msa_compliance(mech: Mechanism, q: np.ndarray, rigid_links: bool = False) ->
         if j.parent != "universe":
             members[j.parent].append(nodes[f"{j.name}-"])
     for f in record.frames:
-        members[f.joint].append(nodes[f"frame:{f.name}"])
+        if f.joint == "universe":  # a frame of the base: supported as the base is
+            add_constraint([(nodes[f"frame:{f.name}"], np.eye(6))])
+        else:
+            members[f.joint].append(nodes[f"frame:{f.name}"])
     for name, group in members.items():
         link = geo.links.get(name)
         if link is None:

@@ -322,28 +322,17 @@ class PlanarTask(TaskKind):
         return r, (jacobian("world_aligned")[[0, 1, 5]] if jacobian is not None else None)
 
 
-class PoseTask(TaskKind):
-    """Six coordinates: the platform origin (x, y, z) [m] and three angles of its
-    orientation. The default angles are roll-pitch-yaw about fixed world axes,
-    ``R = Rot(z, psi) Rot(y, theta) Rot(x, phi)`` (a declaration may write its own
-    ``task_rotation``/``task_from_rotation`` of ``x[3:]``); the residual is the position
-    error and the rotation error ``vee(Rs^T R)``, so nothing is held by the legs."""
+class SpatialTask(TaskKind):
+    """What the kinds of a spatial platform share: x, y, z [m] of the platform origin first,
+    then angles; the rate map's position rows and angular velocity per coordinate rate."""
 
-    name = "pose"
-    doc = "x, y, z [m] of the platform origin and 3 angles of its orientation (roll-pitch-yaw unless declared)"
-    uses_rotation, uses_position, takes_rotation_vector = True, True, True
-
-    def motion_rows(self, dim):
-        return [0, 1, 2, 3, 4, 5]
+    uses_rotation, uses_position = True, True
 
     def linear_rows(self, dim):
         return [0, 1, 2]
 
-    def default_rotation(self, x):
-        return sm.matmul(sm.rot_z(x[5]), sm.matmul(sm.rot_y(x[4]), sm.rot_x(x[3])))
-
-    def default_from_rotation(self, R):
-        return roll_pitch_yaw(R)
+    def unit(self, translational, rotational):
+        return "homogenised"  # lengths and angles: weighed by the characteristic length
 
     def default_position(self, x, dim):
         return sm.vec3(x[0], x[1], x[2])
@@ -355,14 +344,43 @@ class PoseTask(TaskKind):
         return np.concatenate([np.asarray(declaration.task_from_position(t, p), dtype=float).reshape(-1)[:3],
                                np.asarray(declaration.task_from_rotation(R, p), dtype=float).reshape(-1)])
 
-    def rate_map(self, declaration, x, values):
+    @staticmethod
+    def position_and_angular_rates(declaration: TaskMaps, x: Any, values: Mapping[str, Any]) -> tuple[Any, Any, Any]:
+        """``(dt/dx, angular Jacobian, R)`` of the declaration's task maps (CasADi)."""
         import casadi as ca
 
         from pardesign.model.kernel import angular_jacobian
 
         xs = [x[i] for i in range(x.shape[0])]
-        t = _sx(declaration.task_position(xs, values))
-        return ca.vertcat(ca.jacobian(t, x), angular_jacobian(_sx(declaration.task_rotation(xs, values)), x))
+        R = _sx(declaration.task_rotation(xs, values))
+        return ca.jacobian(_sx(declaration.task_position(xs, values)), x), angular_jacobian(R, x), R
+
+
+class PoseTask(SpatialTask):
+    """Six coordinates: the platform origin (x, y, z) [m] and three angles of its
+    orientation. The default angles are roll-pitch-yaw about fixed world axes,
+    ``R = Rot(z, psi) Rot(y, theta) Rot(x, phi)`` (a declaration may write its own
+    ``task_rotation``/``task_from_rotation`` of ``x[3:]``); the residual is the position
+    error and the rotation error ``vee(Rs^T R)``, so nothing is held by the legs."""
+
+    name = "pose"
+    doc = "x, y, z [m] of the platform origin and 3 angles of its orientation (roll-pitch-yaw unless declared)"
+    takes_rotation_vector = True
+
+    def motion_rows(self, dim):
+        return [0, 1, 2, 3, 4, 5]
+
+    def default_rotation(self, x):
+        return sm.matmul(sm.rot_z(x[5]), sm.matmul(sm.rot_y(x[4]), sm.rot_x(x[3])))
+
+    def default_from_rotation(self, R):
+        return roll_pitch_yaw(R)
+
+    def rate_map(self, declaration, x, values):
+        import casadi as ca
+
+        dt, w, _ = self.position_and_angular_rates(declaration, x, values)
+        return ca.vertcat(dt, w)
 
     def symbolic_residual(self, R, t, Rs, ts, dim):
         import casadi as ca
@@ -376,9 +394,6 @@ class PoseTask(TaskKind):
 
         return ca.vertcat(J[:3, :], _rotation_error_jacobian(J, R, Rs))
 
-    def unit(self, translational, rotational):
-        return "homogenised"  # six rows, lengths and angles: weighed by the characteristic length
-
     def numeric_residual(self, R, t, Rs, ts, jacobian, dim):
         import pinocchio as pin
 
@@ -389,7 +404,7 @@ class PoseTask(TaskKind):
         return r, np.vstack([jacobian("world_aligned")[:3], pin.Jlog3(E) @ jacobian("local")[3:]])
 
 
-class ToolAxisTask(TaskKind):
+class ToolAxisTask(SpatialTask):
     """3T2R, five coordinates: the platform origin (x, y, z) [m] and the direction of the
     platform's z axis (the tool axis) ``a = Rot(y, theta) Rot(x, phi) e_z`` [rad]. The
     rotation about the tool axis is not a task coordinate: the mechanism's own constraint
@@ -407,14 +422,11 @@ class ToolAxisTask(TaskKind):
     name = "3T2R"
     doc = ("x, y, z [m] of the platform origin and the tilt (phi, theta) [rad] of its z axis, "
            "a = Rot(y, theta) Rot(x, phi) e_z; the rotation about that axis is the mechanism's")
-    uses_rotation, uses_position, takes_rotation_vector = True, True, True
+    takes_rotation_vector = True
     unprescribed = "the rotation about the platform's z axis (the tool axis): the mechanism's constraint fixes it"
 
     def motion_rows(self, dim):
         return [0, 1, 2, 3, 4, 5]  # the rows it reads; motion_jacobian projects the angular ones
-
-    def linear_rows(self, dim):
-        return [0, 1, 2]
 
     def motion_jacobian(self, J, R, dim):
         a = [R[0, 2], R[1, 2], R[2, 2]]  # the tool axis (world)
@@ -439,24 +451,11 @@ class ToolAxisTask(TaskKind):
         a = np.asarray(R, dtype=float)[:, 2]
         return np.array([math.atan2(-a[1], math.hypot(a[0], a[2])), math.atan2(a[0], a[2])])
 
-    def default_position(self, x, dim):
-        return sm.vec3(x[0], x[1], x[2])
-
-    def default_from_position(self, t, dim):
-        return np.array(t, dtype=float)[:3]
-
-    def from_placement(self, declaration, R, t, p):
-        return np.concatenate([np.asarray(declaration.task_from_position(t, p), dtype=float).reshape(-1)[:3],
-                               np.asarray(declaration.task_from_rotation(R, p), dtype=float).reshape(-1)])
-
     def rate_map(self, declaration, x, values):
         import casadi as ca
 
-        from pardesign.model.kernel import angular_jacobian
-
-        xs = [x[i] for i in range(x.shape[0])]
-        t, T = _sx(declaration.task_position(xs, values)), _sx(declaration.task_rotation(xs, values))
-        return self.motion_jacobian(ca.vertcat(ca.jacobian(t, x), angular_jacobian(T, x)), T, int(x.shape[0]))
+        dt, w, T = self.position_and_angular_rates(declaration, x, values)
+        return self.motion_jacobian(ca.vertcat(dt, w), T, int(x.shape[0]))
 
     def symbolic_residual(self, R, t, Rs, ts, dim):
         import casadi as ca
@@ -469,9 +468,6 @@ class ToolAxisTask(TaskKind):
         # d a = w x a = -[a]x w
         return ca.vertcat(J[:3, :], -ca.mtimes([Rs.T, ca.skew(R[:, 2]), J[3:, :]])[:2, :])
 
-    def unit(self, translational, rotational):
-        return "homogenised"
-
     def numeric_residual(self, R, t, Rs, ts, jacobian, dim):
         a = R[:, 2]
         r = np.concatenate([t - ts, (Rs.T @ a)[:2]])
@@ -482,7 +478,7 @@ class ToolAxisTask(TaskKind):
         return r, np.vstack([Jw[:3], (-(Rs.T @ skew) @ Jw[3:])[:2]])
 
 
-class SchoenfliesTask(TaskKind):
+class SchoenfliesTask(SpatialTask):
     """3T1R (Schoenflies motion), four coordinates: the platform origin (x, y, z) [m] and
     its rotation psi [rad] about the vertical, ``R = Rot(z, psi)``. The tilts are held by
     the legs (the mechanism's constraint), as the rotation is by a translational
@@ -490,14 +486,10 @@ class SchoenfliesTask(TaskKind):
 
     name = "3T1R"
     doc = "x, y, z [m] of the platform origin and its rotation psi [rad] about z; the tilts are held by the legs"
-    uses_rotation, uses_position = True, True
     unprescribed = "the tilts about x and y (held by the legs)"
 
     def motion_rows(self, dim):
         return [0, 1, 2, 5]
-
-    def linear_rows(self, dim):
-        return [0, 1, 2]
 
     def default_rotation(self, x):
         return sm.rot_z(x[3])
@@ -505,24 +497,11 @@ class SchoenfliesTask(TaskKind):
     def default_from_rotation(self, R):
         return np.array([math.atan2(R[1, 0], R[0, 0])])
 
-    def default_position(self, x, dim):
-        return sm.vec3(x[0], x[1], x[2])
-
-    def default_from_position(self, t, dim):
-        return np.array(t, dtype=float)[:3]
-
-    def from_placement(self, declaration, R, t, p):
-        return np.concatenate([np.asarray(declaration.task_from_position(t, p), dtype=float).reshape(-1)[:3],
-                               np.asarray(declaration.task_from_rotation(R, p), dtype=float).reshape(-1)])
-
     def rate_map(self, declaration, x, values):
         import casadi as ca
 
-        from pardesign.model.kernel import angular_jacobian
-
-        xs = [x[i] for i in range(x.shape[0])]
-        t = _sx(declaration.task_position(xs, values))
-        return ca.vertcat(ca.jacobian(t, x), angular_jacobian(_sx(declaration.task_rotation(xs, values)), x)[2, :])
+        dt, w, _ = self.position_and_angular_rates(declaration, x, values)
+        return ca.vertcat(dt, w[2, :])
 
     def symbolic_residual(self, R, t, Rs, ts, dim):
         import casadi as ca
@@ -535,9 +514,6 @@ class SchoenfliesTask(TaskKind):
         import casadi as ca
 
         return ca.vertcat(J[:3, :], _rotation_error_jacobian(J, R, Rs)[2, :])
-
-    def unit(self, translational, rotational):
-        return "homogenised"
 
     def numeric_residual(self, R, t, Rs, ts, jacobian, dim):
         E = Rs.T @ R
