@@ -65,6 +65,11 @@ class Delta(MechanismDeclaration):
         self.build_legs(b, p)
         b.platform("platform")
 
+    def on_platform(self, b: Builder, p: Mapping[str, Any], joint: str, where: Any) -> None:
+        """What a variant mounts on the platform (leg 1's last ``joint``, the platform frame
+        at ``where`` in it), declared right after that joint: joints stay in depth-first
+        order, as a file of nested bodies (an MJCF export) reads them back. Nothing here."""
+
     def build_legs(self, b: Builder, p: Mapping[str, Any]) -> None:
         """The three legs; the frame ``platform`` (at the centre, world axes) on leg 1's last joint."""
         h = self.home_depth(p)
@@ -96,6 +101,7 @@ class Delta(MechanismDeclaration):
                 b.frame("platform", f"U{i}_bottom", to_platform)
                 b.body(f"U{i}_bottom", p["m_platform"], sm.matmul(sm.transpose(R_U), -p["platform_radius"] * e),
                        inertia.rotate(inertia.disc_z(p["m_platform"], p["platform_radius"], 0.01), sm.transpose(R_U)), "platform")
+                self.on_platform(b, p, f"U{i}_bottom", to_platform)
             else:
                 b.frame(f"platform_from_leg{i}", f"U{i}_bottom", to_platform)
                 b.closure(f"leg{i}_weld", "weld", f"platform_from_leg{i}", "platform")
@@ -124,13 +130,14 @@ class Delta4(Delta):
     shaft_mass: float = 0.1  # [kg]: each half of the telescopic shaft (assumed)
     tool_mass: float = 0.1  # [kg] (assumed)
 
+    def on_platform(self, b: Builder, p: Mapping[str, Any], joint: str, where: Any) -> None:
+        b.joint("tool", joint, "revolute", where, [(0.0, 0.0, 1.0)], lower=-2 * math.pi, upper=2 * math.pi)
+        b.body("tool", self.tool_mass, sm.vec3(0.0, 0.0, -0.02), inertia.rod_z(self.tool_mass, 0.04, 0.01), "tool")
+        b.frame("tool_frame", "tool", placement())
+
     def build(self, b: Builder, p: Mapping[str, Any]) -> None:
         self.build_legs(b, p)
         h = self.home_depth(p)
-        b.joint("tool", "U1_bottom", "revolute", self._platform_placement(b), [(0.0, 0.0, 1.0)],
-                lower=-2 * math.pi, upper=2 * math.pi)
-        b.body("tool", self.tool_mass, sm.vec3(0.0, 0.0, -0.02), inertia.rod_z(self.tool_mass, 0.04, 0.01), "tool")
-        b.frame("tool_frame", "tool", placement())
         down = sm.rot_x(math.pi)  # the shaft's frames: z down along the shaft at home
         b.joint("R4", "universe", "revolute", placement(), [(0.0, 0.0, 1.0)], actuated=True, lower=-2 * math.pi, upper=2 * math.pi)
         b.body("R4", 0.05, sm.vec3(0.0, 0.0, 0.0), inertia.disc_z(0.05, 0.02, 0.01), "shaft_input")
@@ -143,10 +150,6 @@ class Delta4(Delta):
         b.frame("shaft_output", "U4_bottom", placement(sm.transpose(down)))  # back to world axes at home
         b.closure("shaft_weld", "weld", "shaft_output", "tool_frame")
         b.platform("tool_frame")
-
-    @staticmethod
-    def _platform_placement(b: Builder) -> Any:
-        return next(f.placement for f in b.frames if f.name == "platform")
 
     def home_pose(self, p: Mapping[str, float]) -> np.ndarray:
         return np.array([0.0, 0.0, -float(self.home_depth(p)), 0.0])

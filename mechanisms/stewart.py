@@ -124,8 +124,7 @@ class Stewart(MechanismDeclaration):
             else:
                 b.frame(f"S{i}_on_platform", "S0", placement(translation=centre + P - P0))
                 b.closure(f"S{i}", "point", f"tip{i}", f"S{i}_on_platform")
-            b.frame(f"base{i}", "universe", placement(R_leg, B))  # z along the leg at home
-            b.cone_limit(f"U{i} cone", f"tip{i}", f"base{i}", self.u_cone)
+            b.cone_limit(f"U{i} cone", f"tip{i}", "universe", self.u_cone, axis2=along)  # the leg's home direction
             b.cone_limit(f"S{i} cone", f"tip{i}", "platform", self.s_limit, axis2=along)  # platform axes = world's at home
         b.platform("platform")
 

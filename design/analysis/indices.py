@@ -624,7 +624,7 @@ class IndexModel:
                     v = self.q[i + k]
                     stroke = ca.logic_and(stroke, ca.logic_and(v >= j.lower - 1e-12, v <= j.upper + 1e-12))
             for c in self.twin.record.cones:
-                stroke = ca.logic_and(stroke, cone_margin(self.twin.oMf[c.frame1][0], self.twin.oMf[c.frame2][0], c) >= -1e-12)
+                stroke = ca.logic_and(stroke, cone_margin(c, lambda f: self.twin.oMf[f][0]) >= -1e-12)
         singular = self.local("inv_kappa") < self.settings.singular_tolerance
         return ca.if_else(ca.logic_not(reach), int(Reason.UNREACHABLE),
                           ca.if_else(ca.logic_not(stroke), int(Reason.JOINT_LIMIT), ca.if_else(singular, int(Reason.SINGULAR), int(Reason.FEASIBLE))))

@@ -159,11 +159,14 @@ def limit_violations(mech: Mechanism, q: np.ndarray) -> list[str]:
             out.append(f"{j.name}={_fmt(vals)} outside [{float(j.lower):.4g}, {float(j.upper):.4g}]")
     if pm.record.cones:
         pm.update(q, jacobians=False)
+        def rotation(frame: str) -> np.ndarray:
+            return pm.data.oMf[pm.frame_ids[frame]].rotation
+
         for c in pm.record.cones:
-            R1, R2 = (pm.data.oMf[pm.frame_ids[f]].rotation for f in (c.frame1, c.frame2))
-            if cone_margin(R1, R2, c) < -1e-12:
-                cosine = float(np.clip(np.dot(R1 @ np.asarray(c.axis1, dtype=float), R2 @ np.asarray(c.axis2, dtype=float)), -1, 1))
-                out.append(f"{c.name} at {math.acos(cosine):.4g} rad from its axis, beyond its cone of {float(c.half_angle):.4g} rad")
+            margin = float(cone_margin(c, rotation))
+            if margin < -1e-12:
+                angle = math.acos(min(1.0, max(-1.0, margin + math.cos(float(c.half_angle)))))
+                out.append(f"{c.name} at {angle:.4g} rad from its axis, beyond its cone of {float(c.half_angle):.4g} rad")
     return out
 
 

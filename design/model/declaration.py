@@ -18,7 +18,7 @@ import abc
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -248,11 +248,15 @@ class ConeLimit:
     half_angle: Any
 
 
-def cone_margin(R1: Any, R2: Any, cone: ConeLimit) -> Any:
-    """``cos(angle) - cos(half_angle)`` of ``cone`` for its frames' world rotations ``R1``,
-    ``R2`` (numeric or CasADi): non-negative inside the cone. The cosine, not the angle,
-    so that the margin stays smooth where the axes agree (the home of a joint)."""
-    return sm.dot(sm.matmul(R1, cone.axis1), sm.matmul(R2, cone.axis2)) - sm.cos(cone.half_angle)
+def cone_margin(cone: ConeLimit, rotation: Callable[[str], Any]) -> Any:
+    """``cos(angle) - cos(half_angle)`` of ``cone``, ``rotation(frame)`` giving a frame's world
+    rotation (numeric or CasADi; ``"universe"``, the world itself, is not asked): non-negative
+    inside the cone. The cosine, not the angle, so that the margin stays smooth where the
+    axes agree (the home of a joint)."""
+    def world(frame: str, axis: Any) -> Any:
+        return axis if frame == "universe" else sm.matmul(rotation(frame), axis)
+
+    return sm.dot(world(cone.frame1, cone.axis1), world(cone.frame2, cone.axis2)) - sm.cos(cone.half_angle)
 
 
 @dataclass
@@ -338,8 +342,9 @@ class Builder:
         """Limit a spherical joint to a cone: the angle between ``axis1`` of ``frame1`` and
         ``axis2`` of ``frame2`` (default: their z axes) at most ``half_angle`` [rad]
         (``ConeLimit``). Typically ``frame1`` on the stud, ``frame2`` on the socket, both
-        axes along the stud at home."""
-        names = {f.name for f in self.frames}
+        axes along the stud at home; ``"universe"`` names the world (an axis fixed in the
+        base needs no frame)."""
+        names = {f.name for f in self.frames} | {"universe"}
         for f in (frame1, frame2):
             if f not in names:
                 raise DeclarationError(f"cone limit {name}: frame {f!r} is not declared")

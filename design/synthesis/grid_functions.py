@@ -64,7 +64,7 @@ class ScaledProblem:
                     margins += [v - j.lower, j.upper - v]
                     labels += [f"passive {j.name}", f"passive {j.name}"]
             for cone in twin.record.cones:  # cos(angle) - cos(half-angle): smooth where the axes agree
-                margins.append(cone_margin(twin.oMf[cone.frame1][0], twin.oMf[cone.frame2][0], cone))
+                margins.append(cone_margin(cone, lambda f: twin.oMf[f][0]))
                 labels.append(f"passive {cone.name}")
         for c in problem.constraints:
             if c.index == PASSIVE_LIMITS:
