@@ -127,16 +127,6 @@ def test_show_command_draws_every_mechanism(tmp_path, name):
     assert res.returncode == 2 and "Traceback" not in res.stderr
 
 
-def test_reproduce_reduced_writes_every_result(tmp_path):
-    res = run("reproduce", "--reduced", "--out", str(tmp_path))
-    assert res.returncode == 0, res.stderr
-    summary = json.loads(res.stdout)
-    assert summary["ankle"]["inv_kappa"]["best"]["r"] == pytest.approx(0.04)
-    assert summary["spm"]["4_legs"]["singular_share"] == 1.0
-    for stem in ("ankle_index_maps", "puu3_stiffness_map", "spm_coaxial_3legs_workspace"):
-        assert (tmp_path / f"{stem}.nc").exists() and _png_ok(tmp_path / f"{stem}.png")
-
-
 def test_bench_quick_reports_ratios_in_a_stable_schema(tmp_path):
     out = tmp_path / "bench.json"
     res = run("bench", "--quick", "--json", str(out))

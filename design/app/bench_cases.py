@@ -391,33 +391,42 @@ _THUNKS: dict[str, Any] = {}
 """The last run's cases by name, each a call that measures it again (``remeasure``)."""
 
 
-def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False, generic: bool = False) -> dict[str, Any]:
+def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False, generic: bool = False,
+        smoke: bool = False) -> dict[str, Any]:
+    """The suite's cases for ``names``: ``quick`` with fewer repeats and a smaller baseline;
+    ``smoke`` (``PARDESIGN_SMOKE=1``, implies quick) on grids of about a hundred poses, one
+    repeat each: it runs every case's code, and its ratios say nothing about speed."""
     names = names or [mechanisms.DEFAULT_MECHANISM]
-    kwargs = {"baseline_poses": 200, "repeats": 5} if quick else {}
+    quick = quick or smoke
+    kwargs: dict[str, int] = {"min_poses": 100, "baseline_poses": 20, "repeats": 1} if smoke else (
+        {"baseline_poses": 200, "repeats": 5} if quick else {})
+    few = 1 if smoke else 3  # repeats of the quick suite's other cases
     thunks: list[Any] = [lambda n=n: global_index_case(n, **kwargs) for n in names if "closed-form" in available_paths(mechanisms.get(n))]
     if generic:
         thunks += [lambda n=n: generic_index_case(n, **kwargs) for n in names]
-        thunks += [lambda n=n: link_stiffness_case(n, repeats=3 if quick else 7) for n in names if n in LINK_STIFFNESS_CASES]
+        thunks += [lambda n=n: link_stiffness_case(n, **({"min_poses": 27, "baseline_poses": 8, "repeats": 1} if smoke else {"repeats": 3 if quick else 7}))
+                   for n in names if n in LINK_STIFFNESS_CASES]
         if "ankle_uprs" in names:
-            thunks.append(lambda: trajectory_constraint_case(repeats=3 if quick else 7))
+            thunks.append(lambda: trajectory_constraint_case(**({"samples": 31, "repeats": 1} if smoke else {"repeats": 3 if quick else 7})))
     for n in names:
         trajectory = DYNAMICS_TRAJECTORY.get(n)
         if trajectory:
-            thunks.append(lambda n=n, t=trajectory: dynamics_case(n, t, repeats=3 if quick else 10))
-    thunks += [lambda: closure_case(repeats=3 if quick else 10), stiffness_case]
-    thunks += [lambda n=n: optimization_case(n, repeats=3 if quick else 5) for n in (OPTIMIZATION_CASES if not quick else names)
-               if n in OPTIMIZATION_CASES]
+            thunks.append(lambda n=n, t=trajectory: dynamics_case(n, t, **({"samples": 31, "repeats": 1} if smoke else {"repeats": 3 if quick else 10})))
+    thunks += [lambda: closure_case(**({"poses": 20, "repeats": 1} if smoke else {"repeats": 3 if quick else 10})),
+               lambda: stiffness_case(repeats=1 if smoke else 5)]
+    thunks += [lambda n=n: optimization_case(n, **({"min_poses": 100, "repeats": 1} if smoke else {"repeats": few if quick else 5}))
+               for n in (OPTIMIZATION_CASES if not quick else names) if n in OPTIMIZATION_CASES]
     if not quick:
         thunks.append(optimize_against_map_case)
     if sweep:
-        thunks.append(sweep_case)
+        thunks.append(lambda: sweep_case(size=4, counts=4) if smoke else sweep_case())
     cases = []
     _THUNKS.clear()
     for thunk in thunks:
         case = thunk()
         _THUNKS[case["name"]] = thunk
         cases.append(case)
-    return {"schema": SCHEMA, "machine": machine(), "quick": quick, "cases": cases}
+    return {"schema": SCHEMA, "machine": machine(), "quick": quick, **({"smoke": True} if smoke else {}), "cases": cases}
 
 
 def remeasure(name: str) -> dict[str, Any]:

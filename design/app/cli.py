@@ -15,6 +15,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Sequence
 
+from pardesign.app import smoke
 from pardesign.app.commands import COMMANDS
 from pardesign.app.parser import Parser
 from pardesign.version import __version__
@@ -90,6 +91,7 @@ def _run(argv: Sequence[str] | None) -> int:
     try:
         items = join_negative_values(sys.argv[1:] if argv is None else argv)
         args = build_parser(items).parse_args(items)
+        smoke.announce(smoke.shrink(args))
         return int(command_module(args.command).run(args))
     except OutputWriteError as e:
         print(f"error: {e}", file=sys.stderr)

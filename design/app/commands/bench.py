@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 
+from pardesign.app import smoke
 from pardesign.app.common import output_file
 from pardesign.errors import UsageError
 
@@ -63,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"--compare {args.compare!r}: {problems[0]}")
     if args.json:
         output_file(args.json, "--json")
-    doc = benchmark.run(args.mechanism, args.quick, args.sweep, args.generic)
+    doc = benchmark.run(args.mechanism, args.quick, args.sweep, args.generic, smoke=smoke.active())
     if old is not None:
         # noise: a case whose ratio fell is measured again; its best ratio counts
         for name in benchmark.ratio_regressions(old, doc):
