@@ -183,3 +183,22 @@ def test_readme_command_runs_as_written(command: ReadmeCommand, readme_dir: Path
         check(command, res.stdout)
     elif " ".join(command.words) in AFTER_SMOKE:
         AFTER_SMOKE[" ".join(command.words)](readme_dir, res.stdout)
+
+
+def test_a_smoke_run_shrinks_the_grids_says_so_and_leaves_bad_values_to_the_command(tmp_path, monkeypatch):
+    import xarray as xr
+
+    monkeypatch.setenv(smoke.SMOKE_ENV, "1")
+    out = tmp_path / "m.nc"
+    res = run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:21", "--vary", "L=0.08:0.12:2", "--index", "gci", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert "--counts 3" in res.stderr and "--vary r=0.04:0.08:3" in res.stderr and "L=0.08:0.12:2" not in res.stderr
+    with xr.open_dataset(out) as ds:
+        assert ds.sizes["r"] == 3 and ds.sizes["L"] == 2  # a count already small is kept
+    res = run_main("map", "ankle_uprs", "--counts", "3,x", "--index", "gci", "--out", str(out))
+    assert res.returncode == 2 and "--counts '3,x' must be integers" in res.stderr, res.stderr
+    monkeypatch.delenv(smoke.SMOKE_ENV)
+    res = run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:4", "--index", "gci", "--counts", "4", "--out", str(out))
+    assert res.returncode == 0 and smoke.SMOKE_ENV not in res.stderr
+    with xr.open_dataset(out) as ds:
+        assert ds.sizes["r"] == 4
