@@ -407,12 +407,12 @@ def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False
         thunks += [lambda n=n: link_stiffness_case(n, **({"min_poses": 27, "baseline_poses": 8, "repeats": 1} if smoke else {"repeats": 3 if quick else 7}))
                    for n in names if n in LINK_STIFFNESS_CASES]
         if "ankle_uprs" in names:
-            thunks.append(lambda: trajectory_constraint_case(**({"samples": 31, "repeats": 1} if smoke else {"repeats": 3 if quick else 7})))
+            thunks.append(lambda: trajectory_constraint_case(samples=31 if smoke else 1000, repeats=1 if smoke else (3 if quick else 7)))
     for n in names:
         trajectory = DYNAMICS_TRAJECTORY.get(n)
         if trajectory:
             thunks.append(lambda n=n, t=trajectory: dynamics_case(n, t, **({"samples": 31, "repeats": 1} if smoke else {"repeats": 3 if quick else 10})))
-    thunks += [lambda: closure_case(**({"poses": 20, "repeats": 1} if smoke else {"repeats": 3 if quick else 10})),
+    thunks += [lambda: closure_case(poses=20 if smoke else 200, repeats=1 if smoke else (3 if quick else 10)),
                lambda: stiffness_case(repeats=1 if smoke else 5)]
     thunks += [lambda n=n: optimization_case(n, **({"min_poses": 100, "repeats": 1} if smoke else {"repeats": few if quick else 5}))
                for n in (OPTIMIZATION_CASES if not quick else names) if n in OPTIMIZATION_CASES]

@@ -33,6 +33,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="design map: the best design among those reaching this share of the workspace (0..1, default 1: all of it)")
     p.add_argument("--out", required=True, metavar="FILE.zarr|FILE.nc", help="xarray store to write")
     p.add_argument("--png", default=None, metavar="FILE.png", help="figure (default: next to --out)")
+    p.add_argument("--html", default=None, metavar="FILE.html",
+                   help="also an interactive page: hovering a cell shows its coordinates, every index and its coverage or "
+                   "reason (needs plotly: the [html] extra)")
     p.add_argument("--slice", action="append", metavar="COORD=VALUE",
                    help="draw the map cut at the cell nearest VALUE of COORD (a task coordinate or a varied parameter, SI "
                    "units: m, rad); repeatable. Without it, maps of more than two coordinates are drawn as slices of the "
@@ -84,6 +87,13 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     # every output checked before the work: nothing is computed for a file that cannot be written
     output_file(args.out, "--out", directory_store=out.suffix == ".zarr")
     output_file(str(png), "--png")
+    if args.html is not None:
+        from pardesign.viz.html_maps import require_plotly
+
+        if Path(args.html).suffix != ".html":
+            raise UsageError(f"--html {args.html!r} must end in .html")
+        require_plotly()
+        output_file(args.html, "--html")
     settings = IndexSettings(characteristic_length=args.characteristic_length)
     bounds = task_bounds(decl, args.workspace)
     sets = parse_sets(args.set)
@@ -124,8 +134,15 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
         staged.replace(png)
     finally:
         staged.unlink(missing_ok=True)
+    if args.html is not None:
+        from pardesign.viz.html_maps import map_figure, write_html
+        from pardesign.viz.plots import cut_map
+
+        view, cut_text = cut_map(shown, cuts) if cuts else (shown, "")
+        title = f"{decl.name}: {ds.attrs['kind']}" + (" (workspace means)" if vary else "")
+        write_html(map_figure(view, title, min_coverage, cut_text=cut_text), args.html)
     names = [n.strip() for n in ds.attrs["indices"].split(",")]
-    summary: dict[str, Any] = {"store": str(out), "figure": str(png), "kind": ds.attrs["kind"], "min_coverage": min_coverage,
+    summary: dict[str, Any] = {"store": str(out), "figure": str(png), "html": args.html, "kind": ds.attrs["kind"], "min_coverage": min_coverage,
                                "best": {n: best_point(ds, n, min_coverage) for n in names},
                                "assembly_mode": ds.attrs["assembly_mode"], "assembly_mode_signs": ds.attrs["assembly_mode_signs"],
                                "figure_cut": {n: float(ds[n].values[int(abs(ds[n].values - v).argmin())]) for n, v in cuts.items()}}
@@ -148,7 +165,7 @@ NUMERIC_PANELS = ("type1_inverse_condition", "type2_inverse_condition", "inertia
 
 def run(args: argparse.Namespace) -> int:
     summary = run_map(args)
-    print(f"wrote {summary['store']} and {summary['figure']} ({summary['kind']})")
+    print(f"wrote {summary['store']} and {summary['figure']}" + (f" and {summary['html']}" if summary["html"] else "") + f" ({summary['kind']})")
     for n, b in summary["best"].items():
         if b is None:
             print(f"  best {n}: " + ("none feasible" if summary["kind"] == "workspace map" else

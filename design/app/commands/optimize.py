@@ -44,6 +44,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="index path (default: the closed form where it exists, agrees with the closure and suffices)")
     p.add_argument("--strict", action="store_true",
                    help="exit with status 4 when the numeric check's Pinocchio path and the index path give a pose different reasons")
+    p.add_argument("--html", action="store_true",
+                   help="also optimum.html: the objective map as an interactive page (hover: design, objective, coverage, "
+                   "the constraint that excludes it; needs plotly: the [html] extra)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing, in an existing directory)")
 
 
@@ -113,6 +116,10 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
 
     decl = run_declaration(args)
     out = output_directory(args.out)
+    if args.html:
+        from pardesign.viz.html_maps import require_plotly
+
+        require_plotly()
     if args.counts is None:
         args.counts = default_counts(decl, 20)
     for flag, value, lo, hi in (("--counts", args.counts, 2, 200), ("--starts", args.starts, 1, MAX_STARTS), ("--grid-points", args.grid_points, 2, 1000)):
@@ -164,6 +171,12 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     if front is not None:
         plot_pareto(problem, front[0], front[1], out / "pareto.png")
     plot_optimum(problem, result, objective_map, out / "optimum.png")
+    if args.html:
+        from pardesign.viz.html_maps import map_figure, write_html
+
+        write_html(map_figure(objective_map, f"{decl.name}: {doc['objective']}", mark=dict(result.design),
+                              cut_text="around the optimum, the other variables at the optimum; blank: excluded (hover says why)"),
+                   out / "optimum.html")
     write_json(doc, out / "optimum.json")
     return doc
 
@@ -188,7 +201,8 @@ def run(args: argparse.Namespace) -> int:
     if check.get("path_disagreements"):
         print(f"  the index path and the Pinocchio path disagree at {check['path_disagreements']} of {check['poses']} poses of the "
               f"numeric check ({check['path_disagreement_kinds']})")
-    print(f"  wrote {args.out}/optimum.json and optimum.png" + (" and pareto.png" if "pareto" in doc else ""))
+    print(f"  wrote {args.out}/optimum.json and optimum.png" + (" and pareto.png" if "pareto" in doc else "")
+          + (" and optimum.html" if args.html else ""))
     if not r["feasible"]:
         return 3
     return 4 if args.strict and check.get("path_disagreements") else 0
