@@ -43,7 +43,12 @@ window.addEventListener("load", function () {
   const asked = %s, hovers = [];
   // plotly throttles hover events (one per 50 ms): one cell at a time, its label read once drawn
   function next(k) {
-    if (k === asked.length) { __report({hovers: hovers}); return; }
+    if (k === asked.length) {
+      // then: the page's own commands, as its controls run them (a slider step is a Plotly.update)
+      Promise.resolve().then(() => (%s)(gd)).then(then => __report({hovers: hovers, then: then}),
+                                                 e => { window.__errors.push("then: " + e); __report({hovers: hovers}); });
+      return;
+    }
     const [curve, point] = asked[k];
     try {
       // a mouse over the cell's centre: its x and y values on the trace's axes
@@ -83,11 +88,13 @@ def _run(args: list[str]) -> str:
     return res.stdout
 
 
-def load(page: Path, hovers: list[tuple[int, list[int]]] = ()) -> dict:
-    """What ``page`` reports after loading in Chromium and hovering each ``(trace, point)``."""
+def load(page: Path, hovers: list[tuple[int, list[int]]] = (), then: str = "gd => null") -> dict:
+    """What ``page`` reports after loading in Chromium, hovering each ``(trace, point)`` and
+    running ``then`` (a JavaScript function of the plot's div; its result, awaited, is the
+    report's ``then``)."""
     text = page.read_text()
     probed = page.with_name(f".probe-{page.name}")
-    probed.write_text(text.replace("<head>", "<head>" + RECORDER, 1).replace("</body>", PROBE % json.dumps([list(h) for h in hovers]) + "</body>", 1))
+    probed.write_text(text.replace("<head>", "<head>" + RECORDER, 1).replace("</body>", PROBE % (json.dumps([list(h) for h in hovers]), then) + "</body>", 1))
     try:
         dom = _run(["--dump-dom", probed.resolve().as_uri()])
     finally:

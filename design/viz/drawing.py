@@ -18,6 +18,7 @@ joint axis along z, or a planar task) is drawn in a top view.
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -66,8 +67,28 @@ def _arc(a: np.ndarray, b: np.ndarray, centre: np.ndarray, n: int = 24) -> np.nd
     return centre + dirs * ((1 - t) * ru + t * rv)
 
 
-def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | None = None) -> Path:
-    """A 3-D drawing of ``mech`` at configuration ``q`` written to ``path`` (PNG)."""
+@dataclass
+class Scene:
+    """What a drawing shows, in world coordinates [m]: computed once from a closed
+    configuration, rendered by ``draw`` (matplotlib, PNG) and by ``pardesign.viz.html_drawing``
+    (an interactive page)."""
+
+    planar: bool  # drawn in its plane (top view)
+    links: list[np.ndarray] = field(default_factory=list)  # polylines (n x 3)
+    guides: list[np.ndarray] = field(default_factory=list)  # prismatic guides of actuated sliders on the base
+    anchors: list[np.ndarray] = field(default_factory=list)  # base anchors
+    joints: list[tuple[np.ndarray, str, bool, str]] = field(default_factory=list)  # (point, kind, actuated, name)
+    cuts: list[tuple[np.ndarray, str]] = field(default_factory=list)  # (point, closure kind)
+    frame: list[tuple[np.ndarray, np.ndarray, str]] = field(default_factory=list)  # platform axes (start, tip, colour)
+    platform: np.ndarray | None = None  # the platform polygon's corners, when they span an area
+    centre: np.ndarray = field(default_factory=lambda: np.zeros(3))  # of the view box
+    half: float = 1.0  # half side of the view box
+    scale: float = 0.1  # [m] the mechanism's drawing scale (label offsets, arrow lengths)
+    plane_names: tuple[str, str] = ("x", "y")  # axis names of a planar drawing
+
+
+def scene(mech: Mechanism, q: np.ndarray) -> Scene:
+    """The drawing of ``mech`` at configuration ``q`` (see the module docstring)."""
     pm = mech.model
     pm.update(q, jacobians=False)
     record = pm.record
@@ -101,14 +122,7 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
             axis = rot[j.name] @ np.asarray(j.axes[0], dtype=float) if j.axes else np.array([0.0, 0.0, 1.0])
             display[j.name] = display[j.name] + 0.2 * scale * k * axis / max(float(np.linalg.norm(axis)), 1e-12)
 
-    planar = _is_planar(mech, rot, record)
-    fig = plt.figure(figsize=(6.4, 6.0))
-    ax: Any = fig.add_subplot() if planar else fig.add_subplot(projection="3d")  # 2-D or 3-D axes: one drawing code
-
-    def P(points: np.ndarray) -> np.ndarray:  # the drawing's coordinates: x, y (top view) or x, y, z
-        points = np.atleast_2d(points)
-        return points[:, :2] if planar else points
-
+    sc = Scene(planar=_is_planar(mech, rot, record), scale=scale)
     for j in record.joints:
         start = display.get(j.parent)
         if start is None:  # attached to the base: draw the base anchor
@@ -118,12 +132,11 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
                 axis = base.rotation @ np.asarray(j.axes[0], dtype=float)
                 qj = q[pm.joints[j.name].idx_q]
                 anchor = base.translation - qj * axis
-                guide = np.vstack([anchor, base.translation + 0.15 * extent * axis])
-                ax.plot(*P(guide).T, color="0.55", lw=3, alpha=0.7)
-            ax.scatter(*P(anchor).T, color="k", marker="^", s=30)
+                sc.guides.append(np.vstack([anchor, base.translation + 0.15 * extent * axis]))
+            sc.anchors.append(np.asarray(anchor, dtype=float).copy())
             continue
         seg = _arc(start, display[j.name], origin[j.name]) if np.linalg.norm(origin[j.parent] - origin[j.name]) < _SAME else np.vstack([start, display[j.name]])
-        ax.plot(*P(seg).T, color="tab:blue", lw=2.2)
+        sc.links.append(seg)
     closure_frames = {c.frame1 for c in record.closures} | {c.frame2 for c in record.closures}
     frame_points, all_frames = [], []
     for f in record.frames:
@@ -131,43 +144,72 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
         if f.joint not in display:  # a frame of the base (an imported file's base link): a point, no link
             continue
         all_frames.append(fp)
-        ax.plot(*P(np.vstack([display[f.joint], fp])).T, color="tab:blue", lw=2.2)
+        sc.links.append(np.vstack([display[f.joint], fp]))
         if f.name in closure_frames and f.name != record.platform_frame:
             frame_points.append(fp)
-    shade: dict[str, Any] = {} if planar else {"depthshade": False}
     for j in sorted(record.joints, key=lambda j: j.actuated):  # actuated drawn last, on top
-        p = display[j.name]
-        face = "tab:red" if j.actuated else "white"
-        size = 140 if j.kind == "spherical" else (90 if j.actuated else 55)
-        ax.scatter(*P(p).T, marker=MARKERS[j.kind], s=size, facecolors=face, edgecolors="k", zorder=5, **shade)
-        if j.actuated:
-            ax.text(*P(p + np.array([0.06, 0.0, 0.0]) * scale)[0], j.name, fontsize=7, color="tab:red")
-    cut_kinds = set()
-    for c in record.closures:  # the cut joints, hollow: the joints beneath stay visible
-        marker, _ = CUT_MARKERS.get(c.kind, ("X", "closure"))
-        at = pm.data.oMf[pm.frame_ids[c.frame1]].translation
-        ax.scatter(*P(at).T, marker=marker, s=260, facecolors="none", edgecolors="tab:purple", linewidths=2, zorder=6, **shade)
-        cut_kinds.add(c.kind)
+        sc.joints.append((display[j.name], j.kind, bool(j.actuated), j.name))
+    for c in record.closures:
+        sc.cuts.append((pm.data.oMf[pm.frame_ids[c.frame1]].translation.copy(), c.kind))
     plat = pm.data.oMf[pm.platform_frame_id]
-    L = 0.6 * scale
+    length = 0.6 * scale
     for k, colour in enumerate(("r", "g", "b")):
-        tip = plat.translation + L * plat.rotation[:, k]
-        if planar and k == 2:
+        if sc.planar and k == 2:
             continue  # z points at the viewer
-        ax.plot(*P(np.vstack([plat.translation, tip])).T, color=colour, lw=2.5)
+        sc.frame.append((plat.translation.copy(), plat.translation + length * plat.rotation[:, k], colour))
     if len(frame_points) >= 2:
         poly = np.vstack(frame_points + [plat.translation]) if len(frame_points) == 2 else np.vstack(frame_points)
         centred = poly - poly.mean(axis=0)
         if np.linalg.matrix_rank(centred, tol=1e-6 * max(extent, 1e-3)) >= 2:
-            if planar:
-                from matplotlib.patches import Polygon
-
-                ax.add_patch(Polygon(P(poly), closed=True, alpha=0.25, facecolor="tab:orange", edgecolor="tab:orange"))
-            else:
-                ax.add_collection3d(Poly3DCollection([poly], alpha=0.25, facecolor="tab:orange", edgecolor="tab:orange"))
+            sc.platform = poly
     everything = np.vstack(list(display.values()) + all_frames + [plat.translation])
-    centre = (everything.max(axis=0) + everything.min(axis=0)) / 2
-    half = max(float(np.ptp(everything, axis=0).max()) / 2, scale) * 1.1
+    sc.centre = (everything.max(axis=0) + everything.min(axis=0)) / 2
+    sc.half = max(float(np.ptp(everything, axis=0).max()) / 2, scale) * 1.1
+    # an imported file's plane: the model's x, y are the file's axes the task names (y, z for its y-z plane)
+    if sc.planar and mech.task.kind in ("point", "planar"):
+        sc.plane_names = (mech.task.names[0], mech.task.names[1])
+    return sc
+
+
+def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | None = None) -> Path:
+    """A 3-D drawing of ``mech`` at configuration ``q`` written to ``path`` (PNG)."""
+    sc = scene(mech, q)
+    planar = sc.planar
+    fig = plt.figure(figsize=(6.4, 6.0))
+    ax: Any = fig.add_subplot() if planar else fig.add_subplot(projection="3d")  # 2-D or 3-D axes: one drawing code
+
+    def P(points: np.ndarray) -> np.ndarray:  # the drawing's coordinates: x, y (top view) or x, y, z
+        points = np.atleast_2d(points)
+        return points[:, :2] if planar else points
+
+    for guide in sc.guides:
+        ax.plot(*P(guide).T, color="0.55", lw=3, alpha=0.7)
+    for anchor in sc.anchors:
+        ax.scatter(*P(anchor).T, color="k", marker="^", s=30)
+    for seg in sc.links:
+        ax.plot(*P(seg).T, color="tab:blue", lw=2.2)
+    shade: dict[str, Any] = {} if planar else {"depthshade": False}
+    for p, kind, actuated, name in sc.joints:
+        face = "tab:red" if actuated else "white"
+        size = 140 if kind == "spherical" else (90 if actuated else 55)
+        ax.scatter(*P(p).T, marker=MARKERS[kind], s=size, facecolors=face, edgecolors="k", zorder=5, **shade)
+        if actuated:
+            ax.text(*P(p + np.array([0.06, 0.0, 0.0]) * sc.scale)[0], name, fontsize=7, color="tab:red")
+    cut_kinds = set()
+    for at, kind in sc.cuts:  # the cut joints, hollow: the joints beneath stay visible
+        marker, _ = CUT_MARKERS.get(kind, ("X", "closure"))
+        ax.scatter(*P(at).T, marker=marker, s=260, facecolors="none", edgecolors="tab:purple", linewidths=2, zorder=6, **shade)
+        cut_kinds.add(kind)
+    for start, tip, colour in sc.frame:
+        ax.plot(*P(np.vstack([start, tip])).T, color=colour, lw=2.5)
+    if sc.platform is not None:
+        if planar:
+            from matplotlib.patches import Polygon
+
+            ax.add_patch(Polygon(P(sc.platform), closed=True, alpha=0.25, facecolor="tab:orange", edgecolor="tab:orange"))
+        else:
+            ax.add_collection3d(Poly3DCollection([sc.platform], alpha=0.25, facecolor="tab:orange", edgecolor="tab:orange"))
+    centre, half = sc.centre, sc.half
     from matplotlib.ticker import MaxNLocator
 
     ax.set_xlim(centre[0] - half, centre[0] + half)
@@ -176,10 +218,8 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
     if planar:
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
-        # an imported file's plane: the model's x, y are the file's axes the task names (y, z for its y-z plane)
-        names = mech.task.names if mech.task.kind in ("point", "planar") else ("x", "y")
-        ax.set_xlabel(f"{names[0]} [m]")
-        ax.set_ylabel(f"{names[1]} [m]")
+        ax.set_xlabel(f"{sc.plane_names[0]} [m]")
+        ax.set_ylabel(f"{sc.plane_names[1]} [m]")
     else:
         ax.set_zlim(centre[2] - half, centre[2] + half)
         ax.set_box_aspect((1, 1, 1))
@@ -189,7 +229,7 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
         axes_.append(ax.zaxis)
     for axis in axes_:  # few ticks: their labels never run into the axis labels
         axis.set_major_locator(MaxNLocator(4))
-    used = {j.kind for j in record.joints}
+    used = {kind for _, kind, _, _ in sc.joints}
     handles = [plt.Line2D([], [], marker=m, ls="", color="k", markerfacecolor="white", label=k) for k, m in MARKERS.items() if k in used]
     handles.append(plt.Line2D([], [], marker="o", ls="", color="k", markerfacecolor="tab:red", label="actuated"))
     handles += [plt.Line2D([], [], marker=CUT_MARKERS[k][0], ls="", color="tab:purple", markerfacecolor="none", markersize=11,

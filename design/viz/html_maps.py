@@ -181,6 +181,8 @@ def map_figure(ds: xr.Dataset, title: str, min_coverage: float = 1.0, mark: dict
     for i, n in enumerate(names):
         for trace in markers(n, k0):
             fig.add_trace(trace, row=i // cols + 1, col=i % cols + 1)
+    fig.update_xaxes(showgrid=False, zeroline=False)
+    fig.update_yaxes(showgrid=False, zeroline=False)
     for i in range(len(names)):
         fig.update_xaxes(title_text=f"{dims[0]} [{xunit or '-'}]", row=i // cols + 1, col=i % cols + 1)
         if y is not None:
@@ -194,8 +196,9 @@ def map_figure(ds: xr.Dataset, title: str, min_coverage: float = 1.0, mark: dict
                                                "args": [[str(k)], {"mode": "immediate", "frame": {"duration": 0, "redraw": True},
                                                                    "transition": {"duration": 0}}]}
                                               for k in range(ds.sizes[third])]}])
-    heading = title + (f"<br><sup>{cut_text}</sup>" if cut_text else "")
-    fig.update_layout(title={"text": heading}, height=430 * rows + (90 if third else 40), width=1000 if cols > 1 else 640,
+    note = "; ".join([t for t in [cut_text] if t] + ["grey: no value (hover for the reason)"])
+    heading = f"{title}<br><sup>{note}</sup>"
+    fig.update_layout(title={"text": heading}, plot_bgcolor="#d0d0d0", height=430 * rows + (90 if third else 40), width=1000 if cols > 1 else 640,
                       legend={"orientation": "h", "x": 1.0, "xanchor": "right", "y": 1.0, "yanchor": "bottom"}, template="plotly_white")
     return fig
 

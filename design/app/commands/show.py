@@ -13,19 +13,36 @@ from pardesign.kinematics import closure
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_mechanism_arguments(p)
-    p.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
+    p.add_argument("--out", required=True, metavar="FILE.png|FILE.html",
+                   help="PNG drawing, or an interactive page with a slider for each design parameter and task coordinate "
+                   "(.html; needs plotly: the [html] extra)")
+    p.add_argument("--steps", type=int, default=9, metavar="N",
+                   help="interactive page: values per slider over the parameter's bounds or the coordinate's workspace (3..41, default 9)")
 
 
 def run(args: argparse.Namespace) -> int:
     from pardesign.viz.drawing import draw
 
     out = Path(args.out)
-    if out.suffix != ".png":
-        raise UsageError(f"--out {args.out!r} must end in .png")
+    if out.suffix not in (".png", ".html"):
+        raise UsageError(f"--out {args.out!r} must end in .png (a drawing) or .html (an interactive page)")
+    if not 3 <= args.steps <= 41:
+        raise UsageError(f"--steps {args.steps} must be in 3..41")
+    if out.suffix == ".html":
+        from pardesign.viz.html_maps import require_plotly
+
+        require_plotly("--out FILE.html")
     output_file(args.out)
     mech = mechanism_at(args)
     x = pose_of(mech, args.pose, args.rotvec)
     res = closure.inverse_kinematics(mech, x)
+    if out.suffix == ".html":
+        from pardesign.viz.html_drawing import drawing_figure
+        from pardesign.viz.html_maps import write_html
+
+        write_html(drawing_figure(mech.declaration, dict(mech.design), x, args.steps), out)
+        print(f"wrote {out}")
+        return 0
     label = ", ".join(f"{n}={v:.3g} {u}" for n, v, u in zip(mech.task.names, x, mech.task.units))
     draw(mech, res.q, out, title=f"{mech.name} at {label}")
     print(f"wrote {out}")
