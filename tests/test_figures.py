@@ -62,3 +62,26 @@ def test_seven_panels_wrap_into_three_rows_and_r_is_horizontal(tmp_path, monkeyp
     assert len(panels) == 7
     assert seen["size"][0] / seen["size"][1] < 1.5  # a 3 x 3 grid, not one row of 7
     assert all(ax.get_xlabel().startswith("r") and ax.get_ylabel().startswith("L") for ax in panels)
+
+
+@pytest.mark.parametrize("name, radius, corners", [("rpr3", "platform_radius", 3), ("stewart", "rp", 6)])
+def test_drawn_platform_is_the_polygon_of_the_joints_that_hold_it(name, radius, corners):
+    """The platform is drawn through every joint that holds it, the tree's leg and the
+    closures' alike, in order around it: the 3-RPR's three revolutes B_i and the
+    Stewart's six S joints, each on the declared circle about the platform point."""
+    from pardesign import mechanisms
+    from pardesign.kinematics import closure
+    from pardesign.model.mechanism import Mechanism
+    from pardesign.viz.drawing import scene
+
+    mech = Mechanism(mechanisms.get(name))
+    x = mech.home_pose() + 0.3 * (np.array([hi for _, hi in mech.declaration.prescribed_workspace]) - mech.home_pose())
+    sc = scene(mech, closure.inverse_kinematics(mech, x).q)
+    assert sc.platform is not None and len(sc.platform) == corners
+    centre = mech.model.data.oMf[mech.model.platform_frame_id].translation
+    np.testing.assert_allclose(np.linalg.norm(sc.platform - centre, axis=1), mech.design[radius], rtol=1e-9)
+    # in order around the centre: the turning angle of consecutive corners has one sign
+    normal = mech.model.data.oMf[mech.model.platform_frame_id].rotation[:, 2]
+    d = sc.platform - centre
+    turns = [float(np.cross(d[k], d[(k + 1) % corners]) @ normal) for k in range(corners)]
+    assert all(t > 0 for t in turns) or all(t < 0 for t in turns)

@@ -10,9 +10,12 @@ square, universal diamond, spherical star); actuated joints are red and their pr
 guides drawn; the cut joints of the loop closures are marked where they join the two
 chains (a purple star for a cut spherical joint, a purple cross for a weld); joints that
 share a display point (coaxial actuators) are spread along their axis and actuated ones
-named; the platform frame is drawn as x, y, z arrows (red, green, blue) and the platform
-as the polygon of the closure frames when they span an area. A planar mechanism (every
-joint axis along z, or a planar task) is drawn in a top view.
+named, their labels beside the markers; the platform frame is drawn as x, y, z arrows
+(red, green, blue) and the platform as the polygon of the joints that hold it (the tree's
+leg and the closures'), in order around it, when they span an area; the legend sits
+under the drawing. A planar mechanism (every joint axis along z, or a planar task) is
+drawn in a top view. ``scene`` computes what is drawn; ``draw`` renders it as a PNG and
+``pardesign.viz.html_drawing`` as an interactive page.
 """
 
 from __future__ import annotations
@@ -139,14 +142,15 @@ def scene(mech: Mechanism, q: np.ndarray) -> Scene:
         sc.links.append(seg)
     closure_frames = {c.frame1 for c in record.closures} | {c.frame2 for c in record.closures}
     frame_points, all_frames = [], []
+    platform_joint = next(f.joint for f in record.frames if f.name == record.platform_frame)
     for f in record.frames:
         fp = pm.data.oMf[pm.frame_ids[f.name]].translation.copy()
         if f.joint not in display:  # a frame of the base (an imported file's base link): a point, no link
             continue
         all_frames.append(fp)
         sc.links.append(np.vstack([display[f.joint], fp]))
-        if f.name in closure_frames and f.name != record.platform_frame:
-            frame_points.append(fp)
+        if f.name in closure_frames and f.name != record.platform_frame and f.joint == platform_joint:
+            frame_points.append(fp)  # where another leg holds the platform
     for j in sorted(record.joints, key=lambda j: j.actuated):  # actuated drawn last, on top
         sc.joints.append((display[j.name], j.kind, bool(j.actuated), j.name))
     for c in record.closures:
@@ -157,11 +161,18 @@ def scene(mech: Mechanism, q: np.ndarray) -> Scene:
         if sc.planar and k == 2:
             continue  # z points at the viewer
         sc.frame.append((plat.translation.copy(), plat.translation + length * plat.rotation[:, k], colour))
-    if len(frame_points) >= 2:
-        poly = np.vstack(frame_points + [plat.translation]) if len(frame_points) == 2 else np.vstack(frame_points)
+    # the platform: where its legs hold it, the tree's leg (its joint) and the closures' (their frames)
+    held = origin.get(platform_joint)
+    if held is not None and np.linalg.norm(held - plat.translation) < _SAME:  # a spherical mechanism: all at the centre
+        held = display[platform_joint]
+    corners = frame_points + ([held] if held is not None else [])
+    if len(corners) >= 3:
+        poly = np.vstack(corners)
         centred = poly - poly.mean(axis=0)
         if np.linalg.matrix_rank(centred, tol=1e-6 * max(extent, 1e-3)) >= 2:
-            sc.platform = poly
+            # corners in order around their centre, in their best-fit plane: a polygon, not a zig-zag
+            _, _, vt = np.linalg.svd(centred)
+            sc.platform = poly[np.argsort(np.arctan2(centred @ vt[1], centred @ vt[0]))]
     everything = np.vstack(list(display.values()) + all_frames + [plat.translation])
     sc.centre = (everything.max(axis=0) + everything.min(axis=0)) / 2
     sc.half = max(float(np.ptp(everything, axis=0).max()) / 2, scale) * 1.1
@@ -194,7 +205,8 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
         size = 140 if kind == "spherical" else (90 if actuated else 55)
         ax.scatter(*P(p).T, marker=MARKERS[kind], s=size, facecolors=face, edgecolors="k", zorder=5, **shade)
         if actuated:
-            ax.text(*P(p + np.array([0.06, 0.0, 0.0]) * sc.scale)[0], name, fontsize=7, color="tab:red")
+            # beside the marker, not on it: a marker is about a tenth of the scale wide
+            ax.text(*P(p + np.array([0.16, 0.0, 0.0]) * sc.scale)[0], name, fontsize=7, color="tab:red", va="center")
     cut_kinds = set()
     for at, kind in sc.cuts:  # the cut joints, hollow: the joints beneath stay visible
         marker, _ = CUT_MARKERS.get(kind, ("X", "closure"))
@@ -236,7 +248,8 @@ def draw(mech: Mechanism, q: np.ndarray, path: str | os.PathLike, title: str | N
                            markeredgewidth=2, label=("cut joint (closure)" if planar else CUT_MARKERS[k][1]))
                 for k in sorted(cut_kinds) if k in CUT_MARKERS]
     handles.append(plt.Line2D([], [], color="r", lw=2.5, label="platform frame x, y" + ("" if planar else ", z (r, g, b)")))
-    ax.legend(handles=handles, loc="upper left", fontsize=8)
+    # under the drawing: a legend inside would hide links (the SPM's arcs reach every corner)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1 if planar else -0.03), ncol=3, fontsize=8, frameon=False)
     in_plane = mech.task.kind in ("point", "planar") and tuple(mech.task.names[:2]) != ("x", "y")
     ax.set_title((title or mech.name) + ((" (in its plane)" if in_plane else " (top view)") if planar else ""), fontsize=10)
     return save_figure(fig, path)
