@@ -26,7 +26,11 @@ from readme_commands import ROOT, ReadmeCommand, readme_commands
 
 README = (ROOT / "README.md").read_text()
 ALL = readme_commands()
-RUNNABLE = [c for c in ALL if c.launcher and not c.template]
+RUNNABLE: list[ReadmeCommand] = []
+"""The commands to run, each once (the README repeats ``reproduce --only six_dof``), in README order."""
+for _c in ALL:
+    if _c.project and not _c.template and all(r.words != _c.words for r in RUNNABLE):
+        RUNNABLE.append(_c)
 OUTPUT_OPTIONS = ("--out", "--json", "--png")
 
 
@@ -121,8 +125,9 @@ def test_the_extractor_finds_every_form_of_command():
     text = ("Run `python optimize.py map x --counts\n4 --out a.zarr` now.\n\n"
             "```bash\npip install -e . && python optimize.py analyze x\npardesign optimize x --vary \\\n"
             "    r=1:2 --out o   # a comment\n```\n\n```\n$ python -m pardesign analyze y --set R=9\nerror: R\n\n```\n"
-            "and `python optimize.py check NAME` is a template; `pardesign.model` is a module.\n")
-    got = [(c.line, c.launcher, c.words, c.expected_output, c.template) for c in readme_commands(text)]
+            "and `python optimize.py check NAME` is a template; `pardesign.model` is a module; `sweep x --vary r=1:2:3` and\n"
+            "`list [--json] [--modes]`, a synopsis; `map --numeric` is an option.\n")
+    got = [(c.line, c.launcher, c.words, c.expected_output, c.template) for c in readme_commands(text, ("map", "sweep", "list"))]
     assert got == [
         (1, ("python", "optimize.py"), ["map", "x", "--counts", "4", "--out", "a.zarr"], [], False),
         (5, (), ["pip", "install", "-e", "."], [], False),
@@ -130,12 +135,14 @@ def test_the_extractor_finds_every_form_of_command():
         (6, ("pardesign",), ["optimize", "x", "--vary", "r=1:2", "--out", "o"], [], False),
         (11, ("python", "-m", "pardesign"), ["analyze", "y", "--set", "R=9"], ["error: R"], False),
         (15, ("python", "optimize.py"), ["check", "NAME"], [], True),
+        (15, (), ["sweep", "x", "--vary", "r=1:2:3"], [], False),
+        (16, (), ["list", "[--json]", "[--modes]"], [], True),
     ]
 
 
 def test_every_readme_command_names_a_command_and_the_other_commands_are_the_set_up():
-    assert {c.command for c in ALL if c.launcher and not c.template} <= set(COMMANDS)
-    others = {" ".join(c.words) for c in ALL if not c.launcher}
+    assert {c.command for c in ALL if c.project and not c.template} <= set(COMMANDS)
+    others = {" ".join(c.words) for c in ALL if not c.project}
     assert others == {"pip install -e .[test]", "python -m pytest"}, others
     # the two set-up commands are the README's first fenced block, as CI runs them
     assert (ROOT / ".ci" / "run").read_text().count("python -m pytest") >= 1
@@ -192,7 +199,7 @@ def test_a_smoke_run_shrinks_the_grids_says_so_and_leaves_bad_values_to_the_comm
     out = tmp_path / "m.nc"
     res = run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:21", "--vary", "L=0.08:0.12:2", "--index", "gci", "--out", str(out))
     assert res.returncode == 0, res.stderr
-    assert "--counts 3" in res.stderr and "--vary r=0.04:0.08:3" in res.stderr and "L=0.08:0.12:2" not in res.stderr
+    assert "--counts 4" in res.stderr and "--vary r=0.04:0.08:3" in res.stderr and "L=0.08:0.12:2" not in res.stderr
     with xr.open_dataset(out) as ds:
         assert ds.sizes["r"] == 3 and ds.sizes["L"] == 2  # a count already small is kept
     res = run_main("map", "ankle_uprs", "--counts", "3,x", "--index", "gci", "--out", str(out))

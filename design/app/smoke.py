@@ -15,7 +15,7 @@ import os
 import sys
 
 SMOKE_ENV = "PARDESIGN_SMOKE"
-CELLS = 3  # [-] task grid cells per coordinate, at most
+CELLS = 4  # [-] task grid cells per coordinate, at most (even: a symmetric box's centre, often an isotropic pose where inv_kappa has a kink, stays off the grid)
 DESIGNS = 3  # [-] designs per varied parameter of a design grid, at most
 TRAJECTORY_SAMPLES = 31  # [-] samples of a built-in trajectory, at most
 PARETO_LEVELS = 2  # [-] levels of a Pareto front, at most
