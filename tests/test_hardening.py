@@ -128,16 +128,18 @@ def test_temporaries_of_a_killed_writer_are_removed_on_the_next_write(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([mine.name, other.name, "out.json"])
 
 
-def test_a_failed_store_write_leaves_the_earlier_map_and_figure(tmp_path, monkeypatch):
+def test_a_failed_store_write_leaves_the_earlier_map_figure_and_page(tmp_path, monkeypatch):
     import argparse
 
     from pardesign.app.commands import mapping
     from pardesign.errors import StoreError
     from pardesign.io import stores
 
-    out, png = tmp_path / "m.nc", tmp_path / "m.png"
+    pytest.importorskip("plotly")
+    out, png, page = tmp_path / "m.nc", tmp_path / "m.png", tmp_path / "m.html"
     out.write_text("earlier store")
     png.write_bytes(b"earlier figure")
+    page.write_text("earlier page")
 
     def failing(ds, path):
         raise StoreError(f"cannot write map store {str(path)!r}: disk full")
@@ -145,11 +147,11 @@ def test_a_failed_store_write_leaves_the_earlier_map_and_figure(tmp_path, monkey
     monkeypatch.setattr(stores, "write_store", failing)
     args = argparse.Namespace(mechanism="ankle_uprs", vary=["r=0.04:0.08:2"], index=["gci"], set=None, workspace=None, counts="3",
                               characteristic_length=None, path=None, numeric=False, strict=False, mode=None, min_coverage=1.0, out=str(out), png=None,
-                              slice=None)
+                              slice=None, html=str(page))
     with pytest.raises(StoreError, match="disk full"):
         mapping.run_map(args)
-    assert out.read_text() == "earlier store" and png.read_bytes() == b"earlier figure"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.nc", "m.png"]
+    assert out.read_text() == "earlier store" and png.read_bytes() == b"earlier figure" and page.read_text() == "earlier page"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.html", "m.nc", "m.png"]
 
 
 def test_continuation_far_from_home_is_refused_in_the_api():

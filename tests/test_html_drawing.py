@@ -101,3 +101,14 @@ def test_show_html_refuses_bad_steps_and_names_plotly_when_missing(tmp_path, mon
     monkeypatch.setitem(sys.modules, "plotly", None)
     res = run_main("show", "ankle_uprs", "--out", str(tmp_path / "a.html"))
     assert res.returncode == 2 and "pip install 'parallel-design[html]'" in res.stderr and not (tmp_path / "a.html").exists()
+
+
+def test_slider_values_hold_the_base_once_and_structural_parameters_are_named():
+    from pardesign.viz.html_drawing import _steps
+
+    assert _steps(0.2, 0.4, 0.3 + 1e-10, 3) == [0.2, 0.3 + 1e-10, 0.4]  # replaces the grid value it sits on
+    assert _steps(0.2, 0.4, 0.25, 3) == pytest.approx([0.2, 0.25, 0.3, 0.4], abs=1e-15)  # added between two
+    decl = mechanisms.get("spm_coaxial")
+    fig = drawing_figure(decl, decl.resolve_design({}), Mechanism(decl).home_pose(), steps=3)
+    assert "no slider for legs: structural" in fig.layout.title.text
+    assert all(s.currentvalue.prefix != "legs = " for s in fig.layout.sliders)

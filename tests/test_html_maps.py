@@ -18,6 +18,27 @@ from pardesign.testing import run_main
 pytest.importorskip("plotly")
 
 
+def _figure(page) -> dict:
+    """The figure a page draws (data, layout, frames), as written into it."""
+    import json
+
+    text = page.read_text()
+    decoder = json.JSONDecoder()
+    at = text.rindex("Plotly.newPlot(")
+    at = text.index(",", at) + 1  # past the div's id
+    parts = []
+    for _ in range(2):  # data, layout
+        while text[at] in " \n,":
+            at += 1
+        value, at = decoder.raw_decode(text, at)
+        parts.append(value)
+    frames: list = []
+    if "Plotly.addFrames('pardesign-map', " in text:
+        start = text.rindex("Plotly.addFrames('pardesign-map', ") + len("Plotly.addFrames('pardesign-map', ")
+        frames = decoder.raw_decode(text, start)[0]
+    return {"data": parts[0], "layout": parts[1], "frames": frames}
+
+
 def _value(hover: str, label: str) -> float:
     m = re.search(rf"{re.escape(label)} = (\S+)", hover)
     assert m, f"{label!r} not in the hover text {hover!r}"
@@ -89,8 +110,11 @@ def test_optimizer_page_says_why_a_design_is_blank(tmp_path):
     # every cell of the 15 x 15 objective map
     report = browser.load(page, [(0, [j, i]) for i in range(15) for j in range(15)])
     assert report["errors"] == [] and "scatter" in report["traces"]  # the star and the optimum's cross
-    blank = [h for h in report["hovers"] if _value(h, "inv_kappa") != _value(h, "inv_kappa")]
-    kept = [h for h in report["hovers"] if h not in blank]
+    # a hover at the optimum's cross shows the cross (its own test below), not the cell under it
+    cells = [h for h in report["hovers"] if not h.startswith("optimum")]
+    assert len(cells) >= 220
+    blank = [h for h in cells if _value(h, "inv_kappa") != _value(h, "inv_kappa")]
+    kept = [h for h in cells if h not in blank]
     assert blank and kept  # the constraint excludes part of this box (the figure's test of optimum.png finds it too)
     assert all("excluded = every constraint holds" in h for h in kept)
     assert all("excluded = violates stiffness_isotropy<=5" in h or "excluded = part of the workspace lost" in h for h in blank)
@@ -105,3 +129,36 @@ def test_html_without_plotly_names_the_install_and_a_wrong_suffix_is_refused(tmp
     assert not (tmp_path / "m.nc").exists()  # refused before the work
     res = run_main("optimize", "ankle_uprs", "--objective", "gci", "--vary", "r=0.04:0.08", "--out", str(tmp_path / "o"), "--html")
     assert res.returncode == 2 and "plotly" in res.stderr and not (tmp_path / "o").exists()
+
+
+def test_a_slider_keeps_one_colour_scale_and_the_page_has_a_title(tmp_path):
+    res = run_main("map", "agile_eye", "--index", "gci", "--counts", "4", "--out", str(tmp_path / "w.nc"), "--html", str(tmp_path / "w.html"))
+    assert res.returncode == 0, res.stderr
+    fig = _figure(tmp_path / "w.html")
+    with xr.open_dataset(tmp_path / "w.nc") as ds:
+        lo, hi = float(ds["inv_kappa"].min()), float(ds["inv_kappa"].max())
+    scales = {(f["data"][0]["zmin"], f["data"][0]["zmax"]) for f in fig["frames"]}
+    assert len(fig["frames"]) == 4 and len(scales) == 1  # every slice on the whole map's scale
+    assert list(scales)[0] == (pytest.approx(lo, rel=1e-12), pytest.approx(hi, rel=1e-12))
+    assert "<title>agile_eye: workspace map</title>" in (tmp_path / "w.html").read_text()
+
+
+def test_a_map_of_one_parameter_marks_its_best_at_its_value(tmp_path):
+    res = run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:5", "--index", "gci", "--counts", "4", "--out", str(tmp_path / "d.nc"),
+                   "--html", str(tmp_path / "d.html"))
+    assert res.returncode == 0, res.stderr
+    best = next(t for t in _figure(tmp_path / "d.html")["data"] if t.get("name") == "best")
+    printed = re.search(r"best inv_kappa: r=([\d.e-]+), inv_kappa=([\d.e-]+)", res.stdout)
+    assert best["x"] == [pytest.approx(float(printed.group(1)), rel=1e-5)] and best["y"] == [pytest.approx(float(printed.group(2)), rel=1e-5)]
+
+
+def test_the_optimum_cross_hovers_with_the_optimum_not_a_cell(tmp_path):
+    res = run_main("optimize", "agile_eye", "--objective", "gci", "--vary", "alpha1=1.2:1.9", "--vary", "alpha2=1.2:1.9", "--counts", "2",
+                   "--starts", "1", "--out", str(tmp_path / "o"), "--html")
+    assert res.returncode == 0, res.stderr
+    cross = next(t for t in _figure(tmp_path / "o" / "optimum.html")["data"] if t.get("name") == "optimum")
+    value = re.search(r"= ([\d.e-]+) after", res.stdout).group(1)
+    design = re.search(r"design: alpha1=([\d.e-]+), alpha2=([\d.e-]+)", res.stdout)
+    assert f"= {float(value):.6g}" in cross["hovertemplate"]
+    assert f"alpha1={float(design.group(1)):.6g}" in cross["hovertemplate"]
+    assert cross["x"] == [pytest.approx(np.degrees(float(design.group(1))), rel=1e-5)]  # drawn in degrees, where the optimum is

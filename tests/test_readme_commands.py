@@ -15,6 +15,8 @@ from __future__ import annotations
 import json
 import re
 import shutil
+
+import numpy as np
 from pathlib import Path
 
 import pytest
@@ -192,18 +194,29 @@ def test_readme_command_runs_as_written(command: ReadmeCommand, readme_dir: Path
         AFTER_SMOKE[" ".join(command.words)](readme_dir, res.stdout)
 
 
-def test_a_smoke_run_shrinks_the_grids_says_so_and_leaves_bad_values_to_the_command(tmp_path, monkeypatch):
+def test_a_smoke_run_shrinks_the_grids_says_so_and_refuses_what_a_full_run_refuses(tmp_path, monkeypatch):
     import xarray as xr
 
     monkeypatch.setenv(smoke.SMOKE_ENV, "1")
     out = tmp_path / "m.nc"
     res = run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:21", "--vary", "L=0.08:0.12:2", "--index", "gci", "--out", str(out))
     assert res.returncode == 0, res.stderr
-    assert "--counts 4" in res.stderr and "--vary r=0.04:0.08:3" in res.stderr and "L=0.08:0.12:2" not in res.stderr
+    assert "--counts 20 -> 4" in res.stderr and "--vary r (21 values) -> 3 values" in res.stderr and "L (2" not in res.stderr
     with xr.open_dataset(out) as ds:
         assert ds.sizes["r"] == 3 and ds.sizes["L"] == 2  # a count already small is kept
-    res = run_main("map", "ankle_uprs", "--counts", "3,x", "--index", "gci", "--out", str(out))
-    assert res.returncode == 2 and "--counts '3,x' must be integers" in res.stderr, res.stderr
+        np.testing.assert_allclose(ds["r"].values, [0.04, 0.06, 0.08])  # the same span
+    # what a full run refuses, a smoke run refuses too, with the value as typed
+    for args, message in ((["--counts", "2000"], "4,000,000 poses"), (["--counts", "3,x"], "--counts '3,x' must be integers"),
+                          (["--vary", "r=0.08:0.04:5"], "'r=0.08:0.04:5'")):
+        res = run_main("map", "ankle_uprs", "--index", "gci", "--out", str(out), *args)
+        assert res.returncode == 2 and message in res.stderr, (args, res.stderr)
+        monkeypatch.delenv(smoke.SMOKE_ENV)
+        full = run_main("map", "ankle_uprs", "--index", "gci", "--out", str(out), *args)
+        monkeypatch.setenv(smoke.SMOKE_ENV, "1")
+        assert full.returncode == 2 and full.stderr.splitlines()[-1] == res.stderr.splitlines()[-1]
+    monkeypatch.setenv(smoke.SMOKE_ENV, "yes")
+    res = run_main("analyze", "ankle_uprs")
+    assert res.returncode == 2 and "PARDESIGN_SMOKE='yes'" in res.stderr
     monkeypatch.delenv(smoke.SMOKE_ENV)
     res = run_main("map", "ankle_uprs", "--vary", "r=0.04:0.08:4", "--index", "gci", "--counts", "4", "--out", str(out))
     assert res.returncode == 0 and smoke.SMOKE_ENV not in res.stderr

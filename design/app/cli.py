@@ -91,7 +91,7 @@ def _run(argv: Sequence[str] | None) -> int:
     try:
         items = join_negative_values(sys.argv[1:] if argv is None else argv)
         args = build_parser(items).parse_args(items)
-        smoke.announce(smoke.shrink(args))
+        smoke.announce()
         return int(command_module(args.command).run(args))
     except OutputWriteError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -392,6 +392,8 @@ def output_file(text: str, flag: str = "--out", directory_store: bool = False) -
 def output_directory(text: str, flag: str = "--out") -> Path:
     """``--out DIR``: an existing writable directory, or one that can be made in an
     existing writable directory."""
+    if not text.strip():
+        raise UsageError(f"{flag} '' is empty; give a directory")
     out = Path(text)
     if out.exists():
         if not out.is_dir():

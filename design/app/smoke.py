@@ -4,89 +4,80 @@ goes through all of it.
 The test suite runs the README's commands this way, so that every documented command is
 executed as written without paying for full grids: at most ``CELLS`` grid cells per task
 coordinate and ``DESIGNS`` designs per varied parameter, one optimizer start, short
-trajectories, two Pareto levels, ``bench --quick`` and ``reproduce --reduced``. The run
-says so on standard error, naming each change: its numbers are not results.
+trajectories, two Pareto levels, ``bench`` on small grids and ``reproduce --reduced``.
+
+Each command first checks what the user gave, as it always does (a smoke run refuses
+exactly what a full run refuses), and only then caps it here, at the point of use. The run
+says so on standard error at its start, and names each cap: its numbers are not results.
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
+
+import numpy as np
+
+from pardesign.errors import UsageError
 
 SMOKE_ENV = "PARDESIGN_SMOKE"
 CELLS = 4  # [-] task grid cells per coordinate, at most (even: a symmetric box's centre, often an isotropic pose where inv_kappa has a kink, stays off the grid)
 DESIGNS = 3  # [-] designs per varied parameter of a design grid, at most
+STARTS = 1  # [-] optimizer starts, at most
 TRAJECTORY_SAMPLES = 31  # [-] samples of a built-in trajectory, at most
 PARETO_LEVELS = 2  # [-] levels of a Pareto front, at most
 
 
 def active() -> bool:
-    """True when ``PARDESIGN_SMOKE=1``."""
-    return os.environ.get(SMOKE_ENV, "") == "1"
+    """True when ``PARDESIGN_SMOKE=1``; any other value but unset or 0 is refused (a typo
+    would silently run the full work)."""
+    value = os.environ.get(SMOKE_ENV, "")
+    if value not in ("", "0", "1"):
+        raise UsageError(f"{SMOKE_ENV}={value!r}: set it to 1 for a smoke run, or unset it (or 0)")
+    return value == "1"
 
 
-def _at_most(text: str, cap: int) -> str:
-    """``N[,N...]`` with each integer at most ``cap``; text that is not such a list is left
-    for the command to refuse with its own message."""
-    try:
-        return ",".join(str(min(int(t), cap)) for t in text.split(","))
-    except ValueError:
-        return text
-
-
-def _vary_at_most(item: str, cap: int) -> str:
-    """``NAME=LO:HI:N`` with N at most ``cap`` (``NAME=LO:HI``, a bound pair, unchanged)."""
-    head, sep, n = item.rpartition(":")
-    if not sep or head.count(":") != 1:
-        return item
-    return f"{head}:{_at_most(n, cap)}"
-
-
-def shrink(args: argparse.Namespace) -> list[str]:
-    """Shrink the work of the parsed command ``args`` in place; the changes made, as
-    ``--option VALUE`` items (none when ``PARDESIGN_SMOKE`` is not 1)."""
-    if not active():
-        return []
-    changes: list[str] = []
-
-    def change(option: str, old: object, new: object, shown: str | None = None) -> None:
-        if new != old:
-            setattr(args, option.lstrip("-").replace("-", "_"), new)
-            changes.append(shown or f"{option} {new}")
-
-    if hasattr(args, "counts"):
-        old = args.counts
-        if isinstance(old, int):
-            change("--counts", old, min(old, CELLS))
-        elif old is None:
-            change("--counts", old, CELLS if args.command in ("optimize", "sweep") else str(CELLS))
-        else:
-            change("--counts", old, _at_most(old, CELLS))
-    if getattr(args, "vary", None) and args.command in ("map", "sweep"):
-        shorter = [_vary_at_most(v, DESIGNS) for v in args.vary]
-        change("--vary", args.vary, shorter, ", ".join(f"--vary {v}" for v, old in zip(shorter, args.vary) if v != old))
-    if hasattr(args, "starts"):
-        change("--starts", args.starts, min(args.starts, 1))
-    if hasattr(args, "grid_points"):
-        change("--grid-points", args.grid_points, min(args.grid_points, DESIGNS))
-    if hasattr(args, "trajectory_samples"):
-        change("--trajectory-samples", args.trajectory_samples, min(args.trajectory_samples, TRAJECTORY_SAMPLES))
-    if getattr(args, "command", None) == "dynamics" and not str(args.trajectory).endswith(".csv"):
-        change("--samples", args.samples, TRAJECTORY_SAMPLES if args.samples is None else min(args.samples, TRAJECTORY_SAMPLES))
-    if getattr(args, "pareto", None):
-        index, sep, n = args.pareto.partition(":")
-        change("--pareto", args.pareto, f"{index}:{_at_most(n, PARETO_LEVELS)}" if sep else args.pareto)
-    if hasattr(args, "quick"):
-        change("--quick", args.quick, True, "--quick")
-        changes.append("grids of about 100 poses, one repeat")
-    if hasattr(args, "reduced"):
-        change("--reduced", args.reduced, True, "--reduced")
-    return changes
-
-
-def announce(changes: list[str]) -> None:
-    """One line on standard error: this is a smoke run, and what it changed."""
+def announce() -> None:
+    """One line on standard error at the start of a smoke run."""
     if active():
-        what = ", ".join(changes) if changes else "nothing to shrink"
-        print(f"warning: {SMOKE_ENV}=1: a smoke run ({what}); its numbers are not results", file=sys.stderr, flush=True)
+        print(f"warning: {SMOKE_ENV}=1: a smoke run (small grids, one start, short trajectories); its numbers are not results",
+              file=sys.stderr, flush=True)
+
+
+def _said(option: str, old: object, new: object) -> None:
+    print(f"warning: {SMOKE_ENV}=1: {option} {old} -> {new}", file=sys.stderr, flush=True)
+
+
+def cap(option: str, value: int, limit: int) -> int:
+    """``value`` (already checked by the command), at most ``limit`` in a smoke run."""
+    if not active() or value <= limit:
+        return value
+    _said(option, value, limit)
+    return limit
+
+
+def cap_counts(counts: int | list[int]) -> int | list[int]:
+    """Task grid cells (one count or one per coordinate), at most ``CELLS`` each."""
+    if not active():
+        return counts
+    new = min(counts, CELLS) if isinstance(counts, int) else [min(int(c), CELLS) for c in counts]
+    if new != counts:
+        _said("--counts", counts if isinstance(counts, int) else ",".join(map(str, counts)),
+              new if isinstance(new, int) else ",".join(map(str, new)))
+    return new
+
+
+def cap_axes(vary: list[tuple[str, np.ndarray]]) -> list[tuple[str, np.ndarray]]:
+    """Design grid axes (name, values), each at most ``DESIGNS`` values over the same span
+    (an integer parameter's values are picked among its own)."""
+    if not active():
+        return vary
+    out = []
+    for name, values in vary:
+        values = np.asarray(values)
+        if values.size > DESIGNS:
+            picked = values[np.unique(np.linspace(0, values.size - 1, DESIGNS).round().astype(int))]
+            _said("--vary", f"{name} ({values.size} values)", f"{picked.size} values")
+            values = picked
+        out.append((name, values))
+    return out

@@ -61,12 +61,16 @@ def _coords(a: np.ndarray) -> list[list[float | None]]:
 
 
 def _shown(value: float, unit: str) -> str:
-    return f"{math.degrees(value):.3g} deg" if unit == "rad" else f"{value:.3g} {unit}"
+    shown = math.degrees(value) if unit == "rad" else value
+    return f"{shown + 0.0:.3g} {'deg' if unit == 'rad' else unit}".replace("-0 ", "0 ")  # no "-0 deg"
 
 
 def _steps(lower: float, upper: float, base: float, count: int) -> list[float]:
-    """``count`` values over [lower, upper] with the base value among them."""
-    return sorted(set(np.linspace(lower, upper, count).tolist()) | {float(base)})
+    """``count`` values over [lower, upper], the base value among them: it replaces the
+    grid value within a hundredth of a step of it, or is added between two."""
+    grid = np.linspace(lower, upper, count)
+    near = np.abs(grid - base) <= 0.01 * (upper - lower) / max(count - 1, 1)
+    return sorted([float(v) for v in grid[~near]] + [float(base)])
 
 
 def _same(a: Scene, b: Scene) -> bool:
@@ -94,12 +98,16 @@ def drawing_figure(decl: MechanismDeclaration, design: dict[str, float], pose: n
 
     def closed(mech: Mechanism, x: np.ndarray) -> tuple[Scene | None, str]:
         try:
-            return scene(mech, closure.inverse_kinematics(mech, x).q), ""
+            # steps far from home (a redundant SPM, a bound of a length) meet singular
+            # Jacobians on the way; each step is kept only if the closure converged
+            with np.errstate(all="ignore"):
+                return scene(mech, closure.inverse_kinematics(mech, x).q), ""
         except MechanismError as exc:
             return None, str(exc)
 
     sliders: list[tuple[str, int, list[_Step]]] = []  # (quantity, base step, steps)
     unmoved: list[str] = []
+    structural = [prm.name for prm in decl.parameters if prm.integer]
     for prm in decl.parameters:
         if prm.integer:
             continue  # a structural choice (number of legs): another mechanism, not a slider
@@ -185,6 +193,8 @@ def drawing_figure(decl: MechanismDeclaration, design: dict[str, float], pose: n
     note = f"{decl.name} at {pose_text}"
     if unmoved:
         note += f"<br><sup>no slider for {', '.join(unmoved)}: they do not move the drawing</sup>"
+    if structural:
+        note += f"<br><sup>no slider for {', '.join(structural)}: structural (another mechanism; show it with --set)</sup>"
     fig.update_layout(title={"text": note}, height=height, width=900, sliders=layout_sliders, template="plotly_white",
                       legend={"x": 1.0, "xanchor": "right", "y": 1.0}, margin={"t": 90})
     if planar:

@@ -89,8 +89,12 @@ def hover_texts(ds: xr.Dataset) -> np.ndarray:
         columns.append((n, lambda idx, arr=arr, unit=unit: _number(float(arr[idx]), unit)))
     if "coverage" in ds and set(ds["coverage"].dims) == set(dims):
         cov = np.asarray(ds["coverage"].transpose(*dims).values, dtype=float)
-        columns.append(("coverage", lambda idx: f"{100 * cov[idx]:.1f} % of the workspace" if math.isfinite(cov[idx]) else "none"))
-    for var, labels in (("design_status", None), ("reason", dict(enumerate(REASONS))), ("excluded", None)):
+        if "workspace" in str(ds["coverage"].attrs.get("long_name", "")):
+            columns.append(("coverage", lambda idx: f"{100 * cov[idx]:.1f} % of the workspace" if math.isfinite(cov[idx]) else "none"))
+        else:  # an optimizer's map of a trajectory objective: 1 where every constraint holds
+            columns.append(("every constraint holds", lambda idx: "none" if not math.isfinite(cov[idx]) else ("yes" if cov[idx] > 0.5 else "no")))
+    reasons = dict(enumerate(REASONS))
+    for var, labels in (("design_status", None), ("reason", reasons), ("reason_numeric", reasons), ("excluded", None)):
         if var in ds and set(ds[var].dims) == set(dims):
             codes = np.asarray(ds[var].transpose(*dims).values)
             table = labels or (_exclusion_labels(ds[var]) if var == "excluded" else _flag_labels(ds[var]))
@@ -113,9 +117,10 @@ def _held(ds: xr.Dataset, name: str, min_coverage: float) -> dict[str, int]:
 
 
 def map_figure(ds: xr.Dataset, title: str, min_coverage: float = 1.0, mark: dict[str, float] | None = None,
-               cut_text: str = "") -> Any:
+               cut_text: str = "", mark_text: str = "", mark_value: float | None = None) -> Any:
     """The plotly figure of a map (see the module docstring); ``mark`` (coordinate ->
-    value, SI) is drawn as a cross, e.g. an optimizer's optimum."""
+    value, SI) is drawn as a cross, e.g. an optimizer's optimum, with ``mark_text`` as its
+    hover and ``mark_value`` as its height on a map of one coordinate."""
     import plotly.graph_objects as go
     from plotly.subplots import make_subplots
 
@@ -140,6 +145,10 @@ def map_figure(ds: xr.Dataset, title: str, min_coverage: float = 1.0, mark: dict
         best = best_point(ds[[names[0]] + (["coverage"] if "coverage" in ds else [])], names[0], min_coverage)
         start = int(np.argmin(np.abs(ds[third].values - best[third]))) if best is not None else ds.sizes[third] // 2
 
+    # one colour scale per index over the whole map: a slider's slices compare
+    scales = {n: (float(np.nanmin(v)), float(np.nanmax(v))) if np.isfinite(v := np.asarray(ds[n].values, dtype=float)).any() else (None, None)
+              for n in names}
+
     def panel(n: str, k: int | None) -> Any:
         z = np.asarray(ds[n].transpose(*dims).values, dtype=float)
         t = texts
@@ -149,7 +158,7 @@ def map_figure(ds: xr.Dataset, title: str, min_coverage: float = 1.0, mark: dict
             return go.Scatter(x=x, y=z, text=t, mode="lines+markers", hovertemplate="%{text}<extra></extra>", showlegend=False)
         # plotly's heatmap rows are y: the transposed grid (first dimension horizontal)
         return go.Heatmap(x=x, y=y, z=z.T, text=t.T, hovertemplate="%{text}<extra></extra>", hoverongaps=True,
-                          colorscale="Viridis", reversescale=ds[n].attrs.get("better") == "lower",
+                          zmin=scales[n][0], zmax=scales[n][1], colorscale="Viridis", reversescale=ds[n].attrs.get("better") == "lower",
                           colorbar={"len": 0.9 / rows, "y": 1 - (names.index(n) // cols + 0.5) / rows, "x": 0.45 + 0.55 * (names.index(n) % cols)
                                     if cols > 1 else 1.02, "thickness": 12})
 
@@ -164,15 +173,22 @@ def map_figure(ds: xr.Dataset, title: str, min_coverage: float = 1.0, mark: dict
         out = []
         for label, symbol, colour in marks:
             at: dict[str, float] = (bests[n] if label == "best" else mark) or {}
-            here = bool(at) and y is not None and all(d in at for d in dims[:2]) and (
+            here = bool(at) and all(d in at for d in dims[: 1 if y is None else 2]) and (
                 k is None or third not in at or int(np.argmin(np.abs(ds[third].values - at[third]))) == k)
-            cell_index = tuple(int(np.argmin(np.abs(ds[d].values - at[d]))) if d in at else 0 for d in dims)
-            cell = str(texts[cell_index]) if here else ""
+            if label == "best":  # the best is a cell of the map: its hover is the cell's
+                cell_index = tuple(int(np.argmin(np.abs(ds[d].values - at[d]))) if d in at else 0 for d in dims)
+                text, height = (str(texts[cell_index]), at.get(n)) if here else ("", None)
+            else:  # the optimum lies between cells: its own design and value
+                text, height = mark_text, mark_value
+            if y is None:  # a map of one coordinate: the marker at its value
+                here = here and height is not None and math.isfinite(height)
+                px, py = ([conv(at, dims[0], xunit)], [height]) if here else ([], [])
+            else:
+                px, py = ([conv(at, dims[0], xunit)], [conv(at, dims[1], yunit)]) if here else ([], [])
             heading = label + (f" of {n}" if label == "best" else "")
-            out.append(go.Scatter(x=[conv(at, dims[0], xunit)] if here else [], y=[conv(at, dims[1], yunit)] if here else [],
-                                  mode="markers", name=label, showlegend=n == names[0], legendgroup=label,
+            out.append(go.Scatter(x=px, y=py, mode="markers", name=label, showlegend=n == names[0], legendgroup=label,
                                   marker={"symbol": symbol, "size": 14, "color": colour, "line": {"width": 1.5, "color": "black"}},
-                                  hovertemplate=f"<b>{heading}</b><br>{cell}<extra></extra>"))
+                                  hovertemplate=f"<b>{heading}</b><br>{text}<extra></extra>"))
         return out
 
     k0 = start if third else None
@@ -204,9 +220,16 @@ def map_figure(ds: xr.Dataset, title: str, min_coverage: float = 1.0, mark: dict
 
 
 def write_html(fig: Any, path: str | os.PathLike) -> Path:
-    """``fig`` as one self-contained page (plotly.js inside), written atomically."""
+    """``fig`` as one self-contained page (plotly.js inside, the figure's title as the
+    page's), written atomically."""
+    import html
+    import re
+
     path = Path(path)
-    with atomic_output(path) as tmp:
-        fig.write_html(str(tmp), include_plotlyjs=True, full_html=True, div_id="pardesign-map", auto_play=False,
+    page = fig.to_html(include_plotlyjs=True, full_html=True, div_id="pardesign-map", auto_play=False,
                        config={"displaylogo": False, "responsive": True})
+    heading = re.sub(r"<[^>]+>", " ", str(fig.layout.title.text or "pardesign")).split("  ")[0].strip()
+    page = page.replace("<head>", f"<head><title>{html.escape(heading)}</title>", 1)
+    with atomic_output(path) as tmp:
+        Path(tmp).write_text(page, encoding="utf-8")
     return path

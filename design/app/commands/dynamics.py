@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from pardesign.app import smoke
 from pardesign.app.common import add_mechanism_arguments, declaration, output_directory, parse_sets, trajectory_help
 from pardesign.errors import UsageError
 from pardesign.model.mechanism import Mechanism
@@ -31,6 +32,8 @@ def run_dynamics(args: argparse.Namespace) -> dict[str, Any]:
     samples = 301 if args.samples is None else args.samples
     if not 4 <= samples <= trajectories.MAX_SAMPLES:  # before any work: a run's length is bounded
         raise UsageError(f"--samples {samples} must be in 4..{trajectories.MAX_SAMPLES}")
+    if not args.trajectory.endswith(".csv"):  # a file's samples are the user's data, never thinned
+        samples = smoke.cap("--samples", samples, smoke.TRAJECTORY_SAMPLES)
     decl = declaration(args)
     mech = Mechanism(decl, parse_sets(args.set))
     if args.trajectory.endswith(".csv"):

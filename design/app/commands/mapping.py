@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from pardesign.app import smoke
 from pardesign.app.common import (add_mechanism_argument, check_vary_against_set, check_work, declaration, default_counts, index_help, output_file, parse_counts,
                                   parse_sets, share, task_bounds)
 from pardesign.errors import UsageError
@@ -116,31 +117,38 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
         check_vary_against_set([n for n, _ in vary], sets)
         counts = parse_counts(args.counts, default_counts(decl, 20))
         check_work(decl, counts, math.prod(len(v) for _, v in vary))
+        vary, counts = smoke.cap_axes(vary), smoke.cap_counts(counts)  # after the checks: a smoke run refuses what a full one does
         ds = design_map(decl, vary, args.index, sets, bounds, counts, settings, progress=progress_bar, path=args.path)
     else:
         counts = parse_counts(args.counts, default_counts(decl, 40))
         check_work(decl, counts)
+        counts = smoke.cap_counts(counts)
         ds = workspace_map(decl, args.index, sets, bounds, counts, settings, numeric=args.numeric, path=args.path, mode=args.mode)
     # the figure first, under a temporary name: renamed over the old one only once the
     # store is written, so a failure of either leaves the earlier pair as it was
     from pardesign.io.atomic import temporary_sibling
 
     staged = temporary_sibling(png)
+    staged_html = temporary_sibling(Path(args.html)) if args.html is not None else None
     try:
         # with --numeric the Pinocchio path's measures are drawn beside the indices (masked by its own reasons)
         shown = ds.assign_attrs(indices=ds.attrs["indices"] + ", " + ", ".join(NUMERIC_PANELS)) if args.numeric else ds
         plot_map(shown, staged, min_coverage=min_coverage, cuts=cuts)
+        if staged_html is not None:
+            from pardesign.viz.html_maps import map_figure, write_html
+            from pardesign.viz.plots import cut_map
+
+            view, cut_text = cut_map(shown, cuts) if cuts else (shown, "")
+            title = f"{decl.name}: {ds.attrs['kind']}" + (" (workspace means)" if vary else "")
+            write_html(map_figure(view, title, min_coverage, cut_text=cut_text), staged_html)
         write_store(ds, out)
         staged.replace(png)
+        if staged_html is not None:
+            staged_html.replace(args.html)
     finally:
         staged.unlink(missing_ok=True)
-    if args.html is not None:
-        from pardesign.viz.html_maps import map_figure, write_html
-        from pardesign.viz.plots import cut_map
-
-        view, cut_text = cut_map(shown, cuts) if cuts else (shown, "")
-        title = f"{decl.name}: {ds.attrs['kind']}" + (" (workspace means)" if vary else "")
-        write_html(map_figure(view, title, min_coverage, cut_text=cut_text), args.html)
+        if staged_html is not None:
+            staged_html.unlink(missing_ok=True)
     names = [n.strip() for n in ds.attrs["indices"].split(",")]
     summary: dict[str, Any] = {"store": str(out), "figure": str(png), "html": args.html, "kind": ds.attrs["kind"], "min_coverage": min_coverage,
                                "best": {n: best_point(ds, n, min_coverage) for n in names},

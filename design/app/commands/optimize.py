@@ -6,6 +6,7 @@ import argparse
 import sys
 from typing import Any, Sequence
 
+from pardesign.app import smoke
 from pardesign.app.common import (COUNTS_HELP, add_mechanism_argument, check_vary_against_set, check_work, default_counts, index_help, non_negative_int, run_declaration,
                                   output_directory, parse_sets)
 from pardesign.errors import UsageError
@@ -87,10 +88,6 @@ def _constraints(decl: Any, texts: list[str], samples: int) -> tuple[list[Any], 
     from pardesign.synthesis import optimization as opt
     from pardesign.synthesis.trajectory_constraints import TrajectoryConstraint, TrajectorySpec
 
-    from pardesign.analysis.trajectories import MAX_SAMPLES
-
-    if not 4 <= samples <= MAX_SAMPLES:
-        raise UsageError(f"--trajectory-samples {samples} must be in 4..{MAX_SAMPLES}")
     poses, motions = [], []
     for text in texts:
         spec = TrajectorySpec.parse(text)
@@ -99,6 +96,13 @@ def _constraints(decl: Any, texts: list[str], samples: int) -> tuple[list[Any], 
             continue
         motions.append(TrajectoryConstraint(spec, _motion(decl, spec.trajectory, samples)))
     return poses, motions
+
+
+def _check_samples(samples: int) -> None:
+    from pardesign.analysis.trajectories import MAX_SAMPLES
+
+    if not 4 <= samples <= MAX_SAMPLES:
+        raise UsageError(f"--trajectory-samples {samples} must be in 4..{MAX_SAMPLES}")
 
 
 def _progress_line(line: str) -> None:
@@ -134,6 +138,7 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
             raise UsageError(f"--pareto {args.pareto!r} must be INDEX:N with N an integer in 2..50") from None
         if not 2 <= levels_n <= 50:
             raise UsageError(f"--pareto {args.pareto!r}: N = {levels_n} must be in 2..50")
+        levels_n = smoke.cap("--pareto levels", levels_n, smoke.PARETO_LEVELS)
         pareto = (resolve_index(second), levels_n)
         index_objective = "[" not in args.objective  # a trajectory objective is never an index
         if index_objective and pareto[0] == resolve_index(args.objective):
@@ -142,8 +147,17 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     sets = parse_sets(args.set)
     check_vary_against_set([n for n, _, _ in vary], sets)
     check_work(decl, args.counts, args.grid_points ** len(vary) if args.method == "grid" else args.starts)
-    pose_constraints, motion_constraints = _constraints(decl, args.constraint or [], args.trajectory_samples)
-    goal = _objective(decl, args.objective, args.trajectory_samples)
+    samples = args.trajectory_samples
+    _check_samples(samples)
+    # after the checks: a smoke run refuses what a full one does
+    args.counts = smoke.cap_counts(args.counts)
+    if args.method == "multistart":
+        args.starts = smoke.cap("--starts", args.starts, smoke.STARTS)
+    if args.method == "grid":
+        args.grid_points = smoke.cap("--grid-points", args.grid_points, smoke.DESIGNS)
+    samples = smoke.cap("--trajectory-samples", samples, smoke.TRAJECTORY_SAMPLES)
+    pose_constraints, motion_constraints = _constraints(decl, args.constraint or [], samples)
+    goal = _objective(decl, args.objective, samples)
     problem = opt.Problem(decl, args.objective, vary, pose_constraints, sets, args.counts, stroke_margin=args.stroke_margin,
                           path=args.path, trajectories=motion_constraints, trajectory_objective=goal)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
@@ -166,17 +180,25 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
         doc["pareto"] = front[1]
     report("mapping the objective around the optimum for optimum.png")
     objective_map = opt.optimum_map(problem, result)
+    page = None
+    if args.html:
+        from pardesign.viz.html_maps import map_figure, write_html
+
+        design = ", ".join(f"{n}={result.design[n]:.6g}" for n, _, _ in problem.vary)
+        others = [f"{n}={result.design[n]:.6g}" for n, _, _ in problem.vary[2:]]
+        status = "" if result.feasible else "INFEASIBLE (no design meets every constraint); "
+        page = map_figure(objective_map, f"{decl.name}: {doc['objective']}", mark=dict(result.design),
+                          cut_text=status + "around the optimum" + (f", {', '.join(others)} held there" if others else "")
+                          + "; blank: excluded (hover says why)",
+                          mark_text=f"{design}<br>{problem.objective_label} = {result.objective:.6g} ({result.status})",
+                          mark_value=float(result.objective))
     # every result computed first, then written: a run stopped while computing leaves the earlier files as they were
     out.mkdir(parents=True, exist_ok=True)
     if front is not None:
         plot_pareto(problem, front[0], front[1], out / "pareto.png")
     plot_optimum(problem, result, objective_map, out / "optimum.png")
-    if args.html:
-        from pardesign.viz.html_maps import map_figure, write_html
-
-        write_html(map_figure(objective_map, f"{decl.name}: {doc['objective']}", mark=dict(result.design),
-                              cut_text="around the optimum, the other variables at the optimum; blank: excluded (hover says why)"),
-                   out / "optimum.html")
+    if page is not None:
+        write_html(page, out / "optimum.html")
     write_json(doc, out / "optimum.json")
     return doc
 

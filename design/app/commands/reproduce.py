@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from pardesign.app import smoke
 from pardesign.app.common import output_directory
 from pardesign.errors import UsageError
 from pardesign.io.documents import dumps
@@ -27,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     out = output_directory(args.out)
     if args.compare is not None and not Path(args.compare).is_dir():
         raise UsageError(f"--compare {args.compare!r} is not a directory of an earlier reproduce run")
-    summary = reproduce.run(out, args.only, args.reduced)
+    summary = reproduce.run(out, args.only, args.reduced or smoke.active())
     print(dumps(summary), end="")
     if args.compare is None:
         return 0

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from pardesign.app import smoke
 from pardesign.app.common import (COUNTS_HELP, add_mechanism_argument, check_vary_against_set, check_work, default_counts, index_help,
                                   output_file, parse_sets, run_declaration)
 from pardesign.errors import UsageError
@@ -42,6 +43,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--counts must be in 2..500")
     check_vary_against_set([n for n, _ in vary], parse_sets(args.set))
     check_work(decl, args.counts, math.prod(len(v) for _, v in vary))
+    vary, args.counts = smoke.cap_axes(vary), smoke.cap_counts(args.counts)
     output_file(args.out, "--out", directory_store=True)
     summary = run_sweep(decl, vary, args.index, args.out, parse_sets(args.set), args.counts, args.chunk,
                         args.workers, args.scheduler, processes=not args.threads, progress=progress_bar, path=args.path)
