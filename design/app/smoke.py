@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import os
 import sys
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from pardesign.errors import UsageError
+
+if TYPE_CHECKING:  # the command line imports this module: --help and list never load numpy
+    import numpy as np
 
 SMOKE_ENV = "PARDESIGN_SMOKE"
 CELLS = 4  # [-] task grid cells per coordinate, at most (even: a symmetric box's centre, often an isotropic pose where inv_kappa has a kink, stays off the grid)
@@ -67,11 +69,13 @@ def cap_counts(counts: int | list[int]) -> int | list[int]:
     return new
 
 
-def cap_axes(vary: list[tuple[str, np.ndarray]]) -> list[tuple[str, np.ndarray]]:
+def cap_axes(vary: list[tuple[str, "np.ndarray"]]) -> list[tuple[str, "np.ndarray"]]:
     """Design grid axes (name, values), each at most ``DESIGNS`` values over the same span
     (an integer parameter's values are picked among its own)."""
     if not active():
         return vary
+    import numpy as np
+
     out = []
     for name, values in vary:
         values = np.asarray(values)
