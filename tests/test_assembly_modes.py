@@ -178,6 +178,17 @@ def test_the_other_assembly_mode_is_named_where_the_closure_crosses_the_type2_cu
     assert (reason[~cf["reach"]] == Reason.UNREACHABLE).all()
 
 
+@pytest.mark.parametrize("x", [(1e20, 2e20), (1e17, 2e17), (120.0, 121.0)])
+def test_a_box_beyond_the_longest_continuation_is_unreachable_on_both_paths(fivebar, x):
+    # the five-bar reaches 0.55 m from its base: nothing here closes. The generic grid
+    # once called a box at 1e20 m feasible (its step count overflowed to no step at all).
+    decl, design = fivebar
+    ds = workspace_map(decl, ["inv_kappa"], design, [x, (0.3, 0.4)], 3, numeric=True, path="generic")
+    assert (ds["reason"].values == Reason.UNREACHABLE).all()
+    assert (ds["reason_numeric"].values == Reason.UNREACHABLE).all()
+    assert np.isnan(ds["inv_kappa"].values).all()
+
+
 def test_generic_and_pinocchio_paths_agree_pose_for_pose_on_every_shipped_default_workspace(name):
     decl = pardesign.load(name)
     counts = (4 if reduced() else 7) if decl.task.dim <= 3 else (2 if reduced() else 3)  # six coordinates: 2^6 or 3^6 poses

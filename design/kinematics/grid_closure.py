@@ -30,7 +30,8 @@ from pardesign.codegen import BufferedCall, compiled, mapped_call
 from pardesign.kinematics.symbolic_closure import chord_closure_function
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.errors import ModeChangeError
-from pardesign.kinematics.closure import BRANCH_JUMP  # one definition with the Pinocchio path's continuation
+# one definition with the Pinocchio path's continuation: its jump test and its longest path
+from pardesign.kinematics.closure import BRANCH_JUMP, MAX_CONTINUATION_STEPS
 from pardesign.kinematics.modes import ModeReference, agrees, block_function, layout_key, reference_mode
 from pardesign.model.kernel import Reason
 
@@ -156,7 +157,10 @@ class GridClosure:
         branch or working mode), each halved up to ``HALVINGS`` times where it does not
         close (near a singularity the branch bends sharply)."""
         q, res = q_start, 0.0
-        n = max(1, int(np.ceil(np.abs(x - x_start).max() / CONTINUATION_STEP)))
+        steps = float(np.abs(x - x_start).max()) / CONTINUATION_STEP
+        if not steps <= MAX_CONTINUATION_STEPS:  # NaN included: as the Pinocchio path, unreachable
+            return q_start, np.inf
+        n = max(1, int(np.ceil(steps)))
         done, step = 0.0, 1.0 / n
         halvings = 0
         while done < 1.0:
@@ -177,9 +181,10 @@ class GridClosure:
         dropped where its path breaks or jumps), in place: the Pinocchio path's
         continuation from home, for the poses no closed neighbour reaches."""
         size = points.shape[1]
-        distance = np.abs(points - x_home[:, None]).max(axis=0)
-        n = np.where(todo, np.maximum(1, np.ceil(distance / CONTINUATION_STEP)), 0).astype(int)
-        alive = todo.copy()
+        steps = np.abs(points - x_home[:, None]).max(axis=0) / CONTINUATION_STEP
+        # a path longer than the Pinocchio path's longest is not tried (NaN included): unreachable
+        alive = todo & (steps <= MAX_CONTINUATION_STEPS)
+        n = np.where(alive, np.maximum(1, np.ceil(np.where(alive, steps, 0.0))), 0).astype(int)
         current = np.repeat(q_home[:, None], size, axis=1)
         for k in range(1, int(n.max(initial=0)) + 1):
             frac = np.minimum(k, np.maximum(n, 1)) / np.maximum(n, 1)
