@@ -292,6 +292,104 @@ def test_workspace_map_in_an_asked_mode_is_the_closed_form_of_that_mode(fivebar)
     assert np.allclose(ds["inv_kappa"].values.ravel()[found], cf["inv_kappa"][found], rtol=0, atol=1e-9)
 
 
+def test_design_map_in_an_asked_mode_is_the_closed_form_of_that_mode_at_every_design(fivebar):
+    # elbows in (both legs flipped against the declared home): each design's home in that
+    # mode is continued from the base design's, and every value is that mode's closed form
+    decl, design = fivebar
+    mech = pardesign.Mechanism(decl, design)
+    ref = modes.reference_mode(mech)
+    elbows_in = fivebar_closed_form(np.array([[0.0], [design["home_height"]]]), design["d"], design["l1"], design["l2"], (-1, -1))
+    signature = ref.structure.format(modes.signature(mech, ref.structure, configuration(mech, elbows_in, 0)))
+    box = BOXES["straight arms and type-II inside"]
+    n = 12 if reduced() else 20
+    values = np.linspace(0.2, 0.32, 4 if reduced() else 7)
+    ds = design_map(decl, [("l1", values)], ["inv_kappa"], design, box, n, mode=signature)
+    assert ds.attrs["assembly_mode"] == signature and ds.attrs["assembly_mode_from"] == "asked"
+    grid = pardesign.box_grid(decl, box, n, design)
+    evaluated = 0
+    for k, l1 in enumerate(values):
+        dk = dict(design, l1=float(l1))
+        home = fivebar_closed_form(np.array([[0.0], [dk["home_height"]]]), dk["d"], dk["l1"], dk["l2"], (-1, -1))
+        if not home["reach"][0] or home["type2_sign"][0] != elbows_in["type2_sign"][0]:
+            assert ds["design_status"].values[k] == 4
+            continue
+        cf = fivebar_closed_form(grid.points, dk["d"], dk["l1"], dk["l2"], (-1, -1))
+        ok = cf["reach"] & (cf["type2_sign"] == home["type2_sign"][0]) & (cf["inv_kappa"] >= SINGULAR_TOLERANCE)
+        assert ds["design_status"].values[k] == 0
+        assert abs(float(ds["inv_kappa"].values[k]) - np.sum(grid.weights[ok] * cf["inv_kappa"][ok]) / np.sum(grid.weights[ok])) < 1e-9
+        assert abs(float(ds["coverage"].values[k]) - np.sum(grid.weights[ok]) / grid.weights.sum()) < 1e-12
+        evaluated += 1
+    assert evaluated >= 3
+    home_mode = design_map(decl, [("l1", values)], ["inv_kappa"], design, box, n, path="generic")
+    assert not np.allclose(home_mode["inv_kappa"].values, ds["inv_kappa"].values, equal_nan=True)  # another mode indeed
+
+
+def elbows_in_signature(decl, design) -> str:
+    mech = pardesign.Mechanism(decl, design)
+    ref = modes.reference_mode(mech)
+    cf = fivebar_closed_form(np.array([[0.0], [design["home_height"]]]), design["d"], design["l1"], design["l2"], (-1, -1))
+    return ref.structure.format(modes.signature(mech, ref.structure, configuration(mech, cf, 0)))
+
+
+def test_a_sweep_in_an_asked_mode_is_that_modes_closed_form_and_resumes_only_in_it(fivebar, tmp_path):
+    import xarray as xr
+
+    from pardesign.errors import SweepError
+    from pardesign.synthesis.sweeps import run_sweep
+
+    decl, design = fivebar
+    signature = elbows_in_signature(decl, design)
+    values = np.array([0.22, 0.25, 0.28])
+    store = tmp_path / "s.zarr"
+    run_sweep(decl, [("l1", values)], ["inv_kappa"], store, counts=8, workers=1, processes=False, mode=signature)
+    ds = xr.open_zarr(store, consolidated=False)
+    assert ds.attrs["assembly_mode_asked"] == signature and ds.attrs["index_path"] == "generic"
+    grid = pardesign.box_grid(decl, None, 8, design)
+    for k, l1 in enumerate(values):
+        dk = dict(design, l1=float(l1))
+        cf = fivebar_closed_form(grid.points, dk["d"], dk["l1"], dk["l2"], (-1, -1))
+        home = fivebar_closed_form(np.array([[0.0], [dk["home_height"]]]), dk["d"], dk["l1"], dk["l2"], (-1, -1))
+        ok = cf["reach"] & (cf["type2_sign"] == home["type2_sign"][0]) & (cf["inv_kappa"] >= SINGULAR_TOLERANCE)
+        assert ok.any()
+        mean = np.sum(grid.weights[ok] * cf["inv_kappa"][ok]) / np.sum(grid.weights[ok])
+        assert abs(float(ds["inv_kappa"].values[k]) - mean) < 1e-9
+    with pytest.raises(SweepError, match="assembly_mode_asked"):  # the home mode's sweep does not resume this store
+        run_sweep(decl, [("l1", values)], ["inv_kappa"], store, counts=8, workers=1, processes=False, path="generic")
+
+
+def elbows_in_mean(design: dict, l1: float, grid) -> float:
+    """The workspace mean of inv_kappa in the elbows-in mode, closed form."""
+    dk = dict(design, l1=float(l1))
+    home = fivebar_closed_form(np.array([[0.0], [dk["home_height"]]]), dk["d"], dk["l1"], dk["l2"], (-1, -1))
+    cf = fivebar_closed_form(grid.points, dk["d"], dk["l1"], dk["l2"], (-1, -1))
+    ok = cf["reach"] & (cf["type2_sign"] == home["type2_sign"][0]) & (cf["inv_kappa"] >= SINGULAR_TOLERANCE)
+    return float(np.sum(grid.weights[ok] * cf["inv_kappa"][ok]) / np.sum(grid.weights[ok]))
+
+
+def test_optimize_in_an_asked_mode_finds_that_modes_closed_form_optimum(fivebar, tmp_path):
+    import json
+
+    from scipy.optimize import minimize_scalar
+
+    decl, design = fivebar
+    signature = elbows_in_signature(decl, design)
+    run = run_main("optimize", "fivebar", "--objective", "inv_kappa", "--vary", "l1=0.30:0.40", "--mode", signature,
+                   "--counts", "8", "--starts", "1", "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    result = json.loads((tmp_path / "o" / "optimum.json").read_text())["result"]
+    grid = pardesign.box_grid(decl, None, 8, design)
+    best = minimize_scalar(lambda l1: -elbows_in_mean(design, l1, grid), bounds=(0.30, 0.40), method="bounded",
+                           options={"xatol": 1e-9})
+    assert 0.31 < best.x < 0.39  # inside the box: the home mode's mean falls over it, this one has a maximum
+    assert abs(result["design"]["l1"] - best.x) < 1e-4
+    assert abs(result["objective"] - (-best.fun)) < 1e-7
+    assert result["feasible"] and result["numeric_check"]["assembly_mode"] == signature
+    assert result["numeric_check"]["path_disagreements"] == 0
+    refused = run_main("optimize", "fivebar", "--objective", "inv_kappa", "--vary", "l1=0.30:0.40", "--mode", signature,
+                       "--path", "closed-form", "--out", str(tmp_path / "p"), cwd=tmp_path)
+    assert refused.returncode == 2 and "takes the generic path" in refused.stderr and "Traceback" not in refused.stderr
+
+
 def test_a_mode_the_design_does_not_have_is_refused_with_the_modes_found(tmp_path):
     run = run_main("map", "fivebar", "--index", "inv_kappa", "--counts", "4", "--mode", "++/+", "--out", str(tmp_path / "m.nc"),
                    cwd=tmp_path)

@@ -26,6 +26,7 @@ import numpy as np
 
 from pardesign.codegen import mapped_call
 from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
+from pardesign.kinematics.mode_homes import ModeHomes
 from pardesign.kinematics.modes import ModeReference, agrees, block_expressions, layout_key, reference_mode
 from pardesign.analysis.indices import ClosedFormModes, IndexModel, IndexSettings, index_model, resolve_indices
 from pardesign.analysis.workspace import TaskGrid, box_grid
@@ -61,7 +62,8 @@ class GlobalIndex:
     ``last_reason``)."""
 
     def __init__(self, model: IndexModel, grid: TaskGrid, names: Sequence[str], gradient: bool = True, native: bool = True,
-                 reference_design: Mapping[str, float] | None = None, reference: ModeReference | None = None):
+                 reference_design: Mapping[str, float] | None = None, reference: ModeReference | None = None,
+                 homes: ModeHomes | None = None):
         if not isinstance(model, IndexModel):
             raise IndexSetupError(f"GlobalIndex takes an index model (pardesign.index_model(declaration, design)), not "
                                   f"{type(model).__name__}")
@@ -94,7 +96,10 @@ class GlobalIndex:
             # design's home; by default of the first design evaluated); the signs of the
             # poses warm-started from the last design come from this function, where the
             # Jacobians are computed anyway (GridClosure.solve's check_warm)
-            if reference is not None:
+            if homes is not None:  # an asked mode: its home at each design by continuation (ModeHomes)
+                self.closure.homes = homes
+                self.closure.reference = homes.reference
+            elif reference is not None:
                 self.closure.reference = reference
             elif reference_design is not None:
                 self.closure.set_reference(model.declaration, reference_design)
@@ -112,6 +117,9 @@ class GlobalIndex:
                                                  summed, native)
         self._n_summed = len(summed)
         # the closed form's poses beyond a type-II singularity (another assembly mode) carry no weight
+        if homes is not None and not generic:
+            raise IndexSetupError(f"the closed form of {model.declaration.name} follows its home's branch; mode {homes.text} "
+                                  "takes the generic path")
         self.closed_form_modes = ClosedFormModes(model, grid.size, native) if not generic else None
         self._points = grid.points
         self._weights = grid.weights.reshape(1, -1)

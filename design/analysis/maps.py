@@ -40,6 +40,7 @@ from pardesign.analysis.indices import (
 from pardesign.analysis.paths import choose_path, path_for_indices, sample_poses
 from pardesign.errors import IndexSetupError
 from pardesign.kinematics import modes
+from pardesign.kinematics.mode_homes import ModeHomes
 from pardesign.kinematics.grid_closure import GridClosure
 from pardesign.model.mechanism import Mechanism
 from pardesign.analysis.workspace import TaskGrid, box_grid, numeric_feasibility
@@ -103,12 +104,16 @@ def parse_vary(text: str, declaration: MechanismDeclaration) -> tuple[str, np.nd
 def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: Sequence[str],
                base: Mapping[str, Any] | None = None, bounds: Sequence[tuple[float, float]] | None = None,
                counts: int | Sequence[int] = 20, settings: IndexSettings | None = None, progress: ProgressFactory | None = None,
-               path: str | None = None) -> xr.Dataset:
+               path: str | None = None, mode: str | None = None) -> xr.Dataset:
     """Global indices over the grid of design values ``vary`` (the other parameters at
     ``base``). ``path``: None takes the closed form at every design where it agrees with
     the closure from home (checked at each design's home pose, and at sample poses of the
     base design), the generic path elsewhere; ``"closed-form"`` or ``"generic"`` forces
-    one (a forced closed form that disagrees leaves the design NaN, status 3)."""
+    one (a forced closed form that disagrees leaves the design NaN, status 3).
+
+    Every design is kept in the base design's home mode, or in ``mode`` (a signature; the
+    generic path): each design's home in that mode is continued from the nearest design
+    solved (``ModeHomes``); a design it does not continue to is status 4."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = resolve_indices(indices)
     path = path_for_indices(path, names)
@@ -122,8 +127,15 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
     notes: list[str] = []
     evaluators: dict[tuple, GlobalIndex] = {}
     samples = sample_poses(grid.points)
-    # every design is kept in the base design's assembly and working mode
-    reference = modes.reference_mode(Mechanism(declaration, base_design))
+    # every design is kept in the base design's assembly and working mode (or the asked one)
+    homes = None
+    if mode is not None:
+        if path == "closed-form":
+            raise IndexSetupError(f"the closed form of {declaration.name} follows its home's branch; a design map in mode "
+                                  f"{mode} takes the generic path")
+        homes = ModeHomes(declaration, base_design, mode)
+        path = "generic"
+    reference = homes.reference if homes is not None else modes.reference_mode(Mechanism(declaration, base_design))
     mode_changes = 0
     if path != "generic" and "closed-form" in available_paths(declaration):
         base_path, note = choose_path(declaration, path, base_design, samples)  # the sample poses, once
@@ -147,7 +159,13 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         if note and len(notes) < 10:
             notes.append(note)
         try:
-            home_agrees = bool(modes.agrees(modes.home_signs(declaration, design, reference.structure), reference.signs)[0])
+            if homes is not None:
+                homes.at(design)  # the asked mode continued to this design (ModeChangeError if it does not)
+                home_agrees = True
+            else:
+                home_agrees = bool(modes.agrees(modes.home_signs(declaration, design, reference.structure), reference.signs)[0])
+        except ModeChangeError:
+            home_agrees = False
         except (InfeasibleDesignError, ClosureError):
             home_agrees = True  # cannot be assembled: the evaluation says so
         if not home_agrees:
@@ -158,7 +176,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         model = index_model(declaration, design, settings, chosen)
         key = (tuple(sorted(model.structural_of().items())), chosen)
         if key not in evaluators:
-            evaluators[key] = GlobalIndex(model, grid, names, gradient=False, reference=reference)
+            evaluators[key] = GlobalIndex(model, grid, names, gradient=False, reference=reference, homes=homes)
         used[idx] = PATHS.index(chosen)
         try:
             res = evaluators[key].evaluate(design)
@@ -196,6 +214,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         "indices": ", ".join(names),
         "path_notes": "; ".join(dict.fromkeys(notes)) or "none",
         "assembly_mode": reference.text, "assembly_mode_signs": "; ".join(reference.structure.describe()),
+        "assembly_mode_from": "asked" if homes is not None else "home",
         "designs_in_another_mode": mode_changes,
     })
     return ds
@@ -277,7 +296,8 @@ def workspace_map(declaration: MechanismDeclaration, indices: Sequence[str], des
     ds.attrs.update(_grid_attrs(grid, settings))
     ds.attrs.update({"kind": "workspace map", "mechanism": declaration.name, "source": declaration.source,
                      "design": str(design), "indices": ", ".join(names), "index_path": chosen, "path_notes": note or "none",
-                     "assembly_mode": reference.text, "assembly_mode_signs": "; ".join(reference.structure.describe())})
+                     "assembly_mode": reference.text, "assembly_mode_signs": "; ".join(reference.structure.describe()),
+                     "assembly_mode_from": "asked" if mode is not None else "home"})
     return ds
 
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass
 from collections import deque
-from typing import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -34,6 +34,9 @@ from pardesign.errors import ModeChangeError
 from pardesign.kinematics.closure import BRANCH_JUMP, MAX_CONTINUATION_STEPS
 from pardesign.kinematics.modes import ModeReference, agrees, block_function, layout_key, reference_mode
 from pardesign.model.kernel import Reason
+
+if TYPE_CHECKING:
+    from pardesign.kinematics.mode_homes import ModeHomes
 
 TOL = 1e-10
 """A pose is closed when the max-norm of its residual is below this [m or rad]."""
@@ -69,6 +72,7 @@ class GridClosure:
         self.mapped, self.native = mapped_call(single, f"grid_closure_{twin.declaration.name}_{size}", size, [2], native=native)
         self._native_wanted = native
         self._reference: ModeReference | None = None
+        self.homes: "ModeHomes | None" = None  # an asked mode's homes (set_reference with a mode)
         self._layout: tuple | None = None
         self._local = threading.local()
 
@@ -89,11 +93,18 @@ class GridClosure:
                                           native=self._native_wanted)
         self._layout = layout_key(reference.structure)
 
-    def set_reference(self, declaration, design: Mapping[str, float]) -> ModeReference:
+    def set_reference(self, declaration, design: Mapping[str, float], mode: str | None = None) -> ModeReference:
         """Keep the mode of ``design``'s home assembly (the base of a map, sweep or
-        optimization; by default the first design solved)."""
+        optimization; by default the first design solved), or the asked ``mode`` (a
+        signature), whose home at every design is continued from ``design``'s
+        (``ModeHomes``)."""
+        from pardesign.kinematics.mode_homes import ModeHomes
         from pardesign.model.mechanism import Mechanism
 
+        if mode is not None:
+            self.homes = ModeHomes(declaration, design, mode)
+            self.reference = self.homes.reference
+            return self.reference
         mech = Mechanism(declaration, declaration.resolve_design(design))
         self.reference = reference_mode(mech, home_assembly(declaration, mech.design))
         return self.reference
@@ -346,7 +357,12 @@ class GridClosure:
         if self.reference is None:
             self.set_reference(declaration, design)
         x_home = np.asarray(declaration.home_pose(design), dtype=float)
-        home = (lambda: np.asarray(home_q, dtype=float)) if home_q is not None else (lambda: home_assembly(declaration, design))
+        if home_q is not None:
+            home = lambda: np.asarray(home_q, dtype=float)  # noqa: E731
+        elif self.homes is not None:  # an asked mode: its home continued to this design
+            home = lambda: self.homes.at(design)  # type: ignore[union-attr]  # noqa: E731
+        else:
+            home = lambda: home_assembly(declaration, design)  # noqa: E731
         return self.solve(points, shape, self.twin.parameter_vector(design), home, x_home, check_warm)
 
 

@@ -146,7 +146,9 @@ class GridFunctions(ScaledProblem):
         self.function, _ = mapped_call(per_pose, f"nlp_{tag}", grid.size, [1], native=native)
         self.closure = GridClosure(model.twin, grid.size, native=native) if self.generic else None
         self.closed_form_modes = ClosedFormModes(model, grid.size, native) if not self.generic else None
-        if self.closure is not None:
+        if self.closure is not None and problem.mode is not None:  # the asked mode, continued from the base design
+            self.closure.set_reference(decl, problem.base_design, problem.mode)
+        elif self.closure is not None:
             try:  # every design's poses in the base design's mode: the optimizer never crosses modes
                 self.closure.set_reference(decl, problem.base_design)
             except MechanismError:

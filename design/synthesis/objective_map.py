@@ -21,7 +21,8 @@ def optimum_map(problem: Problem, result: Result, points: int = 15):
     if problem.trajectory_objective is not None:
         return _trajectory_objective_map(problem, result, points)
     vary = [(n, np.linspace(lo, hi, points)) for n, lo, hi in problem.vary[:2]]
-    ds = design_map(problem.declaration, vary, [problem.objective], dict(result.design), counts=problem.counts, path=problem.path)
+    ds = design_map(problem.declaration, vary, [problem.objective], dict(result.design), counts=problem.counts, path=problem.path,
+                    mode=problem.mode)
     ds[problem.objective] = ds[problem.objective].where(ds["coverage"] > 1 - 1e-9)  # designs that lose poses: blank
     code, constraints, _ = _exclusions(problem, result, [a for _, a in vary])
     return _with_exclusions(problem, ds, code, constraints)

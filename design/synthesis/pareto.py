@@ -45,7 +45,8 @@ def pareto_study(problem: Problem, second: str, n: int) -> list[dict]:
     from the value of ``second`` at the first objective's optimum to its own optimum."""
     first_opt = solve_ipopt(problem)
     other = Problem(problem.declaration, second, problem.vary, problem.constraints, problem.base, problem.counts, problem.settings,
-                    problem.stroke_margin, problem.path, trajectories=problem.trajectories)  # every constraint of the problem
+                    problem.stroke_margin, problem.path, trajectories=problem.trajectories,
+                    mode=problem.mode)  # every constraint of the problem, in its mode
     second_opt = solve_ipopt(other)
     fn_other = grid_functions(other)
     z_first = problem.box.unit(first_opt.design)

@@ -109,6 +109,7 @@ class Problem:
     path: str | None = None  # index path: None = the closed form where it exists, agrees and suffices
     trajectories: list[Any] = field(default_factory=list)  # TrajectoryConstraint: forces along motions
     trajectory_objective: Any = None  # TrajectoryObjective (its motion loaded): minimised instead of an index's mean
+    mode: str | None = None  # an assembly mode (signature) other than the base design's home's: the generic path
 
     def __post_init__(self) -> None:
         if self.trajectory_objective is None:
@@ -138,6 +139,14 @@ class Problem:
             self.trajectory_objective is None and self.objective in GENERIC_ONLY)
         if self.path == "closed-form" and generic_needed:
             raise OptimizationError("passive joint limits and type2_measure need the generic path, not --path closed-form")
+        if self.mode is not None:
+            if self.path == "closed-form":
+                raise OptimizationError(f"the closed form of {self.declaration.name} follows its home's branch; an "
+                                        f"optimization in mode {self.mode} takes the generic path")
+            if self.trajectories or self.trajectory_objective is not None:
+                raise OptimizationError("--mode with trajectory constraints or objectives is not supported: the motions are "
+                                        "closed from the declared home's mode")
+            self.path = "generic"
         if self.path is None:
             from pardesign.analysis.paths import choose_path
 

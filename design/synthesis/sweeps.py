@@ -41,13 +41,22 @@ from pardesign.analysis.maps import ProgressFactory
 _EVALUATORS: ValueCache[Any] = ValueCache()  # per worker process: compiled global indices, reused by every chunk
 
 
-def _evaluator(decl: MechanismDeclaration, base_design: dict, model, indices: list[str], counts: int):
+def _evaluator(decl: MechanismDeclaration, base_design: dict, model, indices: list[str], counts: int, homes=None):
     from pardesign.analysis.global_indices import GlobalIndex
     from pardesign.analysis.workspace import box_grid
 
-    key = (decl.cache_key(model.structural_of()), model.path, tuple(sorted(base_design.items())), tuple(indices), counts)
+    key = (decl.cache_key(model.structural_of()), model.path, tuple(sorted(base_design.items())), tuple(indices), counts,
+           homes.text if homes is not None else None)
     return _EVALUATORS.get(key, lambda: GlobalIndex(model, box_grid(decl, counts=counts, design=base_design), indices, gradient=False,
-                                                     reference_design=base_design))
+                                                     reference_design=base_design, homes=homes))
+
+
+def _mode_homes(decl: MechanismDeclaration, base_design: dict, mode: str):
+    """The asked mode's homes (``ModeHomes``), one per worker process and sweep."""
+    from pardesign.kinematics.mode_homes import ModeHomes
+
+    key = ("mode homes", decl.cache_key({}), tuple(sorted(base_design.items())), mode)
+    return _EVALUATORS.get(key, lambda: ModeHomes(decl, base_design, mode))
 
 
 # Fault injection for the resume tests, so that a kill lands at a known moment:
@@ -71,9 +80,12 @@ def _inject_client_fault(written: int) -> None:
 
 
 def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str, list[float]]], indices: list[str],
-                    counts: int, first: tuple[int, int], k: int = -1, path: str | None = None) -> dict[str, np.ndarray]:
+                    counts: int, first: tuple[int, int], k: int = -1, path: str | None = None,
+                    mode: str | None = None) -> dict[str, np.ndarray]:
     """Global indices of the designs whose first-dimension index is in [first[0], first[1])
-    (chunk ``k``), each on the closed form where it agrees with the closure (or ``path``)."""
+    (chunk ``k``), each on the closed form where it agrees with the closure (or ``path``);
+    with ``mode``, on the generic path in that mode, each design's home continued from
+    the nearest one solved (a design it does not reach is left NaN, coverage 0)."""
     from pardesign.analysis.indices import index_model
     from pardesign.analysis.paths import choose_path
     from pardesign.errors import IndexSetupError
@@ -81,6 +93,7 @@ def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str
     _inject_worker_fault(k)
 
     base_design = decl.resolve_design(base)
+    homes = _mode_homes(decl, base_design, mode) if mode is not None else None
     shape = [first[1] - first[0]] + [len(v) for _, v in vary[1:]]
     out = {n: np.full(shape, np.nan) for n in indices}
     out["coverage"] = np.zeros(shape)
@@ -96,8 +109,10 @@ def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str
             continue
         model = index_model(decl, design, path=chosen)
         try:
-            res = _evaluator(decl, base_design, model, indices, counts).evaluate(design)
-        except InfeasibleDesignError:
+            if homes is not None:
+                homes.at(design)  # the asked mode continued to this design (ModeChangeError if it does not)
+            res = _evaluator(decl, base_design, model, indices, counts, homes).evaluate(design)
+        except InfeasibleDesignError:  # no feasible pose, or (ModeChangeError) the design is in another mode
             continue
         for n, v in zip(indices, res.values):
             out[n][idx] = v
@@ -124,8 +139,10 @@ def _template(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
 def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: Sequence[str], store: str | os.PathLike,
               base: Mapping[str, Any] | None = None, counts: int = 20, chunk: int = 1, workers: int = 2,
               scheduler: str | None = None, processes: bool = True, retries: int = 3, progress: ProgressFactory | None = None,
-              path: str | None = None) -> dict[str, Any]:
-    """Run (or resume) a sweep of ``decl`` into ``store`` (a ``.zarr`` directory)."""
+              path: str | None = None, mode: str | None = None) -> dict[str, Any]:
+    """Run (or resume) a sweep of ``decl`` into ``store`` (a ``.zarr`` directory), every
+    design in the base design's home mode (or in ``mode``, a signature: the generic path,
+    each design's home continued from the nearest design solved)."""
     name = decl.name
     indices = resolve_indices(indices)
     from pardesign.analysis.indices import GENERIC_ONLY, available_paths
@@ -150,6 +167,11 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
                          f"most {max_local_workers()} (more processes only share the same cores); for more, start a "
                          "cluster elsewhere and give its --scheduler")
     base_design = decl.resolve_design(base)
+    if mode is not None:
+        if path == "closed-form":
+            raise SweepError(f"the closed form of {name} follows its home's branch; a sweep in mode {mode} takes the generic path")
+        path = "generic"
+        mode = _mode_homes(decl, base_design, mode).text  # checked here (SignatureError), before any work
     vary = [(n, np.asarray(v, dtype=float)) for n, v in vary]
     names = [n for n, _ in vary]
     if not names or len(set(names)) != len(names):
@@ -157,7 +179,7 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
     chunk = min(int(chunk), len(vary[0][1]))  # a chunk past the first axis holds no more designs (and no more memory)
     attrs = {"kind": "design sweep", "mechanism": name, "indices": ", ".join(indices), "workspace_counts": counts,
              "index_path": path or "auto",
-             "chunk": chunk, "base_design": str(base_design),
+             "chunk": chunk, "base_design": str(base_design), "assembly_mode_asked": mode or "none (the base design's home)",
              # every field of the declaration (a file's contents and import options, the prescribed
              # workspace, the characteristic length): a resume with another is refused
              "declaration": hashlib.sha256(repr(decl.cache_key({})).encode()).hexdigest()}
@@ -165,7 +187,8 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
     try:
         with _store_lock(store):
             done, flagged = _open_or_lay_out(decl, store, vary, indices, chunk, attrs)
-            return _fill(decl, store, vary, indices, counts, chunk, base_design, path, done, flagged, client, progress, retries, name)
+            return _fill(decl, store, vary, indices, counts, chunk, base_design, path, done, flagged, client, progress, retries, name,
+                         mode)
     finally:
         _close_quietly(client, cluster)
 
@@ -290,8 +313,9 @@ def _open_or_lay_out(decl: MechanismDeclaration, store: Path, vary: list[tuple[s
         if axes != names:
             raise SweepError(f"{store} holds a sweep over ({', '.join(axes)}); this one is over ({', '.join(names)}): "
                              "give the same --vary axes in the same order, or another store")
-        differs = [key for key in ("indices", "mechanism", "index_path", "chunk", "workspace_counts", "base_design")
-                   if str(existing.attrs.get(key, "auto" if key == "index_path" else None)) != str(attrs[key])]
+        earlier = {"index_path": "auto", "assembly_mode_asked": "none (the base design's home)"}  # stores from before these keys
+        differs = [key for key in ("indices", "mechanism", "index_path", "chunk", "workspace_counts", "base_design", "assembly_mode_asked")
+                   if str(existing.attrs.get(key, earlier.get(key))) != str(attrs[key])]
         if "declaration" in existing.attrs and existing.attrs["declaration"] != attrs["declaration"]:  # earlier stores: unknown
             differs.append("the declaration (its workspace, characteristic length, or the file it was read from)")
         differs += [f"{n} values" for n, v in vary if not np.array_equal(existing[n].values, v)]
@@ -358,7 +382,7 @@ def verified_chunks(existing: xr.Dataset, dims: Sequence[str], indices: Sequence
 
 def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndarray]], indices: list[str], counts: int, chunk: int,
           base_design: dict, path: str | None, done: np.ndarray, flagged: np.ndarray, client, progress, retries: int,
-          name: str) -> dict[str, Any]:
+          name: str, mode: str | None = None) -> dict[str, Any]:
     """Compute the chunks not done yet on ``client`` and write each into the store as it comes."""
     from dask.distributed import as_completed
 
@@ -370,7 +394,7 @@ def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndar
         started = time.perf_counter()
         plain_vary = [(n, v.tolist()) for n, v in vary]
         futures = {client.submit(_evaluate_chunk, decl, dict(base_design), plain_vary, indices, counts,
-                                 (k * chunk, min(n_first, (k + 1) * chunk)), k, path, retries=retries, pure=False): k for k in todo}
+                                 (k * chunk, min(n_first, (k + 1) * chunk)), k, path, mode, retries=retries, pure=False): k for k in todo}
         bar = progress(len(todo), f"{name} sweep", "chunk") if progress else None
         written = 0
         for fut in as_completed(futures):

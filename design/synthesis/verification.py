@@ -36,7 +36,21 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
         return result
     grid = box_grid(decl, counts=counts, design=result.design)
     measures: dict = {}
-    reasons, _ = numeric_feasibility(mech, grid, problem.settings.singular_tolerance, problem.settings.characteristic_length, measures)
+    asked = None  # an asked mode: its reference and its home at the result, continued from the base design
+    if problem.mode is not None:
+        from pardesign.errors import ModeChangeError
+        from pardesign.kinematics.mode_homes import ModeHomes
+
+        homes = ModeHomes(decl, problem.base_design, problem.mode)
+        try:
+            asked = (homes.reference, homes.at(result.design))
+        except (ModeChangeError, InfeasibleDesignError) as exc:
+            result.feasible, result.status = False, "infeasible"
+            result.violated.append(f"numeric check: {exc}")
+            result.numeric_check = {"error": str(exc), "assembly_mode": homes.text}
+            return result
+    reasons, _ = numeric_feasibility(mech, grid, problem.settings.singular_tolerance, problem.settings.characteristic_length, measures,
+                                     asked)
     counts_by_reason = {REASONS[k]: int(np.sum(reasons == k)) for k in range(len(REASONS)) if np.any(reasons == k)}
     result.numeric_check = {
         "poses": grid.size, "reasons": counts_by_reason,
@@ -48,7 +62,7 @@ def numeric_check(problem: Problem, result: Result, counts: int = 5) -> Result:
     differ, kinds = path_disagreements(problem, result.design, grid, reasons)
     result.numeric_check["path_disagreements"] = differ
     result.numeric_check["path_disagreement_kinds"] = kinds
-    result.numeric_check["assembly_mode"] = modes.reference_mode(mech).text
+    result.numeric_check["assembly_mode"] = asked[0].text if asked is not None else modes.reference_mode(mech).text
     bad = {k: v for k, v in counts_by_reason.items() if k != "feasible"}
     if bad:
         result.feasible, result.status = False, "infeasible"
@@ -77,7 +91,7 @@ def path_disagreements(problem: Problem, design: dict, grid: Any, numeric_reason
     from pardesign.analysis.maps import workspace_map
 
     ds = workspace_map(problem.declaration, ["inv_kappa"], design, grid.bounds, list(grid.shape), problem.settings,
-                       path=problem.path)
+                       path=problem.path, mode=problem.mode)
     fast = ds["reason"].values.ravel()
     differ = fast != numeric_reasons
     pairs = collections.Counter((REASONS[a], REASONS[b]) for a, b in zip(fast[differ], numeric_reasons[differ]))

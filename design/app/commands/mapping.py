@@ -27,7 +27,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="index path (default: the closed form where it exists and agrees with the closure, else generic)")
     p.add_argument("--numeric", action="store_true", help="workspace map: add the Pinocchio path's reasons and type-I/II measures")
     p.add_argument("--mode", default=None, metavar="SIGNATURE",
-                   help="workspace map: keep this assembly mode (as 'modes' lists them, e.g. +-/+) instead of the home's")
+                   help="keep this assembly mode (as 'modes' lists them, e.g. +-/+) instead of the home's (generic path); a "
+                   "design map continues it from the base design to every design")
     p.add_argument("--strict", action="store_true",
                    help="with --numeric: exit with status 4 when the index path and the Pinocchio path give a pose different reasons")
     p.add_argument("--min-coverage", type=share, default=None, metavar="C",
@@ -103,8 +104,6 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     min_coverage = 1.0 if args.min_coverage is None else args.min_coverage
     if args.vary and args.numeric:
         raise UsageError("--numeric applies to workspace maps (without --vary)")
-    if args.mode is not None and args.vary:
-        raise UsageError("--mode applies to workspace maps (one design, without --vary); a design map keeps the base design's mode")
     if args.strict and not args.numeric:
         raise UsageError("--strict compares the index path with the Pinocchio path: give --numeric too")
     vary = [parse_vary(v, decl) for v in args.vary] if args.vary else []
@@ -118,7 +117,8 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
         counts = parse_counts(args.counts, default_counts(decl, 20))
         check_work(decl, counts, math.prod(len(v) for _, v in vary))
         vary, counts = smoke.cap_axes(vary), smoke.cap_counts(counts)  # after the checks: a smoke run refuses what a full one does
-        ds = design_map(decl, vary, args.index, sets, bounds, counts, settings, progress=progress_bar, path=args.path)
+        ds = design_map(decl, vary, args.index, sets, bounds, counts, settings, progress=progress_bar, path=args.path,
+                        mode=args.mode)
     else:
         counts = parse_counts(args.counts, default_counts(decl, 40))
         check_work(decl, counts)
@@ -180,13 +180,17 @@ def run(args: argparse.Namespace) -> int:
                                      f"none (no design covers {summary['min_coverage']:.0%} of the workspace; see --min-coverage)"))
         else:
             print(f"  best {n}: " + ", ".join(f"{k}={v:.6g}" for k, v in b.items()))
-    print(f"  assembly mode {summary['assembly_mode']} ({summary['assembly_mode_signs']})")
+    asked = " (asked with --mode)" if args.mode is not None else ""
+    print(f"  assembly mode {summary['assembly_mode']}{asked} ({summary['assembly_mode_signs']})")
     if summary["figure_cut"]:
         print("  figure cut at " + ", ".join(f"{k}={v:.6g}" for k, v in summary["figure_cut"].items()) + " (the nearest cells)")
     if "poses" in summary:
         print("  poses: " + ", ".join(f"{k} {v}" for k, v in summary["poses"].items()))
     elif summary["designs_in_another_mode"]:
-        print(f"  {summary['designs_in_another_mode']} designs left out: their home is in another assembly mode (design_status 4)")
+        n = summary["designs_in_another_mode"]
+        print(f"  {n} design{'s' if n != 1 else ''} left out: "
+              + ("the asked mode does not continue to " + ("them" if n != 1 else "it") if args.mode is not None else
+                 f"{'their' if n != 1 else 'its'} home is in another assembly mode") + " (design_status 4)")
     if summary.get("path_disagreements"):
         print(f"  the index path and the Pinocchio path disagree at {summary['path_disagreements']} poses "
               f"({summary['path_disagreement_kinds']})")

@@ -43,6 +43,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--pareto", metavar="INDEX:N", help="also an epsilon-constraint Pareto front against INDEX with N levels")
     p.add_argument("--path", choices=["closed-form", "generic"], default=None,
                    help="index path (default: the closed form where it exists, agrees with the closure and suffices)")
+    p.add_argument("--mode", default=None, metavar="SIGNATURE",
+                   help="keep this assembly mode (as 'modes' lists them) instead of the base design's home's (generic path; "
+                   "each design's home continued from the base design's)")
     p.add_argument("--strict", action="store_true",
                    help="exit with status 4 when the numeric check's Pinocchio path and the index path give a pose different reasons")
     p.add_argument("--html", action="store_true",
@@ -159,7 +162,7 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     pose_constraints, motion_constraints = _constraints(decl, args.constraint or [], samples)
     goal = _objective(decl, args.objective, samples)
     problem = opt.Problem(decl, args.objective, vary, pose_constraints, sets, args.counts, stroke_margin=args.stroke_margin,
-                          path=args.path, trajectories=motion_constraints, trajectory_objective=goal)
+                          path=args.path, trajectories=motion_constraints, trajectory_objective=goal, mode=args.mode)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
     report = _progress_line  # from the first start on: a problem refused while it is built prints its one line only
     result = opt.solve(problem, args.method, report=report, **kwargs)

@@ -28,6 +28,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="an existing dask.distributed scheduler")
     p.add_argument("--path", choices=["closed-form", "generic"], default=None,
                    help="index path (default: the closed form where it exists and agrees with the closure, else generic)")
+    p.add_argument("--mode", default=None, metavar="SIGNATURE",
+                   help="keep this assembly mode (as 'modes' lists them) instead of the base design's home's (generic path; "
+                   "each design's home continued from the nearest one)")
     p.add_argument("--out", required=True, metavar="STORE.zarr", help="Zarr store (resumed if it holds the same sweep)")
 
 
@@ -46,7 +49,8 @@ def run(args: argparse.Namespace) -> int:
     vary, args.counts = smoke.cap_axes(vary), smoke.cap_counts(args.counts)
     output_file(args.out, "--out", directory_store=True)
     summary = run_sweep(decl, vary, args.index, args.out, parse_sets(args.set), args.counts, args.chunk,
-                        args.workers, args.scheduler, processes=not args.threads, progress=progress_bar, path=args.path)
+                        args.workers, args.scheduler, processes=not args.threads, progress=progress_bar, path=args.path,
+                        mode=args.mode)
     failed = summary["failed_verification"]
     print(f"wrote {summary['store']}: {summary['chunks']} chunks, {summary['computed']} computed, "
           f"{summary['resumed_from']} already done; {summary['designs']} designs"
