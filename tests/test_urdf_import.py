@@ -375,6 +375,98 @@ def test_the_three_loop_linkage_reads_as_the_file_means(tmp_path):
     assert drawn.returncode == 0, drawn.stderr
 
 
+# ---- a closed-chain leg with a pose task: Gepetto's digit_like ------------------------
+DIGIT = DATA / "digit_like" / "robot.urdf"
+DIGIT_BOX = [(-0.50, -0.46), (0.05, 0.09), (-0.78, -0.74), (-0.1, 0.1), (-0.1, 0.1), (-0.1, 0.1)]
+
+
+class RawLeg(Raw):
+    """The raw model of a leg whose task is the pose of its foot: position [m] and the
+    roll-pitch-yaw angles of R R_home^T (the import's convention for a file's pose task),
+    computed here from Pinocchio's frame placements alone."""
+
+    def __init__(self, urdf: Path, foot: str):
+        super().__init__(urdf)
+        self.effector = self.model.getFrameId(foot)
+        self.R_home = np.eye(3)
+
+    def task(self, q: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(self.model, self.data, q)
+        M = self.data.oMf[self.effector]
+        E = np.array(M.rotation) @ self.R_home.T
+        angles = [math.atan2(E[2, 1], E[2, 2]), math.asin(-E[2, 0]), math.atan2(E[1, 0], E[0, 0])]
+        return np.concatenate([np.array(M.translation), angles])
+
+    def task_velocity_map(self, q: np.ndarray) -> np.ndarray:
+        """d(task)/d(motor angles) along the constraint (minimum-norm passive rates), by
+        central differences of the raw residual and of ``task``."""
+        Jc = self.constraint_jacobian(q)
+        motors = [self.model.joints[self.model.getJointId(m)].idx_q for m in self.motors]
+        passive = [k for k in range(self.model.nq) if k not in motors]
+        h = 1e-7
+        out = []
+        for m in motors:
+            dq = np.zeros(self.model.nq)
+            dq[m] = 1.0
+            dq[passive] = -np.linalg.lstsq(Jc[:, passive], Jc[:, m], rcond=1e-10)[0]
+            out.append((self.task(q + h * dq) - self.task(q - h * dq)) / (2 * h))
+        return np.array(out).T
+
+
+@pytest.fixture(scope="module")
+def digit():
+    return from_urdf(DIGIT, platform="foot", task="pose", characteristic_length=0.5)  # about the leg's size [m]
+
+
+def test_a_leg_stored_unassembled_is_closed_at_the_files_motor_values(digit):
+    """The file's zero configuration is 0.49 m or rad from closing; Gauss-Newton stalls there
+    (its step turns uphill), so the import's trust-region least squares closes it, with the
+    six motors held at the file's values and no weld at its half-turn false root."""
+    from pardesign.errors import ClosureError
+    from pardesign.kinematics import closure
+
+    mech = pardesign.Mechanism(digit)
+    raw = RawLeg(DIGIT, "foot")
+    assert any("not closed (residual 0.494" in n for n in digit.import_notes)
+    with pytest.raises(ClosureError, match="stalls"):
+        closure.solve(mech, np.zeros(mech.model.nq))
+    q_home = raw.from_import(mech, mech.model.q_home)
+    assert np.abs(raw.residual(q_home)).max() < 1e-9  # log3 of every weld: zero only with its frames aligned
+    for m in raw.motors:
+        assert q_home[raw.model.joints[raw.model.getJointId(m)].idx_q] == 0.0
+    assert digit.expected_mobility == 6 and digit.task.names == ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+def test_the_legs_foot_pose_and_jacobian_are_the_raw_models(digit):
+    from pardesign.analysis.maps import workspace_map
+    from pardesign.model.kernel import Reason
+
+    mech = pardesign.Mechanism(digit)
+    raw = RawLeg(DIGIT, "foot")
+    pin.framesForwardKinematics(raw.model, raw.data, raw.from_import(mech, mech.model.q_home))
+    raw.R_home = np.array(raw.data.oMf[raw.effector].rotation)
+    assert np.abs(raw.task(raw.from_import(mech, mech.model.q_home)) - mech.home_pose()).max() < 1e-9
+    ds = workspace_map(digit, ["inv_kappa"], None, DIGIT_BOX, 2, numeric=True)
+    generic = ds["reason"].values.ravel() == Reason.FEASIBLE
+    assert generic.sum() >= 20 and (generic == (ds["reason_numeric"].values.ravel() == Reason.FEASIBLE)).all()
+    # the configurations the grid closure found (many poses are reached only around the
+    # near-singular home, not along a straight path from it)
+    from pardesign.kinematics.grid_closure import GridClosure
+    from pardesign.model.casadi_twin import twin_of
+
+    grid = pardesign.box_grid(digit, DIGIT_BOX, 2)
+    closure = GridClosure(twin_of(digit, {}), grid.size)
+    q, reason = closure.solve_design(grid.points, grid.shape, digit, digit.resolve_design())
+    assert (reason[generic] == Reason.FEASIBLE).all()  # (the map's feasible poses are also not singular)
+    picked = np.flatnonzero(generic)
+    for k in picked[:: max(1, len(picked) // 6)]:
+        raw_q = raw.from_import(mech, q[:, k])
+        assert np.abs(raw.residual(raw_q)).max() < 1e-9
+        assert np.abs(raw.task(raw_q) - grid.points[:, k]).max() < 1e-9
+        J = np.array(pardesign.velocity_analysis(mech, q[:, k]).J)
+        assert np.allclose(J, raw.task_velocity_map(raw_q), rtol=0, atol=1e-6 * np.abs(J).max())
+
+
 # ---- bad input: one line naming the element ---------------------------------------------
 def _copy(tmp_path: Path, urdf_text: str | None = None, yaml_text: str | None = None) -> Path:
     urdf = tmp_path / "robot.urdf"

@@ -62,7 +62,7 @@ def add_import_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--home-q", metavar="JOINT=VALUE,...", help="joint values [rad or m] replacing the file's before its "
                    "configuration is closed (a file stored unassembled, or another assembly mode)")
     g.add_argument("--task", metavar="KIND", help="orientation (roll, pitch, yaw from home), translation or point "
-                   "(x, y, z), planar (x, y, phi)")
+                   "(x, y, z), planar (x, y, phi), pose (x, y, z, then roll, pitch, yaw from home)")
     g.add_argument("--like", metavar="MECH", help="use a registered mechanism's task coordinates, workspace and "
                    "actuator stiffnesses")
     g.add_argument("--length", action="append", metavar="NAME=TARGET[+TARGET...]:LO:HI",

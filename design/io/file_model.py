@@ -33,8 +33,10 @@ from pardesign.io.mjcf_parse import FileBody, FileFrame, FileJoint
 import pardesign.io.file_tree as file_tree
 
 
-TASK_KINDS = tuple(KINDS)
-"""Task kinds an import can name without borrowing a registered mechanism's (``like``)."""
+TASK_KINDS = tuple(k for k in KINDS if k not in ("3T2R", "3T1R"))
+"""Task kinds an import can name without borrowing a registered mechanism's (``like``):
+the reduced pose tasks are not among them yet (which platform axis is the tool axis, or
+the Schoenflies axis, is not in the file)."""
 
 
 DESIGN_STEP = 0.05
@@ -168,8 +170,9 @@ class FileDeclaration(MechanismDeclaration):
     def task_rotation(self, x: Sequence[Any], p: Mapping[str, Any]) -> Any:
         if self.like is not None:
             return self.like.task_rotation(x, self.like_design)
-        if self.task.kind == "orientation":
-            R = sm.matmul(sm.matmul(sm.rot_z(x[2]), sm.rot_y(x[1])), sm.rot_x(x[0]))
+        if self.task.kind in ("orientation", "pose"):  # three angles (after the position of a pose) about the home rotation
+            a = 3 if self.task.kind == "pose" else 0
+            R = sm.matmul(sm.matmul(sm.rot_z(x[a + 2]), sm.rot_y(x[a + 1])), sm.rot_x(x[a]))
             return sm.matmul(R, sm.matrix3(self.home_rotation.tolist()))
         return super().task_rotation(x, p)
 
@@ -202,6 +205,9 @@ def task_space(kind: str, platform: str, dim: int = 3) -> TaskSpace:
     if kind == "orientation":
         return TaskSpace(("roll", "pitch", "yaw"), ("rad", "rad", "rad"), "orientation",
                          f"Rz(yaw) Ry(pitch) Rx(roll) times the home rotation of site {platform} (world axes)")
+    if kind == "pose":
+        return TaskSpace(("x", "y", "z", "roll", "pitch", "yaw"), ("m", "m", "m", "rad", "rad", "rad"), "pose",
+                         f"origin of site {platform} (world) [m]; Rz(yaw) Ry(pitch) Rx(roll) times its home rotation")
     if kind == "planar":
         return TaskSpace(("x", "y", "phi"), ("m", "m", "rad"), "planar", f"site {platform} at (x, y), turned by phi about z")
     return TaskSpace(("x", "y", "z")[:dim], ("m", "m", "m")[:dim], kind, f"origin of site {platform} (world) [m]")
@@ -451,7 +457,7 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
     """The declaration of the records read from ``path`` (see the module docstring):
     the home values applied, coaxial weld spins fixed, the task frame chosen, the file's
     configuration closed and the mobility checked against the actuators and the task."""
-    from pardesign.kinematics.closure import solve
+    from pardesign.kinematics.closure import solve_far
     from pardesign.model.mechanism import Mechanism
 
     notes = list(notes)
@@ -529,7 +535,13 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
         raise MechanismFileError(f"{path}: internal layout mismatch (nq {pm.nq} against {q_file.size})")
     residual = pm.closure_residual(q_file)
     try:
-        closed = solve(mech, q_file, what=f"{path.name} assembly from the file's configuration").q
+        # the actuators at the file's values first (the assembly those motor values give),
+        # then every joint free
+        motors = np.array([pm.joints[a].idx_v for a in actuated], dtype=int)
+        try:
+            closed = solve_far(mech, q_file, what=f"{path.name} assembly from the file's configuration", locked_v=motors).q
+        except ClosureError:
+            closed = solve_far(mech, q_file, what=f"{path.name} assembly from the file's configuration").q
     except ClosureError as e:
         raise MechanismFileError(f"{path}: the file's configuration cannot be closed ({e})") from None
     closed = _true_welds(mech, closed, path)

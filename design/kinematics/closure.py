@@ -119,6 +119,59 @@ def solve(
     )
 
 
+def solve_far(mech: Mechanism, q0: np.ndarray, x_target: np.ndarray | None = None, tol: float = TOL,
+              what: str = "closure", locked_v: np.ndarray | None = None) -> ClosureResult:
+    """``solve`` from a start far from any closed configuration (a file stored
+    unassembled): where Gauss-Newton's step stalls (its least-squares direction turns
+    uphill far from a root), a trust-region least squares on the tangent space at ``q0``
+    (``scipy.optimize.least_squares``, the residual differentiated by finite differences)
+    brings it close, and Gauss-Newton finishes. The least squares takes each weld's
+    rotation as ``R - I``, which, unlike the weld equations, has no root at a half turn.
+    The velocity coordinates ``locked_v`` keep their values throughout. A minimum that is not
+    a root stays ``ClosureError`` (reason ``unreachable``)."""
+    try:
+        return solve(mech, q0, x_target=x_target, locked_v=locked_v, tol=tol, what=what)
+    except ClosureError as first:
+        if first.reason != "unreachable":
+            raise
+    from scipy.optimize import least_squares
+
+    pm = mech.model
+    q0 = np.asarray(q0, dtype=float)
+    free = np.setdiff1d(np.arange(pm.nv), locked_v if locked_v is not None else [])
+
+    def tangent(z: np.ndarray) -> np.ndarray:
+        dv = np.zeros(pm.nv)
+        dv[free] = z
+        return dv
+
+    def residual(z: np.ndarray) -> np.ndarray:
+        q = pm.integrate(q0, tangent(z))
+        r = pm.closure_residual_without_false_roots(q)
+        if x_target is not None:
+            r = np.concatenate([r, _task_residual(mech, x_target, jacobian=False)[0]])
+        return r
+
+    fit = least_squares(residual, np.zeros(free.size), method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                        max_nfev=FAR_EVALUATIONS)
+    q = pm.integrate(q0, tangent(fit.x))
+    err = float(np.abs(fit.fun).max()) if fit.fun.size else 0.0
+    if err > FAR_HANDOVER:
+        raise ClosureError(f"{what} is unreachable: the residual stalls at {err:.3g} (Gauss-Newton, then a trust-region "
+                           "least squares)", err, int(fit.nfev), "unreachable")
+    res = solve(mech, q, x_target=x_target, locked_v=locked_v, tol=tol, what=what)
+    res.iterations += int(fit.nfev)
+    return res
+
+
+FAR_EVALUATIONS = 20000
+"""Residual evaluations of ``solve_far``'s least squares at most (finite differences
+included: about 30 iterations of a 30-coordinate leg take 1,000)."""
+FAR_HANDOVER = 1e-6
+"""``solve_far`` hands over to Gauss-Newton once the least squares has brought the
+residual below this [m or rad]."""
+
+
 HOME_TOL = 1e-8
 """The declared home configuration must close to this [m or rad] (max-norm of the closure
 residual): it is where every closure starts, and a home that is off would silently move

@@ -231,6 +231,21 @@ class PinocchioModel:
                 parts.append(-np.concatenate([M.translation, vee(R)]))
         return np.concatenate(parts) if parts else np.zeros(0)
 
+    def closure_residual_without_false_roots(self, q: np.ndarray) -> np.ndarray:
+        """The closure residuals at ``q`` with each weld's rotation part written as
+        ``R - I`` (9 entries, zero only where the frames are aligned): ``vee(R)`` of
+        ``closure_residual`` also vanishes at a half turn, where a least squares started
+        far from assembly can land."""
+        self.update(q, jacobians=False)
+        parts = []
+        for cm, cd in zip(self.constraint_models, self.constraint_datas):
+            if cm.type == pin.ContactType.CONTACT_3D:
+                parts.append(cd.oMc1.translation - cd.oMc2.translation)
+            else:
+                M = cd.c1Mc2
+                parts.append(np.concatenate([M.translation, (M.rotation - np.eye(3)).ravel()]))
+        return np.concatenate(parts) if parts else np.zeros(0)
+
     def constraint_jacobian(self, q: np.ndarray | None = None) -> np.ndarray:
         """Pinocchio's stacked constraint Jacobian ``Jc`` (rows x nv)."""
         if q is not None:
