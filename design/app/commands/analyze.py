@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from pardesign.app.common import add_mechanism_arguments, declaration, emit, finite, matrix, parse_numbers, parse_sets
+from pardesign.app.common import add_mechanism_arguments, emit, finite, matrix, parse_numbers, parse_sets, run_declaration
 from pardesign.errors import SignatureError, UsageError
 from pardesign.kinematics import closure, modes
 from pardesign.kinematics import velocity as kinematics
@@ -19,6 +19,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_mechanism_arguments(p)
     p.add_argument("--mode", default=None, metavar="SIGNATURE",
                    help="close the pose in this assembly mode (as 'modes' lists them, e.g. +-/+) instead of the home's")
+    p.add_argument("--characteristic-length", type=float, default=None, metavar="L",
+                   help="[m] homogenising length of the condition number (default: the mechanism's)")
     p.add_argument("--json", action="store_true", help="one JSON object")
 
 
@@ -135,4 +137,4 @@ def print_analysis(a: dict[str, Any]) -> None:
 def run(args: argparse.Namespace) -> int:
     pose = parse_numbers(args.pose, "--pose") if args.pose is not None else None
     rotvec = parse_numbers(args.rotvec, "--rotvec") if args.rotvec is not None else None
-    return emit(analyze(declaration(args), parse_sets(args.set), pose, rotvec, args.mode), args.json, print_analysis)
+    return emit(analyze(run_declaration(args), parse_sets(args.set), pose, rotvec, args.mode), args.json, print_analysis)
