@@ -377,7 +377,10 @@ def test_the_three_loop_linkage_reads_as_the_file_means(tmp_path):
 
 # ---- a closed-chain leg with a pose task: Gepetto's digit_like ------------------------
 DIGIT = DATA / "digit_like" / "robot.urdf"
-DIGIT_BOX = [(-0.50, -0.46), (0.05, 0.09), (-0.78, -0.74), (-0.1, 0.1), (-0.1, 0.1), (-0.1, 0.1)]
+TALOS = DATA / "talos_like" / "robot.urdf"
+ANGLES = [(-0.1, 0.1)] * 3  # roll, pitch, yaw [rad] about the foot's home rotation
+LEG_BOXES = {"digit_like": [(-0.50, -0.46), (0.05, 0.09), (-0.78, -0.74)] + ANGLES,  # around each home [m]
+             "talos_like": [(0.06, 0.10), (0.07, 0.11), (-0.85, -0.81)] + ANGLES}
 
 
 class RawLeg(Raw):
@@ -389,6 +392,16 @@ class RawLeg(Raw):
         super().__init__(urdf)
         self.effector = self.model.getFrameId(foot)
         self.R_home = np.eye(3)
+
+    def from_import(self, mech: pardesign.Mechanism, q: np.ndarray) -> np.ndarray:
+        """As ``Raw.from_import``, a joint the import made fixed at the value its note states."""
+        import re
+
+        raw = super().from_import(mech, q)
+        for note in mech.declaration.import_notes:
+            for name, value in re.findall(r"(\S+) is made fixed at (\S+) rad", note):
+                raw[self.model.joints[self.model.getJointId(name)].idx_q] = float(value)
+        return raw
 
     def task(self, q: np.ndarray) -> np.ndarray:
         pin.framesForwardKinematics(self.model, self.data, q)
@@ -413,9 +426,13 @@ class RawLeg(Raw):
         return np.array(out).T
 
 
+def leg(urdf: Path):
+    return from_urdf(urdf, platform="foot", task="pose", characteristic_length=0.5)  # about the leg's size [m]
+
+
 @pytest.fixture(scope="module")
 def digit():
-    return from_urdf(DIGIT, platform="foot", task="pose", characteristic_length=0.5)  # about the leg's size [m]
+    return leg(DIGIT)
 
 
 def test_a_leg_stored_unassembled_is_closed_at_the_files_motor_values(digit):
@@ -437,16 +454,33 @@ def test_a_leg_stored_unassembled_is_closed_at_the_files_motor_values(digit):
     assert digit.expected_mobility == 6 and digit.task.names == ("x", "y", "z", "roll", "pitch", "yaw")
 
 
-def test_the_legs_foot_pose_and_jacobian_are_the_raw_models(digit):
+def test_a_rods_idle_spin_between_two_ball_joints_is_made_fixed():
+    """talos_like: a rod between two 3-revolute ball joints spins about its own axis
+    without moving anything else, so the raw chain has one mobility more than its six
+    motors; the import fixes one revolute of that spin and keeps everything else."""
+    decl = leg(TALOS)
+    raw = RawLeg(TALOS, "foot")
+    mech = pardesign.Mechanism(decl)
+    q = raw.from_import(mech, mech.model.q_home)
+    assert raw.model.nv - rank(raw.constraint_jacobian(q)) == 7 and decl.expected_mobility == 6
+    spins = [n for n in decl.import_notes if n.startswith("idle spin")]
+    assert len(spins) == 1 and "rod" in spins[0].split(";")[1]  # a revolute of a rod's ball joint
+    assert np.abs(raw.residual(q)).max() < 1e-9
+
+
+@pytest.mark.parametrize("urdf", [DIGIT, TALOS], ids=["digit_like", "talos_like"])
+def test_the_legs_foot_pose_and_jacobian_are_the_raw_models(urdf):
     from pardesign.analysis.maps import workspace_map
     from pardesign.model.kernel import Reason
 
+    digit = leg(urdf)
+    box = LEG_BOXES[urdf.parent.name]
     mech = pardesign.Mechanism(digit)
-    raw = RawLeg(DIGIT, "foot")
+    raw = RawLeg(urdf, "foot")
     pin.framesForwardKinematics(raw.model, raw.data, raw.from_import(mech, mech.model.q_home))
     raw.R_home = np.array(raw.data.oMf[raw.effector].rotation)
     assert np.abs(raw.task(raw.from_import(mech, mech.model.q_home)) - mech.home_pose()).max() < 1e-9
-    ds = workspace_map(digit, ["inv_kappa"], None, DIGIT_BOX, 2, numeric=True)
+    ds = workspace_map(digit, ["inv_kappa"], None, box, 2, numeric=True)
     generic = ds["reason"].values.ravel() == Reason.FEASIBLE
     assert generic.sum() >= 20 and (generic == (ds["reason_numeric"].values.ravel() == Reason.FEASIBLE)).all()
     # the configurations the grid closure found (many poses are reached only around the
@@ -454,7 +488,7 @@ def test_the_legs_foot_pose_and_jacobian_are_the_raw_models(digit):
     from pardesign.kinematics.grid_closure import GridClosure
     from pardesign.model.casadi_twin import twin_of
 
-    grid = pardesign.box_grid(digit, DIGIT_BOX, 2)
+    grid = pardesign.box_grid(digit, box, 2)
     closure = GridClosure(twin_of(digit, {}), grid.size)
     q, reason = closure.solve_design(grid.points, grid.shape, digit, digit.resolve_design())
     assert (reason[generic] == Reason.FEASIBLE).all()  # (the map's feasible poses are also not singular)

@@ -358,6 +358,37 @@ def _true_welds(mech: Any, q: np.ndarray, path: Path) -> np.ndarray:
     return q
 
 
+MAX_IDLE_SPINS = 12
+"""Idle spins made fixed in one import at most (two per rod with ball joints at both ends
+of six legs)."""
+
+
+def _idle_spin(mech: Any, q: np.ndarray, actuated: Sequence[str]) -> tuple[str, float] | None:
+    """``(joint, value)``: the passive revolute that carries most of the closed chain's
+    idle motions at ``q`` (velocities in the null space of the constraints that move no
+    actuator and not the platform), or None where there are none."""
+    from pardesign.model.kernel import null_space
+
+    pm = mech.model
+    pm.update(q)
+    Jc = pm.constraint_jacobian()
+    N = null_space(Jc) if Jc.size else np.eye(pm.nv)
+    S = np.zeros((len(actuated), pm.nv))
+    for k, a in enumerate(actuated):
+        S[k, pm.joints[a].idx_v] = 1.0
+    moving = np.vstack([S, pm.platform_jacobian()]) @ N
+    idle = N @ null_space(moving)
+    if idle.shape[1] == 0:
+        return None
+    weights = {j.name: float(np.linalg.norm(idle[pm.joints[j.name].idx_v])) for j in pm.record.joints
+               if j.kind == "revolute" and j.name not in actuated}
+    if not weights or max(weights.values()) < 1e-6:
+        return None
+    joint = max(weights, key=lambda n: weights[n])
+    # rounded (the note states it exactly): the declaration closes the rest again around it
+    return joint, round(file_tree.wrapped_angle(float(q[pm.joints[joint].idx_q])), 4)
+
+
 ASSEMBLY_STARTS = 64
 """Random configurations inside the joint ranges tried when the file's configuration
 closes outside them."""
@@ -453,13 +484,19 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
             actuator_stiffness: tuple[float, ...], workspace: tuple[tuple[float, float], ...],
             stored_box: tuple[tuple[float, float], ...], name: str | None,
             gravity: tuple[float, float, float], plane: str | None = None, task_frame: str | None = None,
-            home_q: Mapping[str, float] | None = None, notes: Sequence[str] = (), summary: str = "") -> FileDeclaration:
+            home_q: Mapping[str, float] | None = None, notes: Sequence[str] = (), summary: str = "",
+            idle_frozen: Mapping[str, float] | None = None) -> FileDeclaration:
     """The declaration of the records read from ``path`` (see the module docstring):
     the home values applied, coaxial weld spins fixed, the task frame chosen, the file's
-    configuration closed and the mobility checked against the actuators and the task."""
+    configuration closed and the mobility checked against the actuators and the task.
+    A motion of the closed chain that moves neither an actuator nor the platform (a rod
+    between two ball joints spinning about its own axis) is an idle spin: a revolute that
+    carries it is made fixed at its closed value (``idle_frozen``, found here) and the
+    records declared again."""
     from pardesign.kinematics.closure import solve_far
     from pardesign.model.mechanism import Mechanism
 
+    joints_in, bodies_in, frames_in, q_file_in, notes_in = joints, bodies, frames, q_file, tuple(notes)  # for a new declaration
     notes = list(notes)
     if platform not in {f.name for f in frames}:
         raise MechanismFileError(f"platform frame {platform!r} is not in {path.name}; frames: "
@@ -479,6 +516,9 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
         joints, bodies, frames, values = file_tree.freeze(joints, bodies, frames, values, fixed)
         notes.append(f"closure {closure}: the weld joins the revolutes {other} and {fixed} about one line, which leaves "
                      f"the welded bodies a free spin; {fixed} is made fixed at {at:g} rad (its body moves with its parent)")
+    for fixed, at in (idle_frozen or {}).items():
+        values = dict(values, **{fixed: np.array([at])})
+        joints, bodies, frames, values = file_tree.freeze(joints, bodies, frames, values, fixed)
     q_file = file_tree.join_configuration(joints, values)
     placements, params = placement_parameters(parameters, joints, frames)
     R_world, o_world = np.eye(3), np.zeros(3)
@@ -497,7 +537,7 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
                "parameters": [vars(p) for p in placements], "characteristic_length": characteristic_length,
                "actuator_stiffness": list(actuator_stiffness), "plane": plane, "task_frame": task_frame,
                "home_q": {k: float(v) for k, v in (home_q or {}).items()}, "home_key": arguments.get("home_key"),
-               "format": fmt}
+               "format": fmt, "idle_frozen": dict(idle_frozen or {})}
     digest = hashlib.sha256(data + json.dumps(options, sort_keys=True, default=str).encode()).hexdigest()
     # FILE.xml -> FILE_xml: never a registered mechanism's name, and valid in CasADi function names
     stem = re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9]", "_", name or path.name)).strip("_")
@@ -557,6 +597,18 @@ def declare(*, path: Path, data: bytes, fmt: str, reader: Any, arguments: dict[s
     pm.update(closed)
     Jc = pm.constraint_jacobian()
     mobility = pm.nv - (rank(Jc) if Jc.size else 0)
+    spin = _idle_spin(mech, closed, actuated) if len(actuated) < mobility else None
+    if spin is not None and len(idle_frozen or {}) < MAX_IDLE_SPINS:
+        joint, at = spin
+        return declare(path=path, data=data, fmt=fmt, reader=reader, arguments=arguments, joints=joints_in, bodies=bodies_in,
+                       frames=frames_in, closures=closures, q_file=q_file_in, actuated=actuated, platform=platform, kind=kind,
+                       like=like, like_decl=like_decl, like_design=like_design, parameters=parameters,
+                       characteristic_length=characteristic_length, actuator_stiffness=actuator_stiffness,
+                       workspace=workspace, stored_box=stored_box, name=name, gravity=gravity, plane=plane,
+                       task_frame=task_frame, home_q=home_q, summary=summary, idle_frozen={**(idle_frozen or {}), joint: at},
+                       notes=list(notes_in) + [f"idle spin: a motion of the closed chain moves neither an actuator nor the "
+                                               f"platform (a link spinning about its own axis); {joint} is made fixed at "
+                                               f"{at:g} rad, its closed value to 1e-4 rad"])
     if len(actuated) < mobility:
         raise MechanismFileError(f"{path.name} has mobility {mobility} but {len(actuated)} actuated joint(s) "
                                  f"({', '.join(actuated)}); name at least {mobility}")

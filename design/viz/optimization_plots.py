@@ -32,6 +32,8 @@ def plot_optimum(problem: Problem, result: Result, ds: xr.Dataset, path: str | o
     notes = []
     if held:
         notes.append(f"slice through the optimum: {held} held there")
+    if problem.mode is not None:
+        notes.append(f"every design in assembly mode {problem.mode} (asked)")
     ok = [s for s in result.start_reports if not s["failed"] and s["feasible"] and s["objective"] is not None]
     if ok:
         best = max(s["objective"] for s in ok) if problem.sense > 0 else min(s["objective"] for s in ok)
