@@ -122,8 +122,8 @@ def solve(
 def solve_far(mech: Mechanism, q0: np.ndarray, x_target: np.ndarray | None = None, tol: float = TOL,
               what: str = "closure", locked_v: np.ndarray | None = None) -> ClosureResult:
     """``solve`` from a start far from any closed configuration (a file stored
-    unassembled): where Gauss-Newton's step stalls (its least-squares direction turns
-    uphill far from a root), a trust-region least squares on the tangent space at ``q0``
+    unassembled): where Gauss-Newton stalls (its least-squares direction turns uphill far
+    from a root) or does not converge, a trust-region least squares on the tangent space at ``q0``
     (``scipy.optimize.least_squares``, the residual differentiated by finite differences)
     brings it close, and Gauss-Newton finishes. The least squares takes each weld's
     rotation as ``R - I``, which, unlike the weld equations, has no root at a half turn.
@@ -132,7 +132,7 @@ def solve_far(mech: Mechanism, q0: np.ndarray, x_target: np.ndarray | None = Non
     try:
         return solve(mech, q0, x_target=x_target, locked_v=locked_v, tol=tol, what=what)
     except ClosureError as first:
-        if first.reason != "unreachable":
+        if first.reason not in ("unreachable", "not converged"):
             raise
     from scipy.optimize import least_squares
 
