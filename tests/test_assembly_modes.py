@@ -357,6 +357,27 @@ def test_a_sweep_in_an_asked_mode_is_that_modes_closed_form_and_resumes_only_in_
         run_sweep(decl, [("l1", values)], ["inv_kappa"], store, counts=8, workers=1, processes=False, path="generic")
 
 
+def test_a_sweep_leaves_out_the_designs_whose_home_is_in_another_mode(fivebar, tmp_path):
+    import xarray as xr
+
+    from pardesign.synthesis.sweeps import run_sweep
+
+    import dataclasses
+
+    decl, design = fivebar
+    decl = dataclasses.replace(decl, prescribed_workspace=tuple(BOXES["home outside"]))  # the box need not cross anything
+    values = np.array([0.30, 0.36, 0.44, 0.48])  # the home crosses the type-II curve between 0.40 and 0.42 m
+    run_sweep(decl, [("l1", values)], ["inv_kappa"], tmp_path / "s.zarr", counts=6, workers=1, processes=False)
+    ds = xr.open_zarr(tmp_path / "s.zarr", consolidated=False)
+    base = fivebar_closed_form(np.array([[0.0], [design["home_height"]]]), design["d"], design["l1"], design["l2"])
+    for k, l1 in enumerate(values):
+        home = fivebar_closed_form(np.array([[0.0], [design["home_height"]]]), design["d"], float(l1), design["l2"])
+        other = home["type2_sign"][0] != base["type2_sign"][0]
+        assert np.isnan(float(ds["inv_kappa"].values[k])) == other
+        assert (float(ds["coverage"].values[k]) == 0.0) == other
+    assert np.isnan(ds["inv_kappa"].values).sum() == 2
+
+
 def elbows_in_mean(design: dict, l1: float, grid) -> float:
     """The workspace mean of inv_kappa in the elbows-in mode, closed form."""
     dk = dict(design, l1=float(l1))

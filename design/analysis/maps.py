@@ -163,7 +163,7 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
                 homes.at(design)  # the asked mode continued to this design (ModeChangeError if it does not)
                 home_agrees = True
             else:
-                home_agrees = bool(modes.agrees(modes.home_signs(declaration, design, reference.structure), reference.signs)[0])
+                home_agrees = modes.home_in_mode(declaration, design, reference)
         except ModeChangeError:
             home_agrees = False
         except (InfeasibleDesignError, ClosureError):

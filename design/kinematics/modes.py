@@ -446,6 +446,17 @@ def home_signs(declaration: Any, design: Mapping[str, float], structure: ModeStr
     return structure.signatures_from_dets(dets, scales)[0]
 
 
+def home_in_mode(declaration: Any, design: Mapping[str, float], reference: ModeReference) -> bool:
+    """Whether ``design``'s declared home assembly is in the mode ``reference`` (True where
+    it cannot be assembled: the evaluation of that design says so with its own reason)."""
+    from pardesign.errors import ClosureError, InfeasibleDesignError
+
+    try:
+        return bool(agrees(home_signs(declaration, design, reference.structure), reference.signs)[0])
+    except (InfeasibleDesignError, ClosureError):
+        return True
+
+
 @dataclass(frozen=True)
 class FoundMode:
     """A closed configuration at a pose found by ``find_modes``, with its signature."""

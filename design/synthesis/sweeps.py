@@ -51,6 +51,15 @@ def _evaluator(decl: MechanismDeclaration, base_design: dict, model, indices: li
                                                      reference_design=base_design, homes=homes))
 
 
+def _base_mode(decl: MechanismDeclaration, base_design: dict):
+    """The base design's home mode (``modes.reference_mode``), one per worker process and sweep."""
+    from pardesign.kinematics import modes
+    from pardesign.model.mechanism import Mechanism
+
+    key = ("base mode", decl.cache_key({}), tuple(sorted(base_design.items())))
+    return _EVALUATORS.get(key, lambda: modes.reference_mode(Mechanism(decl, base_design)))
+
+
 def _mode_homes(decl: MechanismDeclaration, base_design: dict, mode: str):
     """The asked mode's homes (``ModeHomes``), one per worker process and sweep."""
     from pardesign.kinematics.mode_homes import ModeHomes
@@ -83,8 +92,9 @@ def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str
                     counts: int, first: tuple[int, int], k: int = -1, path: str | None = None,
                     mode: str | None = None) -> dict[str, np.ndarray]:
     """Global indices of the designs whose first-dimension index is in [first[0], first[1])
-    (chunk ``k``), each on the closed form where it agrees with the closure (or ``path``);
-    with ``mode``, on the generic path in that mode, each design's home continued from
+    (chunk ``k``), each on the closed form where it agrees with the closure (or ``path``),
+    a design whose home is in another mode than the base design's left NaN; with
+    ``mode``, on the generic path in that mode, each design's home continued from
     the nearest one solved (a design it does not reach is left NaN, coverage 0)."""
     from pardesign.analysis.indices import index_model
     from pardesign.analysis.paths import choose_path
@@ -92,8 +102,11 @@ def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str
 
     _inject_worker_fault(k)
 
+    from pardesign.kinematics.modes import home_in_mode
+
     base_design = decl.resolve_design(base)
     homes = _mode_homes(decl, base_design, mode) if mode is not None else None
+    reference = _base_mode(decl, base_design) if homes is None else None
     shape = [first[1] - first[0]] + [len(v) for _, v in vary[1:]]
     out = {n: np.full(shape, np.nan) for n in indices}
     out["coverage"] = np.zeros(shape)
@@ -108,6 +121,8 @@ def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str
         except IndexSetupError:  # a forced closed form off the closure's branch: left NaN
             continue
         model = index_model(decl, design, path=chosen)
+        if reference is not None and not home_in_mode(decl, design, reference):
+            continue  # its home is in another mode than the base design's: left NaN, as in a design map
         try:
             if homes is not None:
                 homes.at(design)  # the asked mode continued to this design (ModeChangeError if it does not)
