@@ -13,6 +13,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "dynamics": ("dynamics", "closed-chain inverse dynamics along a trajectory: CSV and plots"),
     "stiffness": ("stiffness", "Cartesian stiffness at a pose: principal stiffnesses, deflection under a wrench"),
     "export": ("export", "write the mechanism as MJCF (bodies, inertias, joints with limits, actuators, closures) at a pose"),
+    "certify": ("certify", "certified workspace of one design: sub-boxes proved, violated or undecided (interval analysis)"),
     "optimize": ("optimize", "optimal design: IPOPT with exact gradients, multistart, or a grid search"),
     "sweep": ("sweep", "N-D design sweep on Dask into a chunked Zarr store (resumable)"),
     "reproduce": ("reproduce", "regenerate the maps, tables and pictures of results/"),

@@ -1,0 +1,74 @@
+"""The figure of a certificate (``pardesign.analysis.certify.Paving``): its sub-boxes drawn
+over the task box, green where proved, red where a property is violated, amber where
+undecided; a task of three coordinates as four slices of the third (the boxes that meet
+each slice). Written to a temporary file and renamed."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Patch, Rectangle  # noqa: E402
+from matplotlib.ticker import FormatStrFormatter  # noqa: E402
+
+from pardesign.analysis.certify import PROVED, UNDECIDED, VIOLATED, Paving  # noqa: E402
+from pardesign.io.atomic import atomic_output  # noqa: E402
+
+COLOURS = {PROVED: "#4caf50", VIOLATED: "#d32f2f", UNDECIDED: "#ffb300"}
+SLICES = 4
+"""Slices of the third coordinate drawn for a task of three coordinates."""
+
+
+def _panel(ax, paving: Paving, keep: np.ndarray, title: str) -> None:
+    for status in (PROVED, VIOLATED, UNDECIDED):
+        boxes = [Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1])
+                 for lo, hi, s, k in zip(paving.lows, paving.highs, paving.status, keep) if k and s == status]
+        if boxes:
+            ax.add_collection(PatchCollection(boxes, facecolor=COLOURS[status], edgecolor="white", linewidth=0.2))
+    (x0, x1), (y0, y1) = paving.bounds[0], paving.bounds[1]
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.xaxis.set_major_formatter(FormatStrFormatter("%.4g"))
+    ax.yaxis.set_major_formatter(FormatStrFormatter("%.4g"))
+    ax.set_xlabel(f"{paving.names[0]} [{paving.units[0]}]")
+    ax.set_ylabel(f"{paving.names[1]} [{paving.units[1]}]")
+    ax.set_title(title, fontsize=9)
+
+
+def plot_paving(paving: Paving, path: str | os.PathLike) -> Path:
+    """Write the figure of ``paving`` to ``path`` (PNG)."""
+    shares = paving.shares()
+    dim = len(paving.names)
+    if dim == 2:
+        fig, axes = plt.subplots(1, 1, figsize=(7.5, 6.4))
+        _panel(axes, paving, np.ones(len(paving.status), dtype=bool), "")
+        axes_list = [axes]
+    elif dim == 3:
+        fig, grid = plt.subplots(1, SLICES, figsize=(4.2 * SLICES, 4.6))
+        lo, hi = paving.bounds[2]
+        axes_list = list(grid)
+        for ax, value in zip(axes_list, lo + (np.arange(SLICES) + 0.5) * (hi - lo) / SLICES):
+            keep = (paving.lows[:, 2] <= value) & (value <= paving.highs[:, 2])
+            _panel(ax, paving, keep, f"{paving.names[2]} = {value:.4g} [{paving.units[2]}]")
+    else:
+        raise ValueError(f"a paving of {dim} coordinates has no figure (2 or 3)")
+    handles = [Patch(color=COLOURS[s], label=f"{s} ({shares[s]:.1%} of the box)") for s in (PROVED, VIOLATED, UNDECIDED)]
+    fig.legend(handles=handles, loc="lower center", ncol=3 if dim == 3 else 2, fontsize=9, frameon=False)
+    violated = {}
+    for s, r in zip(paving.status, paving.reasons):
+        if s == VIOLATED:
+            violated[r] = violated.get(r, 0) + 1
+    detail = ("\nviolated: " + ", ".join(f"{r} ({n} boxes)" for r, n in violated.items())) if violated else ""
+    fig.suptitle(f"{paving.mechanism}: certified workspace\nprecision {paving.precision:g} of each side, stroke margin "
+                 f"{paving.margin:g}{detail}", fontsize=10)
+    fig.tight_layout(rect=(0, 0.1 if dim == 2 else 0.07, 1, 0.9))
+    with atomic_output(path) as tmp:
+        fig.savefig(tmp, dpi=130, format="png")
+    plt.close(fig)
+    return Path(path)
