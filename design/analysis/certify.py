@@ -39,9 +39,10 @@ from pardesign.errors import IndexSetupError, WorkspaceError
 from pardesign.model.declaration import MechanismDeclaration, require_declaration
 
 PROVED, VIOLATED, UNDECIDED = "proved", "violated", "undecided"
-MAX_BOXES = 200_000
-"""Boxes evaluated at most in one certification (the bound of its work): what is still
-open then stays undecided, and the summary says so."""
+MAX_BOXES = 20_000
+"""Boxes evaluated by default at most in one certification (the bound of its work, about
+two minutes for a three-coordinate task): what is still open then stays undecided, and the
+summary says so."""
 MAX_MARGIN = 1000.0
 """Largest stroke margin [m or rad] accepted."""
 
@@ -61,7 +62,7 @@ class Paving:
     highs: np.ndarray
     status: list[str]
     reasons: list[str]  # violated: the property; undecided: what stayed open
-    bounds_proved: dict[str, float]
+    bounds_proved: dict[str, float | None]
     evaluations: int
     seconds: float
     work_bound_reached: bool
@@ -169,6 +170,13 @@ class BoxTest:
                             "min_inv_kappa": ik_lower, "min_stroke_margin": stroke_margin}
 
 
+def _keep(lows: list, highs: list, status: list, reasons: list, lo: np.ndarray, hi: np.ndarray, s: str, why: str) -> None:
+    lows.append(lo)
+    highs.append(hi)
+    status.append(s)
+    reasons.append(why)
+
+
 def certify(declaration: MechanismDeclaration, design: Mapping[str, Any] | None = None,
             bounds: Sequence[tuple[float, float]] | None = None, margin: float = 0.0, precision: float = 0.01,
             settings: IndexSettings | None = None, max_boxes: int = MAX_BOXES) -> Paving:
@@ -194,13 +202,16 @@ def certify(declaration: MechanismDeclaration, design: Mapping[str, Any] | None 
     test = BoxTest(declaration, design, float(margin), settings)
     started = time.perf_counter()
     queue = deque([(np.array([lo for lo, _ in box]), np.array([hi for _, hi in box]))])
-    lows, highs, status, reasons = [], [], [], []
+    lows: list[np.ndarray] = []
+    highs: list[np.ndarray] = []
+    status: list[str] = []
+    reasons: list[str] = []
     proved: dict[str, float] = {}
     evaluations = 0
     while queue:
         lo, hi = queue.popleft()
         if evaluations >= max_boxes:
-            lows.append(lo), highs.append(hi), status.append(UNDECIDED), reasons.append("work bound reached")
+            _keep(lows, highs, status, reasons, lo, hi, UNDECIDED, "work bound reached")
             continue
         evaluations += 1
         s, why, found = test(lo, hi)
@@ -213,7 +224,7 @@ def certify(declaration: MechanismDeclaration, design: Mapping[str, Any] | None 
             queue.append((lo, left_hi))
             queue.append((right_lo, hi))
             continue
-        lows.append(lo), highs.append(hi), status.append(s), reasons.append(why)
+        _keep(lows, highs, status, reasons, lo, hi, s, why)
         for key, value in found.items():
             proved[key] = min(proved.get(key, np.inf), float(value))
     notes = ["volumes are shares of the box in task coordinates",

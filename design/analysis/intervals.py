@@ -114,6 +114,13 @@ def _operations(codac: Any) -> dict[int, Callable[..., Any]]:
     def acos(a: Any) -> Any:  # acos = pi/2 - asin, on [-1, 1] (a domain the reach conditions check)
         return I.half_pi() - codac.asin(a)
 
+    def atan2(y: Any, x: Any) -> Any:
+        # codac 2.1 gives an empty interval for atan2([0, inf], [-inf, inf]): unbounded
+        # arguments get the hull of the angle's range from the sign of y instead
+        if y.is_unbounded() or x.is_unbounded():
+            return I(0.0, math.pi) if y.lb() >= 0 else (I(-math.pi, 0.0) if y.ub() <= 0 else I(-math.pi, math.pi)) + I(-1e-15, 1e-15)
+        return codac.atan2(y, x)
+
     def constpow(a: Any, b: Any) -> Any:
         if not b.is_degenerated():
             raise IndexSetupError("an interval power with a varying exponent is not supported")
@@ -135,7 +142,7 @@ def _operations(codac: Any) -> dict[int, Callable[..., Any]]:
         ca.OP_ASIN: codac.asin,
         ca.OP_ACOS: acos,
         ca.OP_ATAN: codac.atan,
-        ca.OP_ATAN2: codac.atan2,
+        ca.OP_ATAN2: atan2,
         ca.OP_EXP: codac.exp,
         ca.OP_LOG: codac.log,
         ca.OP_FABS: codac.abs,
@@ -187,7 +194,6 @@ class IntervalFunction:
     def __call__(self, *inputs: Sequence[Any]) -> list[list[Any]]:
         """Outputs (lists of intervals, one per nonzero) at inputs given as sequences of
         intervals or numbers, one per nonzero of each input."""
-        I = self.codac.Interval
         if len(inputs) != self.n_in:
             raise IndexSetupError(f"{self.f.name()} takes {self.n_in} inputs, not {len(inputs)}")
         with rounding_for_codac():
@@ -198,11 +204,15 @@ class IntervalFunction:
         values = [[v if isinstance(v, I) else I(float(v)) for v in arg] for arg in inputs]
         w: list[Any] = [None] * self.work
         outs = [[I(0.0)] * n for n in self.sizes_out]
+        entire = I(-math.inf, math.inf)
         for item in self.tape:
             kind = item[0]
             if kind == "op":
                 _, o, fn, args = item
-                w[o] = fn(*(w[a] for a in args))
+                ins = [w[a] for a in args]
+                w[o] = fn(*ins)
+                if w[o].is_empty() and not any(i.is_empty() for i in ins):
+                    w[o] = entire  # outside the operation's domain somewhere in the box: any value (sound)
             elif kind == "const":
                 w[item[1]] = I(item[2]) if math.isfinite(item[2]) else I(-math.inf, math.inf)
             elif kind == "in":

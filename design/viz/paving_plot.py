@@ -60,7 +60,7 @@ def plot_paving(paving: Paving, path: str | os.PathLike) -> Path:
         raise ValueError(f"a paving of {dim} coordinates has no figure (2 or 3)")
     handles = [Patch(color=COLOURS[s], label=f"{s} ({shares[s]:.1%} of the box)") for s in (PROVED, VIOLATED, UNDECIDED)]
     fig.legend(handles=handles, loc="lower center", ncol=3 if dim == 3 else 2, fontsize=9, frameon=False)
-    violated = {}
+    violated: dict[str, int] = {}
     for s, r in zip(paving.status, paving.reasons):
         if s == VIOLATED:
             violated[r] = violated.get(r, 0) + 1

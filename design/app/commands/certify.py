@@ -20,11 +20,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="keep every actuated coordinate D [m or rad] inside its stroke (default 0)")
     p.add_argument("--precision", type=float, default=0.01, metavar="P",
                    help="bisect undecided boxes down to this share of each side of the box (default 0.01)")
+    p.add_argument("--max-boxes", type=int, default=None, metavar="N",
+                   help="evaluate at most N boxes (default 20000); what is still open then is undecided")
     p.add_argument("--out", required=True, metavar="DIR", help="directory for certificate.json and paving.png")
 
 
 def run(args: argparse.Namespace) -> int:
-    from pardesign.analysis.certify import certify
+    from pardesign.analysis.certify import MAX_BOXES, certify
     from pardesign.analysis.intervals import require_codac
     from pardesign.io.atomic import temporary_sibling
     from pardesign.io.documents import write_json
@@ -36,9 +38,12 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--precision {args.precision!r} must be a share of the box's sides in (0, 0.5]")
     if not math.isfinite(args.margin) or args.margin < 0:
         raise UsageError(f"--margin {args.margin!r} must be a non-negative number [m or rad]")
+    if args.max_boxes is not None and not 1 <= args.max_boxes <= 10_000_000:
+        raise UsageError(f"--max-boxes {args.max_boxes} must be in 1..10000000")
     out = output_directory(args.out)
     decl = run_declaration(args)
-    paving = certify(decl, parse_sets(args.set), None, args.margin, args.precision)
+    paving = certify(decl, parse_sets(args.set), None, args.margin, args.precision,
+                     max_boxes=args.max_boxes if args.max_boxes is not None else MAX_BOXES)
     summary = paving.summary()
     out.mkdir(parents=True, exist_ok=True)
     png = out / "paving.png"

@@ -1,0 +1,187 @@
+"""``certify`` (``pardesign.analysis.certify``) against what does not go through intervals:
+sampled values of the same functions (the enclosure), exact rational arithmetic (outward
+rounding), a type-II singularity placed between the grid points of a map, the Pinocchio
+path at the poses of a fine grid inside the proved and violated boxes, and the
+closed-form index over a grid (the proved bounds are lower bounds)."""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import json
+import sys
+from fractions import Fraction
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import pardesign
+from pardesign.analysis.certify import PROVED, VIOLATED, BoxTest, certify
+from pardesign.analysis.indices import IndexSettings, index_model
+from pardesign.analysis.intervals import IntervalFunction
+from pardesign.analysis.maps import workspace_map
+from pardesign.errors import IndexSetupError
+from pardesign.model.kernel import Reason
+from pardesign.testing import reduced, run_main
+
+try:  # through the project's import, which puts back the rounding mode codac's import changes
+    from pardesign.analysis.intervals import require_codac
+
+    codac = require_codac()
+except IndexSetupError:
+    pytest.skip("codac (the [certify] extra) is not installed", allow_module_level=True)
+LIBM = ctypes.CDLL(ctypes.util.find_library("m") or "libm.so.6")
+
+
+def ankle_crossing() -> float:
+    """theta_y [rad] where the ankle's det(dqa/dx) changes sign at theta_x = 0, by
+    bisection on the numeric closed form."""
+    decl = pardesign.load("ankle_uprs")
+    test = BoxTest(decl, decl.resolve_design(), 0.0, IndexSettings().with_length(decl))
+
+    def det(ty: float) -> float:
+        return float(test.numeric([0.0, ty], test.p)[2])
+
+    lo, hi = -1.5, -1.0
+    assert np.sign(det(lo)) != np.sign(det(hi))
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if np.sign(det(mid)) == np.sign(det(lo)) else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+CELLS = 10
+
+
+@pytest.fixture(scope="module")
+def hidden_singularity():
+    """An ankle box whose type-II curve crosses a quarter of its first cell: every cell
+    centre of a 10 x 10 map lies on the home's side."""
+    t = ankle_crossing()
+    h = 0.05
+    box = [(-0.2, 0.2), (t - h / 4, t - h / 4 + CELLS * h)]
+    return pardesign.load("ankle_uprs"), box, t
+
+
+@pytest.mark.parametrize("name", ["ankle_uprs", "agile_eye", "puu3", "ups3s"])
+def test_interval_values_enclose_the_closed_forms_sampled_values(name, rng):
+    decl = pardesign.load(name)
+    design = decl.resolve_design()
+    model = index_model(decl, design, path="closed-form")
+    f = ca.Function("f", [model.x, model.p], [model.qa, ca.vertcat(*model.roots) if model.roots else ca.SX(0, 1),
+                                              model.branch_determinant, model.local("inv_kappa")])
+    F = IntervalFunction(f)
+    p = np.asarray(model.parameter_vector(design)).ravel()
+    for _ in range(3):
+        centre = [rng.uniform(lo, hi) for lo, hi in decl.prescribed_workspace]
+        half = [rng.uniform(0.001, 0.05) * (hi - lo) for lo, hi in decl.prescribed_workspace]
+        box = [codac.Interval(c - r, c + r) for c, r in zip(centre, half)]  # exact: endpoints are doubles
+        out = F(box, list(p))
+        for _ in range(100):
+            x = [rng.uniform(b.lb(), b.ub()) for b in box]
+            for intervals, values in zip(out, f(x, p)):
+                for iv, v in zip(intervals, np.asarray(values).ravel()):
+                    assert iv.lb() <= float(v) <= iv.ub()
+
+
+def test_bounds_are_outward_and_the_callers_rounding_is_put_back():
+    x = ca.SX.sym("x")
+    F = IntervalFunction(ca.Function("third", [x], [x / 3, x * 0.1]))
+    before = LIBM.fegetround()
+    third, tenth = F([1.0])
+    assert LIBM.fegetround() == before and np.float64(1.0) / np.float64(3.0) == 0.3333333333333333
+    assert Fraction(third[0].lb()) < Fraction(1, 3) < Fraction(third[0].ub())  # 1/3 is no double: a width of one ulp
+    assert Fraction(tenth[0].lb()) <= Fraction(0.1) <= Fraction(tenth[0].ub())
+
+
+def test_a_type2_singularity_between_grid_points_is_found(hidden_singularity):
+    decl, box, t = hidden_singularity
+    grid = workspace_map(decl, ["inv_kappa"], None, box, CELLS)
+    assert (grid["reason"].values == Reason.FEASIBLE).all()  # the map sees nothing
+    paving = certify(decl, None, box, precision=0.01)
+    summary = paving.summary()
+    assert summary["violated_by"].get("other assembly mode", 0) > 0
+    assert 0 < summary["volume_shares"][VIOLATED] < 0.05
+    for lo, hi, status in zip(paving.lows, paving.highs, paving.status):  # no proved box meets the curve
+        if lo[0] <= 0.0 <= hi[0] and lo[1] <= t <= hi[1]:
+            assert status != PROVED
+
+
+def _inside(paving, points: np.ndarray, status: str) -> np.ndarray:
+    keep = [k for k, s in enumerate(paving.status) if s == status]
+    lows, highs = paving.lows[keep], paving.highs[keep]
+    return np.array([bool(np.any(np.all((lows <= x) & (x <= highs), axis=1))) for x in points.T])
+
+
+def test_the_certificate_is_sound_against_the_pinocchio_path(hidden_singularity, rng):
+    """At random poses of the proved boxes, Pinocchio's closure (continued from home) is
+    reached with every actuated coordinate inside its stroke, in the home's signature,
+    with inv_kappa (the generic path at that configuration) at least the tolerance; at
+    random poses of the violated boxes it is in another mode. (Passive joint limits are
+    not certified: the closed form does not see them.)"""
+    from pardesign.errors import ClosureError
+    from pardesign.kinematics import closure, modes
+
+    decl, box, _ = hidden_singularity
+    paving = certify(decl, None, box, precision=0.01)
+    mech = pardesign.Mechanism(decl)
+    reference = modes.reference_mode(mech)
+    actuated = {j.name for j in mech.model.record.joints if j.actuated}
+    generic = index_model(decl, mech.design, path="generic")
+    kappa = generic.local_function(["kappa"])
+    p = generic.parameter_vector(mech.design)
+
+    def sample(status: str, count: int) -> list[np.ndarray]:
+        keep = [k for k, s in enumerate(paving.status) if s == status]
+        volume = np.prod(paving.highs[keep] - paving.lows[keep], axis=1)
+        picks = rng.choice(keep, size=count, p=volume / volume.sum())
+        return [rng.uniform(paving.lows[k], paving.highs[k]) for k in picks]
+
+    for x in sample(PROVED, 60 if reduced() else 400):
+        q = closure.inverse_kinematics(mech, x, check_limits=False).q
+        assert not [v for v in closure.limit_violations(mech, q) if v.split("=")[0] in actuated]
+        assert modes.agrees(modes.signature(mech, reference.structure, q)[None, :], reference.signs)[0]
+        values, _ = kappa(x, p, q)
+        assert 1.0 / float(np.asarray(values).ravel()[0]) >= IndexSettings().singular_tolerance
+    for x in sample(VIOLATED, 20 if reduced() else 100):  # beyond the type-II curve: another mode, or not reached from home
+        try:
+            q = closure.inverse_kinematics(mech, x, check_limits=False).q
+        except ClosureError:
+            continue
+        assert not modes.agrees(modes.signature(mech, reference.structure, q)[None, :], reference.signs)[0]
+
+
+def test_the_agile_eyes_workspace_is_proved_and_its_bounds_hold_on_a_grid():
+    decl = pardesign.load("agile_eye")
+    # the reduced run certifies the central third of each side
+    box = [((2 * lo + hi) / 3, (lo + 2 * hi) / 3) if reduced() else (lo, hi) for lo, hi in decl.prescribed_workspace]
+    paving = certify(decl, None, box, precision=0.02)
+    summary = paving.summary()
+    assert summary["volume_shares"][PROVED] == pytest.approx(1.0, abs=1e-12)
+    ds = workspace_map(decl, ["inv_kappa"], None, box, 6 if reduced() else 12)
+    assert float(ds["inv_kappa"].min()) >= summary["bounds_proved"]["min_inv_kappa"]
+    assert summary["bounds_proved"]["min_inv_kappa"] >= IndexSettings().singular_tolerance
+
+
+def test_certify_command_writes_its_certificate_and_refuses_what_it_cannot_do(tmp_path, monkeypatch):
+    done = run_main("certify", "ankle_uprs", "--precision", "0.05", "--out", str(tmp_path / "c"), cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads((tmp_path / "c" / "certificate.json").read_text())
+    assert doc["volume_shares"]["proved"] == pytest.approx(1.0) and (tmp_path / "c" / "paving.png").stat().st_size > 1000
+    assert "proved 100.00%" in done.stdout
+    for args, message in [(["fivebar"], "has the generic path only"),
+                          (["stewart"], "up to three coordinates"),
+                          (["ankle_uprs", "--precision", "0"], "--precision 0.0 must be"),
+                          (["ankle_uprs", "--margin", "-1"], "--margin -1.0 must be"),
+                          (["ankle_uprs", "--max-boxes", "0"], "--max-boxes 0 must be")]:
+        refused = run_main("certify", *args, "--out", str(tmp_path / "r"), cwd=tmp_path)
+        assert refused.returncode == 2 and message in refused.stderr and "Traceback" not in refused.stderr, refused.stderr
+    assert not (tmp_path / "r").exists()
+    monkeypatch.setitem(sys.modules, "codac", None)  # as if the extra were not installed
+    refused = run_main("certify", "ankle_uprs", "--out", str(tmp_path / "r"), cwd=tmp_path)
+    assert refused.returncode == 2 and "pip install 'pardesign[certify]'" in refused.stderr
+    with pytest.raises(IndexSetupError, match="certify"):
+        from pardesign.analysis.intervals import require_codac
+
+        require_codac()
