@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 import pinocchio as pin
@@ -221,15 +221,7 @@ class PinocchioModel:
         """Stacked closure residuals (see the module docstring) at ``q`` (or the last update)."""
         if q is not None:
             self.update(q, jacobians=False)
-        parts = []
-        for cm, cd in zip(self.constraint_models, self.constraint_datas):
-            if cm.type == pin.ContactType.CONTACT_3D:
-                parts.append(cd.oMc1.translation - cd.oMc2.translation)
-            else:
-                M = cd.c1Mc2
-                R = M.rotation
-                parts.append(-np.concatenate([M.translation, vee(R)]))
-        return np.concatenate(parts) if parts else np.zeros(0)
+        return self._closure_parts(lambda M: -np.concatenate([M.translation, vee(M.rotation)]))
 
     def closure_residual_without_false_roots(self, q: np.ndarray) -> np.ndarray:
         """The closure residuals at ``q`` with each weld's rotation part written as
@@ -237,13 +229,16 @@ class PinocchioModel:
         ``closure_residual`` also vanishes at a half turn, where a least squares started
         far from assembly can land."""
         self.update(q, jacobians=False)
+        return self._closure_parts(lambda M: np.concatenate([M.translation, (M.rotation - np.eye(3)).ravel()]))
+
+    def _closure_parts(self, weld: Any) -> np.ndarray:
+        """The 3-D closures' point gaps and ``weld(c1Mc2)`` of the 6-D ones, stacked."""
         parts = []
         for cm, cd in zip(self.constraint_models, self.constraint_datas):
             if cm.type == pin.ContactType.CONTACT_3D:
                 parts.append(cd.oMc1.translation - cd.oMc2.translation)
             else:
-                M = cd.c1Mc2
-                parts.append(np.concatenate([M.translation, (M.rotation - np.eye(3)).ravel()]))
+                parts.append(weld(cd.c1Mc2))
         return np.concatenate(parts) if parts else np.zeros(0)
 
     def constraint_jacobian(self, q: np.ndarray | None = None) -> np.ndarray:
