@@ -164,13 +164,38 @@ def test_the_agile_eyes_workspace_is_proved_and_its_bounds_hold_on_a_grid():
     assert summary["bounds_proved"]["min_inv_kappa"] >= IndexSettings().singular_tolerance
 
 
+def test_the_inv_kappa_bound_holds_where_the_task_metric_is_not_the_identity(rng):
+    """Away from zero angles the Agile Eye's Euler-angle task has a metric M = E^T E far
+    from the identity; the bound a proved box states is below inv_kappa (the closed form's
+    numeric value) at random poses of it."""
+    decl = pardesign.load("agile_eye")
+    design = decl.resolve_design()
+    test = BoxTest(decl, design, 0.0, IndexSettings().with_length(decl))
+    model = index_model(decl, design, path="closed-form")
+    f = ca.Function("f", [model.x, model.p], [model.local("inv_kappa"), ca.det(model.M)])
+    p = np.asarray(model.parameter_vector(design)).ravel()
+    checked, det_M = 0, []
+    for _ in range(30):
+        centre = np.array([rng.uniform(lo, hi) for lo, hi in decl.prescribed_workspace])
+        lo, hi = centre - 0.01, centre + 0.01
+        verdict = test(lo, hi)
+        if verdict.status != PROVED:
+            continue
+        checked += 1
+        for _ in range(30):
+            ik, dM = f(rng.uniform(lo, hi), p)
+            det_M.append(float(dM))
+            assert float(ik) >= verdict.bounds["min_inv_kappa"]
+    assert checked >= 10 and min(det_M) < 0.9  # and the metric is not the identity there
+
+
 def test_certify_command_writes_its_certificate_and_refuses_what_it_cannot_do(tmp_path, monkeypatch):
     done = run_main("certify", "ankle_uprs", "--precision", "0.05", "--out", str(tmp_path / "c"), cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     doc = json.loads((tmp_path / "c" / "certificate.json").read_text())
     assert doc["volume_shares"]["proved"] == pytest.approx(1.0) and (tmp_path / "c" / "paving.png").stat().st_size > 1000
     assert "proved 100.00%" in done.stdout
-    for args, message in [(["fivebar"], "has the generic path only"),
+    for args, message in [(["fivebar", "--path", "closed-form"], "'closed-form' is not available for fivebar"),
                           (["stewart"], "up to three coordinates"),
                           (["ankle_uprs", "--precision", "0"], "--precision 0.0 must be"),
                           (["ankle_uprs", "--margin", "-1"], "--margin -1.0 must be"),

@@ -17,9 +17,14 @@ of it. A box is
 - **undecided** otherwise, once bisection (along its widest side relative to the box)
   has brought it to ``precision`` of the box's sides, or the work bound is reached.
 
+``inv_kappa``'s lower bound over a box is the larger of its natural interval extension and
+``|det K| / sqrt(det M tr(M^-1 K^T K)^n)`` (``K = D dqa/dx``, ``M`` the task metric): with
+``nu`` the eigenvalues of ``M^-1 K^T K``, ``inv_kappa^2 = nu_min / nu_max >= prod nu / nu_max^n``
+and ``nu_max <= tr`` (``certify_closure.inv_kappa_lower_bound``, shared by both paths).
+
 Volumes are shares of the box in task coordinates (Lebesgue measure of the coordinates).
-The generic path (closure equations as contractors) is not covered yet: a mechanism
-without a closed form is refused by name.
+Mechanisms without a closed form (and ``path="generic"``) are certified on the closure
+equations themselves: ``pardesign.analysis.certify_closure``.
 """
 
 from __future__ import annotations
@@ -33,6 +38,7 @@ import casadi as ca
 import numpy as np
 
 from pardesign.analysis.indices import IndexSettings, available_paths, index_model
+from pardesign.analysis.certify_closure import ClosureBoxTest, Verdict, inv_kappa_lower_bound
 from pardesign.analysis.intervals import IntervalFunction, require_codac, rounding_for_codac
 from pardesign.analysis.workspace import box_grid
 from pardesign.errors import IndexSetupError, WorkspaceError
@@ -52,6 +58,7 @@ class Paving:
     """The certificate of one design over a task box."""
 
     mechanism: str
+    path: str
     design: dict[str, float]
     names: tuple[str, ...]
     units: tuple[str, ...]
@@ -84,10 +91,14 @@ class Paving:
         for s, r in zip(self.status, self.reasons):
             if s == VIOLATED:
                 violated[r] = violated.get(r, 0) + 1
-        return {"mechanism": self.mechanism, "design": self.design,
+        undecided_by: dict[str, int] = {}
+        for s, r in zip(self.status, self.reasons):
+            if s == UNDECIDED:
+                undecided_by[r] = undecided_by.get(r, 0) + 1
+        return {"mechanism": self.mechanism, "path": self.path, "design": self.design,
                 "box": {n: list(b) for n, b in zip(self.names, self.bounds)},
                 "units": dict(zip(self.names, self.units)), "margin": self.margin, "precision": self.precision,
-                "boxes": counts, "volume_shares": self.shares(), "violated_by": violated,
+                "boxes": counts, "volume_shares": self.shares(), "violated_by": violated, "undecided_by": undecided_by,
                 "bounds_proved": self.bounds_proved, "smallest_undecided_box": smallest,
                 "evaluations": self.evaluations, "seconds": self.seconds,
                 "work_bound_reached": self.work_bound_reached, "notes": self.notes}
@@ -110,14 +121,13 @@ class BoxTest:
         if model.n > 3:
             raise IndexSetupError(f"certify covers tasks of up to three coordinates; {declaration.name}'s has {model.n}")
         inv_kappa = model.local("inv_kappa")
-        # a sharper lower bound of inv_kappa = sigma_min/sigma_max of the homogenised inverse
-        # Jacobian K: sigma_min >= |det K| / sigma_max^(n-1) and sigma_max <= |K|_F, so
-        # inv_kappa >= |det K| / |K|_F^n (the natural extension of the singular values widens fast)
+        # a sharper lower bound of inv_kappa (the module docstring; the natural extension of
+        # the eigenvalues widens fast): |det K|, det M and tr(M^-1 K^T K) over the box
         K = model.K
         outs = [ca.vertcat(*[model.qa[i] for i in index]) if index else ca.SX(0, 1),
                 ca.vertcat(*model.roots) if model.roots else ca.SX(0, 1),
                 det, inv_kappa, ca.vertcat(*lower) if lower else ca.SX(0, 1), ca.vertcat(*upper) if upper else ca.SX(0, 1),
-                ca.det(K), ca.vec(K)]
+                ca.det(K), ca.det(model.M), ca.vec(ca.densify(K)), ca.vec(ca.densify(model.Minv))]
         self.n = model.n
         f = ca.Function("certify_box", [model.x, model.p], outs)
         self.numeric = f
@@ -130,16 +140,21 @@ class BoxTest:
         self.margin = margin
         self.tolerance = settings.singular_tolerance
 
-    def __call__(self, lows: np.ndarray, highs: np.ndarray) -> tuple[str, str, dict[str, float]]:
-        """``(status, reason, bounds)`` of the box (``bounds``: what it proves, if proved)."""
+    def __call__(self, lows: np.ndarray, highs: np.ndarray, hint: Any = None) -> Verdict:
+        """The box's verdict (``bounds``: what it proves, if proved; ``hint`` is unused:
+        the closed form needs no starting configuration)."""
         with rounding_for_codac():  # outward bounds need upward rounding; the caller's mode is put back
-            return self._test(lows, highs)
+            return Verdict(*self._test(lows, highs))
 
     def _test(self, lows: np.ndarray, highs: np.ndarray) -> tuple[str, str, dict[str, float]]:
         I = self.intervals.codac.Interval
-        qa, roots, det, ik, lower, upper, det_K, K = self.intervals([I(float(a), float(b)) for a, b in zip(lows, highs)], self.p)
-        frobenius = float(np.sqrt(sum(k.mag() ** 2 for k in K)))
-        ik_lower = max(ik[0].lb(), det_K[0].mig() / frobenius ** self.n if frobenius > 0 else 0.0)
+        qa, roots, det, ik, lower, upper, det_K, det_M, K, Minv = self.intervals(
+            [I(float(a), float(b)) for a, b in zip(lows, highs)], self.p)
+        n = self.n
+        bound = inv_kappa_lower_bound(self.intervals.codac, det_K[0].mig(), det_M[0].mag(),
+                                      np.array([[K[a + n * j].mag() for j in range(n)] for a in range(n)]),
+                                      np.array([[Minv[i + n * j].mag() for j in range(n)] for i in range(n)]))
+        ik_lower = max(ik[0].lb(), bound)
         # violated: a property fails at every pose
         for r in roots:
             if r.ub() <= 0:
@@ -170,6 +185,20 @@ class BoxTest:
                             "min_inv_kappa": ik_lower, "min_stroke_margin": stroke_margin}
 
 
+def _halves(lo: np.ndarray, hi: np.ndarray, sides: Sequence[int]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The 2^len(sides) boxes of ``[lo, hi]`` halved along each of ``sides``."""
+    parts = [(lo, hi)]
+    for k in sides:
+        mid = 0.5 * (lo[k] + hi[k])
+        halved = []
+        for a, b in parts:
+            left_hi, right_lo = b.copy(), a.copy()
+            left_hi[k], right_lo[k] = mid, mid
+            halved += [(a, left_hi), (right_lo, b)]
+        parts = halved
+    return parts
+
+
 def _keep(lows: list, highs: list, status: list, reasons: list, lo: np.ndarray, hi: np.ndarray, s: str, why: str) -> None:
     lows.append(lo)
     highs.append(hi)
@@ -179,15 +208,18 @@ def _keep(lows: list, highs: list, status: list, reasons: list, lo: np.ndarray, 
 
 def certify(declaration: MechanismDeclaration, design: Mapping[str, Any] | None = None,
             bounds: Sequence[tuple[float, float]] | None = None, margin: float = 0.0, precision: float = 0.01,
-            settings: IndexSettings | None = None, max_boxes: int = MAX_BOXES) -> Paving:
+            settings: IndexSettings | None = None, max_boxes: int = MAX_BOXES, path: str | None = None) -> Paving:
     """The certificate of ``design`` over ``bounds`` (default: the prescribed workspace):
     the paving of the module docstring, to ``precision`` (a share of each side, in
-    (0, 0.5]), with the strokes kept ``margin`` [m or rad] inside."""
+    (0, 0.5]), with the strokes kept ``margin`` [m or rad] inside, on ``path`` (default:
+    the closed form where the declaration has one, else the closure:
+    ``pardesign.analysis.certify_closure``)."""
     require_codac()
     declaration = require_declaration(declaration, "certify")
-    if "closed-form" not in available_paths(declaration):
-        raise IndexSetupError(f"certify covers the closed-form path; {declaration.name} has the generic path only "
-                              "(the closure equations as contractors are not written yet)")
+    paths = available_paths(declaration)
+    path = path or paths[0]
+    if path not in paths:
+        raise IndexSetupError(f"certify path {path!r} is not available for {declaration.name}; allowed: {', '.join(paths)}")
     if not (isinstance(precision, (int, float)) and 0 < precision <= 0.5):
         raise WorkspaceError(f"precision {precision!r} must be a share of the box's sides in (0, 0.5]")
     if not (isinstance(margin, (int, float)) and np.isfinite(margin) and 0 <= margin <= MAX_MARGIN):
@@ -199,9 +231,9 @@ def certify(declaration: MechanismDeclaration, design: Mapping[str, Any] | None 
     grid = box_grid(declaration, bounds, 1, design)  # the box checked as every map checks it
     box = tuple((float(lo), float(hi)) for lo, hi in grid.bounds)
     widths = np.array([hi - lo for lo, hi in box])
-    test = BoxTest(declaration, design, float(margin), settings)
+    test: BoxTest | ClosureBoxTest = (BoxTest if path == "closed-form" else ClosureBoxTest)(declaration, design, float(margin), settings)
     started = time.perf_counter()
-    queue = deque([(np.array([lo for lo, _ in box]), np.array([hi for _, hi in box]))])
+    queue: deque = deque([(np.array([lo for lo, _ in box]), np.array([hi for _, hi in box]), None)])
     lows: list[np.ndarray] = []
     highs: list[np.ndarray] = []
     status: list[str] = []
@@ -209,28 +241,31 @@ def certify(declaration: MechanismDeclaration, design: Mapping[str, Any] | None 
     proved: dict[str, float] = {}
     evaluations = 0
     while queue:
-        lo, hi = queue.popleft()
+        lo, hi, hint = queue.popleft()
         if evaluations >= max_boxes:
             _keep(lows, highs, status, reasons, lo, hi, UNDECIDED, "work bound reached")
             continue
         evaluations += 1
-        s, why, found = test(lo, hi)
+        verdict = test(lo, hi, hint)
         relative = (hi - lo) / widths
-        if s == UNDECIDED and relative.max() > precision:
-            k = int(np.argmax(relative))
-            mid = 0.5 * (lo[k] + hi[k])
-            left_hi, right_lo = hi.copy(), lo.copy()
-            left_hi[k], right_lo[k] = mid, mid
-            queue.append((lo, left_hi))
-            queue.append((right_lo, hi))
+        if verdict.status == UNDECIDED and not verdict.final and relative.max() > precision:
+            sides = [k for k in range(len(lo)) if relative[k] > precision] if verdict.split_all else [int(np.argmax(relative))]
+            for part in _halves(lo, hi, sides):
+                queue.append((*part, verdict.hint))
             continue
-        _keep(lows, highs, status, reasons, lo, hi, s, why)
-        for key, value in found.items():
+        _keep(lows, highs, status, reasons, lo, hi, verdict.status, verdict.reason)
+        for key, value in verdict.bounds.items():
             proved[key] = min(proved.get(key, np.inf), float(value))
-    notes = ["volumes are shares of the box in task coordinates",
-             "proved: reachable, strokes inside by the margin, det(dqa/dx) of the home's sign, inv_kappa >= "
-             f"{settings.singular_tolerance:g}, at every pose of the box"]
-    return Paving(declaration.name, dict(design), tuple(grid.names), tuple(grid.units), box, float(margin), float(precision),
+    notes = ["volumes are shares of the box in task coordinates"]
+    if path == "closed-form":
+        notes.append("proved: reachable, strokes inside by the margin, det(dqa/dx) of the home's sign, inv_kappa >= "
+                     f"{settings.singular_tolerance:g}, at every pose of the box (passive joint limits are not seen)")
+    else:
+        notes.append("proved: the closure has exactly one solution near the one continued from home (Krawczyk), in the "
+                     "home's mode signature with every block's determinant away from zero, every limited joint inside by "
+                     f"the margin, inv_kappa >= {settings.singular_tolerance:g}, at every pose of the box; undecided "
+                     "boxes name what stayed open (another solution elsewhere in joint space is not searched)")
+    return Paving(declaration.name, path, dict(design), tuple(grid.names), tuple(grid.units), box, float(margin), float(precision),
                   np.array(lows), np.array(highs), status, reasons,
                   {k: (v if np.isfinite(v) else None) for k, v in proved.items()}, evaluations,
                   time.perf_counter() - started, any(r == "work bound reached" for r in reasons), notes)

@@ -20,7 +20,7 @@ import ctypes
 import ctypes.util
 import math
 from contextlib import contextmanager
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import casadi as ca
 
@@ -220,3 +220,189 @@ class IntervalFunction:
             else:
                 outs[item[2]][item[3]] = w[item[1]]
         return outs
+
+
+VEC_LIMIT = 10
+"""Entries of codac's ``vec`` (and columns of its ``mat``) at most."""
+
+
+def _expression_operations(codac: Any) -> dict[int, Callable[..., Any]]:
+    return {
+        ca.OP_ADD: lambda a, b: a + b,
+        ca.OP_SUB: lambda a, b: a - b,
+        ca.OP_MUL: lambda a, b: a * b,
+        ca.OP_DIV: lambda a, b: a / b,
+        ca.OP_NEG: lambda a: -a,
+        ca.OP_TWICE: lambda a: 2.0 * a,
+        ca.OP_SQ: codac.sqr,
+        ca.OP_SQRT: codac.sqrt,
+        ca.OP_SIN: codac.sin,
+        ca.OP_COS: codac.cos,
+        ca.OP_TAN: codac.tan,
+        ca.OP_ASIN: codac.asin,
+        ca.OP_ACOS: codac.acos,
+        ca.OP_ATAN: codac.atan,
+        ca.OP_ATAN2: codac.atan2,
+        ca.OP_EXP: codac.exp,
+        ca.OP_LOG: codac.log,
+        ca.OP_FABS: codac.abs,
+        ca.OP_INV: lambda a: 1.0 / a,
+        ca.OP_ASSIGN: lambda a: a,
+    }
+
+
+class CodacFunction:
+    """An SX ``casadi.Function`` translated into one codac ``AnalyticFunction`` of a
+    single vector variable (the inputs not held fixed, concatenated in order), its
+    outputs concatenated into one vector: evaluated and differentiated in codac's own
+    code, where an evaluation is the intersection of the natural extension and the
+    centred (mean-value) form, sharper than ``IntervalFunction`` on wide boxes. Smooth
+    operations only (no comparison or branch: the closure equations have none)."""
+
+    def __init__(self, f: ca.Function, fixed: Mapping[int, Sequence[float]]):
+        self.codac = codac = require_codac()
+        if not f.is_a("SXFunction"):
+            raise IndexSetupError(f"interval evaluation reads SX functions; {f.name()} is a {f.class_name()}")
+        ops = _expression_operations(codac)
+        free = [k for k in range(f.n_in()) if k not in fixed]
+        offsets, size = {}, 0
+        for k in free:
+            offsets[k] = size
+            size += f.nnz_in(k)
+        self.size = size
+        self.sizes_out = [f.nnz_out(k) for k in range(f.n_out())]
+        with rounding_for_codac():
+            v = codac.VectorVar(size)
+            w: list[Any] = [None] * f.sz_w()
+            outs: list[list[Any]] = [[0.0] * n for n in self.sizes_out]
+            for k in range(f.n_instructions()):
+                op = f.instruction_id(k)
+                o = f.instruction_output(k)
+                args = f.instruction_input(k)
+                if op == ca.OP_INPUT:
+                    w[o[0]] = float(fixed[args[0]][args[1]]) if args[0] in fixed else v[offsets[args[0]] + args[1]]
+                elif op == ca.OP_OUTPUT:
+                    outs[o[0]][o[1]] = w[args[0]]
+                elif op == ca.OP_CONST:
+                    w[o[0]] = float(f.instruction_constant(k))
+                elif op == ca.OP_CONSTPOW and isinstance(w[args[1]], float) and float(w[args[1]]).is_integer():
+                    w[o[0]] = codac.pow(w[args[0]], int(w[args[1]])) if not isinstance(w[args[0]], float) else w[args[0]] ** w[args[1]]
+                elif op in ops:
+                    ins = [w[a] for a in args if a >= 0]
+                    if all(isinstance(a, float) for a in ins):  # a constant of the fixed inputs: kept as an interval
+                        ins[0] = codac.ScalarExpr(codac.Interval(ins[0]))
+                    w[o[0]] = ops[op](*ins)
+                else:
+                    raise IndexSetupError(f"interval expressions: operation {_NAMES.get(op, op)!r} of {f.name()} is not supported")
+            flat = [e if not isinstance(e, float) else codac.ScalarExpr(codac.Interval(e)) for out in outs for e in out]
+            self.total = len(flat)
+            self.shape = (f.size1_out(0), f.size2_out(0)) if f.n_out() == 1 else None
+            self.as_matrix = None  # one output of at most 10 x 10 entries, dense: read as a matrix
+            if (self.shape is not None and self.total == self.shape[0] * self.shape[1]
+                    and max(self.shape) <= VEC_LIMIT):
+                r, cols = self.shape
+                self.as_matrix = codac.AnalyticFunction([v], codac.mat(*[codac.vec(*flat[j * r:(j + 1) * r]) for j in range(cols)]))
+            # codac's vec takes at most 10 entries and mat at most 10 such columns: a
+            # vector function where it fits (it can be differentiated), else matrices of
+            # up to 100 entries, read column by column
+            if len(flat) <= VEC_LIMIT:
+                self.vector = codac.AnalyticFunction([v], codac.vec(*flat))
+                self.chunks: list[Any] = []
+            else:
+                self.vector = None
+                zero = codac.ScalarExpr(codac.Interval(0.0))
+                self.chunks = []
+                for start in range(0, len(flat), VEC_LIMIT * VEC_LIMIT):
+                    part = flat[start:start + VEC_LIMIT * VEC_LIMIT]
+                    part = part + [zero] * (-len(part) % VEC_LIMIT)
+                    columns = [codac.vec(*part[c:c + VEC_LIMIT]) for c in range(0, len(part), VEC_LIMIT)]
+                    self.chunks.append(codac.AnalyticFunction([v], codac.mat(*columns)))
+
+    def _values(self, box: Any, mode: Any) -> list[Any]:
+        if self.vector is not None:
+            r = self.vector.eval(mode, box)
+            return [r[i] for i in range(self.total)]
+        values: list[Any] = []
+        for f in self.chunks:
+            M = f.eval(mode, box)
+            values += [M(i, j) for j in range(M.cols()) for i in range(M.rows())]
+        return values[:self.total]
+
+    def _mode(self, centred: bool) -> Any:
+        return self.codac.EvalMode.DEFAULT if centred else self.codac.EvalMode.NATURAL
+
+    def matrix(self, box: Any, centred: bool = False) -> Any:
+        """The one output over ``box`` as a codac IntervalMatrix (a dense output of at most
+        10 x 10 entries); ``centred``: intersected with the mean-value form (sharper on
+        wide boxes, about three times the cost)."""
+        if self.as_matrix is None:
+            raise IndexSetupError(f"a matrix output needs one dense output of at most {VEC_LIMIT} x {VEC_LIMIT} entries")
+        with rounding_for_codac():
+            return self.as_matrix.eval(self._mode(centred), box)
+
+    def __call__(self, box: Any, centred: bool = False) -> list[list[Any]]:
+        """The outputs over ``box`` (a codac IntervalVector of the free inputs); ``centred``
+        as in ``matrix``."""
+        with rounding_for_codac():
+            values = self._values(box, self._mode(centred))
+        out, start = [], 0
+        for n in self.sizes_out:
+            out.append(values[start:start + n])
+            start += n
+        return out
+
+    def jacobian(self, box: Any) -> Any:
+        """An enclosure of the Jacobian of all outputs (concatenated; at most ``VEC_LIMIT``)
+        over ``box`` (a codac IntervalMatrix: outputs x free inputs)."""
+        if self.vector is None:
+            raise IndexSetupError(f"an interval Jacobian needs at most {VEC_LIMIT} outputs; this function has {self.total}")
+        with rounding_for_codac():
+            return self.vector.diff(box)
+
+
+class TapeBoxFunction:
+    """``CodacFunction``'s interface over ``IntervalFunction`` (the natural extension,
+    evaluated instruction by instruction in Python): for tapes too large for codac's
+    expressions, which copy shared subexpressions (a tape of 1,400 instructions exhausts
+    24 GB there)."""
+
+    def __init__(self, f: ca.Function, fixed: Mapping[int, Sequence[float]]):
+        self.tape = IntervalFunction(f)
+        self.codac = self.tape.codac
+        self.fixed = fixed
+        self.free = [(k, f.nnz_in(k)) for k in range(f.n_in()) if k not in fixed]
+        self.shape = (f.size1_out(0), f.size2_out(0)) if f.n_out() == 1 else None
+        self.total = sum(f.nnz_out(k) for k in range(f.n_out()))
+        dense = self.shape is not None and self.total == self.shape[0] * self.shape[1]
+        self.as_matrix = True if dense else None
+
+    def __call__(self, box: Any, centred: bool = False) -> list[list[Any]]:
+        values, start, args = list(box), 0, []
+        for k in range(len(self.free) + len(self.fixed)):
+            if k in self.fixed:
+                args.append(list(self.fixed[k]))
+            else:
+                n = dict(self.free)[k]
+                args.append(values[start:start + n])
+                start += n
+        return self.tape(*args)
+
+    def matrix(self, box: Any, centred: bool = False) -> Any:
+        assert self.shape is not None
+        r, c = self.shape
+        values = self(box)[0]
+        with rounding_for_codac():
+            return self.codac.IntervalMatrix([[values[i + r * j] for j in range(c)] for i in range(r)])
+
+
+CODAC_EXPRESSION_LIMIT = 600
+"""Largest tape [instructions] translated into codac expressions; larger ones are evaluated
+by ``TapeBoxFunction``."""
+
+
+def box_function(f: ca.Function, fixed: Mapping[int, Sequence[float]]) -> CodacFunction | TapeBoxFunction:
+    """An interval function of the inputs not in ``fixed`` (one box), in codac's
+    expressions where the tape is small enough, else instruction by instruction."""
+    if f.n_instructions() <= CODAC_EXPRESSION_LIMIT:
+        return CodacFunction(f, fixed)
+    return TapeBoxFunction(f, fixed)

@@ -313,6 +313,34 @@ def stiffness_case(name: str = "spm_coaxial", repeats: int = 5) -> dict[str, Any
             "vjm_msa_relative_difference": float(np.abs(Cv - Cm).max() / np.abs(Cv).max())}
 
 
+CERTIFY_CASES: tuple[tuple[str, float, float], ...] = (("fivebar", 0.01, 10.0), ("agile_eye", 0.01, 120.0))
+"""The certification cases: mechanism, precision, the issue's target [s] (a 2-DOF workspace
+on the generic path, the Agile Eye's 3-DOF one on the closed form)."""
+
+
+def certify_case(name: str, precision: float, target: float, smoke: bool = False) -> dict[str, Any]:
+    """``certify`` of the default design over the prescribed workspace, against a grid map
+    of the same box on the same path at the paving's finest resolution (one cell per
+    precision along each side, at most 100 per side): the ratio says how many such maps
+    one certificate costs."""
+    from pardesign.analysis.certify import certify
+    from pardesign.analysis.maps import workspace_map
+
+    decl = mechanisms.get(name)
+    precision = 0.25 if smoke else precision
+    paving = certify(decl, None, None, precision=precision)
+    summary = paving.summary()
+    counts = min(100, int(round(1 / precision)))
+    t0 = time.perf_counter()
+    workspace_map(decl, ["inv_kappa"], None, None, counts, path=paving.path)
+    grid = time.perf_counter() - t0
+    return {"name": f"certify/{name}", "native": False, "seconds": paving.seconds, "path": paving.path,
+            "precision": precision, "boxes": sum(summary["boxes"].values()), "evaluations": summary["evaluations"],
+            "proved_share": summary["volume_shares"]["proved"], "target_seconds": target,
+            "within_target": bool(paving.seconds <= target), "baseline": f"a {counts}^{decl.task.dim} grid map on the same path",
+            "baseline_seconds": grid, "ratio": grid / paving.seconds}
+
+
 OPTIMIZATION_CASES = {
     "ankle_uprs": [("r", 0.04, 0.08), ("L", 0.08, 0.12)],
     "puu3": [("R", 0.3, 0.8), ("phi", 0.3, 1.4)],
@@ -392,7 +420,7 @@ _THUNKS: dict[str, Any] = {}
 
 
 def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False, generic: bool = False,
-        smoke: bool = False) -> dict[str, Any]:
+        smoke: bool = False, certify: bool = False) -> dict[str, Any]:
     """The suite's cases for ``names``: ``quick`` with fewer repeats and a smaller baseline;
     ``smoke`` (``PARDESIGN_SMOKE=1``, implies quick) on grids of about a hundred poses, one
     repeat each: it runs every case's code, and its ratios say nothing about speed."""
@@ -420,6 +448,8 @@ def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False
         thunks.append(optimize_against_map_case)
     if sweep:
         thunks.append(lambda: sweep_case(size=4, counts=4) if smoke else sweep_case())
+    if certify:
+        thunks += [lambda c=c: certify_case(c[0], c[1], c[2], smoke) for c in CERTIFY_CASES]
     cases = []
     _THUNKS.clear()
     for thunk in thunks:

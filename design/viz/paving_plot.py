@@ -65,8 +65,8 @@ def plot_paving(paving: Paving, path: str | os.PathLike) -> Path:
         if s == VIOLATED:
             violated[r] = violated.get(r, 0) + 1
     detail = ("\nviolated: " + ", ".join(f"{r} ({n} boxes)" for r, n in violated.items())) if violated else ""
-    fig.suptitle(f"{paving.mechanism}: certified workspace\nprecision {paving.precision:g} of each side, stroke margin "
-                 f"{paving.margin:g}{detail}", fontsize=10)
+    fig.suptitle(f"{paving.mechanism}: certified workspace ({paving.path} path)\nprecision {paving.precision:g} of each side, "
+                 f"{'stroke' if paving.path == 'closed-form' else 'joint limit'} margin {paving.margin:g}{detail}", fontsize=10)
     fig.tight_layout(rect=(0, 0.1 if dim == 2 else 0.07, 1, 0.9))
     with atomic_output(path) as tmp:
         fig.savefig(tmp, dpi=130, format="png")

@@ -19,6 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--compare", default=None, metavar="OLD.json", help="exit 1 on a regression against an earlier document")
     p.add_argument("--sweep", action="store_true", help="add the Dask throughput case (1 against 2 workers)")
     p.add_argument("--generic", action="store_true", help="add the generic closure path's GCI cases (against the closed form and Pinocchio)")
+    p.add_argument("--certify", action="store_true", help="add the certified-workspace cases (five-bar, Agile Eye; needs the [certify] extra)")
 
 
 def print_case(case: dict) -> None:
@@ -31,6 +32,10 @@ def print_case(case: dict) -> None:
         full = case["baseline_seconds_per_pose"] * case["poses"]
         print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms ({how}); {case['baseline']} "
               f"{case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose = {full:.2f} s for the grid; ratio {case['ratio']:.0f}")
+    elif "within_target" in case:
+        print(f"{case['name']}: {case['seconds']:.2f} s ({case['path']} path, precision {case['precision']:g}, "
+              f"{case['boxes']} boxes, proved {case['proved_share']:.1%}; target {case['target_seconds']:g} s: "
+              f"{'met' if case['within_target'] else 'MISSED'}); {case['baseline']} {case['baseline_seconds']:.2f} s")
     elif "time_over_inverse_dynamics" in case:
         print(f"{case['name']}: {case['samples']} samples, {case['seconds'] * 1e3:.3f} ms with the gradient; "
               f"{case['time_over_inverse_dynamics']:.2f} x the compiled inverse dynamics value alone "
@@ -64,7 +69,11 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"--compare {args.compare!r}: {problems[0]}")
     if args.json:
         output_file(args.json, "--json")
-    doc = benchmark.run(args.mechanism, args.quick, args.sweep, args.generic, smoke=smoke.active())
+    if args.certify:
+        from pardesign.analysis.intervals import require_codac
+
+        require_codac()  # before any work: says how to install it
+    doc = benchmark.run(args.mechanism, args.quick, args.sweep, args.generic, smoke=smoke.active(), certify=args.certify)
     if old is not None:
         # noise: a case whose ratio fell is measured again; its best ratio counts
         for name in benchmark.ratio_regressions(old, doc):

@@ -22,6 +22,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="bisect undecided boxes down to this share of each side of the box (default 0.01)")
     p.add_argument("--max-boxes", type=int, default=None, metavar="N",
                    help="evaluate at most N boxes (default 20000); what is still open then is undecided")
+    p.add_argument("--path", choices=("closed-form", "generic"), default=None,
+                   help="closed-form (interval extension of the declaration's closed form) or generic (the closure "
+                        "equations, Krawczyk's test); default: the closed form where the mechanism has one")
     p.add_argument("--out", required=True, metavar="DIR", help="directory for certificate.json and paving.png")
 
 
@@ -43,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     out = output_directory(args.out)
     decl = run_declaration(args)
     paving = certify(decl, parse_sets(args.set), None, args.margin, args.precision,
-                     max_boxes=args.max_boxes if args.max_boxes is not None else MAX_BOXES)
+                     max_boxes=args.max_boxes if args.max_boxes is not None else MAX_BOXES, path=args.path)
     summary = paving.summary()
     out.mkdir(parents=True, exist_ok=True)
     png = out / "paving.png"
@@ -56,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
         staged.unlink(missing_ok=True)
     shares = summary["volume_shares"]
     print(f"wrote {out / 'certificate.json'} and {png}")
-    print(f"  {decl.name}: proved {shares['proved']:.2%}, violated {shares['violated']:.2%}, undecided "
+    print(f"  {decl.name} ({paving.path} path): proved {shares['proved']:.2%}, violated {shares['violated']:.2%}, undecided "
           f"{shares['undecided']:.2%} of the box ({sum(summary['boxes'].values())} boxes, {summary['evaluations']} "
           f"evaluated, {summary['seconds']:.2f} s)")
     if summary["violated_by"]:
@@ -64,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
     b = summary["bounds_proved"]
     if b:
         print("  proved bounds: " + ", ".join(f"{k} >= {v:.4g}" for k, v in b.items() if v is not None))
+    if summary["undecided_by"]:
+        print("  undecided: " + ", ".join(f"{r} ({n} boxes)" for r, n in summary["undecided_by"].items()))
     if summary["smallest_undecided_box"] is not None:
         print(f"  undecided boxes down to {summary['smallest_undecided_box']:.3g} of the box's sides")
     if summary["work_bound_reached"]:
