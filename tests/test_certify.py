@@ -210,3 +210,54 @@ def test_certify_command_writes_its_certificate_and_refuses_what_it_cannot_do(tm
         from pardesign.analysis.intervals import require_codac
 
         require_codac()
+
+
+def _det_sign_changes(decl, design, box, cells: int = 60) -> bool:
+    """Whether det(dqa/dx) of the closed form takes both signs on a fine grid of ``box``
+    (numeric values, no intervals)."""
+    test = BoxTest(decl, decl.resolve_design(design), 0.0, IndexSettings().with_length(decl))
+    values = [float(test.numeric([a, b], test.p)[2]) for a in np.linspace(*box[0], cells) for b in np.linspace(*box[1], cells)]
+    return min(values) < 0 < max(values)
+
+
+def test_optimize_certify_moves_to_the_nearest_certified_design_toward_the_base():
+    """An ankle workspace that the type-II curve enters as r grows (near theta_y = -1.31 at
+    r = 0.035, -1.05 at r = 0.1): the design r = 0.1 is not certified, the base design is,
+    and the design found in between has no sign change of det(dqa/dx) on a fine grid of the
+    box while the optimum has one."""
+    import dataclasses
+    import types
+
+    from pardesign.synthesis.certified import BISECTIONS, certify_optimum
+    from pardesign.synthesis.problem import Problem
+
+    box = ((-0.2, 0.2), (-1.25, -0.9))
+    decl = dataclasses.replace(pardesign.load("ankle_uprs"), prescribed_workspace=box)
+    problem = Problem(decl, "inv_kappa", [("r", 0.035, 0.1)], counts=5)
+    optimum = {**problem.base_design, "r": 0.1}
+    assert _det_sign_changes(decl, optimum, box) and not _det_sign_changes(decl, problem.base_design, box)
+    doc = certify_optimum(problem, types.SimpleNamespace(design=optimum), 0.02)
+    assert not doc["optimum_certified"] and doc["optimum"]["violated_by"].get("other assembly mode", 0) > 0
+    found = doc["design"]
+    assert 0.035 < found["r"] < 0.1 and 0 < doc["fraction_of_segment"] < 1
+    assert not _det_sign_changes(decl, found, box)
+    # one bisection step nearer the optimum the design is not certified
+    nearer = {**found, "r": found["r"] + (0.1 - 0.035) / 2 ** BISECTIONS}
+    assert not certify(decl, nearer, None, precision=0.02).summary()["volume_shares"][PROVED] == pytest.approx(1.0)
+    assert doc["meets_constraints"] and 0 < doc["objective"] < 1
+
+
+def test_optimize_certify_command_and_its_refusals(tmp_path):
+    args = ["optimize", "ankle_uprs", "--objective", "inv_kappa", "--vary", "r=0.04:0.08", "--counts", "4", "--starts", "1"]
+    done = run_main(*args, "--certify", "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads((tmp_path / "o" / "optimum.json").read_text())
+    assert doc["certificate"]["optimum_certified"] and "certified: every box of the workspace proved" in done.stdout
+    for extra, message in [(["--certify-precision", "0"], "--certify-precision 0.0 must be"),
+                           (["--mode", "+/+"], "cannot be combined with --mode")]:
+        refused = run_main(*args, "--certify", *extra, "--out", str(tmp_path / "r"), cwd=tmp_path)
+        assert refused.returncode == 2 and message in refused.stderr and "Traceback" not in refused.stderr, refused.stderr
+    refused = run_main("optimize", "stewart", "--objective", "inv_kappa", "--vary", "rb=0.45:0.55", "--certify",
+                       "--out", str(tmp_path / "r"), cwd=tmp_path)
+    assert refused.returncode == 2 and "up to three coordinates" in refused.stderr and "start 1" not in refused.stderr
+    assert not (tmp_path / "r").exists()

@@ -185,6 +185,19 @@ class BoxTest:
                             "min_inv_kappa": ik_lower, "min_stroke_margin": stroke_margin}
 
 
+def check_certifiable(declaration: MechanismDeclaration, design: Mapping[str, Any], margin: float,
+                      settings: IndexSettings | None, path: str | None) -> None:
+    """Raise ``IndexSetupError`` (naming why) where ``certify`` cannot certify this
+    declaration on ``path``: what ``optimize --certify`` checks before its work."""
+    require_codac()
+    paths = available_paths(declaration)
+    path = path or paths[0]
+    if path not in paths:
+        raise IndexSetupError(f"certify path {path!r} is not available for {declaration.name}; allowed: {', '.join(paths)}")
+    settings = (settings or IndexSettings()).with_length(declaration)
+    (BoxTest if path == "closed-form" else ClosureBoxTest)(declaration, declaration.resolve_design(design), float(margin), settings)
+
+
 def _halves(lo: np.ndarray, hi: np.ndarray, sides: Sequence[int]) -> list[tuple[np.ndarray, np.ndarray]]:
     """The 2^len(sides) boxes of ``[lo, hi]`` halved along each of ``sides``."""
     parts = [(lo, hi)]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from typing import Any, Sequence
 
@@ -51,6 +52,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--html", action="store_true",
                    help="also optimum.html: the objective map as an interactive page (hover: design, objective, coverage, "
                    "the constraint that excludes it; needs plotly: the [html] extra)")
+    p.add_argument("--certify", action="store_true",
+                   help="certify the optimum over the whole workspace (interval analysis, the [certify] extra); if it is not "
+                        "certified, find the certified design nearest to it toward the base design")
+    p.add_argument("--certify-precision", type=float, default=0.02, metavar="P",
+                   help="--certify: bisect boxes down to this share of each side of the workspace (default 0.02)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing, in an existing directory)")
 
 
@@ -146,6 +152,14 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
         index_objective = "[" not in args.objective  # a trajectory objective is never an index
         if index_objective and pareto[0] == resolve_index(args.objective):
             raise UsageError(f"--pareto {args.pareto!r}: the front trades the objective against another index, not against itself")
+    if args.certify:  # before the work: the extra, the precision, what certify covers
+        from pardesign.analysis.intervals import require_codac
+
+        require_codac()
+        if not (math.isfinite(args.certify_precision) and 0 < args.certify_precision <= 0.5):
+            raise UsageError(f"--certify-precision {args.certify_precision!r} must be a share of the box's sides in (0, 0.5]")
+        if args.mode is not None:
+            raise UsageError("--certify keeps the declared home's assembly mode; it cannot be combined with --mode")
     vary = parse_bounds(args.vary)
     sets = parse_sets(args.set)
     check_vary_against_set([n for n, _, _ in vary], sets)
@@ -163,6 +177,10 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
     goal = _objective(decl, args.objective, samples)
     problem = opt.Problem(decl, args.objective, vary, pose_constraints, sets, args.counts, stroke_margin=args.stroke_margin,
                           path=args.path, trajectories=motion_constraints, trajectory_objective=goal, mode=args.mode)
+    if args.certify:
+        from pardesign.analysis.certify import check_certifiable
+
+        check_certifiable(decl, problem.base_design, problem.stroke_margin, problem.settings, problem.path)
     kwargs = {"starts": args.starts, "seed": args.seed} if args.method == "multistart" else ({"points": args.grid_points} if args.method == "grid" else {})
     report = _progress_line  # from the first start on: a problem refused while it is built prints its one line only
     result = opt.solve(problem, args.method, report=report, **kwargs)
@@ -181,6 +199,10 @@ def run_optimize(args: argparse.Namespace) -> dict[str, Any]:
         report(f"computing the Pareto front against {second} ({levels_n} levels)")
         front = (second, opt.pareto_study(problem, second, levels_n))
         doc["pareto"] = front[1]
+    if args.certify:
+        from pardesign.synthesis.certified import certify_optimum
+
+        doc["certificate"] = certify_optimum(problem, result, args.certify_precision, report=report)
     report("mapping the objective around the optimum for optimum.png")
     objective_map = opt.optimum_map(problem, result)
     page = None
@@ -226,6 +248,20 @@ def run(args: argparse.Namespace) -> int:
     if check.get("path_disagreements"):
         print(f"  the index path and the Pinocchio path disagree at {check['path_disagreements']} of {check['poses']} poses of the "
               f"numeric check ({check['path_disagreement_kinds']})")
+    cert = doc.get("certificate")
+    if cert is not None:
+        shares = cert["optimum"]["volume_shares"]
+        if cert["optimum_certified"]:
+            print(f"  certified: every box of the workspace proved ({cert['path']} path, precision {cert['precision']:g})")
+        else:
+            print(f"  NOT certified: proved {shares['proved']:.2%}, violated {shares['violated']:.2%}, undecided "
+                  f"{shares['undecided']:.2%} of the workspace")
+            print(f"  {cert['message']}")
+            if cert["design"] is not None:
+                vary = [n["name"] for n in doc["vary"]]
+                print("  certified design: " + ", ".join(f"{n}={cert['design'][n]:.6g}" for n in vary)
+                      + (f"; {doc['objective']} = {cert['objective']:.6g}" if cert.get("objective") is not None else "")
+                      + ("" if cert["meets_constraints"] else "; VIOLATES " + "; ".join(cert["violated"])))
     print(f"  wrote {args.out}/optimum.json and optimum.png" + (" and pareto.png" if "pareto" in doc else "")
           + (" and optimum.html" if args.html else ""))
     if not r["feasible"]:
