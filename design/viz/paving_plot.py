@@ -1,6 +1,7 @@
 """The figure of a certificate (``pardesign.analysis.certify.Paving``): its sub-boxes drawn
 over the task box, green where proved, red where a property is violated, amber where
-undecided; a task of three coordinates as four slices of the third (the boxes that meet
+undecided (violet where the generic path's continued branch leaves the home's mode or a
+limit); a task of three coordinates as four slices of the third (the boxes that meet
 each slice). Written to a temporary file and renamed."""
 
 from __future__ import annotations
@@ -20,15 +21,26 @@ from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 from pardesign.analysis.certify import PROVED, UNDECIDED, VIOLATED, Paving  # noqa: E402
 from pardesign.io.atomic import atomic_output  # noqa: E402
 
-COLOURS = {PROVED: "#4caf50", VIOLATED: "#d32f2f", UNDECIDED: "#ffb300"}
+BRANCH = "branch"
+"""The figure's own class: undecided boxes where the branch continued from home (the
+generic path) leaves the home's mode or a limit, not bisected further."""
+COLOURS = {PROVED: "#4caf50", VIOLATED: "#d32f2f", UNDECIDED: "#ffb300", BRANCH: "#9575cd"}
+LABELS = {PROVED: "proved", VIOLATED: "violated", UNDECIDED: "undecided",
+          BRANCH: "undecided: branch from home\nleaves its mode or a limit"}
+
+
+def _classes(paving: Paving) -> list[str]:
+    return [BRANCH if s == UNDECIDED and r.startswith("the branch continued from home") else s
+            for s, r in zip(paving.status, paving.reasons)]
 SLICES = 4
 """Slices of the third coordinate drawn for a task of three coordinates."""
 
 
 def _panel(ax, paving: Paving, keep: np.ndarray, title: str) -> None:
-    for status in (PROVED, VIOLATED, UNDECIDED):
+    classes = _classes(paving)
+    for status in (PROVED, VIOLATED, UNDECIDED, BRANCH):
         boxes = [Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1])
-                 for lo, hi, s, k in zip(paving.lows, paving.highs, paving.status, keep) if k and s == status]
+                 for lo, hi, s, k in zip(paving.lows, paving.highs, classes, keep) if k and s == status]
         if boxes:
             ax.add_collection(PatchCollection(boxes, facecolor=COLOURS[status], edgecolor="white", linewidth=0.2))
     (x0, x1), (y0, y1) = paving.bounds[0], paving.bounds[1]
@@ -58,8 +70,14 @@ def plot_paving(paving: Paving, path: str | os.PathLike) -> Path:
             _panel(ax, paving, keep, f"{paving.names[2]} = {value:.4g} [{paving.units[2]}]")
     else:
         raise ValueError(f"a paving of {dim} coordinates has no figure (2 or 3)")
-    handles = [Patch(color=COLOURS[s], label=f"{s} ({shares[s]:.1%} of the box)") for s in (PROVED, VIOLATED, UNDECIDED)]
-    fig.legend(handles=handles, loc="lower center", ncol=3 if dim == 3 else 2, fontsize=9, frameon=False)
+    classes = _classes(paving)
+    widths = np.array([hi - lo for lo, hi in paving.bounds])
+    volume = np.prod((paving.highs - paving.lows) / widths, axis=1) if len(classes) else np.zeros(0)
+    branch = float(volume[[k for k, c in enumerate(classes) if c == BRANCH]].sum()) if BRANCH in classes else 0.0
+    values = {PROVED: shares[PROVED], VIOLATED: shares[VIOLATED], UNDECIDED: shares[UNDECIDED] - branch, BRANCH: branch}
+    shown = [PROVED, VIOLATED, UNDECIDED] + ([BRANCH] if BRANCH in classes else [])
+    handles = [Patch(color=COLOURS[s], label=f"{LABELS[s]} ({values[s]:.1%} of the box)") for s in shown]
+    fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=9, frameon=False)
     violated: dict[str, int] = {}
     for s, r in zip(paving.status, paving.reasons):
         if s == VIOLATED:

@@ -11,7 +11,7 @@ from pardesign.app.common import output_directory
 from pardesign.errors import UsageError
 from pardesign.io.documents import dumps
 
-TASKS = ["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show", "generic", "mujoco", "forces", "six_dof", "reduced_pose"]
+TASKS = ["ankle", "puu3", "spm", "singularities", "dynamics", "stiffness", "optimization", "show", "generic", "mujoco", "forces", "six_dof", "reduced_pose", "certify"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -26,7 +26,9 @@ that ``results/VALIDATION.md`` compares with the source papers:
 - ``six_dof``: the Gough-Stewart platform's workspace slices, design map and constrained
   optimum against an independent screw model, and the 6-RUS hexapod's maps;
 - ``reduced_pose``: the 5-UPS/UPU platform's 3T2R workspace slices and design map against
-  an independent model of its legs, spine and tool axis.
+  an independent model of its legs, spine and tool axis;
+- ``certify``: certified workspaces (pavings) on both paths: the ankle's box with a type-II
+  curve between grid points, the five-bar's workspace and a box its type-II curve crosses.
 
 One module per task (study) here; ``compare`` compares two runs.
 """
@@ -36,7 +38,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Callable
 
-from pardesign.app.reproduce import ankle, dynamics, forces, generic, mujoco, optimization, puu3, show, reduced_pose, singularities, six_dof, spm, stiffness
+from pardesign.app.reproduce import ankle, certified, dynamics, forces, generic, mujoco, optimization, puu3, show, reduced_pose, singularities, six_dof, spm, stiffness
 from pardesign.app.reproduce.compare import TIMING_KEYS, compare_summaries
 from pardesign.app.reproduce.optimization import OPTIMIZATIONS
 from pardesign.app.reproduce.stiffness import PAPER_WRENCH, spm_link_section
@@ -45,7 +47,8 @@ TASKS: dict[str, Callable[..., dict]] = {"ankle": ankle.ankle, "puu3": puu3.puu3
                                          "singularities": singularities.singularities, "dynamics": dynamics.dynamics_results,
                                          "stiffness": stiffness.stiffness_results, "optimization": optimization.optimization_results,
                                          "show": show.show, "generic": generic.generic, "mujoco": mujoco.mujoco, "forces": forces.forces,
-                                         "six_dof": six_dof.six_dof, "reduced_pose": reduced_pose.reduced_pose}
+                                         "six_dof": six_dof.six_dof, "reduced_pose": reduced_pose.reduced_pose,
+                                         "certify": certified.certified}
 """Task name -> the function that writes its results into a directory and returns its summary."""
 
 
