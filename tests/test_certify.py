@@ -261,3 +261,23 @@ def test_optimize_certify_command_and_its_refusals(tmp_path):
                        "--out", str(tmp_path / "r"), cwd=tmp_path)
     assert refused.returncode == 2 and "up to three coordinates" in refused.stderr and "start 1" not in refused.stderr
     assert not (tmp_path / "r").exists()
+
+
+def test_the_coaxial_spms_singular_horizontal_platform_lies_in_a_box_that_is_not_proved():
+    """The source paper's case 1 (the platform horizontal, R = I: every w_i x v_i vertical,
+    J1 of rank 1; results/VALIDATION.md) is type-II singular, which is why spm_coaxial's
+    home is turned 45 deg about x. Over a box reaching from it towards the home, the boxes
+    that contain it stay undecided (det(dqa/dx) may vanish there) while boxes away from it
+    are proved."""
+    decl = pardesign.load("spm_coaxial")
+    design = decl.resolve_design()
+    test = BoxTest(decl, design, 0.0, IndexSettings().with_length(decl))
+    assert abs(float(test.numeric([0.0, 0.0, 0.0], test.p)[2])) < 1e-12  # singular at R = I
+    assert abs(float(test.numeric(decl.home_pose(design), test.p)[2])) > 0.5  # not at the home
+    box = [(0.0, 0.5), (-0.05, 0.05), (-0.05, 0.05)]
+    paving = certify(decl, None, box, precision=0.2 if reduced() else 0.1)
+    assert not paving.summary()["work_bound_reached"]
+    holding = [k for k in range(len(paving.status)) if np.all(paving.lows[k] <= 0.0) and np.all(paving.highs[k] >= 0.0)]
+    assert holding and all(paving.status[k] != PROVED and "det(dqa/dx) may vanish" in paving.reasons[k] for k in holding)
+    proved = [k for k, s in enumerate(paving.status) if s == PROVED]
+    assert proved and min(paving.lows[k][0] for k in proved) > 0.05
