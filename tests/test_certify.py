@@ -196,7 +196,7 @@ def test_certify_command_writes_its_certificate_and_refuses_what_it_cannot_do(tm
     assert doc["volume_shares"]["proved"] == pytest.approx(1.0) and (tmp_path / "c" / "paving.png").stat().st_size > 1000
     assert "proved 100.00%" in done.stdout
     for args, message in [(["fivebar", "--path", "closed-form"], "'closed-form' is not available for fivebar"),
-                          (["stewart"], "up to three coordinates"),
+                          (["delta4"], "up to three coordinates"),
                           (["ankle_uprs", "--precision", "0"], "--precision 0.0 must be"),
                           (["ankle_uprs", "--margin", "-1"], "--margin -1.0 must be"),
                           (["ankle_uprs", "--max-boxes", "0"], "--max-boxes 0 must be")]:
@@ -257,7 +257,7 @@ def test_optimize_certify_command_and_its_refusals(tmp_path):
                            (["--mode", "+/+"], "cannot be combined with --mode")]:
         refused = run_main(*args, "--certify", *extra, "--out", str(tmp_path / "r"), cwd=tmp_path)
         assert refused.returncode == 2 and message in refused.stderr and "Traceback" not in refused.stderr, refused.stderr
-    refused = run_main("optimize", "stewart", "--objective", "inv_kappa", "--vary", "rb=0.45:0.55", "--certify",
+    refused = run_main("optimize", "delta4", "--objective", "inv_kappa", "--vary", "arm=0.15:0.25", "--certify",
                        "--out", str(tmp_path / "r"), cwd=tmp_path)
     assert refused.returncode == 2 and "up to three coordinates" in refused.stderr and "start 1" not in refused.stderr
     assert not (tmp_path / "r").exists()
@@ -281,3 +281,36 @@ def test_the_coaxial_spms_singular_horizontal_platform_lies_in_a_box_that_is_not
     assert holding and all(paving.status[k] != PROVED and "det(dqa/dx) may vanish" in paving.reasons[k] for k in holding)
     proved = [k for k, s in enumerate(paving.status) if s == PROVED]
     assert proved and min(paving.lows[k][0] for k in proved) > 0.05
+
+
+def test_a_six_coordinate_box_of_the_stewart_platform_is_proved_and_sound(rng):
+    """Beyond three coordinates the determinants come from preconditioned interval matrices
+    and inv_kappa from |K|_F |K^-1|_F: a box of 10 % of the Stewart platform's workspace
+    sides about the home is proved whole, and at random poses of it Pinocchio's closure
+    keeps every leg inside its stroke, in the home's signature, with inv_kappa (the generic
+    path at that configuration) at least the bound stated. (Its U- and S-joint cones are
+    passive limits, which the closed form does not see.)"""
+    from pardesign.kinematics import closure, modes
+
+    decl = pardesign.load("stewart")
+    design = decl.resolve_design()
+    home = np.asarray(decl.home_pose(design))
+    box = [(h - 0.05 * (hi - lo), h + 0.05 * (hi - lo)) for h, (lo, hi) in zip(home, decl.prescribed_workspace)]
+    paving = certify(decl, None, box, precision=0.5)
+    summary = paving.summary()
+    assert summary["volume_shares"][PROVED] == pytest.approx(1.0, abs=1e-12)
+    bound = summary["bounds_proved"]["min_inv_kappa"]
+    assert bound >= IndexSettings().singular_tolerance
+    mech = pardesign.Mechanism(decl)
+    reference = modes.reference_mode(mech)
+    actuated = {j.name for j in mech.model.record.joints if j.actuated}
+    generic = index_model(decl, mech.design, path="generic")
+    kappa = generic.local_function(["kappa"])
+    p = generic.parameter_vector(mech.design)
+    for _ in range(20 if reduced() else 100):
+        x = np.array([rng.uniform(lo, hi) for lo, hi in box])
+        q = closure.inverse_kinematics(mech, x, check_limits=False).q
+        assert not [v for v in closure.limit_violations(mech, q) if v.split("=")[0] in actuated]
+        assert modes.agrees(modes.signature(mech, reference.structure, q)[None, :], reference.signs)[0]
+        values, _ = kappa(x, p, q)
+        assert 1.0 / float(np.asarray(values).ravel()[0]) >= bound

@@ -29,6 +29,7 @@ equations themselves: ``pardesign.analysis.certify_closure``.
 
 from __future__ import annotations
 
+import math
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -38,7 +39,8 @@ import casadi as ca
 import numpy as np
 
 from pardesign.analysis.indices import IndexSettings, available_paths, index_model
-from pardesign.analysis.certify_closure import ClosureBoxTest, Verdict, inv_kappa_lower_bound
+from pardesign.analysis.certify_closure import (ClosureBoxTest, Verdict, _interval_det_sign, inv_kappa_inverse_bound,
+                                                inv_kappa_lower_bound)
 from pardesign.analysis.intervals import IntervalFunction, require_codac, rounding_for_codac
 from pardesign.analysis.workspace import box_grid
 from pardesign.errors import IndexSetupError, WorkspaceError
@@ -49,6 +51,10 @@ MAX_BOXES = 20_000
 """Boxes evaluated by default at most in one certification (the bound of its work, about
 two minutes for a three-coordinate task): what is still open then stays undecided, and the
 summary says so."""
+COFACTOR_SIZE = 3
+"""Task coordinates at most for which the closed form's determinants are taken by cofactors
+(and inv_kappa's natural extension is evaluated); beyond, from preconditioned interval
+matrices."""
 MAX_MARGIN = 1000.0
 """Largest stroke margin [m or rad] accepted."""
 
@@ -118,25 +124,30 @@ class BoxTest:
                                   f"{len(model.actuated)} for {model.n}")
         lower = [ca.SX(j.lower) for j in self.actuated]
         upper = [ca.SX(j.upper) for j in self.actuated]
-        if model.n > 3:
-            raise IndexSetupError(f"certify covers tasks of up to three coordinates; {declaration.name}'s has {model.n}")
-        inv_kappa = model.local("inv_kappa")
         # a sharper lower bound of inv_kappa (the module docstring; the natural extension of
-        # the eigenvalues widens fast): |det K|, det M and tr(M^-1 K^T K) over the box
+        # the eigenvalues widens fast): |det K|, det M and tr(M^-1 K^T K) over the box. Beyond
+        # three coordinates the cofactor determinants and the eigenvalues grow too large for
+        # intervals: det K and det M come from the preconditioned interval matrices instead
+        # (``certify_closure._interval_det_sign``), and inv_kappa from the bound alone.
         K = model.K
-        outs = [ca.vertcat(*[model.qa[i] for i in index]) if index else ca.SX(0, 1),
-                ca.vertcat(*model.roots) if model.roots else ca.SX(0, 1),
-                det, inv_kappa, ca.vertcat(*lower) if lower else ca.SX(0, 1), ca.vertcat(*upper) if upper else ca.SX(0, 1),
-                ca.det(K), ca.det(model.M), ca.vec(ca.densify(K)), ca.vec(ca.densify(model.Minv))]
         self.n = model.n
+        small = model.n <= COFACTOR_SIZE
+        none = ca.SX(0, 1)
+        outs = [ca.vertcat(*[model.qa[i] for i in index]) if index else none,
+                ca.vertcat(*model.roots) if model.roots else none,
+                det if small else none, model.local("inv_kappa") if small else none,
+                ca.vertcat(*lower) if lower else none, ca.vertcat(*upper) if upper else none,
+                ca.det(K) if small else none, ca.det(model.M) if small else ca.vec(ca.densify(model.M)),
+                ca.vec(ca.densify(K)), ca.vec(ca.densify(model.Minv)), ca.vec(ca.densify(model.M))]
         f = ca.Function("certify_box", [model.x, model.p], outs)
         self.numeric = f
         self.intervals = IntervalFunction(f)
         self.p = [float(v) for v in np.asarray(model.parameter_vector(design)).ravel()]
         home = np.asarray(declaration.home_pose(design), dtype=float)
-        self.home_sign = float(np.sign(float(f(home, self.p)[2])))
+        self.home_sign = float(np.sign(float(ca.Function("home_det", [model.x, model.p], [det])(home, self.p))))
         if self.home_sign == 0:
             raise IndexSetupError(f"{declaration.name}: the home pose is type-II singular (det(dqa/dx) = 0): no assembly mode to keep")
+        self.D = [float(v) for v in np.diag(np.asarray(model.D))]
         self.margin = margin
         self.tolerance = settings.singular_tolerance
 
@@ -148,13 +159,26 @@ class BoxTest:
 
     def _test(self, lows: np.ndarray, highs: np.ndarray) -> tuple[str, str, dict[str, float]]:
         I = self.intervals.codac.Interval
-        qa, roots, det, ik, lower, upper, det_K, det_M, K, Minv = self.intervals(
+        codac = self.intervals.codac
+        qa, roots, det, ik, lower, upper, det_K, det_M, K, Minv, M = self.intervals(
             [I(float(a), float(b)) for a, b in zip(lows, highs)], self.p)
         n = self.n
-        bound = inv_kappa_lower_bound(self.intervals.codac, det_K[0].mig(), det_M[0].mag(),
+        if n > COFACTOR_SIZE:  # det(dqa/dx) from K = D dqa/dx (D positive): the preconditioned sign and bounds
+            matrix = codac.IntervalMatrix([[K[a + n * j] for j in range(n)] for a in range(n)])
+            sign, low, high = _interval_det_sign(codac, matrix)
+            scale = float(np.prod(self.D))
+            det = [I(-math.inf, math.inf) if sign == 0 else (I(low, high) if sign > 0 else I(-high, -low)) / I(scale)]
+            det_K = [I(low, high) if sign else I(0.0, math.inf)]
+            det_M = [I(0.0, _interval_det_sign(codac, codac.IntervalMatrix([[det_M[i + n * j] for j in range(n)]
+                                                                           for i in range(n)]))[2])]
+            ik = [I(0.0, math.inf)]
+        bound = inv_kappa_lower_bound(codac, det_K[0].mig(), det_M[0].mag(),
                                       np.array([[K[a + n * j].mag() for j in range(n)] for a in range(n)]),
                                       np.array([[Minv[i + n * j].mag() for j in range(n)] for i in range(n)]))
-        ik_lower = max(ik[0].lb(), bound)
+        Kmat = codac.IntervalMatrix([[K[a + n * j] for j in range(n)] for a in range(n)])
+        ik_lower = max(ik[0].lb(), bound, inv_kappa_inverse_bound(
+            codac, Kmat, np.array([[M[i + n * j].mag() for j in range(n)] for i in range(n)]),
+            np.array([[Minv[i + n * j].mag() for j in range(n)] for i in range(n)])))
         # violated: a property fails at every pose
         for r in roots:
             if r.ub() <= 0:

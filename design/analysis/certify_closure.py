@@ -412,3 +412,45 @@ def inv_kappa_lower_bound(codac: Any, det_K_low: float, det_M_high: float, K_mag
         return 0.0
     low = (I(det_K_low) / codac.sqrt(I(det_M_high) * codac.pow(I(t), n))).lb()
     return float(low) if math.isfinite(low) and low > 0 else 0.0
+
+
+def inverse_magnitude(codac: Any, A: Any) -> np.ndarray | None:
+    """Entrywise upper bounds of ``|B^-1|`` over every matrix ``B`` of the square interval
+    matrix ``A`` (codac), or None: with ``C`` the midpoint's inverse and
+    ``rho = |I - C A|_inf < 1``, ``B^-1 = (I - E)^-1 C`` and each row of ``(I - E)^-1 - I`` has a
+    sum of magnitudes at most ``rho / (1 - rho)``."""
+    I = codac.Interval
+    k = A.rows()
+    mid = np.array([[A(i, j).mid() for j in range(k)] for i in range(k)])
+    try:
+        C = np.linalg.inv(mid)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(C)):
+        return None
+    E = codac.IntervalMatrix.eye(k, k) - codac.Matrix(C.tolist()) * A
+    rho = max(sum(E(i, j).mag() for j in range(k)) for i in range(k))
+    if not rho < 1:
+        return None
+    delta = (I(rho) / (I(1.0) - I(rho))).ub()
+    return np.abs(C) + delta * np.abs(C).max(axis=0)[None, :]  # upward rounding: upper bounds
+
+
+def inv_kappa_inverse_bound(codac: Any, K: Any, M_mag: np.ndarray, Minv_mag: np.ndarray) -> float:
+    """A lower bound of ``inv_kappa`` from ``sigma_max(A) <= |A|_F`` and ``sigma_min(A) >=
+    1 / |A^-1|_F`` with ``A = K L^-T`` (``M = L L^T``): ``inv_kappa >= 1 / sqrt(t t')``, ``t >=
+    tr(M^-1 K^T K)`` and ``t' >= tr(K^-T M K^-1)`` from entrywise magnitudes (``K``: a square
+    interval matrix). It loses at most a factor n against inv_kappa (the determinant bound
+    ``inv_kappa_lower_bound`` can lose n^(n/2)), at the price of an enclosure of ``K^-1``."""
+    Kinv = inverse_magnitude(codac, K)
+    if Kinv is None or not (np.all(np.isfinite(M_mag)) and np.all(np.isfinite(Minv_mag))):
+        return 0.0
+    n = K.rows()
+    Kmag = np.array([[K(i, j).mag() for j in range(n)] for i in range(n)])
+    t = float(np.sum(Minv_mag * (Kmag.T @ Kmag)))
+    t_inverse = float(np.sum(M_mag * (Kinv @ Kinv.T)))
+    if not (math.isfinite(t) and math.isfinite(t_inverse) and t > 0 and t_inverse > 0):
+        return 0.0
+    I = codac.Interval
+    low = (I(1.0) / codac.sqrt(I(t) * I(t_inverse))).lb()
+    return float(low) if math.isfinite(low) and low > 0 else 0.0

@@ -2,7 +2,8 @@
 over the task box, green where proved, red where a property is violated, amber where
 undecided (violet where the generic path's continued branch leaves the home's mode or a
 limit); a task of three coordinates as four slices of the third (the boxes that meet
-each slice). Written to a temporary file and renamed."""
+each slice), one of more as the slice through the box's centre in every coordinate after
+the first two (the shares in the legend are of the whole box). Written to a temporary file and renamed."""
 
 from __future__ import annotations
 
@@ -68,8 +69,13 @@ def plot_paving(paving: Paving, path: str | os.PathLike) -> Path:
         for ax, value in zip(axes_list, lo + (np.arange(SLICES) + 0.5) * (hi - lo) / SLICES):
             keep = (paving.lows[:, 2] <= value) & (value <= paving.highs[:, 2])
             _panel(ax, paving, keep, f"{paving.names[2]} = {value:.4g} [{paving.units[2]}]")
-    else:
-        raise ValueError(f"a paving of {dim} coordinates has no figure (2 or 3)")
+    else:  # the slice through the box's centre in every coordinate after the first two
+        fig, axes = plt.subplots(1, 1, figsize=(7.5, 6.4))
+        centre = [0.5 * (lo + hi) for lo, hi in paving.bounds[2:]]
+        keep = np.all([(paving.lows[:, k + 2] <= c) & (c <= paving.highs[:, k + 2]) for k, c in enumerate(centre)], axis=0)
+        _panel(axes, paving, keep, "slice through the centre: " + ", ".join(
+            f"{n} = {c:.4g} [{u}]" for n, u, c in zip(paving.names[2:], paving.units[2:], centre)))
+        axes_list = [axes]
     classes = _classes(paving)
     widths = np.array([hi - lo for lo, hi in paving.bounds])
     volume = np.prod((paving.highs - paving.lows) / widths, axis=1) if len(classes) else np.zeros(0)
@@ -85,7 +91,7 @@ def plot_paving(paving: Paving, path: str | os.PathLike) -> Path:
     detail = ("\nviolated: " + ", ".join(f"{r} ({n} boxes)" for r, n in violated.items())) if violated else ""
     fig.suptitle(f"{paving.mechanism}: certified workspace ({paving.path} path)\nprecision {paving.precision:g} of each side, "
                  f"{'stroke' if paving.path == 'closed-form' else 'joint limit'} margin {paving.margin:g}{detail}", fontsize=10)
-    fig.tight_layout(rect=(0, 0.1 if dim == 2 else 0.07, 1, 0.9))
+    fig.tight_layout(rect=(0, 0.07 if dim == 3 else 0.1, 1, 0.9))
     with atomic_output(path) as tmp:
         fig.savefig(tmp, dpi=130, format="png")
     plt.close(fig)

@@ -47,9 +47,9 @@ def certified(out: Path, reduced: bool = False) -> dict[str, Any]:
     try:
         require_codac()
     except IndexSetupError as exc:
-        summary = {"skipped": str(exc)}
-        write_json(summary, out / "certify.json")
-        return summary
+        skipped: dict[str, Any] = {"skipped": str(exc)}
+        write_json(skipped, out / "certify.json")
+        return skipped
     from pardesign.analysis.certify import certify
     from pardesign.viz.paving_plot import plot_paving
 
