@@ -152,6 +152,35 @@ def test_the_certificate_is_sound_against_the_pinocchio_path(hidden_singularity,
         assert not modes.agrees(modes.signature(mech, reference.structure, q)[None, :], reference.signs)[0]
 
 
+def test_at_a_hundred_thousand_poses_of_the_proved_boxes_the_generic_closure_confirms_them(hidden_singularity, rng):
+    """At the 317 x 317 poses of a grid of the box (100 x 100 in the reduced run) that lie
+    in proved boxes, the generic path's compiled closure (continued from home, its own mode
+    checks) reaches every one in the home's mode, non-singular, with inv_kappa at least the
+    bound proved; the only other verdict is a joint limit, and those are passive joints,
+    which the closed form does not certify (checked on Pinocchio at some of them)."""
+    from pardesign.kinematics import closure
+
+    decl, box, _ = hidden_singularity
+    paving = certify(decl, None, box, precision=0.01)
+    bound = paving.summary()["bounds_proved"]["min_inv_kappa"]
+    cells = 100 if reduced() else 317
+    ds = workspace_map(decl, ["inv_kappa"], None, box, cells, path="generic")
+    X, Y = np.meshgrid(ds["theta_x"].values, ds["theta_y"].values, indexing="ij")
+    points = np.vstack([X.ravel(), Y.ravel()])
+    inside = _inside(paving, points, PROVED)
+    assert inside.sum() > 0.9 * cells * cells
+    reason = ds["reason"].values.ravel()[inside]
+    assert set(np.unique(reason)) <= {int(Reason.FEASIBLE), int(Reason.JOINT_LIMIT)}
+    assert float(np.nanmin(ds["inv_kappa"].values.ravel()[inside][reason == Reason.FEASIBLE])) >= bound
+    mech = pardesign.Mechanism(decl)
+    actuated = {j.name for j in mech.model.record.joints if j.actuated}
+    limited = points[:, inside][:, reason == Reason.JOINT_LIMIT]
+    for k in rng.choice(limited.shape[1], size=min(10, limited.shape[1]), replace=False):
+        q = closure.inverse_kinematics(mech, limited[:, k], check_limits=False).q
+        violations = closure.limit_violations(mech, q)
+        assert violations and not [v for v in violations if v.split("=")[0] in actuated]
+
+
 def test_the_agile_eyes_workspace_is_proved_and_its_bounds_hold_on_a_grid():
     decl = pardesign.load("agile_eye")
     # the reduced run certifies the central third of each side
