@@ -114,6 +114,18 @@ def _inside(paving, points: np.ndarray, status: str) -> np.ndarray:
     return np.array([bool(np.any(np.all((lows <= x) & (x <= highs), axis=1))) for x in points.T])
 
 
+def _judges(decl):
+    """What the soundness tests check a pose with: the Pinocchio mechanism, its home's mode,
+    the actuated joints' names, and the generic path's kappa at a configuration with its
+    parameter vector."""
+    from pardesign.kinematics import modes
+
+    mech = pardesign.Mechanism(decl)
+    generic = index_model(decl, mech.design, path="generic")
+    return (mech, modes.reference_mode(mech), {j.name for j in mech.model.record.joints if j.actuated},
+            generic.local_function(["kappa"]), generic.parameter_vector(mech.design))
+
+
 def test_the_certificate_is_sound_against_the_pinocchio_path(hidden_singularity, rng):
     """At random poses of the proved boxes, Pinocchio's closure (continued from home) is
     reached with every actuated coordinate inside its stroke, in the home's signature,
@@ -125,12 +137,7 @@ def test_the_certificate_is_sound_against_the_pinocchio_path(hidden_singularity,
 
     decl, box, _ = hidden_singularity
     paving = certify(decl, None, box, precision=0.01)
-    mech = pardesign.Mechanism(decl)
-    reference = modes.reference_mode(mech)
-    actuated = {j.name for j in mech.model.record.joints if j.actuated}
-    generic = index_model(decl, mech.design, path="generic")
-    kappa = generic.local_function(["kappa"])
-    p = generic.parameter_vector(mech.design)
+    mech, reference, actuated, kappa, p = _judges(decl)
 
     def sample(status: str, count: int) -> list[np.ndarray]:
         keep = [k for k, s in enumerate(paving.status) if s == status]
@@ -330,12 +337,7 @@ def test_a_six_coordinate_box_of_the_stewart_platform_is_proved_and_sound(rng):
     assert summary["volume_shares"][PROVED] == pytest.approx(1.0, abs=1e-12)
     bound = summary["bounds_proved"]["min_inv_kappa"]
     assert bound >= IndexSettings().singular_tolerance
-    mech = pardesign.Mechanism(decl)
-    reference = modes.reference_mode(mech)
-    actuated = {j.name for j in mech.model.record.joints if j.actuated}
-    generic = index_model(decl, mech.design, path="generic")
-    kappa = generic.local_function(["kappa"])
-    p = generic.parameter_vector(mech.design)
+    mech, reference, actuated, kappa, p = _judges(decl)
     for _ in range(20 if reduced() else 100):
         x = np.array([rng.uniform(lo, hi) for lo, hi in box])
         q = closure.inverse_kinematics(mech, x, check_limits=False).q

@@ -128,6 +128,23 @@ def _operations(codac: Any) -> dict[int, Callable[..., Any]]:
         return codac.sqr(a) if e == 2 else (codac.pow(a, int(e)) if float(e).is_integer() else codac.pow(a, e))
 
     return {
+        **_smooth_operations(codac),
+        ca.OP_ACOS: acos,
+        ca.OP_ATAN2: atan2,
+        ca.OP_SIGN: sign,
+        ca.OP_FMAX: fmax,
+        ca.OP_FMIN: fmin,
+        ca.OP_CONSTPOW: constpow,
+        ca.OP_INV: lambda a: I(1.0) / a,
+        ca.OP_LT: lambda a, b: _tri(a.ub() < b.lb(), a.lb() < b.ub(), I),
+        ca.OP_LE: lambda a, b: _tri(a.ub() <= b.lb(), a.lb() <= b.ub(), I),
+        ca.OP_IF_ELSE_ZERO: lambda c, x: (x if c.lb() > 0 else (I(0.0) if c.ub() <= 0 and c.lb() >= 0 else x | I(0.0))),
+    }
+
+
+def _smooth_operations(codac: Any) -> dict[int, Callable[..., Any]]:
+    """The operations written alike on codac intervals and on codac expressions."""
+    return {
         ca.OP_ADD: lambda a, b: a + b,
         ca.OP_SUB: lambda a, b: a - b,
         ca.OP_MUL: lambda a, b: a * b,
@@ -140,20 +157,10 @@ def _operations(codac: Any) -> dict[int, Callable[..., Any]]:
         ca.OP_COS: codac.cos,
         ca.OP_TAN: codac.tan,
         ca.OP_ASIN: codac.asin,
-        ca.OP_ACOS: acos,
         ca.OP_ATAN: codac.atan,
-        ca.OP_ATAN2: atan2,
         ca.OP_EXP: codac.exp,
         ca.OP_LOG: codac.log,
         ca.OP_FABS: codac.abs,
-        ca.OP_SIGN: sign,
-        ca.OP_FMAX: fmax,
-        ca.OP_FMIN: fmin,
-        ca.OP_CONSTPOW: constpow,
-        ca.OP_INV: lambda a: I(1.0) / a,
-        ca.OP_LT: lambda a, b: _tri(a.ub() < b.lb(), a.lb() < b.ub(), I),
-        ca.OP_LE: lambda a, b: _tri(a.ub() <= b.lb(), a.lb() <= b.ub(), I),
-        ca.OP_IF_ELSE_ZERO: lambda c, x: (x if c.lb() > 0 else (I(0.0) if c.ub() <= 0 and c.lb() >= 0 else x | I(0.0))),
         ca.OP_ASSIGN: lambda a: a,
     }
 
@@ -228,26 +235,10 @@ VEC_LIMIT = 10
 
 def _expression_operations(codac: Any) -> dict[int, Callable[..., Any]]:
     return {
-        ca.OP_ADD: lambda a, b: a + b,
-        ca.OP_SUB: lambda a, b: a - b,
-        ca.OP_MUL: lambda a, b: a * b,
-        ca.OP_DIV: lambda a, b: a / b,
-        ca.OP_NEG: lambda a: -a,
-        ca.OP_TWICE: lambda a: 2.0 * a,
-        ca.OP_SQ: codac.sqr,
-        ca.OP_SQRT: codac.sqrt,
-        ca.OP_SIN: codac.sin,
-        ca.OP_COS: codac.cos,
-        ca.OP_TAN: codac.tan,
-        ca.OP_ASIN: codac.asin,
+        **_smooth_operations(codac),
         ca.OP_ACOS: codac.acos,
-        ca.OP_ATAN: codac.atan,
         ca.OP_ATAN2: codac.atan2,
-        ca.OP_EXP: codac.exp,
-        ca.OP_LOG: codac.log,
-        ca.OP_FABS: codac.abs,
         ca.OP_INV: lambda a: 1.0 / a,
-        ca.OP_ASSIGN: lambda a: a,
     }
 
 
