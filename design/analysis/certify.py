@@ -39,7 +39,7 @@ import casadi as ca
 import numpy as np
 
 from pardesign.analysis.indices import IndexSettings, available_paths, index_model
-from pardesign.analysis.certify_closure import (ClosureBoxTest, Verdict, _interval_det_sign, inv_kappa_inverse_bound,
+from pardesign.analysis.certify_closure import (ClosureBoxTest, Verdict, interval_det_sign, inv_kappa_inverse_bound,
                                                 inv_kappa_lower_bound)
 from pardesign.analysis.intervals import IntervalFunction, require_codac, rounding_for_codac
 from pardesign.analysis.workspace import box_grid
@@ -128,7 +128,7 @@ class BoxTest:
         # the eigenvalues widens fast): |det K|, det M and tr(M^-1 K^T K) over the box. Beyond
         # three coordinates the cofactor determinants and the eigenvalues grow too large for
         # intervals: det K and det M come from the preconditioned interval matrices instead
-        # (``certify_closure._interval_det_sign``), and inv_kappa from the bound alone.
+        # (``certify_closure.interval_det_sign``), and inv_kappa from the bound alone.
         K = model.K
         self.n = model.n
         small = model.n <= COFACTOR_SIZE
@@ -165,20 +165,19 @@ class BoxTest:
         n = self.n
         if n > COFACTOR_SIZE:  # det(dqa/dx) from K = D dqa/dx (D positive): the preconditioned sign and bounds
             matrix = codac.IntervalMatrix([[K[a + n * j] for j in range(n)] for a in range(n)])
-            sign, low, high = _interval_det_sign(codac, matrix)
+            sign, low, high = interval_det_sign(codac, matrix)
             scale = float(np.prod(self.D))
             det = [I(-math.inf, math.inf) if sign == 0 else (I(low, high) if sign > 0 else I(-high, -low)) / I(scale)]
             det_K = [I(low, high) if sign else I(0.0, math.inf)]
-            det_M = [I(0.0, _interval_det_sign(codac, codac.IntervalMatrix([[det_M[i + n * j] for j in range(n)]
+            det_M = [I(0.0, interval_det_sign(codac, codac.IntervalMatrix([[det_M[i + n * j] for j in range(n)]
                                                                            for i in range(n)]))[2])]
             ik = [I(0.0, math.inf)]
+        Minv_mag = np.array([[Minv[i + n * j].mag() for j in range(n)] for i in range(n)])
         bound = inv_kappa_lower_bound(codac, det_K[0].mig(), det_M[0].mag(),
-                                      np.array([[K[a + n * j].mag() for j in range(n)] for a in range(n)]),
-                                      np.array([[Minv[i + n * j].mag() for j in range(n)] for i in range(n)]))
+                                      np.array([[K[a + n * j].mag() for j in range(n)] for a in range(n)]), Minv_mag)
         Kmat = codac.IntervalMatrix([[K[a + n * j] for j in range(n)] for a in range(n)])
         ik_lower = max(ik[0].lb(), bound, inv_kappa_inverse_bound(
-            codac, Kmat, np.array([[M[i + n * j].mag() for j in range(n)] for i in range(n)]),
-            np.array([[Minv[i + n * j].mag() for j in range(n)] for i in range(n)])))
+            codac, Kmat, np.array([[M[i + n * j].mag() for j in range(n)] for i in range(n)]), Minv_mag))
         # violated: a property fails at every pose
         for r in roots:
             if r.ub() <= 0:

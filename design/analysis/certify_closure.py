@@ -113,7 +113,26 @@ def _point_det(codac: Any, P: np.ndarray) -> Any:
     return det
 
 
-def _interval_det_sign(codac: Any, B: Any) -> tuple[float, float, float]:
+def preconditioned(codac: Any, A: Any) -> tuple[np.ndarray, Any, float] | None:
+    """``(C, E, rho)`` of a square interval matrix ``A`` (codac): ``C`` the inverse of its
+    midpoint, ``E = I - C A`` and ``rho >= |E|_inf`` (upward rounding), or None where the
+    midpoint is singular or ``rho >= 1``. With ``rho < 1`` every matrix of ``A`` is
+    invertible: the common step of the determinant signs, the inverse's magnitudes and
+    the enclosure of ``dq/dx``."""
+    k = A.rows()
+    mid = np.array([[A(i, j).mid() for j in range(k)] for i in range(k)])
+    try:
+        C = np.linalg.inv(mid)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(C)):
+        return None
+    E = codac.IntervalMatrix.eye(k, k) - codac.Matrix(C.tolist()) * A
+    rho = max(sum(E(i, j).mag() for j in range(k)) for i in range(k))  # upward rounding: an upper bound
+    return (C, E, rho) if rho < 1 else None
+
+
+def interval_det_sign(codac: Any, B: Any) -> tuple[float, float, float]:
     """``(sign, lower bound, upper bound of |det|)`` of every matrix of the interval
     matrix ``B`` (codac), or ``(0, 0, inf)`` where its preconditioned form does not prove it
     non-singular:
@@ -126,17 +145,10 @@ def _interval_det_sign(codac: Any, B: Any) -> tuple[float, float, float]:
         d = B(0, 0) if k == 1 else B(0, 0) * B(1, 1) - B(0, 1) * B(1, 0)
         if d.lb() > 0 or d.ub() < 0:
             return (1.0 if d.lb() > 0 else -1.0), float(d.mig()), float(d.mag())
-    mid = np.array([[B(i, j).mid() for j in range(k)] for i in range(k)])
-    try:
-        P = np.linalg.inv(mid)
-    except np.linalg.LinAlgError:
+    found = preconditioned(codac, B)
+    if found is None:
         return 0.0, 0.0, math.inf
-    if not np.all(np.isfinite(P)):
-        return 0.0, 0.0, math.inf
-    E = codac.IntervalMatrix.eye(k, k) - codac.Matrix(P.tolist()) * B
-    rho = max(sum(E(i, j).mag() for j in range(k)) for i in range(k))  # upward rounding: an upper bound
-    if not rho < 1:
-        return 0.0, 0.0, math.inf
+    P, _, rho = found
     I = codac.Interval
     det_P = _point_det(codac, P)
     if det_P.contains(0.0) or det_P.is_unbounded():
@@ -335,7 +347,7 @@ class ClosureBoxTest:
         for kind, k, home in zip(self.block_kinds, self.block_sizes, self.home_signs):
             Bk = self._matrix(B[start:start + k * k], k, k)
             start += k * k
-            sign, low, _ = _interval_det_sign(c, Bk)
+            sign, low, _ = interval_det_sign(c, Bk)
             if sign == -home:
                 return Verdict("undecided", f"the branch continued from home is in another {kind} mode", {}, final=True)
             if sign == 0:
@@ -358,16 +370,11 @@ class ClosureBoxTest:
         ``|det K|`` by cofactors and ``tr(M^-1 K^T K)`` from magnitudes (module docstring)."""
         c = self.codac
         I, m, n = c.Interval, self.m, self.n
-        mid = np.array([[Gq(i, j).mid() for j in range(m)] for i in range(m)])
-        try:
-            C = c.Matrix(np.linalg.inv(mid).tolist())
-        except np.linalg.LinAlgError:
+        found = preconditioned(c, Gq)
+        if found is None:
             return 0.0
-        E = c.IntervalMatrix.eye(m, m) - C * Gq
-        rho = max(sum(E(i, j).mag() for j in range(m)) for i in range(m))  # upward rounding: an upper bound
-        if not rho < 1:
-            return 0.0
-        Cg = C * gx
+        C, E, rho = found
+        Cg = c.Matrix(C.tolist()) * gx
         Z = c.IntervalMatrix([[I(-1.0, 1.0) * (I(max(Cg(r, j).mag() for r in range(m))) / (I(1.0) - I(rho))) for j in range(n)]
                               for _ in range(m)])
         for _ in range(2):
@@ -420,18 +427,10 @@ def inverse_magnitude(codac: Any, A: Any) -> np.ndarray | None:
     ``rho = |I - C A|_inf < 1``, ``B^-1 = (I - E)^-1 C`` and each row of ``(I - E)^-1 - I`` has a
     sum of magnitudes at most ``rho / (1 - rho)``."""
     I = codac.Interval
-    k = A.rows()
-    mid = np.array([[A(i, j).mid() for j in range(k)] for i in range(k)])
-    try:
-        C = np.linalg.inv(mid)
-    except np.linalg.LinAlgError:
+    found = preconditioned(codac, A)
+    if found is None:
         return None
-    if not np.all(np.isfinite(C)):
-        return None
-    E = codac.IntervalMatrix.eye(k, k) - codac.Matrix(C.tolist()) * A
-    rho = max(sum(E(i, j).mag() for j in range(k)) for i in range(k))
-    if not rho < 1:
-        return None
+    C, _, rho = found
     delta = (I(rho) / (I(1.0) - I(rho))).ub()
     return np.abs(C) + delta * np.abs(C).max(axis=0)[None, :]  # upward rounding: upper bounds
 
