@@ -22,10 +22,10 @@ one equation per joint coordinate) and a box ``X`` of poses:
    strokes and passive limits) is inside its bounds by ``margin``; and ``inv_kappa`` is at
    least the maps' singular tolerance, from an enclosure of ``dqa/dx = -(dg/dq)^-1 dg/dx``.
 
-A block's sign comes from its preconditioned form: with ``B_m`` the midpoint matrix of
-the interval block ``B`` and ``rho = |I - B_m^-1 B|_inf < 1``, every matrix of ``B`` has the
-sign of ``det B_m`` and ``|det| >= |det B_m| (1 - rho)^k`` (the eigenvalues of
-``B_m^-1 B`` lie within ``rho`` of 1). ``inv_kappa >= |det K| / (sqrt(det M) tr(M^-1 K^T K)^(n/2))``
+A block's sign comes from its preconditioned form: with ``P`` the inverse of the midpoint
+matrix of the interval block ``B`` and ``rho = |I - P B|_inf < 1``, every matrix of ``B`` has
+the sign of ``det P`` and ``|det| >= (1 - rho)^k / |det P|`` (the eigenvalues of ``P B`` lie
+within ``rho`` of 1; ``interval_det_sign``). ``inv_kappa >= |det K| / (sqrt(det M) tr(M^-1 K^T K)^(n/2))``
 with ``K = D dqa/dx`` and ``M`` the task metric (``nu_min >= prod nu / nu_max^(n-1)``,
 ``nu_max <= tr``; ``nu`` the eigenvalues of ``M^-1 K^T K``, whose ratio's root is inv_kappa).
 
@@ -59,8 +59,9 @@ PREDICTOR_RESIDUAL = 1e-4
 step finishes (quadratic convergence: below 1e-8 after it)."""
 CENTRED = True
 """Whether the closure's Jacobian over a box is intersected with its mean-value form
-(codac's centred evaluation): sharper, but three times the cost of the natural extension,
-which bisection makes up for more cheaply (measured on the five-bar)."""
+(codac's centred evaluation): about three times the cost of an evaluation, but so much
+sharper that the five-bar's workspace takes 1,389 evaluations instead of 2,469, and less
+time (measured)."""
 CRAMER_SIZE = 4
 """Joint coordinates at most for which ``det(dqa/dx)`` is also bounded by Cramer's rule
 (cofactor determinants of ``dg/dq``: 24 terms at 4, growing factorially)."""
