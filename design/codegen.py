@@ -30,6 +30,7 @@ import subprocess
 import tempfile
 import threading
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Sequence
 
@@ -207,14 +208,123 @@ def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
 
 
 def mapped_call(per_item: ca.Function, name: str, size: int, shared_inputs: Sequence[int], summed_outputs: Sequence[int] = (),
-                native: bool = True) -> tuple["BufferedCall", bool]:
+                native: bool = True) -> tuple["MappedCall", bool]:
     """``per_item`` evaluated at ``size`` items (a grid's poses, a trajectory's samples) in
-    one call: mapped serially as ``name`` (its ``shared_inputs`` the same for every item,
-    e.g. the design; its ``summed_outputs`` added over the items), compiled when ``native``
-    (else CasADi's virtual machine), behind a ``BufferedCall``; and whether it runs compiled."""
-    mapped = per_item.map(name, "serial", size, list(shared_inputs), list(summed_outputs))
-    function, is_native = compiled(mapped) if native else (mapped, False)
-    return BufferedCall(function), is_native
+    one call (``MappedCall``: its ``shared_inputs`` the same for every item, e.g. the
+    design; its ``summed_outputs`` added over the items), the item function compiled when
+    ``native`` (else CasADi's virtual machine); and whether it runs compiled. Only the item
+    function is compiled, so every size shares one library."""
+    function, is_native = compiled(per_item) if native else (per_item, False)
+    return MappedCall(function, name, size, shared_inputs, summed_outputs, cost=instructions(per_item)), is_native
+
+
+def instructions(f: ca.Function) -> int:
+    """The number of operations of one evaluation of ``f`` where CasADi knows it (its
+    algorithm's instructions), else a large number: what decides whether a call is worth
+    splitting between threads."""
+    try:
+        return int(f.n_instructions())
+    except RuntimeError:  # an external (compiled) function does not say
+        return 1_000_000
+
+
+def threads() -> int:
+    """Threads a mapped call may use: ``$PARDESIGN_THREADS`` (at least 1), else the cores
+    this process may run on."""
+    text = os.environ.get("PARDESIGN_THREADS", "").strip()
+    if text:
+        try:
+            return max(1, int(text))
+        except ValueError:
+            warnings.warn(f"PARDESIGN_THREADS={text!r} is not a whole number; using one thread", stacklevel=2)
+            return 1
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+PARALLEL_MIN_WORK = 2_000_000
+"""Operations (items x instructions per item) each part of a split call has at least:
+smaller calls run in the calling thread alone, as handing a part to another thread costs
+tens of microseconds."""
+
+_POOL: tuple[ThreadPoolExecutor, int] | None = None  # the pool and its size
+_POOL_LOCK = threading.Lock()
+
+
+def _pool(workers: int) -> ThreadPoolExecutor:
+    """The process's threads for the parts of mapped calls (grown to ``workers``). Its
+    tasks never wait on others, so callers in any thread (a pool of its own included)
+    cannot deadlock on it."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None or _POOL[1] < workers:
+            _POOL = (ThreadPoolExecutor(max_workers=workers, thread_name_prefix="pardesign-map"), workers)
+        return _POOL[0]
+
+
+class MappedCall:
+    """``f`` at ``size`` items as ``call(*arrays) -> [arrays]``, like a CasADi serial map of
+    ``f`` behind a ``BufferedCall``: an item input of shape (r, c) is given as (r, c size)
+    (any array of as many entries, read in that shape), a shared input as f's own; item
+    outputs come back side by side, summed outputs added over the items. CasADi's own map
+    loops over the items, so any size needs no new code. Where the work is large enough
+    (``PARALLEL_MIN_WORK``) the items are split into consecutive parts, one per thread
+    (``threads()``), and the partial sums added in the parts' order: a result depends on
+    the number of threads only through that order (at rounding), never on their timing."""
+
+    def __init__(self, f: ca.Function, name: str, size: int, shared_inputs: Sequence[int],
+                 summed_outputs: Sequence[int] = (), cost: int | None = None):
+        if size < 1:
+            raise ValueError(f"a mapped call needs at least one item, not {size}")
+        self.function, self.name, self.size = f, name, size
+        self.shared, self.summed = sorted(set(shared_inputs)), sorted(set(summed_outputs))
+        self.cost = instructions(f) if cost is None else cost
+        self._cols = [f.size2_in(i) for i in range(f.n_in())]
+        self._rows = [f.size1_in(i) for i in range(f.n_in())]
+        self._parts: dict[int, list[tuple[int, int, BufferedCall]]] = {}
+        self._lock = threading.Lock()
+
+    def parts(self, workers: int) -> list[tuple[int, int, "BufferedCall"]]:
+        """``(first, end, call)`` of each part for ``workers`` threads (built once each)."""
+        n = max(1, min(workers, self.size, (self.size * self.cost) // PARALLEL_MIN_WORK or 1))
+        with self._lock:
+            if n not in self._parts:
+                bounds = [round(k * self.size / n) for k in range(n + 1)]
+                self._parts[n] = [(a, b, BufferedCall(self.function.map(f"{self.name}_{b - a}", "serial", b - a, self.shared,
+                                                                         self.summed)))
+                                  for a, b in zip(bounds[:-1], bounds[1:])]
+            return self._parts[n]
+
+    def __call__(self, *args: "np.ndarray | float") -> list[np.ndarray]:
+        if len(args) != len(self._cols):
+            raise TypeError(f"{self.name} takes {len(self._cols)} inputs, got {len(args)}")
+        parts = self.parts(threads())
+        if len(parts) == 1:
+            return parts[0][2](*args)
+        items = []
+        for i, a in enumerate(args):  # each item input as (rows, cols x size), sliced per part below
+            items.append(None if i in self.shared else np.asarray(a, dtype=float).reshape(self._rows[i], self._cols[i] * self.size))
+
+        def part_args(first: int, end: int) -> list:
+            return [a if item is None else item[:, self._cols[i] * first:self._cols[i] * end]
+                    for i, (a, item) in enumerate(zip(args, items))]
+
+        pool = _pool(len(parts) - 1)
+        futures = [pool.submit(call, *part_args(a, b)) for a, b, call in parts[1:]]
+        first = parts[0][2](*part_args(parts[0][0], parts[0][1]))  # the first part in this thread
+        results = [first] + [f.result() for f in futures]
+        out = []
+        for k in range(len(first)):
+            if k in self.summed:
+                total = results[0][k].copy()
+                for r in results[1:]:
+                    total += r[k]
+                out.append(total)
+            else:
+                out.append(np.concatenate([r[k] for r in results], axis=1))
+        return out
 
 
 class BufferedCall:

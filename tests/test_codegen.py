@@ -139,3 +139,67 @@ def test_a_cache_that_is_a_file_falls_back_to_the_virtual_machine(tmp_path, monk
         f, native = codegen.compiled(_function("filecache"))
     assert not native
     np.testing.assert_allclose(np.asarray(f(X)).ravel(), EXPECTED, rtol=1e-15)
+
+
+def _item_function() -> ca.Function:
+    """Per item: a (2 x 2) pose input, a shared design vector, an item output and a summed
+    one (the weight times a nonlinear value)."""
+    x, w, p = ca.SX.sym("x", 2, 2), ca.SX.sym("w"), ca.SX.sym("p", 3)
+    value = ca.sin(x[0, 0] * p[0]) + x[1, 1] * ca.exp(p[1]) - x[0, 1] * x[1, 0] * p[2]
+    return ca.Function("item", [x, w, p], [ca.vertcat(value, x[1, 0] ** 2), w * value])
+
+
+@pytest.mark.parametrize("native", [False, True])
+@pytest.mark.parametrize("size", [1, 7, 1001])
+def test_mapped_call_equals_casadis_own_map_at_any_size_and_thread_count(native, size, tmp_path, monkeypatch):
+    """The items split between threads (each part at least one item here) give what
+    CasADi's map of the plain function gives on ``DM``: item outputs side by side, the
+    summed output added over the items, in any number of parts."""
+    monkeypatch.setenv("PARDESIGN_CACHE", str(tmp_path))
+    monkeypatch.setattr(codegen, "PARALLEL_MIN_WORK", 1)
+    f = _item_function()
+    rng = np.random.default_rng(size)
+    x, w, p = rng.normal(size=(2, 2 * size)), rng.uniform(size=(1, size)), rng.normal(size=3)
+    expected = [np.asarray(v) for v in f.map(size, "serial")(x, w, p)]  # summed by hand below
+    call, is_native = codegen.mapped_call(f, "items", size, [2], [1], native=native)
+    assert is_native == native
+    for threads in ["1", "3"]:
+        monkeypatch.setenv("PARDESIGN_THREADS", threads)
+        items, total = call(x, w, p)
+        assert len(call.parts(int(threads))) == min(int(threads), size)
+        np.testing.assert_allclose(items, expected[0], rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose(total.ravel(), [expected[1].sum()], rtol=1e-13)
+
+
+def test_mapped_call_keeps_small_work_in_one_part(monkeypatch):
+    """Below ``PARALLEL_MIN_WORK`` per part the call is not split, whatever the threads."""
+    monkeypatch.setenv("PARDESIGN_THREADS", "8")
+    f = _item_function()
+    call, _ = codegen.mapped_call(f, "items", 100, [2], [1], native=False)
+    assert 100 * f.n_instructions() < codegen.PARALLEL_MIN_WORK and len(call.parts(8)) == 1
+    assert call(np.ones((2, 200)), np.ones(100), np.zeros(3))[1].shape == (1, 1)
+
+
+def test_a_new_grid_size_compiles_nothing(tmp_path, monkeypatch):
+    """Only the per-pose functions are compiled: a second grid of another size finds every
+    library it needs in the cache, and its global index is the mean over its own poses
+    (the Pinocchio pose loop on that grid)."""
+    from pardesign import mechanisms
+    from pardesign.analysis.global_indices import GlobalIndex
+    from pardesign.analysis.indices import index_model
+    from pardesign.analysis.workspace import box_grid, numeric_feasibility
+    from pardesign.model.mechanism import Mechanism
+
+    monkeypatch.setenv("PARDESIGN_CACHE", str(tmp_path))
+    decl = mechanisms.get("ankle_uprs")
+    design = decl.resolve_design()
+    model = index_model(decl, design, path="closed-form")
+    GlobalIndex(model, box_grid(decl, counts=5, design=design), ["inv_kappa"])
+    built = sorted(p.name for p in tmp_path.glob("*.so"))
+    assert built
+    grid = box_grid(decl, counts=9, design=design)
+    value = GlobalIndex(model, grid, ["inv_kappa"]).evaluate(design)
+    assert sorted(p.name for p in tmp_path.glob("*.so")) == built
+    reasons, inv_kappa = numeric_feasibility(Mechanism(decl, design), grid)
+    ok = reasons == 0
+    np.testing.assert_allclose(value.values[0], np.average(inv_kappa[ok], weights=grid.weights[ok]), rtol=1e-9)

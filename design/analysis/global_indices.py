@@ -112,7 +112,7 @@ class GlobalIndex:
                 self._layout = layout_key(layout.structure)
                 self._u_shape = layout.structure.reduction.shape
         per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})
-        tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, grid.size, self._layout)).encode()).hexdigest()[:10]
+        tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, self._layout)).encode()).hexdigest()[:10]
         self.function, self.native = mapped_call(per_pose, f"global_{model.declaration.name}_{tag}", grid.size, [2] + ([4] if self._layout else []),
                                                  summed, native)
         self._n_summed = len(summed)

@@ -677,7 +677,7 @@ class ClosedFormModes:
             return
         f = ca.Function("branch_determinant", [model.x, model.p], [det], {"cse": True})
         self.single = BufferedCall(f)
-        self.mapped, _ = mapped_call(f, f"branch_determinant_{model.declaration.name}_{size}", size, [1], native=native)
+        self.mapped, _ = mapped_call(f, f"branch_determinant_{model.declaration.name}", size, [1], native=native)
 
     def in_mode(self, points: np.ndarray, p: np.ndarray, design: Mapping[str, float]) -> np.ndarray:
         """Per grid point: in the mode of ``design``'s home (all True when not active)."""

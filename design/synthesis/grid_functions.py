@@ -141,7 +141,7 @@ class GridFunctions(ScaledProblem):
         derivatives = model.d_dp(outs) if gradient else ca.SX(outs.shape[0], model.p.numel())
         outs = model.explicit(outs)
         per_pose = ca.Function("nlp_pose", model.pose_inputs, [outs, derivatives], {"cse": True})
-        tag = f"{decl.name}_{model.path.replace('-', '_')}_{grid.size}_{outs.shape[0]}{'' if gradient else '_values'}"
+        tag = f"{decl.name}_{model.path.replace('-', '_')}_{outs.shape[0]}{'' if gradient else '_values'}"
         native = not self.generic or grid.size >= COMPILE_MIN_POSES  # small generic grids: compiling costs more than it saves
         self.function, _ = mapped_call(per_pose, f"nlp_{tag}", grid.size, [1], native=native)
         self.closure = GridClosure(model.twin, grid.size, native=native) if self.generic else None

@@ -151,7 +151,7 @@ class TrajectoryFunctions:
         outs = ca.vertcat(tau, *[tau[i] * v[k] for i, k in enumerate(act_v)]) if power else tau
         per_sample = ca.Function("trajectory_sample", [model.x, xd, xdd, twin.p, twin.q], [outs, model.d_dp(outs)], {"cse": True})
         size = trajectory.size
-        self.function, _ = mapped_call(per_sample, f"trajectory_{twin.declaration.name}_{size}", size, [3], native=native)
+        self.function, _ = mapped_call(per_sample, f"trajectory_{twin.declaration.name}", size, [3], native=native)
         self.closure = GridClosure(twin, size, native=native)
         self.trajectory = trajectory
         self.actuators = [j.name for j in model.actuated]
