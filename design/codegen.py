@@ -18,6 +18,7 @@ about as much as evaluating a compiled index on it.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import glob
 import hashlib
@@ -32,7 +33,7 @@ import threading
 import warnings
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import casadi as ca
 import numpy as np
@@ -228,9 +229,30 @@ def instructions(f: ca.Function) -> int:
         return 1_000_000
 
 
+_LIMITS = threading.local()  # this thread's ``thread_limit`` (a stack of them)
+
+
+@contextlib.contextmanager
+def thread_limit(n: int) -> Iterator[None]:
+    """Mapped calls made from this thread inside the block use at most ``n`` threads (a
+    benchmark's one-core baseline; a worker of a cluster that has one per core)."""
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise ValueError(f"thread limit {n!r} must be a whole number >= 1")
+    stack = _LIMITS.__dict__.setdefault("stack", [])
+    stack.append(n)
+    try:
+        yield
+    finally:
+        stack.pop()
+
+
 def threads() -> int:
     """Threads a mapped call may use: ``$PARDESIGN_THREADS`` (at least 1), else the cores
-    this process may run on."""
+    this process may run on; at most this thread's ``thread_limit``s in force."""
+    return min([_available_threads()] + list(_LIMITS.__dict__.get("stack", [])))
+
+
+def _available_threads() -> int:
     text = os.environ.get("PARDESIGN_THREADS", "").strip()
     if text:
         try:

@@ -129,6 +129,27 @@ def test_the_numeric_measures_of_a_workspace_map_are_drawn(tmp_path, monkeypatch
     assert plain.returncode == 0 and drawn[-1] == ["inv_kappa"]
 
 
+def test_the_optimum_map_is_the_design_map_of_the_objective_where_it_is_drawn():
+    """optimum.png comes from the problem's own grid functions: at every design it draws,
+    its value is the design map's (the global index, built apart) of the same designs, and
+    it blanks exactly the designs that lose part of the workspace."""
+    from pardesign.analysis.maps import design_map
+    from pardesign.synthesis import optimization as opt
+
+    decl = mechanisms.get("agile_eye")
+    vary = [("alpha1", 1.2, 1.9), ("alpha2", 1.2, 1.9)]
+    problem = opt.Problem(decl, "gci", vary, counts=4)
+    result = opt.solve(problem, "ipopt", check=False)
+    ds = opt.optimum_map(problem, result, points=6)
+    axes = [(n, ds[n].values) for n, _, _ in vary]
+    reference = design_map(decl, axes, [problem.objective], dict(result.design), counts=4)
+    drawn = np.isfinite(ds[problem.objective].values)
+    complete = (reference["coverage"].values > 1 - 1e-9) & (reference["design_status"].values == 0)
+    assert drawn.any() and (ds["excluded"].values == 0).sum() == drawn.sum()
+    np.testing.assert_array_equal(drawn, complete)
+    np.testing.assert_allclose(ds[problem.objective].values[drawn], reference[problem.objective].values[drawn], rtol=1e-9)
+
+
 def test_the_optimum_map_excludes_each_design_by_the_constraint_it_violates():
     """optimum.png coloured designs that violate a constraint and starred the best of them."""
     from pardesign.analysis.maps import best_point, workspace_map

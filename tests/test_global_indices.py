@@ -77,14 +77,16 @@ def test_weights_are_the_haar_measure_for_three_angles_and_uniform_for_the_ankle
     np.testing.assert_allclose(ankle.weights, (math.pi / 2 / 8) ** 2, rtol=1e-12)
 
 
-def test_infeasible_poses_are_masked_not_averaged():
+@pytest.mark.parametrize("native", [False, True])
+def test_infeasible_poses_are_masked_not_averaged(native):
     """A design with part of the workspace unreachable or out of the slider stroke: the mean is the
-    weighted mean over the feasible poses only, and the coverage says how much is lost."""
+    weighted mean over the feasible poses only, and the coverage says how much is lost (the
+    assembly mode of each pose decided inside the compiled call, or on the virtual machine)."""
     decl = mechanisms.get("ankle_uprs")
     design = decl.resolve_design({"r": 0.1, "L": 0.05})
     model = index_model(decl, design)
     grid = box_grid(decl, counts=20)
-    res = GlobalIndex(model, grid, ["inv_kappa"], native=False).evaluate(design)
+    res = GlobalIndex(model, grid, ["inv_kappa"], native=native).evaluate(design)
     vals, reason = model.local_function(["inv_kappa"]).map(grid.size)(grid.points, model.parameter_vector(design))
     vals, reason = np.asarray(vals).ravel(), np.asarray(reason).ravel()
     # poses where det(d qa / dx) (central differences of the closed form) has the other sign

@@ -28,7 +28,7 @@ from pardesign.codegen import mapped_call
 from pardesign.kinematics.grid_closure import COMPILE_MIN_POSES, GridClosure
 from pardesign.kinematics.mode_homes import ModeHomes
 from pardesign.kinematics.modes import ModeReference, agrees, block_expressions, layout_key, reference_mode
-from pardesign.analysis.indices import ClosedFormModes, IndexModel, IndexSettings, index_model, resolve_indices
+from pardesign.analysis.indices import ClosedFormModes, IndexModel, IndexSettings, in_branch, index_model, resolve_indices
 from pardesign.analysis.workspace import TaskGrid, box_grid
 from pardesign.errors import DesignParameterError, IndexSetupError, InfeasibleDesignError, MechanismError
 from pardesign.model.declaration import MechanismDeclaration, require_declaration
@@ -77,19 +77,24 @@ class GlobalIndex:
         self.model, self.grid = model, grid
         self.names = tuple(resolved)
         self.gradient = gradient
+        generic = model.path == "generic"
         w = ca.SX.sym("w")
+        # the closed form: a pose whose det(dqa/dx) has the sign opposite to the home's
+        # (another assembly mode, beyond a type-II singularity) weighs nothing, decided in this call
+        det = None if generic else model.branch_determinant
+        home_sign = ca.SX.sym("home_sign")
+        weight = w if det is None else w * in_branch(det, home_sign)
         feasible = model.reason == int(Reason.FEASIBLE)
-        num = ca.vertcat(*[ca.if_else(feasible, w * model.local_implicit(n), 0) for n in self.names])
-        den = ca.if_else(feasible, w, 0)
+        num = ca.vertcat(*[ca.if_else(feasible, weight * model.local_implicit(n), 0) for n in self.names])
+        den = ca.if_else(feasible, weight, 0)
         # summed exactly: coverage is exactly 1 when every pose is feasible (a pose the generic
         # path could not close comes with weight 0)
-        count = ca.if_else(ca.logic_and(feasible, w > 0), 1, 0)
+        count = ca.if_else(ca.logic_and(feasible, weight > 0), 1, 0)
         outs = [model.explicit(num), den] + ([model.d_dp(num)] if gradient else []) + [count]
         summed = list(range(len(outs)))
-        generic = model.path == "generic"
         native = native and (not generic or grid.size >= COMPILE_MIN_POSES)  # see grid_closure.COMPILE_MIN_POSES
         self.closure: GridClosure | None = GridClosure(model.twin, grid.size, native=native) if generic else None
-        inputs = [model.x, w, model.p]
+        inputs = [model.x, w, model.p] + ([home_sign] if det is not None else [])
         self._layout: tuple | None = None
         if self.closure is not None:
             # the poses of every design are kept in the mode of ``reference`` (or of this
@@ -113,7 +118,7 @@ class GlobalIndex:
                 self._u_shape = layout.structure.reduction.shape
         per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})
         tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, self._layout)).encode()).hexdigest()[:10]
-        self.function, self.native = mapped_call(per_pose, f"global_{model.declaration.name}_{tag}", grid.size, [2] + ([4] if self._layout else []),
+        self.function, self.native = mapped_call(per_pose, f"global_{model.declaration.name}_{tag}", grid.size, [2] + ([3] if det is not None else []) + ([4] if self._layout else []),
                                                  summed, native)
         self._n_summed = len(summed)
         # the closed form's poses beyond a type-II singularity (another assembly mode) carry no weight
@@ -174,8 +179,10 @@ class GlobalIndex:
                                        f"{', '.join(names)}")
         if self.closure is None:
             assert self.closed_form_modes is not None
-            in_mode = self.closed_form_modes.in_mode(self._points, p, self._design_of(p))
-            out = self.function(self._points, self._weights * in_mode, p)
+            if self.closed_form_modes.active:  # the poses' signs against the home's, in the call
+                out = self.function(self._points, self._weights, p, self.closed_form_modes.home_sign(p, self._design_of(p)))
+            else:
+                out = self.function(self._points, self._weights, p)
         else:
             out = self._generic_call(np.asarray(p, dtype=float))
         den = float(out[1][0, 0])

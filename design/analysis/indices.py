@@ -661,14 +661,24 @@ class IndexModel:
         return dict(self.twin.structural)
 
 
+def in_branch(det, home_sign):
+    """1 where a pose is in the home's mode on the closed-form path, else 0: its
+    ``det(dqa/dx)`` does not have the sign opposite to ``home_sign`` (the sign at the home
+    pose, 0 for a singular home: every pose kept). A determinant that is zero or NaN
+    (unreachable) is kept; the reasons decide. One formula for numpy arrays and CasADi
+    expressions (the compiled index applies it inside its own call)."""
+    return 1 - (det * home_sign < 0)
+
+
 class ClosedFormModes:
     """The closed-form path's assembly mode over a grid: a pose is in the home's mode when
     ``det(dqa/dx)`` (``IndexModel.branch_determinant``) has the sign it has at the home
-    pose of the same design (a pose where it is zero to rounding is singular: kept, the
-    indices mask it). One compiled call over the grid, and one at home."""
+    pose of the same design (``in_branch``; a pose where it is zero to rounding is singular:
+    kept, the indices mask it). One compiled call at home (``home_sign``), and one over the
+    grid (``in_mode``) for callers whose own compiled call does not compute the sign."""
 
     def __init__(self, model: IndexModel, size: int, native: bool = True):
-        from pardesign.codegen import BufferedCall, mapped_call
+        from pardesign.codegen import BufferedCall, MappedCall, compiled, instructions
 
         self.model = model
         det = model.branch_determinant
@@ -676,19 +686,25 @@ class ClosedFormModes:
         if det is None:
             return
         f = ca.Function("branch_determinant", [model.x, model.p], [det], {"cse": True})
-        self.single = BufferedCall(f)
-        self.mapped, _ = mapped_call(f, f"branch_determinant_{model.declaration.name}", size, [1], native=native)
+        one, _ = compiled(f) if native else (f, False)  # one library for the home and the grid
+        self.single = BufferedCall(one)
+        self.mapped = MappedCall(one, f"branch_determinant_{model.declaration.name}", size, [1], cost=instructions(f))
+
+    def home_sign(self, p: np.ndarray, design: Mapping[str, float]) -> float:
+        """The sign of ``det(dqa/dx)`` at ``design``'s home pose; 0 (every pose kept) where
+        the path has no such sign or the home is singular."""
+        if not self.active:
+            return 0.0
+        x_home = np.asarray(self.model.declaration.home_pose(design), dtype=float)
+        home = float(self.single(x_home, p)[0].ravel()[0])
+        return float(np.sign(home)) if np.isfinite(home) else 0.0
 
     def in_mode(self, points: np.ndarray, p: np.ndarray, design: Mapping[str, float]) -> np.ndarray:
         """Per grid point: in the mode of ``design``'s home (all True when not active)."""
-        if not self.active:
+        sign = self.home_sign(p, design)
+        if sign == 0:
             return np.ones(points.shape[1], dtype=bool)
-        x_home = np.asarray(self.model.declaration.home_pose(design), dtype=float)
-        home = float(self.single(x_home, p)[0].ravel()[0])
-        dets = self.mapped(points, p)[0].ravel()
-        if not home != 0 or not np.isfinite(home):
-            return np.ones(points.shape[1], dtype=bool)  # a singular home: no sign to keep
-        return ~(np.sign(dets) == -np.sign(home))  # zero or NaN (unreachable) decided by the reasons
+        return in_branch(self.mapped(points, p)[0].ravel(), sign).astype(bool)
 
 
 def available_paths(declaration: MechanismDeclaration) -> tuple[str, ...]:

@@ -23,6 +23,7 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
+from pardesign.codegen import mapped_call
 from pardesign.kinematics import closure, modes
 from pardesign.analysis import dynamics
 from pardesign.kinematics import velocity as kinematics
@@ -108,8 +109,9 @@ def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, fl
     points = np.vstack([m.ravel() for m in mesh])
     x = ca.SX.sym("x", task.dim)
     E = task_rate_map_expr(declaration, x, declaration.resolve_design(design))
-    density = ca.Function("density", [x], [ca.sqrt(ca.det(ca.mtimes(E.T, E)))]).map(points.shape[1])
-    weights = np.asarray(density(points)).ravel() * float(np.prod(widths))
+    density = ca.Function("density", [x], [ca.sqrt(ca.det(ca.mtimes(E.T, E)))])
+    # through bound buffers on the virtual machine: no conversion of the grid to a CasADi matrix, nothing compiled
+    weights = mapped_call(density, "density", points.shape[1], [], native=False)[0](points)[0].ravel() * float(np.prod(widths))
     return TaskGrid(tuple(task.names), tuple(task.units), tuple(axes), points, weights,
                     tuple((float(lo), float(hi)) for lo, hi in bounds))
 

@@ -411,6 +411,34 @@ def optimize_against_map_case(name: str = "agile_eye", min_poses: int = 10_000) 
             "value": result.objective, "map_best_value": best_map, "feasible": result.feasible}
 
 
+def design_map_threads_case(name: str = "agile_eye", min_poses: int = 10_000, size: int = 21) -> dict[str, Any]:
+    """One ``size`` x ``size`` design map over >= ``min_poses`` poses with every core this
+    process may use (``codegen.threads``) against the same map on one thread, in this
+    process (compiled code already in the cache)."""
+    from pardesign.analysis.maps import design_map
+    from pardesign.codegen import thread_limit, threads
+
+    decl = mechanisms.get(name)
+    counts = math.ceil(min_poses ** (1 / decl.task.dim))
+    axes = [(n, np.linspace(lo, hi, size)) for n, lo, hi in OPTIMIZATION_CASES[name]]
+
+    def mapping() -> Any:
+        return design_map(decl, axes, ["inv_kappa"], counts=counts)
+
+    mapping()  # the models and compiled code, once
+    with thread_limit(1):
+        t0 = time.perf_counter()
+        one = mapping()
+        slow = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    many = mapping()
+    fast = time.perf_counter() - t0
+    difference = float(np.nanmax(np.abs(many["inv_kappa"].values - one["inv_kappa"].values)))
+    return {"name": f"design_map_threads/{name}", "native": True, "poses": counts ** decl.task.dim, "designs": size * size,
+            "threads": threads(), "seconds": fast, "baseline": "the same design map on one thread", "baseline_seconds": slow,
+            "ratio": slow / fast, "max_difference": difference}
+
+
 def machine() -> dict[str, Any]:
     return {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(), "system": platform.system()}
 
@@ -445,7 +473,7 @@ def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False
     thunks += [lambda n=n: optimization_case(n, **({"min_poses": 100, "repeats": 1} if smoke else {"repeats": few if quick else 5}))
                for n in (OPTIMIZATION_CASES if not quick else names) if n in OPTIMIZATION_CASES]
     if not quick:
-        thunks.append(optimize_against_map_case)
+        thunks += [optimize_against_map_case, design_map_threads_case]
     if sweep:
         thunks.append(lambda: sweep_case(size=4, counts=4) if smoke else sweep_case())
     if certify:

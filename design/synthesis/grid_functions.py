@@ -13,7 +13,7 @@ import casadi as ca
 import numpy as np
 
 from pardesign.errors import MechanismError, OptimizationError
-from pardesign.analysis.indices import ClosedFormModes, index_model, resolve_index
+from pardesign.analysis.indices import ClosedFormModes, in_branch, index_model, resolve_index
 from pardesign.analysis.workspace import box_grid
 from pardesign.model.declaration import cone_margin
 from pardesign.synthesis.trajectory_constraints import trajectory_key
@@ -140,7 +140,9 @@ class GridFunctions(ScaledProblem):
         self.gradient = gradient  # without: values only (a grid search), derivatives zero
         derivatives = model.d_dp(outs) if gradient else ca.SX(outs.shape[0], model.p.numel())
         outs = model.explicit(outs)
-        per_pose = ca.Function("nlp_pose", model.pose_inputs, [outs, derivatives], {"cse": True})
+        # the closed form's det(dqa/dx) per pose, for its assembly mode (``in_branch``), from the same call
+        det = None if self.generic else model.branch_determinant
+        per_pose = ca.Function("nlp_pose", model.pose_inputs, [outs, derivatives] + ([det] if det is not None else []), {"cse": True})
         tag = f"{decl.name}_{model.path.replace('-', '_')}_{outs.shape[0]}{'' if gradient else '_values'}"
         native = not self.generic or grid.size >= COMPILE_MIN_POSES  # small generic grids: compiling costs more than it saves
         self.function, _ = mapped_call(per_pose, f"nlp_{tag}", grid.size, [1], native=native)
@@ -307,8 +309,9 @@ class GridFunctions(ScaledProblem):
             outs, jac = self.function(grid.points, p, q)
         else:  # the closed form's poses in another assembly mode than the design's home: no weight
             assert self.closed_form_modes is not None
-            closed = self.closed_form_modes.in_mode(grid.points, p, self.design_of(zv))
-            outs, jac = self.function(grid.points, p)
+            outs, jac, *det = self.function(grid.points, p)
+            sign = self.closed_form_modes.home_sign(p, self.design_of(zv))
+            closed = in_branch(det[0].ravel(), sign).astype(bool) if det else np.ones(grid.size, dtype=bool)
         jac = jac.reshape(outs.shape[0], grid.size, n_p)[:, :, self.var_index] * dz  # pose blocks side by side
         m = self.n_grid_means
         w = grid.weights * closed

@@ -15,16 +15,28 @@ from pardesign.synthesis.problem import Problem, Result
 
 def optimum_map(problem: Problem, result: Result, points: int = 15):
     """A design map of the objective over the first one or two variables around the
-    optimum (the other variables held at the optimum); designs that lose poses are NaN."""
-    from pardesign.analysis.maps import design_map
+    optimum (the other variables held at the optimum), from the problem's own compiled
+    grid functions (one evaluation per design gives the objective and every margin):
+    designs that lose poses or violate a constraint are blank."""
+    import xarray as xr
+
+    from pardesign.analysis.indices import LOCAL_INDICES, index_unit
 
     if problem.trajectory_objective is not None:
         return _trajectory_objective_map(problem, result, points)
-    vary = [(n, np.linspace(lo, hi, points)) for n, lo, hi in problem.vary[:2]]
-    ds = design_map(problem.declaration, vary, [problem.objective], dict(result.design), counts=problem.counts, path=problem.path,
-                    mode=problem.mode)
-    ds[problem.objective] = ds[problem.objective].where(ds["coverage"] > 1 - 1e-9)  # designs that lose poses: blank
-    code, constraints, _ = _exclusions(problem, result, [a for _, a in vary])
+    fn = GridFunctions(problem, gradient=False)
+    axes = [np.linspace(lo, hi, points) for _, lo, hi in problem.vary[:2]]
+    code, constraints, values = _exclusions(problem, result, axes, fn, objective=True)
+    decl, name = problem.declaration, problem.objective
+    dims = [n for n, _, _ in problem.vary[:2]]
+    coords = {n: xr.Variable(n, a, {"units": decl.parameter(n).unit, "long_name": decl.parameter(n).doc}) for n, a in zip(dims, axes)}
+    info = LOCAL_INDICES[name]
+    ds = xr.Dataset(coords=coords)
+    ds[name] = xr.Variable(dims, values, {"long_name": f"workspace mean of {name}: {info.doc}",
+                                          "units": index_unit(name, decl.task), "better": info.better})
+    ds["coverage"] = xr.Variable(dims, (code != -1).astype(float), {"long_name": "1 where every pose of the workspace is reached",
+                                                                     "units": "1"})
+    ds.attrs.update({"kind": "design map", "mechanism": decl.name, "indices": name, "index_path": fn.model.path})
     return _with_exclusions(problem, ds, code, constraints)
 
 

@@ -31,6 +31,7 @@ import numpy as np
 import xarray as xr
 
 from pardesign.caching import ValueCache
+from pardesign.codegen import threads as threads_available
 from pardesign.io.atomic import atomic_output
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import InfeasibleDesignError, MechanismError, OutputWriteError, StoreError, SweepError
@@ -90,7 +91,20 @@ def _inject_client_fault(written: int) -> None:
 
 def _evaluate_chunk(decl: MechanismDeclaration, base: dict, vary: list[tuple[str, list[float]]], indices: list[str],
                     counts: int, first: tuple[int, int], k: int = -1, path: str | None = None,
-                    mode: str | None = None) -> dict[str, np.ndarray]:
+                    mode: str | None = None, threads: int | None = None) -> dict[str, np.ndarray]:
+    """``_chunk_values`` with each compiled call on at most ``threads`` threads (a local
+    cluster's share of the cores per worker; None: as many as the worker's machine has)."""
+    from pardesign.codegen import thread_limit
+
+    if threads is None:
+        return _chunk_values(decl, base, vary, indices, counts, first, k, path, mode)
+    with thread_limit(threads):
+        return _chunk_values(decl, base, vary, indices, counts, first, k, path, mode)
+
+
+def _chunk_values(decl: MechanismDeclaration, base: dict, vary: list[tuple[str, list[float]]], indices: list[str],
+                  counts: int, first: tuple[int, int], k: int = -1, path: str | None = None,
+                  mode: str | None = None) -> dict[str, np.ndarray]:
     """Global indices of the designs whose first-dimension index is in [first[0], first[1])
     (chunk ``k``), each on the closed form where it agrees with the closure (or ``path``),
     a design whose home is in another mode than the base design's left NaN; with
@@ -202,8 +216,10 @@ def run_sweep(decl: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]]
     try:
         with _store_lock(store):
             done, flagged = _open_or_lay_out(decl, store, vary, indices, chunk, attrs)
+            # a local cluster's workers share this machine's cores; a scheduler's workers have their own
+            threads = None if scheduler is not None else max(1, threads_available() // workers)
             return _fill(decl, store, vary, indices, counts, chunk, base_design, path, done, flagged, client, progress, retries, name,
-                         mode)
+                         mode, threads)
     finally:
         _close_quietly(client, cluster)
 
@@ -397,8 +413,9 @@ def verified_chunks(existing: xr.Dataset, dims: Sequence[str], indices: Sequence
 
 def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndarray]], indices: list[str], counts: int, chunk: int,
           base_design: dict, path: str | None, done: np.ndarray, flagged: np.ndarray, client, progress, retries: int,
-          name: str, mode: str | None = None) -> dict[str, Any]:
-    """Compute the chunks not done yet on ``client`` and write each into the store as it comes."""
+          name: str, mode: str | None = None, threads: int | None = None) -> dict[str, Any]:
+    """Compute the chunks not done yet on ``client`` (each on at most ``threads`` threads)
+    and write each into the store as it comes."""
     from dask.distributed import as_completed
 
     todo = [k for k in range(done.size) if not done[k]]
@@ -409,7 +426,7 @@ def _fill(decl: MechanismDeclaration, store: Path, vary: list[tuple[str, np.ndar
         started = time.perf_counter()
         plain_vary = [(n, v.tolist()) for n, v in vary]
         futures = {client.submit(_evaluate_chunk, decl, dict(base_design), plain_vary, indices, counts,
-                                 (k * chunk, min(n_first, (k + 1) * chunk)), k, path, mode, retries=retries, pure=False): k for k in todo}
+                                 (k * chunk, min(n_first, (k + 1) * chunk)), k, path, mode, threads, retries=retries, pure=False): k for k in todo}
         bar = progress(len(todo), f"{name} sweep", "chunk") if progress else None
         written = 0
         for fut in as_completed(futures):
