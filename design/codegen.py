@@ -166,27 +166,36 @@ def _build_into(name: str, source: bytes, cc: str, lib: Path) -> str:
 def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
     """``(function, is_native)``: the compiled ``f`` if possible, else ``f`` itself (with
     a warning when a build or the cache fails)."""
+    functions, native = compiled_together([f])
+    return functions[0], native
+
+
+def compiled_together(functions: Sequence[ca.Function]) -> tuple[list[ca.Function], bool]:
+    """``functions`` compiled into one library (a function and a map of it share the
+    function's code), named after the first; or the functions themselves, as ``compiled``."""
+    functions = list(functions)
     cc = compiler()
     if cc is None:
-        return f, False
-    name = f.name()
+        return functions, False
+    name = functions[0].name()
     directory = cache_dir()
     try:
         directory.mkdir(mode=0o700, parents=True, exist_ok=True)
     except OSError as exc:  # PARDESIGN_CACHE names a file, or cannot be made
         warnings.warn(f"the compiled-code cache {str(directory)!r} is not a usable directory ({exc.strerror or exc}); "
-                      "using the CasADi virtual machine (set PARDESIGN_CACHE to a directory)", stacklevel=2)
-        return f, False
+                      "using the CasADi virtual machine (set PARDESIGN_CACHE to a directory)", stacklevel=3)
+        return functions, False
     unsafe = unsafe_reason(directory)
     if unsafe:  # a library planted there would run as this user's code
         warnings.warn(f"the compiled-code cache {str(directory)!r} is not private: {unsafe}; using the CasADi virtual "
                       "machine (make it yours and not writable by others, e.g. chmod go-w, or set PARDESIGN_CACHE)",
-                      stacklevel=2)
-        return f, False
+                      stacklevel=3)
+        return functions, False
     with tempfile.TemporaryDirectory() as tmp:
         c_file = Path(tmp) / f"{name}.c"
         cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-        cg.add(f)
+        for f in functions:
+            cg.add(f)
         cg.generate(tmp + os.sep)
         source = c_file.read_bytes()
     key = hashlib.sha256(source + " ".join((cc,) + FLAGS + target_flags(cc) + (processor_identity(),)).encode()).hexdigest()[:20]
@@ -196,27 +205,42 @@ def compiled(f: ca.Function) -> tuple[ca.Function, bool]:
             _discard(lib)  # damaged or foreign: rebuilt
             failure = _build(name, source, cc, lib)
             if failure:
-                warnings.warn(f"compiling {name} failed ({failure}); using the CasADi virtual machine", stacklevel=2)
-                return f, False
+                warnings.warn(f"compiling {name} failed ({failure}); using the CasADi virtual machine", stacklevel=3)
+                return functions, False
         try:
-            return ca.external(name, str(lib)), True
+            return [ca.external(f.name(), str(lib)) for f in functions], True
         except RuntimeError as exc:  # a valid file that still does not load: rebuild once
             _discard(lib)
             if attempt:
                 warnings.warn(f"loading the compiled {name} failed ({str(exc).splitlines()[0][:200]}); using the CasADi virtual machine",
-                              stacklevel=2)
-    return f, False
+                              stacklevel=3)
+    return functions, False
 
 
 def mapped_call(per_item: ca.Function, name: str, size: int, shared_inputs: Sequence[int], summed_outputs: Sequence[int] = (),
                 native: bool = True) -> tuple["MappedCall", bool]:
     """``per_item`` evaluated at ``size`` items (a grid's poses, a trajectory's samples) in
     one call (``MappedCall``: its ``shared_inputs`` the same for every item, e.g. the
-    design; its ``summed_outputs`` added over the items), the item function compiled when
-    ``native`` (else CasADi's virtual machine); and whether it runs compiled. Only the item
-    function is compiled, so every size shares one library."""
-    function, is_native = compiled(per_item) if native else (per_item, False)
-    return MappedCall(function, name, size, shared_inputs, summed_outputs, cost=instructions(per_item)), is_native
+    design; its ``summed_outputs`` added over the items), compiled when ``native`` (else
+    CasADi's virtual machine); and whether it runs compiled. What is compiled does not
+    depend on ``size`` (``compiled_item``), so every size shares one library."""
+    function, block, is_native = compiled_item(per_item, shared_inputs, summed_outputs) if native else (per_item, None, False)
+    return MappedCall(function, name, size, shared_inputs, summed_outputs, cost=instructions(per_item), block=block), is_native
+
+
+BLOCK = 256
+"""Items of the compiled block map (``compiled_item``): CasADi's map calls a compiled
+function through its runtime (about 0.3 us a call), so items go through it a block at a
+time, a loop inside the compiled code."""
+
+
+def compiled_item(per_item: ca.Function, shared_inputs: Sequence[int], summed_outputs: Sequence[int] = ()
+                  ) -> tuple[ca.Function, "ca.Function | None", bool]:
+    """``(item, block, is_native)``: ``per_item`` and its serial map over ``BLOCK`` items
+    compiled into one library (the block None where it runs on the virtual machine)."""
+    block = per_item.map(f"{per_item.name()}_block", "serial", BLOCK, list(shared_inputs), list(summed_outputs))
+    (item_f, block_f), native = compiled_together([per_item, block])
+    return item_f, (block_f if native else None), native
 
 
 def instructions(f: ca.Function) -> int:
@@ -286,67 +310,98 @@ def _pool(workers: int) -> ThreadPoolExecutor:
         return _POOL[0]
 
 
+MAX_CHUNK = 16_384
+"""Most items of one CasADi map: building a map costs about 2.5 us per item (its
+sparsity patterns), so a large grid is run as chunks of this many items, whose maps are
+built once, instead of one map of its size (2.5 s at 10^6 poses) with buffers as large."""
+
+
 class MappedCall:
     """``f`` at ``size`` items as ``call(*arrays) -> [arrays]``, like a CasADi serial map of
     ``f`` behind a ``BufferedCall``: an item input of shape (r, c) is given as (r, c size)
     (any array of as many entries, read in that shape), a shared input as f's own; item
     outputs come back side by side, summed outputs added over the items. CasADi's own map
-    loops over the items, so any size needs no new code. Where the work is large enough
-    (``PARALLEL_MIN_WORK``) the items are split into consecutive parts, one per thread
-    (``threads()``), and the partial sums added in the parts' order: a result depends on
-    the number of threads only through that order (at rounding), never on their timing."""
+    loops over the items (over ``block``'s ``BLOCK`` items at a time where it is given:
+    ``compiled_item``), so any size needs no new code. The items run in consecutive
+    segments of at most ``MAX_CHUNK``; where the work is large enough
+    (``PARALLEL_MIN_WORK``) the segments are shared between threads (``threads()``) in
+    consecutive parts, and the partial sums are added in the segments' order: a result
+    depends on the number of threads only through that order (at rounding), never on
+    their timing."""
 
     def __init__(self, f: ca.Function, name: str, size: int, shared_inputs: Sequence[int],
-                 summed_outputs: Sequence[int] = (), cost: int | None = None):
+                 summed_outputs: Sequence[int] = (), cost: int | None = None, block: "ca.Function | None" = None):
         if size < 1:
             raise ValueError(f"a mapped call needs at least one item, not {size}")
-        self.function, self.name, self.size = f, name, size
+        self.function, self.name, self.size, self.block = f, name, size, block
         self.shared, self.summed = sorted(set(shared_inputs)), sorted(set(summed_outputs))
         self.cost = instructions(f) if cost is None else cost
         self._cols = [f.size2_in(i) for i in range(f.n_in())]
         self._rows = [f.size1_in(i) for i in range(f.n_in())]
-        self._parts: dict[int, list[tuple[int, int, BufferedCall]]] = {}
+        self._plans: dict[int, list[list[tuple[int, int, bool]]]] = {}
+        self._calls: dict[tuple[int, bool], BufferedCall] = {}  # by segment length and kind
         self._lock = threading.Lock()
 
-    def parts(self, workers: int) -> list[tuple[int, int, "BufferedCall"]]:
-        """``(first, end, call)`` of each part for ``workers`` threads (built once each)."""
+    def parts(self, workers: int) -> list[list[tuple[int, int, bool]]]:
+        """Per thread (at most ``workers``), its segments in order: ``(first, end, blocked)``
+        items, ``blocked`` where they go through the block map."""
         n = max(1, min(workers, self.size, (self.size * self.cost) // PARALLEL_MIN_WORK or 1))
         with self._lock:
-            if n not in self._parts:
+            if n not in self._plans:
                 bounds = [round(k * self.size / n) for k in range(n + 1)]
-                self._parts[n] = [(a, b, BufferedCall(self.function.map(f"{self.name}_{b - a}", "serial", b - a, self.shared,
-                                                                         self.summed)))
-                                  for a, b in zip(bounds[:-1], bounds[1:])]
-            return self._parts[n]
+                self._plans[n] = [self._segments(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+            return self._plans[n]
+
+    def _segments(self, first: int, end: int) -> list[tuple[int, int, bool]]:
+        size = BLOCK if self.block is not None else 1
+        step = max(size, MAX_CHUNK // size * size)
+        out = []
+        for a in range(first, end, step):
+            b = min(a + step, end)
+            whole = a + (b - a) // size * size if self.block is not None else a
+            out += [(a, whole, True)] if whole > a else []
+            out += [(whole, b, False)] if b > whole else []
+        return out
+
+    def _call(self, items: int, blocked: bool) -> "BufferedCall":
+        with self._lock:
+            if (items, blocked) not in self._calls:
+                f, count = (self.block, items // BLOCK) if blocked else (self.function, items)
+                assert f is not None
+                self._calls[items, blocked] = BufferedCall(f.map(f"{self.name}_{items}", "serial", count, self.shared, self.summed))
+            return self._calls[items, blocked]
 
     def __call__(self, *args: "np.ndarray | float") -> list[np.ndarray]:
         if len(args) != len(self._cols):
             raise TypeError(f"{self.name} takes {len(self._cols)} inputs, got {len(args)}")
         parts = self.parts(threads())
-        if len(parts) == 1:
-            return parts[0][2](*args)
+        if len(parts) == 1 and len(parts[0]) == 1:
+            return self._call(self.size, parts[0][0][2])(*args)
         items = []
-        for i, a in enumerate(args):  # each item input as (rows, cols x size), sliced per part below
+        for i, a in enumerate(args):  # each item input as (rows, cols x size), sliced per segment below
             items.append(None if i in self.shared else np.asarray(a, dtype=float).reshape(self._rows[i], self._cols[i] * self.size))
 
-        def part_args(first: int, end: int) -> list:
-            return [a if item is None else item[:, self._cols[i] * first:self._cols[i] * end]
-                    for i, (a, item) in enumerate(zip(args, items))]
+        # item outputs written in place, each segment into its columns; summed ones added below
+        f = self.function
+        full = [None if k in self.summed else np.empty((f.size1_out(k), f.size2_out(k) * self.size)) for k in range(f.n_out())]
+        widths = [f.size2_out(k) for k in range(f.n_out())]
 
-        pool = _pool(len(parts) - 1)
-        futures = [pool.submit(call, *part_args(a, b)) for a, b, call in parts[1:]]
-        first = parts[0][2](*part_args(parts[0][0], parts[0][1]))  # the first part in this thread
-        results = [first] + [f.result() for f in futures]
-        out = []
-        for k in range(len(first)):
-            if k in self.summed:
-                total = results[0][k].copy()
-                for r in results[1:]:
-                    total += r[k]
-                out.append(total)
-            else:
-                out.append(np.concatenate([r[k] for r in results], axis=1))
-        return out
+        def run(segments: list[tuple[int, int, bool]]) -> list[list[np.ndarray]]:
+            return [self._call(b - a, blocked).into(
+                [arg if item is None else item[:, self._cols[i] * a:self._cols[i] * b] for i, (arg, item) in enumerate(zip(args, items))],
+                [None if whole is None else whole[:, widths[k] * a:widths[k] * b] for k, whole in enumerate(full)])
+                for a, b, blocked in segments]
+
+        futures = [_pool(len(parts) - 1).submit(run, segments) for segments in parts[1:]]
+        results = run(parts[0])  # the first part in this thread
+        for future in futures:
+            results += future.result()
+        for k in self.summed:
+            total = results[0][k].copy()
+            for r in results[1:]:
+                total += r[k]
+            full[k] = total
+        return full  # type: ignore[return-value]
 
 
 class BufferedCall:
@@ -385,6 +440,11 @@ class BufferedCall:
         return local.buffer, local.evaluate, local.ins, local.outs
 
     def __call__(self, *args: "np.ndarray | float") -> list[np.ndarray]:
+        return self.into(args, [None] * len(self._out_shapes))
+
+    def into(self, args: Sequence["np.ndarray | float"], targets: Sequence["np.ndarray | None"]) -> list[np.ndarray]:
+        """The call with output k written into ``targets[k]`` (an array of the output's
+        shape, a view into a larger one) where it is not None, else into a new array."""
         buffer, evaluate, ins, outs = self._buffers()
         if len(args) != len(ins):
             raise TypeError(f"{self.function.name()} takes {len(ins)} inputs, got {len(args)}")
@@ -395,12 +455,18 @@ class BufferedCall:
         if buffer.ret() != 0:
             raise RuntimeError(f"evaluating {self.function.name()} failed (return code {buffer.ret()})")
         results = []
-        for out, shape, (rows, cols, dense) in zip(outs, self._out_shapes, self._out_index):
+        for out, shape, (rows, cols, dense), into in zip(outs, self._out_shapes, self._out_index, targets):
             if dense:
-                results.append(out.reshape(shape, order="F").copy())
+                if into is None:
+                    into = out.reshape(shape, order="F").copy()
+                else:
+                    into[...] = out.reshape(shape, order="F")
             else:
-                full = np.zeros(shape)
-                full[rows, cols] = out
-                results.append(full)
+                if into is None:
+                    into = np.zeros(shape)
+                else:
+                    into[...] = 0.0
+                into[rows, cols] = out
+            results.append(into)
         return results
 

@@ -151,12 +151,16 @@ def _item_function() -> ca.Function:
 
 @pytest.mark.parametrize("native", [False, True])
 @pytest.mark.parametrize("size", [1, 7, 1001])
-def test_mapped_call_equals_casadis_own_map_at_any_size_and_thread_count(native, size, tmp_path, monkeypatch):
-    """The items split between threads (each part at least one item here) give what
-    CasADi's map of the plain function gives on ``DM``: item outputs side by side, the
-    summed output added over the items, in any number of parts."""
+@pytest.mark.parametrize("chunk, block", [(3, 2), (20, 8), (codegen.MAX_CHUNK, codegen.BLOCK)])
+def test_mapped_call_equals_casadis_own_map_at_any_size_and_thread_count(native, size, chunk, block, tmp_path, monkeypatch):
+    """The items in segments (compiled: whole blocks through the block map, the rest item by
+    item), split between threads (each part at least one item here), give what CasADi's
+    map of the plain function gives on ``DM``: item outputs side by side, the summed output
+    added over the items, in any number of parts and segments."""
     monkeypatch.setenv("PARDESIGN_CACHE", str(tmp_path))
     monkeypatch.setattr(codegen, "PARALLEL_MIN_WORK", 1)
+    monkeypatch.setattr(codegen, "MAX_CHUNK", chunk)
+    monkeypatch.setattr(codegen, "BLOCK", block)
     f = _item_function()
     rng = np.random.default_rng(size)
     x, w, p = rng.normal(size=(2, 2 * size)), rng.uniform(size=(1, size)), rng.normal(size=3)
@@ -166,7 +170,11 @@ def test_mapped_call_equals_casadis_own_map_at_any_size_and_thread_count(native,
     for threads in ["1", "3"]:
         monkeypatch.setenv("PARDESIGN_THREADS", threads)
         items, total = call(x, w, p)
-        assert len(call.parts(int(threads))) == min(int(threads), size)
+        parts = call.parts(int(threads))
+        segments = [s for part in parts for s in part]
+        assert len(parts) == min(int(threads), size) and max(b - a for a, b, _ in segments) <= max(chunk, block)
+        assert segments[0][0] == 0 and all(s[1] == t[0] for s, t in zip(segments, segments[1:])) and segments[-1][1] == size
+        assert all((b - a) % block == 0 for a, b, blocked in segments if blocked) and native == any(s[2] for s in segments) or size < block
         np.testing.assert_allclose(items, expected[0], rtol=1e-14, atol=1e-14)
         np.testing.assert_allclose(total.ravel(), [expected[1].sum()], rtol=1e-13)
 

@@ -678,7 +678,7 @@ class ClosedFormModes:
     grid (``in_mode``) for callers whose own compiled call does not compute the sign."""
 
     def __init__(self, model: IndexModel, size: int, native: bool = True):
-        from pardesign.codegen import BufferedCall, MappedCall, compiled, instructions
+        from pardesign.codegen import BufferedCall, MappedCall, compiled_item, instructions
 
         self.model = model
         det = model.branch_determinant
@@ -686,9 +686,9 @@ class ClosedFormModes:
         if det is None:
             return
         f = ca.Function("branch_determinant", [model.x, model.p], [det], {"cse": True})
-        one, _ = compiled(f) if native else (f, False)  # one library for the home and the grid
+        one, block, _ = compiled_item(f, [1]) if native else (f, None, False)  # one library for the home and the grid
         self.single = BufferedCall(one)
-        self.mapped = MappedCall(one, f"branch_determinant_{model.declaration.name}", size, [1], cost=instructions(f))
+        self.mapped = MappedCall(one, f"branch_determinant_{model.declaration.name}", size, [1], cost=instructions(f), block=block)
 
     def home_sign(self, p: np.ndarray, design: Mapping[str, float]) -> float:
         """The sign of ``det(dqa/dx)`` at ``design``'s home pose; 0 (every pose kept) where

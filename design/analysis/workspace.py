@@ -81,6 +81,11 @@ def grid_counts(declaration: MechanismDeclaration, counts: "int | Sequence[int]"
     return per
 
 
+DENSITY_COMPILE_MIN_POSES = 200_000
+"""Grids at least this large compute the measure's density compiled (a build of about
+0.3 s, against about 2 us per pose on the virtual machine)."""
+
+
 def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, float]] | None = None,
              counts: int | Sequence[int] = 20, design: dict | None = None) -> TaskGrid:
     """Midpoint grid of a task box (default: the declaration's prescribed workspace)."""
@@ -110,8 +115,10 @@ def box_grid(declaration: MechanismDeclaration, bounds: Sequence[tuple[float, fl
     x = ca.SX.sym("x", task.dim)
     E = task_rate_map_expr(declaration, x, declaration.resolve_design(design))
     density = ca.Function("density", [x], [ca.sqrt(ca.det(ca.mtimes(E.T, E)))])
-    # through bound buffers on the virtual machine: no conversion of the grid to a CasADi matrix, nothing compiled
-    weights = mapped_call(density, "density", points.shape[1], [], native=False)[0](points)[0].ravel() * float(np.prod(widths))
+    # through bound buffers (no conversion of the grid to a CasADi matrix); compiled only
+    # for large grids, as the design's numbers are in the function
+    native = points.shape[1] >= DENSITY_COMPILE_MIN_POSES
+    weights = mapped_call(density, "density", points.shape[1], [], native=native)[0](points)[0].ravel() * float(np.prod(widths))
     return TaskGrid(tuple(task.names), tuple(task.units), tuple(axes), points, weights,
                     tuple((float(lo), float(hi)) for lo, hi in bounds))
 
