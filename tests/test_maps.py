@@ -306,3 +306,42 @@ def test_bench_prints_every_kind_of_case(capsys):
         else:
             assert f"ratio {case['ratio']:.0f}" in line or f"ratio {case['ratio']:.3g}" in line, line
     assert "max relative difference 1.0e-12" in lines[4] and "(x10.0)" in lines[1]
+
+
+@pytest.mark.parametrize("name, vary, path, rtol", [
+    ("agile_eye", [("alpha1", 1.2, 1.9), ("alpha2", 1.2, 1.9)], "closed-form", 1e-13),
+    ("fivebar", [("l1", 0.24, 0.27), ("l2", 0.29, 0.32)], "generic", 1e-9),
+])
+def test_a_design_map_on_two_threads_is_the_map_on_one(name, vary, path, rtol, monkeypatch):
+    """The designs shared between two threads (fixed blocks, each thread's compiled calls
+    on itself) give the one-thread map: every value (the generic path's warm starts differ
+    at the closure's tolerance), every status, the same notes; each design computed once."""
+    from pardesign.analysis import maps
+    from pardesign.codegen import thread_limit
+
+    decl = mechanisms.get(name)
+    axes = [(n, np.linspace(lo, hi, 5)) for n, lo, hi in vary]
+    monkeypatch.setenv("PARDESIGN_THREADS", "2")
+    evaluated, threads = [], set()
+    real = GlobalIndex.evaluate
+
+    def counted(self, design):
+        import threading
+
+        evaluated.append(tuple(design[n] for n, _ in axes))
+        threads.add(threading.current_thread().name)
+        return real(self, design)
+
+    monkeypatch.setattr(GlobalIndex, "evaluate", counted)
+    with thread_limit(1):
+        one = maps.design_map(decl, axes, ["inv_kappa"], counts=4, path=path)
+    assert len(evaluated) == len(set(evaluated)) == 25
+    evaluated.clear()
+    two = maps.design_map(decl, axes, ["inv_kappa"], counts=4, path=path)
+    assert sorted(evaluated) == sorted(set(evaluated)) and len(evaluated) == 25
+    assert len(threads) == 3  # the first map in this thread, the second on two others
+    np.testing.assert_allclose(two["inv_kappa"].values, one["inv_kappa"].values, rtol=rtol)
+    assert np.isfinite(one["inv_kappa"].values).sum() >= 20
+    for v in ["coverage", "design_status", "index_path"]:
+        np.testing.assert_array_equal(two[v].values, one[v].values)
+    assert two.attrs["path_notes"] == one.attrs["path_notes"]

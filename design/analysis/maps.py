@@ -18,11 +18,14 @@ from __future__ import annotations
 
 import collections
 import itertools
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Callable, Mapping, Protocol, Sequence
 
 import numpy as np
 import xarray as xr
 
+from pardesign.codegen import thread_limit, threads
 from pardesign.model.declaration import MechanismDeclaration
 from pardesign.errors import ClosureError, DesignParameterError, InfeasibleDesignError, ModeChangeError
 from pardesign.analysis.global_indices import GlobalIndex
@@ -101,6 +104,10 @@ def parse_vary(text: str, declaration: MechanismDeclaration) -> tuple[str, np.nd
     return name, values
 
 
+MIN_DESIGNS_PER_THREAD = 8
+"""A design map shares its designs between threads only where each gets at least this many."""
+
+
 def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.ndarray]], indices: Sequence[str],
                base: Mapping[str, Any] | None = None, bounds: Sequence[tuple[float, float]] | None = None,
                counts: int | Sequence[int] = 20, settings: IndexSettings | None = None, progress: ProgressFactory | None = None,
@@ -113,7 +120,10 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
 
     Every design is kept in the base design's home mode, or in ``mode`` (a signature; the
     generic path): each design's home in that mode is continued from the nearest design
-    solved (``ModeHomes``); a design it does not continue to is status 4."""
+    solved (``ModeHomes``); a design it does not continue to is status 4.
+
+    The designs are shared between the cores (``codegen.threads``) in fixed consecutive
+    blocks, one thread each; with ``mode`` they are solved in order on one."""
     settings = (settings or IndexSettings()).with_length(declaration)
     names = resolve_indices(indices)
     path = path_for_indices(path, names)
@@ -136,7 +146,6 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
         homes = ModeHomes(declaration, base_design, mode)
         path = "generic"
     reference = homes.reference if homes is not None else modes.reference_mode(Mechanism(declaration, base_design))
-    mode_changes = 0
     if path != "generic" and "closed-form" in available_paths(declaration):
         base_path, note = choose_path(declaration, path, base_design, samples)  # the sample poses, once
         if note:
@@ -145,7 +154,11 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
                 path = "generic"  # off branch inside the workspace: the whole map on the closure
     combos = list(itertools.product(*[range(s) for s in shape]))
     bar = progress(len(combos), f"{declaration.name} design map", "design") if progress else _NoBar()
-    for idx in combos:
+    lock = threading.Lock()
+    said: dict[tuple, tuple[str, bool]] = {}  # per design: its note, and whether it is always kept
+
+    def one(idx: tuple) -> None:
+        """Evaluate one design into the arrays (each design writes its own cells)."""
         design = dict(base_design)
         design.update({name: float(values[i]) for (name, values), i in zip(vary, idx)})
         design = declaration.resolve_design(design)
@@ -153,11 +166,10 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
             chosen, note = choose_path(declaration, path, design)
         except IndexSetupError as exc:  # a forced closed form off the closure's branch
             status[idx] = 3
-            notes.append(str(exc))
-            bar.update(1)
-            continue
-        if note and len(notes) < 10:
-            notes.append(note)
+            said[idx] = (str(exc), True)
+            return
+        if note:
+            said[idx] = (note, False)
         try:
             if homes is not None:
                 homes.at(design)  # the asked mode continued to this design (ModeChangeError if it does not)
@@ -170,26 +182,51 @@ def design_map(declaration: MechanismDeclaration, vary: Sequence[tuple[str, np.n
             home_agrees = True  # cannot be assembled: the evaluation says so
         if not home_agrees:
             status[idx] = 4
-            mode_changes += 1
-            bar.update(1)
-            continue
+            return
         model = index_model(declaration, design, settings, chosen)
         key = (tuple(sorted(model.structural_of().items())), chosen)
-        if key not in evaluators:
-            evaluators[key] = GlobalIndex(model, grid, names, gradient=False, reference=reference, homes=homes)
+        with lock:
+            if key not in evaluators:
+                evaluators[key] = GlobalIndex(model, grid, names, gradient=False, reference=reference, homes=homes)
         used[idx] = PATHS.index(chosen)
         try:
             res = evaluators[key].evaluate(design)
         except ModeChangeError:
             status[idx] = 4
-            mode_changes += 1
         except InfeasibleDesignError:
             status[idx] = 2
         else:
             for n, v in zip(names, res.values):
                 data[n][idx] = v
             coverage[idx] = res.coverage
-        bar.update(1)
+
+    def run(block: Sequence[tuple]) -> None:
+        for idx in block:
+            one(idx)
+            with lock:
+                bar.update(1)
+
+    # designs in consecutive blocks, one thread each (its compiled calls on that thread
+    # alone), so every thread evaluates a fixed sequence of designs: a generic path's warm
+    # starts, and so its values, do not depend on how the threads interleave. An asked
+    # mode continues each design's home from the nearest one solved so far: in order.
+    workers = 1 if homes is not None else min(threads(), len(combos) // MIN_DESIGNS_PER_THREAD or 1)
+    if workers == 1:
+        run(combos)
+    else:
+        blocks = [combos[round(k * len(combos) / workers):round((k + 1) * len(combos) / workers)] for k in range(workers)]
+
+        def run_alone(block: Sequence[tuple]) -> None:
+            with thread_limit(1):
+                run(block)
+
+        with ThreadPoolExecutor(workers, thread_name_prefix="pardesign-design-map") as pool:
+            for done in [pool.submit(run_alone, block) for block in blocks]:
+                done.result()  # an error of a design is raised here, as in one thread
+    for idx in combos:  # the notes in the designs' order, at most 10 besides the refusals
+        if idx in said and (said[idx][1] or len(notes) < 10):
+            notes.append(said[idx][0])
+    mode_changes = int(np.sum(status == 4))
     bar.close()
     coords = {}
     for name, values in vary:

@@ -436,7 +436,31 @@ def design_map_threads_case(name: str = "agile_eye", min_poses: int = 10_000, si
     difference = float(np.nanmax(np.abs(many["inv_kappa"].values - one["inv_kappa"].values)))
     return {"name": f"design_map_threads/{name}", "native": True, "poses": counts ** decl.task.dim, "designs": size * size,
             "threads": threads(), "seconds": fast, "baseline": "the same design map on one thread", "baseline_seconds": slow,
-            "ratio": slow / fast, "max_difference": difference}
+            "ratio": slow / fast, "max_difference": difference, "value": float(np.nanmean(many["inv_kappa"].values))}
+
+
+def million_poses_case(name: str = "agile_eye", poses: int = 1_000_000, repeats: int = 3) -> dict[str, Any]:
+    """Building the grid and the global index (with its gradient) over >= ``poses`` poses
+    against one call of it (compiled code already in the cache), and the process's peak
+    memory after both."""
+    import resource
+
+    decl = mechanisms.get(name)
+    design = decl.resolve_design()
+    model = index_model(decl, design)
+    GlobalIndex(model, box_grid(decl, counts=4, design=design), ["inv_kappa"], gradient=True).evaluate(design)  # compiled once
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    t0 = time.perf_counter()
+    grid = box_grid(decl, counts=math.ceil(poses ** (1 / decl.task.dim)), design=design)
+    gi = GlobalIndex(model, grid, ["inv_kappa"], gradient=True)
+    setup = time.perf_counter() - t0
+    p = model.parameter_vector(design)
+    result = gi.evaluate_vector(p)
+    call = median_time(lambda: gi.evaluate_vector(p), repeats)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # [MB] on Linux (kB there)
+    return {"name": f"million_poses_setup/{name}", "native": gi.native, "poses": grid.size, "seconds": setup,
+            "baseline": "one call of the global index with its gradient", "baseline_seconds": call, "ratio": call / setup,
+            "peak_memory_mb": peak, "peak_memory_before_mb": before, "value": float(result.values[0])}
 
 
 def machine() -> dict[str, Any]:
@@ -473,7 +497,7 @@ def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False
     thunks += [lambda n=n: optimization_case(n, **({"min_poses": 100, "repeats": 1} if smoke else {"repeats": few if quick else 5}))
                for n in (OPTIMIZATION_CASES if not quick else names) if n in OPTIMIZATION_CASES]
     if not quick:
-        thunks += [optimize_against_map_case, design_map_threads_case]
+        thunks += [optimize_against_map_case, design_map_threads_case, million_poses_case]
     if sweep:
         thunks.append(lambda: sweep_case(size=4, counts=4) if smoke else sweep_case())
     if certify:
