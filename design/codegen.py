@@ -243,6 +243,55 @@ def compiled_item(per_item: ca.Function, shared_inputs: Sequence[int], summed_ou
     return item_f, (block_f if native else None), native
 
 
+_BUILDS: ThreadPoolExecutor | None = None
+_BUILDS_LOCK = threading.Lock()
+
+
+def _build_pool() -> ThreadPoolExecutor:
+    """Threads for builds started ahead (``BackgroundBuild``): one C compiler process per
+    core runs at a time. Its tasks never wait on other tasks."""
+    global _BUILDS
+    with _BUILDS_LOCK:
+        if _BUILDS is None:
+            _BUILDS = ThreadPoolExecutor(max_workers=max(1, _available_threads()), thread_name_prefix="pardesign-build")
+        return _BUILDS
+
+
+class BackgroundBuild:
+    """``compiled_item`` of a per-item function started on a build thread, so that its C
+    compiler runs while the caller builds (and compiles) its next function: ``single``
+    (one item, a ``BufferedCall``), ``mapped`` (the ``MappedCall`` over ``size`` items) and
+    ``native`` wait for it."""
+
+    def __init__(self, per_item: ca.Function, name: str, size: int, shared_inputs: Sequence[int],
+                 summed_outputs: Sequence[int] = (), native: bool = True):
+        self._spec = (per_item, name, size, list(shared_inputs), list(summed_outputs))
+        self._future = _build_pool().submit(compiled_item, per_item, shared_inputs, summed_outputs) if native else None
+        self._done: tuple[BufferedCall, MappedCall, bool] | None = None
+        self._lock = threading.Lock()
+
+    def _get(self) -> tuple["BufferedCall", "MappedCall", bool]:
+        with self._lock:
+            if self._done is None:
+                per_item, name, size, shared, summed = self._spec
+                item, block, native = self._future.result() if self._future is not None else (per_item, None, False)
+                self._done = (BufferedCall(item), MappedCall(item, name, size, shared, summed, cost=instructions(per_item), block=block),
+                              native)
+            return self._done
+
+    @property
+    def single(self) -> "BufferedCall":
+        return self._get()[0]
+
+    @property
+    def mapped(self) -> "MappedCall":
+        return self._get()[1]
+
+    @property
+    def native(self) -> bool:
+        return self._get()[2]
+
+
 def instructions(f: ca.Function) -> int:
     """The number of operations of one evaluation of ``f`` where CasADi knows it (its
     algorithm's instructions), else a large number: what decides whether a call is worth

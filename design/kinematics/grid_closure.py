@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 import numpy as np
 
-from pardesign.codegen import BufferedCall, MappedCall, compiled_item, instructions
+from pardesign.codegen import BackgroundBuild, BufferedCall, MappedCall
 from pardesign.kinematics.symbolic_closure import chord_closure_function
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.errors import ModeChangeError
@@ -67,10 +67,9 @@ class GridClosure:
         self.twin, self.size = twin, size
         single = chord_closure_function(twin, steps)
         native = native and size >= COMPILE_MIN_POSES
-        single_f, block, self.native = compiled_item(single, [2]) if native else (single, None, False)
-        self.single = BufferedCall(single_f)
-        # the one compiled closure serves one pose and the grid
-        self.mapped = MappedCall(single_f, f"grid_closure_{twin.declaration.name}", size, [2], cost=instructions(single), block=block)
+        # the one compiled closure serves one pose and the grid; built while the caller goes on
+        self._closure = BackgroundBuild(single, f"grid_closure_{twin.declaration.name}", size, [2], native=native)
+        self._blocks: BackgroundBuild | None = None
         self._native_wanted = native
         self._reference: ModeReference | None = None
         self.homes: "ModeHomes | None" = None  # an asked mode's homes (set_reference with a mode)
@@ -89,11 +88,32 @@ class GridClosure:
             return
         # the blocks' entries at one pose and over the grid (compiled with the closure)
         blocks = block_function(self.twin, reference.structure)
-        blocks_f, block, _ = compiled_item(blocks, [2, 3]) if self._native_wanted else (blocks, None, False)
-        self.mode_single = BufferedCall(blocks_f)
-        self.mode_mapped = MappedCall(blocks_f, f"mode_blocks_{self.twin.declaration.name}", self.size, [2, 3],
-                                      cost=instructions(blocks), block=block)
+        self._blocks = BackgroundBuild(blocks, f"mode_blocks_{self.twin.declaration.name}", self.size, [2, 3],
+                                       native=self._native_wanted)
         self._layout = layout_key(reference.structure)
+
+    @property
+    def native(self) -> bool:
+        """Whether the closure runs compiled."""
+        return self._closure.native
+
+    @property
+    def single(self) -> BufferedCall:
+        return self._closure.single
+
+    @property
+    def mapped(self) -> MappedCall:
+        return self._closure.mapped
+
+    @property
+    def mode_single(self) -> BufferedCall:
+        assert self._blocks is not None, "set a reference mode first"
+        return self._blocks.single
+
+    @property
+    def mode_mapped(self) -> MappedCall:
+        assert self._blocks is not None, "set a reference mode first"
+        return self._blocks.mapped
 
     def set_reference(self, declaration, design: Mapping[str, float], mode: str | None = None) -> ModeReference:
         """Keep the mode of ``design``'s home assembly (the base of a map, sweep or
