@@ -14,6 +14,13 @@ the CasADi virtual machine runs ``f`` itself, with a warning for a failed build.
 ``BufferedCall(f)`` calls a function on numpy arrays through buffers bound once
 (``casadi.FunctionBuffer``): converting a 10,000-pose grid to and from ``DM`` costs
 about as much as evaluating a compiled index on it.
+
+``mapped_call`` / ``MappedCall`` evaluate a per-pose function over a grid of any size:
+only the function and its map over ``BLOCK`` poses are compiled (``compiled_item``, one
+library whatever the grid's size), CasADi's map loops over them in segments of at most
+``MAX_CHUNK`` poses, and large calls are split between the cores (``threads``,
+``thread_limit``). ``BackgroundBuild`` starts a build on a thread of its own, so that two
+C compilers run at once.
 """
 
 from __future__ import annotations
