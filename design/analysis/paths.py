@@ -11,11 +11,12 @@ recorded. A different branch is never taken silently.
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from pardesign.analysis.indices import available_paths
+from pardesign.codegen import BufferedCall
 from pardesign.errors import ClosureError, IndexSetupError, InfeasibleDesignError
 from pardesign.model.declaration import MechanismDeclaration
 
@@ -29,6 +30,14 @@ def _disagreement(declaration: MechanismDeclaration, x: np.ndarray, qa_closed_fo
         return (f"the closed form of {declaration.name} gives actuators {np.round(qa_closed_form, 6).tolist()} at pose "
                 f"{np.round(x, 6).tolist()}, the closure from home {np.round(qa_closure, 6).tolist()} (another branch)")
     return None
+
+
+def _buffered(twin: Any, f: Any) -> BufferedCall:
+    """``f`` through bound buffers, once per twin (a map calls it at every design)."""
+    calls = twin.__dict__.setdefault("_buffered_calls", {})
+    if f.name() not in calls:
+        calls[f.name()] = BufferedCall(f)
+    return calls[f.name()]
 
 
 def home_disagreement(declaration: MechanismDeclaration, design: Mapping[str, float]) -> tuple[bool, str | None]:
@@ -49,7 +58,7 @@ def home_disagreement(declaration: MechanismDeclaration, design: Mapping[str, fl
         return False, None
     with np.errstate(all="ignore"):
         x = np.asarray(declaration.home_pose(design), dtype=float).ravel()
-        qa = np.asarray(closed_form(x, p), dtype=float).ravel()
+        qa = _buffered(twin, closed_form)(x, p)[0].ravel()
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(qa))):
         return False, None
     act = [twin.idx_q[j.name] for j in twin.record.joints if j.actuated]

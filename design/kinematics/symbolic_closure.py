@@ -19,6 +19,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from pardesign.codegen import BufferedCall
 from pardesign.model.casadi_twin import CasadiTwin
 from pardesign.model.pinocchio_model import PinocchioModel
 from pardesign.model.kernel import NormalEquations, cholesky, cholesky_solve, spd_solve
@@ -106,6 +107,20 @@ def actuated_ik_function(twin: CasadiTwin, model: PinocchioModel) -> ca.Function
     return ca.Function("actuated_ik", [x, p, q0], [ca.vertcat(*[q[int(i)] for i in model.actuated_q])], ["x", "p", "q0"], ["qa"])
 
 
+def _home_and_residual(twin: CasadiTwin) -> BufferedCall:
+    """``p -> (q_home, residual(q_home, p))`` in one buffered call (once per twin)."""
+    call = twin.__dict__.get("_home_and_residual")
+    if call is None:
+        q = twin.home_configuration(twin.p)
+        call = BufferedCall(ca.Function("home_and_residual", [twin.p], [q, twin.residual(q, twin.p)]))
+        twin.__dict__["_home_and_residual"] = call
+    return call
+
+
+CLOSED_HOME_MEMO = 64
+"""Design vectors whose closed home a twin remembers (the latest ones)."""
+
+
 def closed_home(twin: CasadiTwin, p: np.ndarray) -> np.ndarray | None:
     """The declared home configuration at design vector ``p`` on the twin, if it is finite
     and closes (residual at most ``closure.HOME_TOL``); None where it does not, or where
@@ -117,12 +132,19 @@ def closed_home(twin: CasadiTwin, p: np.ndarray) -> np.ndarray | None:
     home = twin.home_configuration
     if home is None:
         return None
-    with np.errstate(all="ignore"):
-        q = np.asarray(home(p), dtype=float).ravel()
-        r = np.asarray(twin.residual(q, p), dtype=float).ravel()
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(r)) and (r.size == 0 or np.abs(r).max() <= HOME_TOL)):
-        return None
-    return q
+    p = np.asarray(p, dtype=float).ravel()
+    # a map's path check and mode check both look at each design's home: computed once
+    memo: dict[bytes, np.ndarray | None] = twin.__dict__.setdefault("_closed_homes", {})
+    key = p.tobytes()
+    if key not in memo:
+        with np.errstate(all="ignore"):
+            q, r = (a.ravel(order="F") for a in _home_and_residual(twin)(p))
+        closes = np.all(np.isfinite(q)) and np.all(np.isfinite(r)) and (r.size == 0 or np.abs(r).max() <= HOME_TOL)
+        if len(memo) >= CLOSED_HOME_MEMO:
+            memo.clear()
+        memo[key] = q if closes else None
+    q = memo[key]
+    return None if q is None else q.copy()
 
 
 def as_array(x) -> np.ndarray:

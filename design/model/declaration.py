@@ -514,7 +514,10 @@ class MechanismDeclaration(abc.ABC):
         """What identifies the CasADi models built from this declaration: its class, its
         fields (exact: floats by ``repr``) and the structural parameter values
         (``pardesign.caching``)."""
-        state = tuple((f.name, repr(getattr(self, f.name))) for f in dataclasses.fields(self) if f.compare)
+        state = self.__dict__.get("_cache_state")
+        if state is None:  # the fields' text, once per value (a map asks for it at every design)
+            state = tuple((f.name, repr(getattr(self, f.name))) for f in dataclasses.fields(self) if f.compare)
+            object.__setattr__(self, "_cache_state", state)  # frozen, so it cannot go stale
         return (type(self).__module__, type(self).__qualname__, state, tuple(sorted(structural.items())))
 
     def structural_design(self, design: Mapping[str, float]) -> dict[str, float]:
