@@ -411,6 +411,60 @@ def optimize_against_map_case(name: str = "agile_eye", min_poses: int = 10_000) 
             "value": result.objective, "map_best_value": best_map, "feasible": result.feasible}
 
 
+PEERS = "benchmarks/peers"
+"""Where a checkout keeps the hand-written peers (not installed with the package)."""
+
+
+def _peer_module(name: str) -> Any:
+    """A peer module of the checkout's ``benchmarks/peers`` (``FileNotFoundError`` if the
+    package is not run from a checkout)."""
+    import importlib.util
+    from pathlib import Path
+
+    import pardesign
+
+    path = Path(pardesign.__file__).resolve().parents[1] / PEERS / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"pardesign_peer_{name}", path)
+    if spec is None or spec.loader is None or not path.is_file():
+        raise FileNotFoundError(f"no {PEERS}/{name}.py next to the package (run from a checkout of the repository)")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def value_peers_case(min_poses: int = 10_000, repeats: int = 15) -> dict[str, Any]:
+    """The Agile Eye's compiled value path (``inv_kappa`` mean, no gradient, one thread)
+    against the hand-written C loop of ``benchmarks/peers`` (its fast variant, compiled
+    with the toolkit's flags, one thread): ``ratio`` = C time / toolkit time (1: as fast
+    as hand C). Also the careful C variant and the numpy peer, and the largest relative
+    difference of the peers' values from the toolkit's. ``{"skipped": why}`` where the
+    peers cannot be built (no checkout, no C compiler)."""
+    from pardesign.codegen import thread_limit
+
+    try:
+        c_peer, numpy_peer = _peer_module("agile_eye"), _peer_module("agile_eye_numpy")
+        fast, careful = c_peer.build(variant="fast"), c_peer.build(variant="careful")
+    except (FileNotFoundError, RuntimeError) as exc:  # the peer's NoCompilerError is a RuntimeError
+        return {"name": "value_path_against_hand_c/agile_eye", "skipped": str(exc)}
+    decl = mechanisms.get("agile_eye")
+    design = decl.resolve_design()
+    grid = box_grid(decl, counts=math.ceil(min_poses ** (1 / decl.task.dim)), design=design)
+    model = index_model(decl, design, path="closed-form")
+    gi = GlobalIndex(model, grid, ["inv_kappa"], gradient=False)
+    p = model.parameter_vector(design)
+    value = float(gi.evaluate_vector(p).values[0])
+    peers = {"c_fast": lambda: fast(design, grid.points, grid.weights), "c_careful": lambda: careful(design, grid.points, grid.weights),
+             "numpy": lambda: numpy_peer.gci(design, grid.points, grid.weights)}
+    with thread_limit(1):
+        seconds = min(median_time(lambda: gi.evaluate_vector(p), repeats) for _ in range(2))
+    times = {k: min(median_time(f, repeats if k != "numpy" else max(1, repeats // 5)) for _ in range(2)) for k, f in peers.items()}
+    difference = max(abs(float(f()) - value) / abs(value) for f in peers.values())
+    return {"name": "value_path_against_hand_c/agile_eye", "native": gi.native, "poses": grid.size, "threads": 1,
+            "seconds": seconds, "baseline": "the hand-written C loop (fast variant, the toolkit's compiler flags), one thread",
+            "baseline_seconds": times["c_fast"], "ratio": times["c_fast"] / seconds,
+            "peer_seconds": times, "max_relative_difference": difference, "value": value}
+
+
 def design_map_threads_case(name: str = "agile_eye", min_poses: int = 10_000, size: int = 21) -> dict[str, Any]:
     """One ``size`` x ``size`` design map over >= ``min_poses`` poses with every core this
     process may use (``codegen.threads``) against the same map on one thread, in this
@@ -492,6 +546,8 @@ def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False
         trajectory = DYNAMICS_TRAJECTORY.get(n)
         if trajectory:
             thunks.append(lambda n=n, t=trajectory: dynamics_case(n, t, **({"samples": 31, "repeats": 1} if smoke else {"repeats": 3 if quick else 10})))
+    if not quick or "agile_eye" in names:  # the hand-written peers: the Agile Eye's value path
+        thunks.append(lambda: value_peers_case(**({"min_poses": 100, "repeats": 1} if smoke else {"repeats": few if quick else 15})))
     thunks += [lambda: closure_case(poses=20 if smoke else 200, repeats=1 if smoke else (3 if quick else 10)),
                lambda: stiffness_case(repeats=1 if smoke else 5)]
     thunks += [lambda n=n: optimization_case(n, **({"min_poses": 100, "repeats": 1} if smoke else {"repeats": few if quick else 5}))
@@ -502,13 +558,17 @@ def run(names: list[str] | None = None, quick: bool = False, sweep: bool = False
         thunks.append(lambda: sweep_case(size=4, counts=4) if smoke else sweep_case())
     if certify:
         thunks += [lambda c=c: certify_case(c[0], c[1], c[2], smoke) for c in CERTIFY_CASES]
-    cases = []
+    cases, skipped = [], []
     _THUNKS.clear()
     for thunk in thunks:
         case = thunk()
+        if "skipped" in case:  # a peer that cannot be built here: said, not measured
+            skipped.append(f"{case['name']}: {case['skipped']}")
+            continue
         _THUNKS[case["name"]] = thunk
         cases.append(case)
-    return {"schema": SCHEMA, "machine": machine(), "quick": quick, **({"smoke": True} if smoke else {}), "cases": cases}
+    return {"schema": SCHEMA, "machine": machine(), "quick": quick, **({"smoke": True} if smoke else {}), "cases": cases,
+            **({"skipped": skipped} if skipped else {})}
 
 
 def remeasure(name: str) -> dict[str, Any]:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -42,19 +42,34 @@ class ClosureResult:
     pose: np.ndarray = field(default_factory=lambda: np.zeros(0))  # task coordinates
 
 
-def _task_residual(mech: Mechanism, x_target: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
-    """Task residual and (if asked, after an update with Jacobians) its Jacobian (3 x nv)."""
+class _Target(NamedTuple):
+    """The platform's target rotation and position (what the task uses, else None)."""
+
+    rotation: np.ndarray | None
+    position: np.ndarray | None
+
+
+def _target(mech: Mechanism, x_target: np.ndarray) -> _Target:
+    """The ``_Target`` of task coordinates ``x_target``: fixed during a solve, so computed
+    once for it (not at every iteration)."""
+    spec = mech.task.spec
+    return _Target(mech.target_rotation(x_target) if spec.uses_rotation else None,
+                   mech.target_position(x_target) if spec.uses_position else None)
+
+
+def _task_residual(mech: Mechanism, x_target: np.ndarray | _Target, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """Task residual and (if asked, after an update with Jacobians) its Jacobian (3 x nv);
+    ``x_target`` task coordinates or their ``_target``."""
     pm = mech.model
     M = pm.data.oMf[pm.platform_frame_id]
     spec = mech.task.spec
-    Rs = mech.target_rotation(x_target) if spec.uses_rotation else None
-    ts = mech.target_position(x_target) if spec.uses_position else None
+    Rs, ts = x_target if isinstance(x_target, _Target) else _target(mech, x_target)
     frames = {"local": pin.LOCAL, "world_aligned": pin.LOCAL_WORLD_ALIGNED}
     platform_jacobian = (lambda reference: pm.platform_jacobian(frames[reference])) if jacobian else None
     return spec.numeric_residual(M.rotation, M.translation, Rs, ts, platform_jacobian, mech.task.dim)
 
 
-def _stack(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+def _stack(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | _Target | None) -> tuple[np.ndarray, np.ndarray]:
     pm = mech.model
     pm.update(q)
     r = pm.closure_residual()
@@ -66,7 +81,7 @@ def _stack(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | None) -> tuple
     return r, J
 
 
-def _residual_only(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | None) -> np.ndarray:
+def _residual_only(mech: Mechanism, q: np.ndarray, x_target: np.ndarray | _Target | None) -> np.ndarray:
     pm = mech.model
     pm.update(q, jacobians=False)
     r = pm.closure_residual()
@@ -89,7 +104,8 @@ def solve(
     pm = mech.model
     free = np.setdiff1d(np.arange(pm.nv), locked_v if locked_v is not None else [])
     q = np.array(q0, dtype=float)
-    r, J = _stack(mech, q, x_target)
+    target = None if x_target is None else _target(mech, np.asarray(x_target, dtype=float))
+    r, J = _stack(mech, q, target)
     for it in range(max_iter + 1):
         err = float(np.abs(r).max()) if r.size else 0.0
         if err < tol:
@@ -102,7 +118,7 @@ def solve(
         alpha, accepted = 1.0, False
         while alpha > 1e-6:
             q_new = pm.integrate(q, alpha * dv)
-            r_new = _residual_only(mech, q_new, x_target)
+            r_new = _residual_only(mech, q_new, target)
             if np.linalg.norm(r_new) < norm0:
                 accepted = True
                 break
@@ -113,7 +129,7 @@ def solve(
                 err, it, "unreachable",
             )
         q = q_new
-        r, J = _stack(mech, q, x_target)
+        r, J = _stack(mech, q, target)
     raise ClosureError(
         f"{what} did not converge: residual {err:.3g} after {max_iter} iterations", err, max_iter, "not converged"
     )
@@ -145,11 +161,13 @@ def solve_far(mech: Mechanism, q0: np.ndarray, x_target: np.ndarray | None = Non
         dv[free] = z
         return dv
 
+    target = None if x_target is None else _target(mech, np.asarray(x_target, dtype=float))
+
     def residual(z: np.ndarray) -> np.ndarray:
         q = pm.integrate(q0, tangent(z))
         r = pm.closure_residual_without_false_roots(q)
-        if x_target is not None:
-            r = np.concatenate([r, _task_residual(mech, x_target, jacobian=False)[0]])
+        if target is not None:
+            r = np.concatenate([r, _task_residual(mech, target, jacobian=False)[0]])
         return r
 
     fit = least_squares(residual, np.zeros(free.size), method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,

@@ -107,11 +107,12 @@ def actuated_ik_function(twin: CasadiTwin, model: PinocchioModel) -> ca.Function
     return ca.Function("actuated_ik", [x, p, q0], [ca.vertcat(*[q[int(i)] for i in model.actuated_q])], ["x", "p", "q0"], ["qa"])
 
 
-def _home_and_residual(twin: CasadiTwin) -> BufferedCall:
-    """``p -> (q_home, residual(q_home, p))`` in one buffered call (once per twin)."""
+def _home_and_residual(twin: CasadiTwin, home: ca.Function) -> BufferedCall:
+    """``p -> (q_home, residual(q_home, p))`` in one buffered call (once per twin), ``home``
+    its ``home_configuration``."""
     call = twin.__dict__.get("_home_and_residual")
     if call is None:
-        q = twin.home_configuration(twin.p)
+        q = home(twin.p)
         call = BufferedCall(ca.Function("home_and_residual", [twin.p], [q, twin.residual(q, twin.p)]))
         twin.__dict__["_home_and_residual"] = call
     return call
@@ -138,13 +139,13 @@ def closed_home(twin: CasadiTwin, p: np.ndarray) -> np.ndarray | None:
     key = p.tobytes()
     if key not in memo:
         with np.errstate(all="ignore"):
-            q, r = (a.ravel(order="F") for a in _home_and_residual(twin)(p))
+            q, r = (a.ravel(order="F") for a in _home_and_residual(twin, home)(p))
         closes = np.all(np.isfinite(q)) and np.all(np.isfinite(r)) and (r.size == 0 or np.abs(r).max() <= HOME_TOL)
         if len(memo) >= CLOSED_HOME_MEMO:
             memo.clear()
         memo[key] = q if closes else None
-    q = memo[key]
-    return None if q is None else q.copy()
+    found = memo[key]
+    return None if found is None else found.copy()
 
 
 def as_array(x) -> np.ndarray:

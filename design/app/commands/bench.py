@@ -32,6 +32,10 @@ def print_case(case: dict) -> None:
         full = case["baseline_seconds_per_pose"] * case["poses"]
         print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.3f} ms ({how}); {case['baseline']} "
               f"{case['baseline_seconds_per_pose'] * 1e3:.3f} ms/pose = {full:.2f} s for the grid; ratio {case['ratio']:.0f}")
+    elif "peer_seconds" in case:
+        peers = ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in case["peer_seconds"].items())
+        print(f"{case['name']}: {case['poses']} poses, {case['seconds'] * 1e3:.2f} ms ({how}, one thread); peers {peers}; "
+              f"hand C / toolkit {case['ratio']:.2f} (1: as fast as hand C); values agree to {case['max_relative_difference']:.1e}")
     elif "within_target" in case:
         print(f"{case['name']}: {case['seconds']:.2f} s ({case['path']} path, precision {case['precision']:g}, "
               f"{case['boxes']} boxes, proved {case['proved_share']:.1%}; target {case['target_seconds']:g} s: "
@@ -82,6 +86,8 @@ def run(args: argparse.Namespace) -> int:
             case["ratio"], case["remeasured_ratios"] = max(ratios), ratios
     for case in doc["cases"]:
         print_case(case)
+    for line in doc.get("skipped", []):
+        print(f"skipped {line}")
     if args.json:
         write_json(doc, args.json)
     if old is not None:
