@@ -60,10 +60,13 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import Any, Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
 import casadi as ca
 import numpy as np
+
+if TYPE_CHECKING:
+    from pardesign.codegen import MappedCall
 
 from pardesign.caching import ValueCache
 from pardesign.model import symbolic as sm
@@ -678,7 +681,7 @@ class ClosedFormModes:
     grid (``in_mode``) for callers whose own compiled call does not compute the sign."""
 
     def __init__(self, model: IndexModel, size: int, native: bool = True):
-        from pardesign.codegen import BufferedCall, MappedCall, compiled_item, instructions
+        from pardesign.codegen import BufferedCall
 
         self.model = model
         det = model.branch_determinant
@@ -686,9 +689,22 @@ class ClosedFormModes:
         if det is None:
             return
         f = ca.Function("branch_determinant", [model.x, model.p], [det], {"cse": True})
-        one, block, _ = compiled_item(f, [1]) if native else (f, None, False)  # one library for the home and the grid
-        self.single = BufferedCall(one)
-        self.mapped = MappedCall(one, f"branch_determinant_{model.declaration.name}", size, [1], cost=instructions(f), block=block)
+        self._function, self._size, self._native = f, size, native
+        self.single = BufferedCall(f)  # one pose on the virtual machine: no compiler for the home's sign
+        self._mapped: MappedCall | None = None
+
+    @property
+    def mapped(self) -> "MappedCall":
+        """The determinant over the grid, compiled when first asked (``in_mode``; the
+        global index computes it in its own call and never asks)."""
+        from pardesign.codegen import MappedCall, compiled_item, instructions
+
+        if self._mapped is None:
+            f = self._function
+            one, block, _ = compiled_item(f, [1]) if self._native else (f, None, False)
+            self._mapped = MappedCall(one, f"branch_determinant_{self.model.declaration.name}", self._size, [1],
+                                      cost=instructions(f), block=block)
+        return self._mapped
 
     def home_sign(self, p: np.ndarray, design: Mapping[str, float]) -> float:
         """The sign of ``det(dqa/dx)`` at ``design``'s home pose; 0 (every pose kept) where
