@@ -225,14 +225,63 @@ def compiled_together(functions: Sequence[ca.Function]) -> tuple[list[ca.Functio
 
 
 def mapped_call(per_item: ca.Function, name: str, size: int, shared_inputs: Sequence[int], summed_outputs: Sequence[int] = (),
-                native: bool = True) -> tuple["MappedCall", bool]:
+                native: bool = True, hoist: int | None = None) -> tuple["MappedCall | HoistedCall", bool]:
     """``per_item`` evaluated at ``size`` items (a grid's poses, a trajectory's samples) in
     one call (``MappedCall``: its ``shared_inputs`` the same for every item, e.g. the
     design; its ``summed_outputs`` added over the items), compiled when ``native`` (else
     CasADi's virtual machine); and whether it runs compiled. What is compiled does not
-    depend on ``size`` (``compiled_item``), so every size shares one library."""
+    depend on ``size`` (``compiled_item``), so every size shares one library. ``hoist``:
+    a shared input (the design) whose parts of the graph that depend on it alone are
+    computed once per call, not at every item (``HoistedCall``)."""
+    parametric = None
+    if hoist is not None and per_item.is_a("SXFunction"):
+        per_item, parametric = _hoisted(per_item, hoist)
+        if parametric is not None:
+            shared_inputs = list(shared_inputs) + [per_item.n_in() - 1]
     function, block, is_native = compiled_item(per_item, shared_inputs, summed_outputs) if native else (per_item, None, False)
-    return MappedCall(function, name, size, shared_inputs, summed_outputs, cost=instructions(per_item), block=block), is_native
+    mapped = MappedCall(function, name, size, shared_inputs, summed_outputs, cost=instructions(per_item), block=block)
+    if parametric is None:
+        return mapped, is_native
+    assert hoist is not None
+    return HoistedCall(mapped, BufferedCall(parametric), hoist), is_native
+
+
+def _hoisted(per_item: ca.Function, shared: int) -> tuple[ca.Function, "ca.Function | None"]:
+    """``(item, parametric)``: ``per_item`` with its subexpressions that depend on input
+    ``shared`` alone (CasADi's ``extract_parametric``: a design's geometry, its sines and
+    cosines) as a new last input, and ``parametric``, that input from ``shared``; or
+    ``(per_item, None)`` when there are none. The item keeps ``shared`` as an input (parts
+    may still use it) and computes the same expressions: the results are unchanged."""
+    inputs = per_item.sx_in()
+    outputs = per_item.call(inputs)
+    whole = ca.vertcat(*[ca.vec(o) for o in outputs])
+    expressions, symbols, values = ca.extract_parametric(whole, inputs[shared])
+    if not symbols:
+        return per_item, None
+    v, v_expr = ca.vertcat(*symbols), ca.vertcat(*values)
+    cuts = [0]
+    for o in outputs:
+        cuts.append(cuts[-1] + o.numel())
+    parts = ca.vertsplit(expressions, cuts)
+    item = ca.Function(per_item.name(), [*inputs, v], [ca.reshape(e, o.shape) for e, o in zip(parts, outputs)],
+                       per_item.name_in() + ["hoisted"], per_item.name_out(), {"cse": True})
+    return item, ca.Function(f"{per_item.name()}_hoisted", [inputs[shared]], [v_expr], {"cse": True})
+
+
+class HoistedCall:
+    """A ``MappedCall`` whose last input (``hoisted``) is computed from its input
+    ``parameter`` by ``parametric``, once per call (``mapped_call(..., hoist=...)``);
+    called as the plain mapped function is."""
+
+    def __init__(self, mapped: "MappedCall", parametric: BufferedCall, parameter: int):
+        self.mapped, self.parametric, self.parameter = mapped, parametric, parameter
+
+    @property
+    def size(self) -> int:
+        return self.mapped.size
+
+    def __call__(self, *args: "np.ndarray | float") -> list[np.ndarray]:
+        return self.mapped(*args, self.parametric(args[self.parameter])[0])
 
 
 BLOCK = 256

@@ -211,3 +211,29 @@ def test_a_new_grid_size_compiles_nothing(tmp_path, monkeypatch):
     reasons, inv_kappa = numeric_feasibility(Mechanism(decl, design), grid)
     ok = reasons == 0
     np.testing.assert_allclose(value.values[0], np.average(inv_kappa[ok], weights=grid.weights[ok]), rtol=1e-9)
+
+
+@pytest.mark.parametrize("native", [False, True])
+def test_hoisting_computes_the_design_parts_once_and_changes_no_value(native, tmp_path, monkeypatch):
+    """``hoist``: what depends on the shared design alone (here ``exp(p1)`` and
+    ``p0 * p2``) leaves the per-item function, computed once per call; the values are
+    CasADi's map of the plain function. A function with nothing to hoist stays a plain
+    ``MappedCall``."""
+    monkeypatch.setenv("PARDESIGN_CACHE", str(tmp_path))
+    x, w, p = ca.SX.sym("x", 2), ca.SX.sym("w"), ca.SX.sym("p", 3)
+    value = ca.sin(x[0] * p[0]) + x[1] * ca.exp(p[1]) - x[0] * p[0] * p[2]
+    f = ca.Function("item", [x, w, p], [value, w * value])
+    size = 301
+    rng = np.random.default_rng(3)
+    xs, ws, ps = rng.normal(size=(2, size)), rng.uniform(size=(1, size)), rng.normal(size=3)
+    expected = [np.asarray(v) for v in f.map(size, "serial")(xs, ws, ps)]
+    call, is_native = codegen.mapped_call(f, "hoisted_items", size, [2], [1], native=native, hoist=2)
+    assert isinstance(call, codegen.HoistedCall) and is_native == native
+    item = call.mapped.function if not native else codegen._hoisted(f, 2)[0]
+    ops = [item.instruction_id(k) for k in range(item.n_instructions())]
+    assert ca.OP_EXP not in ops and ca.OP_SIN in ops  # exp(p1) once per call, sin(x0 p0) per item
+    items, total = call(xs, ws, ps)
+    np.testing.assert_allclose(items, expected[0], rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(total.ravel(), [expected[1].sum()], rtol=1e-13)
+    plain = ca.Function("plain", [x, w, p], [ca.sin(x[0] * p[0]) * w, w])
+    assert isinstance(codegen.mapped_call(plain, "plain_items", size, [2], [1], native=False, hoist=2)[0], codegen.MappedCall)

@@ -119,7 +119,7 @@ class GlobalIndex:
         per_pose = ca.Function("per_pose", inputs, outs, {"cse": True})
         tag = hashlib.sha1(repr((model.declaration.name, model.path, self.names, gradient, self._layout)).encode()).hexdigest()[:10]
         self.function, self.native = mapped_call(per_pose, f"global_{model.declaration.name}_{tag}", grid.size, [2] + ([3] if det is not None else []) + ([4] if self._layout else []),
-                                                 summed, native)
+                                                 summed, native, hoist=2)  # the design's geometry once per call
         self._n_summed = len(summed)
         # the closed form's poses beyond a type-II singularity (another assembly mode) carry no weight
         if homes is not None and not generic:

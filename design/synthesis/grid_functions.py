@@ -145,7 +145,7 @@ class GridFunctions(ScaledProblem):
         per_pose = ca.Function("nlp_pose", model.pose_inputs, [outs, derivatives] + ([det] if det is not None else []), {"cse": True})
         tag = f"{decl.name}_{model.path.replace('-', '_')}_{outs.shape[0]}{'' if gradient else '_values'}"
         native = not self.generic or grid.size >= COMPILE_MIN_POSES  # small generic grids: compiling costs more than it saves
-        self.function, _ = mapped_call(per_pose, f"nlp_{tag}", grid.size, [1], native=native)
+        self.function, _ = mapped_call(per_pose, f"nlp_{tag}", grid.size, [1], native=native, hoist=1)  # design parts once per call
         self.closure = GridClosure(model.twin, grid.size, native=native) if self.generic else None
         self.closed_form_modes = ClosedFormModes(model, grid.size, native) if not self.generic else None
         if self.closure is not None and problem.mode is not None:  # the asked mode, continued from the base design
