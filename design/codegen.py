@@ -19,8 +19,10 @@ about as much as evaluating a compiled index on it.
 only the function and its map over ``BLOCK`` poses are compiled (``compiled_item``, one
 library whatever the grid's size), CasADi's map loops over them in segments of at most
 ``MAX_CHUNK`` poses, and large calls are split between the cores (``threads``,
-``thread_limit``). ``BackgroundBuild`` starts a build on a thread of its own, so that two
-C compilers run at once.
+``thread_limit``). With ``hoist`` the parts of the per-pose function that depend on the
+design alone are computed once per call (``HoistedCall``): fewer operations per pose,
+and much less C to compile on the generic path. ``BackgroundBuild`` starts a build on a
+thread of its own, so that two C compilers run at once.
 """
 
 from __future__ import annotations
