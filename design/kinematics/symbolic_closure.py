@@ -121,6 +121,8 @@ def _home_and_residual(twin: CasadiTwin, home: ca.Function) -> BufferedCall:
 CLOSED_HOME_MEMO = 64
 """Design vectors whose closed home a twin remembers (the latest ones)."""
 
+_NOT_SEEN = np.empty(0)  # marks a design vector the memo does not hold (None means: does not close)
+
 
 def closed_home(twin: CasadiTwin, p: np.ndarray) -> np.ndarray | None:
     """The declared home configuration at design vector ``p`` on the twin, if it is finite
@@ -137,14 +139,15 @@ def closed_home(twin: CasadiTwin, p: np.ndarray) -> np.ndarray | None:
     # a map's path check and mode check both look at each design's home: computed once
     memo: dict[bytes, np.ndarray | None] = twin.__dict__.setdefault("_closed_homes", {})
     key = p.tobytes()
-    if key not in memo:
+    found = memo.get(key, _NOT_SEEN)  # one lookup: another thread may clear the memo meanwhile
+    if found is _NOT_SEEN:
         with np.errstate(all="ignore"):
             q, r = (a.ravel(order="F") for a in _home_and_residual(twin, home)(p))
         closes = np.all(np.isfinite(q)) and np.all(np.isfinite(r)) and (r.size == 0 or np.abs(r).max() <= HOME_TOL)
+        found = q if closes else None
         if len(memo) >= CLOSED_HOME_MEMO:
             memo.clear()
-        memo[key] = q if closes else None
-    found = memo[key]
+        memo[key] = found
     return None if found is None else found.copy()
 
 
